@@ -1,0 +1,35 @@
+use crate::{LinearOperator, Scalar, Shape, SharedOperator};
+
+/// The adjoint `A^H` of an operator, as an operator: forward is `A^H`, adjoint is `A`.
+#[derive(Debug, Clone)]
+pub struct Adjoint<T: Scalar> {
+    op: SharedOperator<T>,
+}
+
+impl<T: Scalar> Adjoint<T> {
+    /// `op^H`.
+    pub fn new(op: SharedOperator<T>) -> Self {
+        Adjoint { op }
+    }
+}
+
+impl<T: Scalar> LinearOperator<T> for Adjoint<T> {
+    fn domain(&self) -> &Shape {
+        self.op.range()
+    }
+    fn range(&self) -> &Shape {
+        self.op.domain()
+    }
+    fn scratch_len(&self) -> usize {
+        self.op.scratch_len()
+    }
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        self.op.apply_adjoint(out, x, scratch)
+    }
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        self.op.apply(out, y, scratch)
+    }
+    fn name(&self) -> String {
+        format!("Adjoint({})", self.op.name())
+    }
+}

@@ -1,0 +1,63 @@
+use super::stacking::{apply_parts_in_parallel, stacked_shape};
+use crate::operator::check_lengths;
+use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
+
+/// Block-diagonal operator `blockdiag(A_1, .., A_k)`: each block acts on its own slice.
+///
+/// Forward `[y_1; ..; y_k] = [A_1 x_1; ..; A_k x_k]`, adjoint `[A_1^H y_1; ..; A_k^H y_k]`. The blocks
+/// run in parallel (rayon), each with its own part of the scratch. Domain and range are
+/// `[k, ..s]` when all blocks share the shape `s` (for example the `l` views of a light field,
+/// `[l, n, n]`), otherwise flat.
+#[derive(Debug, Clone)]
+pub struct BlockDiag<T: Scalar> {
+    blocks: Vec<SharedOperator<T>>,
+    domain: Shape,
+    range: Shape,
+}
+
+impl<T: Scalar> BlockDiag<T> {
+    /// The block-diagonal operator of `blocks` (any shapes).
+    pub fn new(blocks: Vec<SharedOperator<T>>) -> Result<Self, OperatorError> {
+        if blocks.is_empty() {
+            return Err(OperatorError::Empty("BlockDiag"));
+        }
+        let domain = stacked_shape(blocks.iter().map(|b| b.domain()));
+        let range = stacked_shape(blocks.iter().map(|b| b.range()));
+        Ok(BlockDiag {
+            blocks,
+            domain,
+            range,
+        })
+    }
+    /// The blocks, in order.
+    pub fn blocks(&self) -> &[SharedOperator<T>] {
+        &self.blocks
+    }
+}
+
+impl<T: Scalar> LinearOperator<T> for BlockDiag<T> {
+    fn domain(&self) -> &Shape {
+        &self.domain
+    }
+    fn range(&self) -> &Shape {
+        &self.range
+    }
+    fn scratch_len(&self) -> usize {
+        self.blocks.iter().map(|b| b.scratch_len()).sum()
+    }
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, x, scratch, false);
+        apply_parts_in_parallel(&self.blocks, out, x, true, scratch, false);
+    }
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, y, scratch, true);
+        apply_parts_in_parallel(&self.blocks, out, y, true, scratch, true);
+    }
+    fn name(&self) -> String {
+        format!(
+            "BlockDiag[{}]({})",
+            self.blocks.len(),
+            self.blocks[0].name()
+        )
+    }
+}

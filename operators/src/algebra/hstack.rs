@@ -1,0 +1,57 @@
+use super::stacking::{
+    accumulate_parts, accumulate_scratch, apply_parts_in_parallel, stacked_shape,
+};
+use crate::operator::check_lengths;
+use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
+
+/// Horizontal stack `[A_1, .., A_k]` of operators sharing one range.
+///
+/// Forward `sum_i A_i x_i` on the stacked model `[x_1; ..; x_k]`, adjoint `[A_1^H y; ..; A_k^H y]`
+/// (parts in parallel). The domain is `[k, ..s]` when all domains equal `s`, otherwise flat.
+#[derive(Debug, Clone)]
+pub struct HStack<T: Scalar> {
+    parts: Vec<SharedOperator<T>>,
+    domain: Shape,
+}
+
+impl<T: Scalar> HStack<T> {
+    /// Stacks `parts` side by side; all must share the first part's range.
+    pub fn new(parts: Vec<SharedOperator<T>>) -> Result<Self, OperatorError> {
+        let first = parts.first().ok_or(OperatorError::Empty("HStack"))?;
+        for p in &parts[1..] {
+            if p.range() != first.range() {
+                return Err(OperatorError::mismatch(
+                    "HStack: ranges",
+                    first.range(),
+                    p.range(),
+                ));
+            }
+        }
+        let domain = stacked_shape(parts.iter().map(|p| p.domain()));
+        Ok(HStack { parts, domain })
+    }
+}
+
+impl<T: Scalar> LinearOperator<T> for HStack<T> {
+    fn domain(&self) -> &Shape {
+        &self.domain
+    }
+    fn range(&self) -> &Shape {
+        self.parts[0].range()
+    }
+    fn scratch_len(&self) -> usize {
+        let parallel: usize = self.parts.iter().map(|p| p.scratch_len()).sum();
+        parallel.max(accumulate_scratch(&self.parts, self.range().len()))
+    }
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, x, scratch, false);
+        accumulate_parts(&self.parts, out, x, true, scratch, false);
+    }
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, y, scratch, true);
+        apply_parts_in_parallel(&self.parts, out, y, false, scratch, true);
+    }
+    fn name(&self) -> String {
+        format!("HStack[{}]({})", self.parts.len(), self.parts[0].name())
+    }
+}

@@ -1,0 +1,40 @@
+//! Lazy operator algebra: composites that hold their parts and apply them on demand.
+//!
+//! Every constructor checks shapes and returns [`OperatorError::ShapeMismatch`](crate::OperatorError)
+//! naming both shapes; every composite sizes its scratch once, so `apply` never allocates.
+//! Parts are held as [`SharedOperator`](crate::SharedOperator)s (`Arc<dyn LinearOperator<T>>`),
+//! so trees of any depth can be built at run time.
+
+mod adjoint;
+mod block_diag;
+mod compose;
+mod dense;
+mod diagonal;
+mod hstack;
+mod identity;
+mod kronecker;
+mod mask;
+mod reshape;
+mod restriction;
+mod scaled;
+mod stacking;
+mod sum;
+mod vstack;
+mod zero;
+
+pub use adjoint::Adjoint;
+pub use block_diag::BlockDiag;
+pub use compose::Compose;
+pub use dense::Dense;
+pub use diagonal::Diagonal;
+pub use hstack::HStack;
+pub use identity::Identity;
+pub use kronecker::Kronecker;
+pub use mask::Mask;
+pub use reshape::Reshape;
+pub use restriction::Restriction;
+pub use scaled::Scaled;
+pub use stacking::stacked_shape;
+pub use sum::Sum;
+pub use vstack::VStack;
+pub use zero::Zero;

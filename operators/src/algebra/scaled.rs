@@ -1,0 +1,44 @@
+use crate::operator::check_lengths;
+use crate::{LinearOperator, Scalar, Shape, SharedOperator};
+
+/// `alpha A` for a scalar `alpha`.
+///
+/// Forward `out = alpha A x`, adjoint `out = conj(alpha) A^H y`.
+#[derive(Debug, Clone)]
+pub struct Scaled<T: Scalar> {
+    alpha: T,
+    op: SharedOperator<T>,
+}
+
+impl<T: Scalar> Scaled<T> {
+    /// `alpha * op`.
+    pub fn new(alpha: T, op: SharedOperator<T>) -> Self {
+        Scaled { alpha, op }
+    }
+}
+
+impl<T: Scalar> LinearOperator<T> for Scaled<T> {
+    fn domain(&self) -> &Shape {
+        self.op.domain()
+    }
+    fn range(&self) -> &Shape {
+        self.op.range()
+    }
+    fn scratch_len(&self) -> usize {
+        self.op.scratch_len()
+    }
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, x, scratch, false);
+        self.op.apply(out, x, scratch);
+        out.iter_mut().for_each(|o| *o *= self.alpha);
+    }
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, y, scratch, true);
+        self.op.apply_adjoint(out, y, scratch);
+        let a = self.alpha.conj();
+        out.iter_mut().for_each(|o| *o *= a);
+    }
+    fn name(&self) -> String {
+        format!("Scaled({}, {})", self.alpha, self.op.name())
+    }
+}

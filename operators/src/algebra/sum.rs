@@ -1,0 +1,60 @@
+use super::stacking::{accumulate_parts, accumulate_scratch};
+use crate::operator::check_lengths;
+use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
+
+/// Sum `A_1 + .. + A_k` of operators with one domain and one range.
+///
+/// Forward `out = sum_i A_i x`, adjoint `out = sum_i A_i^H y`.
+#[derive(Debug, Clone)]
+pub struct Sum<T: Scalar> {
+    parts: Vec<SharedOperator<T>>,
+}
+
+impl<T: Scalar> Sum<T> {
+    /// The sum of `parts`; all must share the first part's domain and range.
+    pub fn new(parts: Vec<SharedOperator<T>>) -> Result<Self, OperatorError> {
+        let first = parts.first().ok_or(OperatorError::Empty("Sum"))?;
+        for p in &parts[1..] {
+            if p.domain() != first.domain() {
+                return Err(OperatorError::mismatch(
+                    "Sum: domains",
+                    first.domain(),
+                    p.domain(),
+                ));
+            }
+            if p.range() != first.range() {
+                return Err(OperatorError::mismatch(
+                    "Sum: ranges",
+                    first.range(),
+                    p.range(),
+                ));
+            }
+        }
+        Ok(Sum { parts })
+    }
+}
+
+impl<T: Scalar> LinearOperator<T> for Sum<T> {
+    fn domain(&self) -> &Shape {
+        self.parts[0].domain()
+    }
+    fn range(&self) -> &Shape {
+        self.parts[0].range()
+    }
+    fn scratch_len(&self) -> usize {
+        accumulate_scratch(&self.parts, self.range().len())
+            .max(accumulate_scratch(&self.parts, self.domain().len()))
+    }
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, x, scratch, false);
+        accumulate_parts(&self.parts, out, x, false, scratch, false);
+    }
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, y, scratch, true);
+        accumulate_parts(&self.parts, out, y, false, scratch, true);
+    }
+    fn name(&self) -> String {
+        let names: Vec<String> = self.parts.iter().map(|p| p.name()).collect();
+        format!("Sum({})", names.join(", "))
+    }
+}

@@ -1,0 +1,58 @@
+use super::stacking::{
+    accumulate_parts, accumulate_scratch, apply_parts_in_parallel, stacked_shape,
+};
+use crate::operator::check_lengths;
+use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
+
+/// Vertical stack `[A_1; ..; A_k]` of operators sharing one domain.
+///
+/// Forward `[A_1 x; ..; A_k x]` (parts in parallel), adjoint `sum_i A_i^H y_i`. The range is
+/// `[k, ..s]` when all ranges equal `s` (the `l` sheared views `[B_1(d); ..; B_l(d)]` of one
+/// reference image give `[l, n, n]`), otherwise flat.
+#[derive(Debug, Clone)]
+pub struct VStack<T: Scalar> {
+    parts: Vec<SharedOperator<T>>,
+    range: Shape,
+}
+
+impl<T: Scalar> VStack<T> {
+    /// Stacks `parts`; all must share the first part's domain.
+    pub fn new(parts: Vec<SharedOperator<T>>) -> Result<Self, OperatorError> {
+        let first = parts.first().ok_or(OperatorError::Empty("VStack"))?;
+        for p in &parts[1..] {
+            if p.domain() != first.domain() {
+                return Err(OperatorError::mismatch(
+                    "VStack: domains",
+                    first.domain(),
+                    p.domain(),
+                ));
+            }
+        }
+        let range = stacked_shape(parts.iter().map(|p| p.range()));
+        Ok(VStack { parts, range })
+    }
+}
+
+impl<T: Scalar> LinearOperator<T> for VStack<T> {
+    fn domain(&self) -> &Shape {
+        self.parts[0].domain()
+    }
+    fn range(&self) -> &Shape {
+        &self.range
+    }
+    fn scratch_len(&self) -> usize {
+        let parallel: usize = self.parts.iter().map(|p| p.scratch_len()).sum();
+        parallel.max(accumulate_scratch(&self.parts, self.domain().len()))
+    }
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, x, scratch, false);
+        apply_parts_in_parallel(&self.parts, out, x, false, scratch, false);
+    }
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, y, scratch, true);
+        accumulate_parts(&self.parts, out, y, true, scratch, true);
+    }
+    fn name(&self) -> String {
+        format!("VStack[{}]({})", self.parts.len(), self.parts[0].name())
+    }
+}

@@ -1,0 +1,35 @@
+//! # clip operators
+//!
+//! Matrix-free linear operators with exact adjoints for computational imaging: the
+//! [`LinearOperator`] trait (real and complex, f32 and f64), a lazy [`algebra`] of composites,
+//! [`transforms`] (FFT, FFT convolution, finite differences, orthogonal wavelets) and a
+//! verification kit ([`testing`]: dot tests, full operator checks, operator norms, proptest
+//! strategies) that any new camera embodiment gets for free.
+//!
+//! ```
+//! use std::sync::Arc;
+//! use operators::{algebra::{Compose, Diagonal}, transforms::{Boundary, Gradient}, LinearOperator};
+//! // TV-style analysis operator of a weighted 8 x 8 image: grad(w .* x)
+//! let w = Diagonal::new(vec![2.0f64; 64], [8, 8]).unwrap();
+//! let g = Gradient::new([8, 8], Boundary::Neumann).unwrap();
+//! let op = Compose::new(Arc::new(g), Arc::new(w)).unwrap();
+//! assert_eq!(op.range().dims(), &[2, 8, 8]);
+//! let y = op.apply_alloc(&vec![1.0; 64]);
+//! assert!(y.iter().all(|&v| v == 0.0)); // constant image: zero gradient
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod algebra;
+mod error;
+mod operator;
+mod scalar;
+mod shape;
+pub mod testing;
+pub mod transforms;
+
+pub use error::OperatorError;
+pub use num_complex::Complex;
+pub use operator::{check_lengths, LinearOperator, SharedOperator};
+pub use scalar::{axpy, inner_c64, norm_f64, RealScalar, Scalar};
+pub use shape::Shape;

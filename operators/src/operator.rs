@@ -1,0 +1,177 @@
+//! The [`LinearOperator`] trait: a matrix-free linear map with an exact adjoint.
+
+use std::fmt::Debug;
+use std::sync::Arc;
+
+use crate::{Scalar, Shape};
+
+/// A linear map `A : K^domain -> K^range` given by its action and the action of its adjoint `A^H`.
+///
+/// Vectors are flat slices laid out row-major in the [`Shape`]s returned by [`domain`](Self::domain)
+/// and [`range`](Self::range). `apply` computes `out = A x` and `apply_adjoint` computes
+/// `out = A^H y`, where the adjoint is exact for the discretisation:
+/// `<A x, y> = <x, A^H y>` with `<u, v> = sum_i conj(u_i) v_i` up to rounding
+/// (check it with [`crate::testing::check_operator`]).
+///
+/// Both write every element of `out` (it may hold garbage on entry) and may use `scratch`, a caller
+/// buffer of at least [`scratch_len`](Self::scratch_len) elements whose contents on entry are
+/// arbitrary. Nothing is allocated on this path, so a solver sizes its buffers once.
+///
+/// The trait is object-safe: operators compose as `Arc<dyn LinearOperator<T>>` (see
+/// [`SharedOperator`]) and are `Send + Sync`, so `apply` may run in parallel inside (rayon).
+///
+/// # Panics
+/// Implementations panic, naming both lengths, when a slice length does not match the shapes: that
+/// is a programming error on the hot path, not bad user data.
+pub trait LinearOperator<T: Scalar>: Send + Sync + Debug {
+    /// Shape of the model (input of `apply`).
+    fn domain(&self) -> &Shape;
+    /// Shape of the data (output of `apply`).
+    fn range(&self) -> &Shape;
+    /// Number of scratch elements `apply` and `apply_adjoint` need (0 by default).
+    fn scratch_len(&self) -> usize {
+        0
+    }
+    /// `out = A x`.
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]);
+    /// `out = A^H y`.
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]);
+
+    /// A short human-readable name (type name without module path by default).
+    fn name(&self) -> String {
+        short_type_name(std::any::type_name::<Self>())
+    }
+
+    /// `A x` into a new vector (allocates the output and the scratch).
+    fn apply_alloc(&self, x: &[T]) -> Vec<T> {
+        let mut out = vec![T::zero(); self.range().len()];
+        let mut scratch = vec![T::zero(); self.scratch_len()];
+        self.apply(&mut out, x, &mut scratch);
+        out
+    }
+    /// `A^H y` into a new vector (allocates the output and the scratch).
+    fn apply_adjoint_alloc(&self, y: &[T]) -> Vec<T> {
+        let mut out = vec![T::zero(); self.domain().len()];
+        let mut scratch = vec![T::zero(); self.scratch_len()];
+        self.apply_adjoint(&mut out, y, &mut scratch);
+        out
+    }
+    /// Moves the operator behind an `Arc<dyn LinearOperator<T>>` for use in the lazy algebra.
+    fn into_shared(self) -> SharedOperator<T>
+    where
+        Self: Sized + 'static,
+    {
+        Arc::new(self)
+    }
+}
+
+/// A shared, type-erased operator: the building block of the lazy algebra.
+pub type SharedOperator<T> = Arc<dyn LinearOperator<T>>;
+
+impl<T: Scalar, L: LinearOperator<T> + ?Sized> LinearOperator<T> for Arc<L> {
+    fn domain(&self) -> &Shape {
+        (**self).domain()
+    }
+    fn range(&self) -> &Shape {
+        (**self).range()
+    }
+    fn scratch_len(&self) -> usize {
+        (**self).scratch_len()
+    }
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        (**self).apply(out, x, scratch)
+    }
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        (**self).apply_adjoint(out, y, scratch)
+    }
+    fn name(&self) -> String {
+        (**self).name()
+    }
+}
+
+impl<T: Scalar, L: LinearOperator<T> + ?Sized> LinearOperator<T> for &L {
+    fn domain(&self) -> &Shape {
+        (**self).domain()
+    }
+    fn range(&self) -> &Shape {
+        (**self).range()
+    }
+    fn scratch_len(&self) -> usize {
+        (**self).scratch_len()
+    }
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        (**self).apply(out, x, scratch)
+    }
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        (**self).apply_adjoint(out, y, scratch)
+    }
+    fn name(&self) -> String {
+        (**self).name()
+    }
+}
+
+/// Strips module paths from a type name: `a::b::Foo<c::Bar>` becomes `Foo<Bar>`.
+pub(crate) fn short_type_name(full: &str) -> String {
+    let mut out = String::with_capacity(full.len());
+    let mut token = String::new();
+    for ch in full.chars() {
+        if ch.is_alphanumeric() || ch == '_' || ch == ':' {
+            token.push(ch);
+        } else {
+            out.push_str(token.rsplit("::").next().unwrap_or(""));
+            token.clear();
+            out.push(ch);
+        }
+    }
+    out.push_str(token.rsplit("::").next().unwrap_or(""));
+    out
+}
+
+/// Panics with both lengths when `out`, `input` or `scratch` do not fit `op`'s shapes.
+///
+/// Called at the top of every `apply`/`apply_adjoint` (`adjoint = true` swaps domain and range).
+#[inline]
+#[track_caller]
+pub fn check_lengths<T: Scalar, L: LinearOperator<T> + ?Sized>(
+    op: &L,
+    out: &[T],
+    input: &[T],
+    scratch: &[T],
+    adjoint: bool,
+) {
+    let (ins, outs) = if adjoint {
+        (op.range(), op.domain())
+    } else {
+        (op.domain(), op.range())
+    };
+    assert!(
+        input.len() == ins.len() && out.len() == outs.len(),
+        "{}{}: input length {} (expected {} for shape {}), output length {} (expected {} for shape {})",
+        op.name(),
+        if adjoint { " adjoint" } else { "" },
+        input.len(),
+        ins.len(),
+        ins,
+        out.len(),
+        outs.len(),
+        outs
+    );
+    assert!(
+        scratch.len() >= op.scratch_len(),
+        "{}: scratch length {} is below the {} required",
+        op.name(),
+        scratch.len(),
+        op.scratch_len()
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short_type_name;
+
+    #[test]
+    fn type_names_lose_their_paths() {
+        assert_eq!(short_type_name("a::b::Foo<c::Bar, f64>"), "Foo<Bar, f64>");
+        assert_eq!(short_type_name("Foo"), "Foo");
+    }
+}

@@ -1,0 +1,244 @@
+//! The element types operators act on: `f32`, `f64`, `Complex<f32>`, `Complex<f64>`.
+//!
+//! One trait, [`Scalar`], covers the four so that every operator, prior and solver is written once.
+//! [`RealScalar`] is its real subset (`f32`, `f64`), the type of norms, step sizes and tolerances.
+
+use std::fmt::{Debug, Display};
+use std::iter::Sum;
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
+use num_complex::Complex;
+use num_traits::{Float, FromPrimitive, One, ToPrimitive, Zero};
+use rustfft::FftNum;
+
+/// A field element an operator can act on: `f32`, `f64`, `Complex<f32>` or `Complex<f64>`.
+///
+/// Real scalars treat conjugation as the identity and drop imaginary parts given to
+/// [`Scalar::from_parts`], so generic code (adjoints `A^H`, inner products `<u, v> = sum conj(u_i) v_i`)
+/// is written once for both.
+pub trait Scalar:
+    Copy
+    + Send
+    + Sync
+    + Debug
+    + Display
+    + Default
+    + PartialEq
+    + Zero
+    + One
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + Sum
+    + bytemuck::Pod
+    + 'static
+{
+    /// The real type underneath (`f32` for `f32` and `Complex<f32>`).
+    type Real: RealScalar;
+
+    /// Whether the type has an imaginary part.
+    const IS_COMPLEX: bool;
+    /// Short name used in reports: `f32`, `f64`, `c32`, `c64`.
+    const NAME: &'static str;
+
+    /// Embeds a real number.
+    fn from_real(re: Self::Real) -> Self;
+    /// Builds `re + i im`; real types drop `im`.
+    fn from_parts(re: Self::Real, im: Self::Real) -> Self;
+    /// Real part.
+    fn re(self) -> Self::Real;
+    /// Imaginary part (zero for real types).
+    fn im(self) -> Self::Real;
+    /// Complex conjugate (identity for real types).
+    fn conj(self) -> Self;
+    /// Squared modulus `|z|^2`.
+    fn abs_sqr(self) -> Self::Real;
+    /// Modulus `|z|`, computed without intermediate overflow.
+    fn modulus(self) -> Self::Real;
+    /// Multiplies by a real number.
+    fn scale(self, r: Self::Real) -> Self;
+    /// Whether both parts are finite (neither NaN nor infinite).
+    fn is_finite_value(self) -> bool;
+
+    /// The value as a double-precision complex number (for accumulations in tests and reports).
+    fn to_c64(self) -> Complex<f64> {
+        Complex::new(self.re().to_f64_lossy(), self.im().to_f64_lossy())
+    }
+    /// From a double-precision complex number; real types keep the real part.
+    fn from_c64(z: Complex<f64>) -> Self {
+        Self::from_parts(
+            Self::Real::from_f64_lossy(z.re),
+            Self::Real::from_f64_lossy(z.im),
+        )
+    }
+    /// Converts from the complex type of the same precision (real types keep the real part).
+    fn from_complex(z: Complex<Self::Real>) -> Self {
+        Self::from_parts(z.re, z.im)
+    }
+    /// Converts into the complex type of the same precision.
+    fn to_complex(self) -> Complex<Self::Real> {
+        Complex::new(self.re(), self.im())
+    }
+    /// How many `Self` values hold one `Complex<Self::Real>` (2 for real types, 1 for complex).
+    ///
+    /// Operators that work in the Fourier domain size their scratch in units of `Self`, so a real
+    /// operator asks for twice as many elements as the complex buffer it needs.
+    const PER_COMPLEX: usize = if Self::IS_COMPLEX { 1 } else { 2 };
+    /// Views a scratch buffer of `Self` as complex values of the same precision (`len / PER_COMPLEX`
+    /// of them). Safe reinterpretation through `bytemuck`: `Complex<R>` is `repr(C)` of two `R`.
+    fn as_complex_mut(buf: &mut [Self]) -> &mut [Complex<Self::Real>];
+}
+
+/// A real scalar (`f32` or `f64`): the type of norms, tolerances and step sizes.
+pub trait RealScalar:
+    Scalar<Real = Self> + Float + FftNum + FromPrimitive + ToPrimitive + PartialOrd + Sum
+{
+    /// Machine epsilon as `f64`.
+    const EPS: f64;
+    /// Converts from `f64`, rounding to the nearest representable value.
+    fn from_f64_lossy(v: f64) -> Self;
+    /// Converts to `f64` (exact).
+    fn to_f64_lossy(self) -> f64;
+    /// The dot-test tolerance of this precision (see [`crate::testing::dot_test_tolerance`]).
+    const DOT_TEST_RTOL: f64;
+}
+
+macro_rules! real_scalar {
+    ($t:ty, $name:literal, $rtol:expr) => {
+        impl Scalar for $t {
+            type Real = $t;
+            const IS_COMPLEX: bool = false;
+            const NAME: &'static str = $name;
+            #[inline(always)]
+            fn from_real(re: $t) -> Self {
+                re
+            }
+            #[inline(always)]
+            fn from_parts(re: $t, _im: $t) -> Self {
+                re
+            }
+            #[inline(always)]
+            fn re(self) -> $t {
+                self
+            }
+            #[inline(always)]
+            fn im(self) -> $t {
+                0.0
+            }
+            #[inline(always)]
+            fn conj(self) -> Self {
+                self
+            }
+            #[inline(always)]
+            fn abs_sqr(self) -> $t {
+                self * self
+            }
+            #[inline(always)]
+            fn modulus(self) -> $t {
+                self.abs()
+            }
+            #[inline(always)]
+            fn scale(self, r: $t) -> Self {
+                self * r
+            }
+            #[inline(always)]
+            fn is_finite_value(self) -> bool {
+                self.is_finite()
+            }
+            fn as_complex_mut(buf: &mut [Self]) -> &mut [Complex<$t>] {
+                let even = buf.len() - buf.len() % 2;
+                bytemuck::cast_slice_mut(&mut buf[..even])
+            }
+        }
+        impl RealScalar for $t {
+            const EPS: f64 = <$t>::EPSILON as f64;
+            const DOT_TEST_RTOL: f64 = $rtol;
+            #[inline(always)]
+            fn from_f64_lossy(v: f64) -> Self {
+                v as $t
+            }
+            #[inline(always)]
+            fn to_f64_lossy(self) -> f64 {
+                self as f64
+            }
+        }
+        impl Scalar for Complex<$t> {
+            type Real = $t;
+            const IS_COMPLEX: bool = true;
+            const NAME: &'static str = concat!("c", $name);
+            #[inline(always)]
+            fn from_real(re: $t) -> Self {
+                Complex::new(re, 0.0)
+            }
+            #[inline(always)]
+            fn from_parts(re: $t, im: $t) -> Self {
+                Complex::new(re, im)
+            }
+            #[inline(always)]
+            fn re(self) -> $t {
+                self.re
+            }
+            #[inline(always)]
+            fn im(self) -> $t {
+                self.im
+            }
+            #[inline(always)]
+            fn conj(self) -> Self {
+                Complex::new(self.re, -self.im)
+            }
+            #[inline(always)]
+            fn abs_sqr(self) -> $t {
+                self.re * self.re + self.im * self.im
+            }
+            #[inline(always)]
+            fn modulus(self) -> $t {
+                self.re.hypot(self.im)
+            }
+            #[inline(always)]
+            fn scale(self, r: $t) -> Self {
+                Complex::new(self.re * r, self.im * r)
+            }
+            #[inline(always)]
+            fn is_finite_value(self) -> bool {
+                self.re.is_finite() && self.im.is_finite()
+            }
+            fn as_complex_mut(buf: &mut [Self]) -> &mut [Complex<$t>] {
+                buf
+            }
+        }
+    };
+}
+
+// Dot-test tolerances: rounding in an operator with `c` floating-point operations on each output's
+// path perturbs `<Ax, y>` by at most about `c * eps * ||A|| ||x|| ||y||` (Cauchy-Schwarz on the
+// per-entry relative errors). FFT-based operators have `c ~ 2 log2(N) <= 60` at the sizes we test and
+// composition trees stack a few of them, so the tolerance allows `c ~ 4500` in f64 (1e-12) and
+// `c ~ 80` in f32 (1e-5): both far below the `O(1)` error of a wrong adjoint.
+real_scalar!(f32, "f32", 1e-5);
+real_scalar!(f64, "f64", 1e-12);
+
+/// Fills `out` with `alpha * x + out` (the BLAS `axpy`).
+#[inline]
+pub fn axpy<T: Scalar>(out: &mut [T], alpha: T, x: &[T]) {
+    for (o, &v) in out.iter_mut().zip(x) {
+        *o += alpha * v;
+    }
+}
+
+/// Inner product `<u, v> = sum_i conj(u_i) v_i`, accumulated in double precision.
+pub fn inner_c64<T: Scalar>(u: &[T], v: &[T]) -> Complex<f64> {
+    u.iter()
+        .zip(v)
+        .map(|(&a, &b)| a.to_c64().conj() * b.to_c64())
+        .sum()
+}
+
+/// Euclidean norm `||u||_2`, accumulated in double precision.
+pub fn norm_f64<T: Scalar>(u: &[T]) -> f64 {
+    u.iter().map(|&a| a.to_c64().norm_sqr()).sum::<f64>().sqrt()
+}

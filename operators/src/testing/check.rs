@@ -1,0 +1,247 @@
+use std::fmt;
+
+use crate::scalar::norm_f64;
+use crate::testing::{
+    dot_test_tolerance, dot_test_with_norm, opnorm, random_scalar, random_vector, seeded_rng,
+    to_dense_row_major, OpNorm, OpNormParams,
+};
+use crate::{LinearOperator, RealScalar, Scalar, Shape};
+
+/// Settings of [`try_check_operator`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckOptions {
+    /// Relative tolerance; `None` picks [`dot_test_tolerance`] of the precision.
+    pub rtol: Option<f64>,
+    /// Number of random dot tests (the worst one is reported).
+    pub trials: usize,
+    /// Materialise `A` and `A^H` and compare them entrywise when `|domain| * |range|` is at most this.
+    pub dense_limit: usize,
+    /// Seed of the random vectors.
+    pub seed: u64,
+    /// Power-iteration settings for `||A||`.
+    pub opnorm: OpNormParams,
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        CheckOptions {
+            rtol: None,
+            trials: 3,
+            dense_limit: 1 << 16,
+            seed: 0xc11b,
+            opnorm: OpNormParams {
+                tol: 1e-4,
+                max_iter: 100,
+                seed: 0x5eed,
+            },
+        }
+    }
+}
+
+/// What [`try_check_operator`] measured; every error is relative to `||A|| ||x||` (and `||y||`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckReport {
+    /// The operator's name.
+    pub name: String,
+    /// Its domain.
+    pub domain: Shape,
+    /// Its range.
+    pub range: Shape,
+    /// Precision name (`f32`, `f64`, `c32`, `c64`).
+    pub precision: &'static str,
+    /// The tolerance the errors were held to.
+    pub rtol: f64,
+    /// Worst dot-test error `|<Ax,y> - <x,A^H y>| / (||A|| ||x|| ||y||)`.
+    pub dot_error: f64,
+    /// `||A(a x + b z) - a A x - b A z|| / (||A|| (|a| ||x|| + |b| ||z||))`.
+    pub linearity_error: f64,
+    /// Largest change from running `apply`/`apply_adjoint` with NaN-filled scratch and output, and
+    /// from the allocating wrappers, relative to `||A|| ||x||`.
+    pub rerun_error: f64,
+    /// `max |A^H - (A)^H|` entrywise over `||A||`, when the operator was small enough to materialise.
+    pub dense_error: Option<f64>,
+    /// The operator norm estimate used for the normalisation.
+    pub opnorm: OpNorm,
+}
+
+/// A failed check: the report and what was out of tolerance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckFailure {
+    /// Everything that was measured.
+    pub report: CheckReport,
+    /// The failed criteria, in words.
+    pub failures: Vec<String>,
+}
+
+impl fmt::Display for CheckFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "operator {} ({} -> {}, {}) failed: {}",
+            self.report.name,
+            self.report.domain,
+            self.report.range,
+            self.report.precision,
+            self.failures.join("; ")
+        )
+    }
+}
+
+impl std::error::Error for CheckFailure {}
+
+/// Runs every check of [`try_check_operator`] with the default options and panics with the failures.
+///
+/// This is the one call an operator's tests make. It returns the report so tests can print it.
+///
+/// # Panics
+/// When any criterion exceeds the precision's tolerance (see [`dot_test_tolerance`]).
+#[track_caller]
+pub fn check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(op: &L) -> CheckReport {
+    match try_check_operator(op, &CheckOptions::default()) {
+        Ok(r) => r,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn dirty<T: Scalar>(n: usize) -> Vec<T> {
+    let nan = <T::Real as num_traits::Float>::nan();
+    vec![T::from_parts(nan, nan); n]
+}
+
+fn rel_diff<T: Scalar>(a: &[T], b: &[T], scale: f64) -> f64 {
+    let d: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(&u, &v)| (u.to_c64() - v.to_c64()).norm_sqr())
+        .sum::<f64>()
+        .sqrt();
+    if d == 0.0 {
+        0.0
+    } else if d.is_nan() {
+        f64::INFINITY
+    } else {
+        d / scale.max(f64::MIN_POSITIVE)
+    }
+}
+
+/// Checks that `op` is a linear operator with an exact adjoint, within the precision's tolerance:
+///
+/// 1. dot test `|<Ax,y> - <x,A^H y>| <= rtol ||A|| ||x|| ||y||` on `trials` random pairs;
+/// 2. linearity `A(a x + b z) = a A x + b A z`;
+/// 3. a rerun with NaN-filled scratch and output buffers gives the same result (no reads of
+///    uninitialised scratch, every output written), as do the allocating wrappers;
+/// 4. every output is finite;
+/// 5. for small operators, the materialised `A^H` equals the conjugate transpose of the materialised
+///    `A` entrywise, and `A x` equals the dense product.
+pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
+    op: &L,
+    options: &CheckOptions,
+) -> Result<CheckReport, CheckFailure> {
+    let rtol = options.rtol.unwrap_or_else(dot_test_tolerance::<T>);
+    let norm = opnorm(op, &options.opnorm);
+    let mut rng = seeded_rng(options.seed);
+    let (n, m) = (op.domain().len(), op.range().len());
+    let mut failures = Vec::new();
+
+    let dot_error = (0..options.trials.max(1))
+        .map(|_| dot_test_with_norm(op, norm.norm, &mut rng))
+        .fold(0.0, f64::max);
+    if dot_error.is_nan() || dot_error > rtol {
+        failures.push(format!("dot test error {dot_error:.3e} > {rtol:.1e}"));
+    }
+
+    let x: Vec<T> = random_vector(n, &mut rng);
+    let z: Vec<T> = random_vector(n, &mut rng);
+    let y: Vec<T> = random_vector(m, &mut rng);
+    let (a, b): (T, T) = (random_scalar(&mut rng), random_scalar(&mut rng));
+    let mut scratch = vec![T::zero(); op.scratch_len()];
+    let mut ax = vec![T::zero(); m];
+    let mut az = vec![T::zero(); m];
+    let mut comb = vec![T::zero(); m];
+    op.apply(&mut ax, &x, &mut scratch);
+    op.apply(&mut az, &z, &mut scratch);
+    let xz: Vec<T> = x.iter().zip(&z).map(|(&u, &v)| a * u + b * v).collect();
+    op.apply(&mut comb, &xz, &mut scratch);
+    let expect: Vec<T> = ax.iter().zip(&az).map(|(&u, &v)| a * u + b * v).collect();
+    let lin_scale = norm.norm
+        * (a.modulus().to_f64_lossy() * norm_f64(&x) + b.modulus().to_f64_lossy() * norm_f64(&z));
+    let linearity_error = rel_diff(&comb, &expect, lin_scale);
+    if linearity_error > rtol {
+        failures.push(format!(
+            "linearity error {linearity_error:.3e} > {rtol:.1e}"
+        ));
+    }
+
+    let mut aty = vec![T::zero(); n];
+    op.apply_adjoint(&mut aty, &y, &mut scratch);
+    if !ax.iter().chain(&aty).all(|v| v.is_finite_value()) {
+        failures.push("non-finite output for finite input".to_string());
+    }
+    let mut dirty_scratch = dirty::<T>(op.scratch_len());
+    let mut ax2 = dirty::<T>(m);
+    let mut aty2 = dirty::<T>(n);
+    op.apply(&mut ax2, &x, &mut dirty_scratch);
+    op.apply_adjoint(&mut aty2, &y, &mut dirty_scratch);
+    let fwd_scale = norm.norm * norm_f64(&x);
+    let adj_scale = norm.norm * norm_f64(&y);
+    let rerun_error = [
+        rel_diff(&ax, &ax2, fwd_scale),
+        rel_diff(&aty, &aty2, adj_scale),
+        rel_diff(&ax, &op.apply_alloc(&x), fwd_scale),
+        rel_diff(&aty, &op.apply_adjoint_alloc(&y), adj_scale),
+    ]
+    .into_iter()
+    .fold(0.0, f64::max);
+    if rerun_error > rtol {
+        failures.push(format!(
+            "rerun with dirty scratch/output or allocating wrapper differs by {rerun_error:.3e}"
+        ));
+    }
+
+    let dense_error = (n.saturating_mul(m) <= options.dense_limit).then(|| {
+        let fwd = to_dense_row_major(op, false); // m x n
+        let adj = to_dense_row_major(op, true); // n x m
+        let mut worst: f64 = 0.0;
+        for i in 0..m {
+            for j in 0..n {
+                let d = (adj[j * m + i].to_c64() - fwd[i * n + j].to_c64().conj()).norm();
+                worst = worst.max(if d.is_nan() { f64::INFINITY } else { d });
+            }
+        }
+        let dense_ax: Vec<T> = (0..m)
+            .map(|i| (0..n).map(|j| fwd[i * n + j] * x[j]).sum())
+            .collect();
+        let prod = rel_diff(&dense_ax, &ax, fwd_scale);
+        let entry = if worst == 0.0 {
+            0.0
+        } else {
+            worst / norm.norm.max(f64::MIN_POSITIVE)
+        };
+        entry.max(prod)
+    });
+    if let Some(e) = dense_error {
+        if e > rtol {
+            failures.push(format!(
+                "dense adjoint/product mismatch {e:.3e} > {rtol:.1e}"
+            ));
+        }
+    }
+
+    let report = CheckReport {
+        name: op.name(),
+        domain: op.domain().clone(),
+        range: op.range().clone(),
+        precision: T::NAME,
+        rtol,
+        dot_error,
+        linearity_error,
+        rerun_error,
+        dense_error,
+        opnorm: norm,
+    };
+    if failures.is_empty() {
+        Ok(report)
+    } else {
+        Err(CheckFailure { report, failures })
+    }
+}

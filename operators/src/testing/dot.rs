@@ -1,0 +1,56 @@
+use crate::scalar::{inner_c64, norm_f64};
+use crate::testing::{opnorm, random_vector, OpNormParams};
+use crate::{LinearOperator, RealScalar, Scalar};
+
+/// The dot-test tolerance of a precision: about `1e-12` for f64 and `1e-5` for f32.
+///
+/// Rounding inside an operator with `c` floating-point operations on each output's path perturbs
+/// `<A x, y>` by at most about `c eps ||A|| ||x|| ||y||`. FFT-based operators have
+/// `c ~ 2 log2 N <= 60` at test sizes and composition trees stack a few of them, so the tolerance
+/// allows `c ~ 4500` in f64 (`eps = 2.2e-16`) and `c ~ 80` in f32 (`eps = 1.2e-7`); a wrong adjoint
+/// (a missing conjugate, an off-by-one boundary) gives an `O(1)` error instead.
+pub fn dot_test_tolerance<T: Scalar>() -> f64 {
+    T::Real::DOT_TEST_RTOL
+}
+
+/// The normalised dot-test error `|<A x, y> - <x, A^H y>| / (||A|| ||x|| ||y||)` for random `x`, `y`
+/// (complex for complex operators), with `||A||` from [`opnorm`].
+///
+/// Inner products `<u, v> = sum conj(u_i) v_i` are accumulated in double precision so that the figure
+/// measures the operator, not the test. Returns 0 for the zero operator when both sides vanish.
+pub fn dot_test<T, L, R>(op: &L, rng: &mut R) -> f64
+where
+    T: Scalar,
+    L: LinearOperator<T> + ?Sized,
+    R: rand::Rng + ?Sized,
+{
+    let norm = opnorm(op, &OpNormParams::default()).norm;
+    dot_test_with_norm(op, norm, rng)
+}
+
+/// [`dot_test`] with a known (or estimated) operator norm.
+pub fn dot_test_with_norm<T, L, R>(op: &L, norm: f64, rng: &mut R) -> f64
+where
+    T: Scalar,
+    L: LinearOperator<T> + ?Sized,
+    R: rand::Rng + ?Sized,
+{
+    let x: Vec<T> = random_vector(op.domain().len(), rng);
+    let y: Vec<T> = random_vector(op.range().len(), rng);
+    let mut scratch = vec![T::zero(); op.scratch_len()];
+    let mut ax = vec![T::zero(); op.range().len()];
+    let mut ahy = vec![T::zero(); op.domain().len()];
+    op.apply(&mut ax, &x, &mut scratch);
+    op.apply_adjoint(&mut ahy, &y, &mut scratch);
+    let lhs = inner_c64(&y, &ax); // <A x, y> = y^H A x
+    let rhs = inner_c64(&ahy, &x); // <x, A^H y> = (A^H y)^H x
+    let diff = (lhs - rhs).norm();
+    let scale = norm * norm_f64(&x) * norm_f64(&y);
+    if diff == 0.0 {
+        0.0
+    } else if scale > 0.0 {
+        diff / scale
+    } else {
+        f64::INFINITY
+    }
+}

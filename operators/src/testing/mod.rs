@@ -1,0 +1,24 @@
+//! Verification kit for operators: dot tests, full operator checks, operator norms, dense
+//! materialisation and proptest strategies for random composition trees.
+//!
+//! Every built-in operator is checked with these tools, and so can any user's new embodiment:
+//!
+//! ```
+//! use operators::{testing::check_operator, transforms::FiniteDifference, transforms::Boundary};
+//! let d = FiniteDifference::new([16, 12], 1, Boundary::Neumann).unwrap();
+//! let report = check_operator::<f64, _>(&d);
+//! assert!(report.dot_error < 1e-12);
+//! ```
+
+mod check;
+mod dense;
+mod dot;
+mod opnorm;
+mod random;
+pub mod strategies;
+
+pub use check::{check_operator, try_check_operator, CheckFailure, CheckOptions, CheckReport};
+pub use dense::{to_dense, to_dense_row_major};
+pub use dot::{dot_test, dot_test_tolerance, dot_test_with_norm};
+pub use opnorm::{opnorm, OpNorm, OpNormParams};
+pub use random::{random_scalar, random_vector, seeded_rng, TestRng};

@@ -1,0 +1,198 @@
+//! The lazy algebra: every composite passes `check_operator` in all four precisions, equals the
+//! product/sum/stack of the dense matrices of its parts, and rejects mismatched shapes by name.
+
+use std::sync::Arc;
+
+use faer::Mat;
+use num_complex::Complex;
+use operators::algebra::*;
+use operators::testing::{check_operator, random_vector, seeded_rng, to_dense};
+use operators::transforms::{Boundary, FiniteDifference, Gradient};
+use operators::{OperatorError, Scalar, Shape, SharedOperator};
+
+fn dense_op<T: Scalar + faer::traits::ComplexField>(
+    rows: usize,
+    cols: usize,
+    seed: u64,
+) -> SharedOperator<T> {
+    let data: Vec<T> = random_vector(rows * cols, &mut seeded_rng(seed));
+    Arc::new(Dense::from_row_major(rows, cols, &data).unwrap())
+}
+
+fn composites<T: Scalar + faer::traits::ComplexField>() -> Vec<SharedOperator<T>> {
+    let a = dense_op::<T>(5, 7, 1);
+    let b = dense_op::<T>(7, 4, 2);
+    let c = dense_op::<T>(5, 7, 3);
+    let d =
+        Arc::new(FiniteDifference::new([3, 4], 1, Boundary::Neumann).unwrap()) as SharedOperator<T>;
+    let diag: Vec<T> = random_vector(12, &mut seeded_rng(4));
+    vec![
+        Arc::new(Compose::new(a.clone(), b.clone()).unwrap()),
+        Arc::new(Sum::new(vec![a.clone(), c.clone()]).unwrap()),
+        Arc::new(Scaled::new(T::from_c64(Complex::new(0.5, -2.0)), a.clone())),
+        Arc::new(Adjoint::new(a.clone())),
+        Arc::new(BlockDiag::new(vec![a.clone(), b.clone(), d.clone()]).unwrap()),
+        Arc::new(VStack::new(vec![a.clone(), c.clone()]).unwrap()),
+        Arc::new(HStack::new(vec![a.clone(), c.clone(), dense_op::<T>(5, 2, 5)]).unwrap()),
+        Arc::new(Identity::new([3, 4])),
+        Arc::new(Zero::new([3, 4], [5])),
+        Arc::new(Diagonal::new(diag, [3, 4]).unwrap()),
+        Arc::new(Mask::new((0..12).map(|i| i % 3 != 0).collect(), [3, 4]).unwrap()),
+        Arc::new(Restriction::new([3, 4], vec![0, 5, 5, 11, 2]).unwrap()),
+        Arc::new(Reshape::new([3, 4], [2, 6]).unwrap()),
+        Arc::new(Kronecker::new(a.clone(), d.clone())),
+        Arc::new(Kronecker::new(
+            b,
+            Arc::new(Gradient::new([2, 3], Boundary::Periodic).unwrap()),
+        )),
+        a,
+    ]
+}
+
+fn check_all<T: Scalar + faer::traits::ComplexField>() {
+    for op in composites::<T>() {
+        let r = check_operator(&*op);
+        assert!(
+            r.dense_error.is_some(),
+            "{} should be small enough to materialise",
+            r.name
+        );
+    }
+}
+
+#[test]
+fn composites_pass_check_operator_f32() {
+    check_all::<f32>();
+}
+#[test]
+fn composites_pass_check_operator_f64() {
+    check_all::<f64>();
+}
+#[test]
+fn composites_pass_check_operator_c32() {
+    check_all::<Complex<f32>>();
+}
+#[test]
+fn composites_pass_check_operator_c64() {
+    check_all::<Complex<f64>>();
+}
+
+fn max_diff(a: &Mat<Complex<f64>>, b: &Mat<Complex<f64>>) -> f64 {
+    assert_eq!((a.nrows(), a.ncols()), (b.nrows(), b.ncols()));
+    let mut m: f64 = 0.0;
+    for i in 0..a.nrows() {
+        for j in 0..a.ncols() {
+            m = m.max((a[(i, j)] - b[(i, j)]).norm());
+        }
+    }
+    m
+}
+
+fn kron(a: &Mat<Complex<f64>>, b: &Mat<Complex<f64>>) -> Mat<Complex<f64>> {
+    Mat::from_fn(a.nrows() * b.nrows(), a.ncols() * b.ncols(), |i, j| {
+        a[(i / b.nrows(), j / b.ncols())] * b[(i % b.nrows(), j % b.ncols())]
+    })
+}
+
+#[test]
+fn composites_equal_the_algebra_of_their_dense_matrices() {
+    type C = Complex<f64>;
+    let a = dense_op::<C>(5, 7, 1);
+    let b = dense_op::<C>(7, 4, 2);
+    let c = dense_op::<C>(5, 7, 3);
+    let (da, db, dc) = (to_dense(&*a), to_dense(&*b), to_dense(&*c));
+    let alpha = C::new(0.3, -1.1);
+
+    let compose = to_dense(&Compose::new(a.clone(), b.clone()).unwrap());
+    assert!(max_diff(&compose, &(&da * &db)) < 1e-13);
+    let sum = to_dense(&Sum::new(vec![a.clone(), c.clone()]).unwrap());
+    assert!(max_diff(&sum, &(&da + &dc)) < 1e-13);
+    let scaled = to_dense(&Scaled::new(alpha, a.clone()));
+    assert!(max_diff(&scaled, &Mat::from_fn(5, 7, |i, j| alpha * da[(i, j)])) < 1e-13);
+    let adj = to_dense(&Adjoint::new(a.clone()));
+    assert!(max_diff(&adj, &da.adjoint().to_owned()) < 1e-13);
+    let kr = to_dense(&Kronecker::new(a.clone(), b.clone()));
+    assert!(max_diff(&kr, &kron(&da, &db)) < 1e-12);
+
+    let bd = to_dense(&BlockDiag::new(vec![a.clone(), b.clone()]).unwrap());
+    let expect = Mat::from_fn(12, 11, |i, j| match (i < 5, j < 7) {
+        (true, true) => da[(i, j)],
+        (false, false) => db[(i - 5, j - 7)],
+        _ => C::new(0.0, 0.0),
+    });
+    assert!(max_diff(&bd, &expect) < 1e-13);
+    let vs = to_dense(&VStack::new(vec![a.clone(), c.clone()]).unwrap());
+    let expect = Mat::from_fn(
+        10,
+        7,
+        |i, j| if i < 5 { da[(i, j)] } else { dc[(i - 5, j)] },
+    );
+    assert!(max_diff(&vs, &expect) < 1e-13);
+    let hs = to_dense(&HStack::new(vec![a, c]).unwrap());
+    let expect = Mat::from_fn(
+        5,
+        14,
+        |i, j| if j < 7 { da[(i, j)] } else { dc[(i, j - 7)] },
+    );
+    assert!(max_diff(&hs, &expect) < 1e-13);
+}
+
+#[test]
+fn stacked_shapes_keep_structure_when_parts_agree() {
+    let g: SharedOperator<f64> = Arc::new(Identity::new([4, 5]));
+    let bd = BlockDiag::new(vec![g.clone(), g.clone(), g.clone()]).unwrap();
+    assert_eq!(operators::LinearOperator::domain(&bd).dims(), &[3, 4, 5]);
+    let vs = VStack::new(vec![g.clone(), g.clone()]).unwrap();
+    assert_eq!(operators::LinearOperator::range(&vs).dims(), &[2, 4, 5]);
+    let mixed = BlockDiag::new(vec![g, Arc::new(Identity::new([3]))]).unwrap();
+    assert_eq!(operators::LinearOperator::domain(&mixed).dims(), &[23]);
+}
+
+fn assert_names_both(err: OperatorError, a: &str, b: &str) {
+    let msg = err.to_string();
+    assert!(
+        msg.contains(a) && msg.contains(b),
+        "{msg} should name {a} and {b}"
+    );
+}
+
+#[test]
+fn mismatched_shapes_are_errors_naming_both_shapes() {
+    let a = dense_op::<f64>(5, 7, 1);
+    let b = dense_op::<f64>(6, 4, 2);
+    assert_names_both(
+        Compose::new(a.clone(), b.clone()).unwrap_err(),
+        "[6]",
+        "[7]",
+    );
+    assert_names_both(
+        Sum::new(vec![a.clone(), b.clone()]).unwrap_err(),
+        "[7]",
+        "[4]",
+    );
+    assert_names_both(
+        VStack::new(vec![a.clone(), b.clone()]).unwrap_err(),
+        "[7]",
+        "[4]",
+    );
+    assert_names_both(
+        HStack::new(vec![a.clone(), b.clone()]).unwrap_err(),
+        "[5]",
+        "[6]",
+    );
+    assert_names_both(
+        Diagonal::new(vec![1.0; 5], [2, 3]).unwrap_err(),
+        "[5]",
+        "[2, 3]",
+    );
+    assert_names_both(
+        Mask::new(vec![true; 5], [2, 3]).unwrap_err(),
+        "[5]",
+        "[2, 3]",
+    );
+    assert_names_both(Reshape::new([2, 3], [7]).unwrap_err(), "[2, 3]", "[7]");
+    assert!(Restriction::new([2, 3], vec![6]).is_err());
+    assert!(BlockDiag::<f64>::new(vec![]).is_err());
+    assert!(Dense::<f64>::from_row_major(2, 3, &[1.0; 5]).is_err());
+    let _ = Shape::new([1]);
+}

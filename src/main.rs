@@ -1,1 +1,49 @@
-fn main() {}
+//! The `clip` command-line tool.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "clip",
+    version,
+    about = "Compact light-field photography and matrix-free inverse problems"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Dot-test every built-in operator at representative sizes and print a table; exits non-zero
+    /// if any operator fails.
+    Verify {
+        /// Use small sizes (fast; what the test suite runs).
+        #[arg(long)]
+        small: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Verify { small } => match clip::verify::verify_builtin(small) {
+            Ok(rows) => {
+                print!("{}", clip::verify::format_table(&rows));
+                let failed = rows.iter().filter(|r| !r.passed()).count();
+                println!("{} operators checked, {} failed", rows.len(), failed);
+                if failed == 0 {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::FAILURE
+                }
+            }
+            Err(e) => {
+                eprintln!("error: could not build the operator catalogue: {e}");
+                ExitCode::from(2)
+            }
+        },
+    }
+}

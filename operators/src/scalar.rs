@@ -109,7 +109,7 @@ pub trait RealScalar:
 }
 
 macro_rules! real_scalar {
-    ($t:ty, $name:literal, $rtol:expr) => {
+    ($t:ty, $name:literal, $cname:literal, $rtol:expr) => {
         impl Scalar for $t {
             type Real = $t;
             const IS_COMPLEX: bool = false;
@@ -170,7 +170,7 @@ macro_rules! real_scalar {
         impl Scalar for Complex<$t> {
             type Real = $t;
             const IS_COMPLEX: bool = true;
-            const NAME: &'static str = concat!("c", $name);
+            const NAME: &'static str = $cname;
             #[inline(always)]
             fn from_real(re: $t) -> Self {
                 Complex::new(re, 0.0)
@@ -219,8 +219,8 @@ macro_rules! real_scalar {
 // per-entry relative errors). FFT-based operators have `c ~ 2 log2(N) <= 60` at the sizes we test and
 // composition trees stack a few of them, so the tolerance allows `c ~ 4500` in f64 (1e-12) and
 // `c ~ 80` in f32 (1e-5): both far below the `O(1)` error of a wrong adjoint.
-real_scalar!(f32, "f32", 1e-5);
-real_scalar!(f64, "f64", 1e-12);
+real_scalar!(f32, "f32", "c32", 1e-5);
+real_scalar!(f64, "f64", "c64", 1e-12);
 
 /// Fills `out` with `alpha * x + out` (the BLAS `axpy`).
 #[inline]

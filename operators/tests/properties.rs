@@ -16,7 +16,11 @@ fn config() -> ProptestConfig {
     }
 }
 
-fn tree_passes<T: Scalar>(shape: &operators::Shape, spec: &operators::testing::strategies::TreeSpec, seed: u64) -> Result<(), TestCaseError> {
+fn tree_passes<T: Scalar>(
+    shape: &operators::Shape,
+    spec: &operators::testing::strategies::TreeSpec,
+    seed: u64,
+) -> Result<(), TestCaseError> {
     let op = build_tree::<T>(spec, shape);
     let err = dot_test(&*op, &mut seeded_rng(seed));
     prop_assert!(

@@ -10,7 +10,10 @@ use operators::{LinearOperator, Scalar, Shape};
 type C64 = Complex<f64>;
 
 fn max_abs_diff<T: Scalar>(a: &[T], b: &[T]) -> f64 {
-    a.iter().zip(b).map(|(&u, &v)| (u.to_c64() - v.to_c64()).norm()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(&u, &v)| (u.to_c64() - v.to_c64()).norm())
+        .fold(0.0, f64::max)
 }
 
 /// Naive N-d DFT along `axes`: `sum_n x[n] exp(sign 2 pi i sum_a k_a n_a / N_a)`.
@@ -66,7 +69,10 @@ fn fft_matches_the_naive_dft_on_chosen_axes() {
         assert!(max_abs_diff(&back, &naive_dft(&x, &dims, &axes, 1.0)) < 1e-11);
         let u = Fft::<f64>::new(dims.clone(), &axes, FftNorm::Unitary).unwrap();
         let round = u.apply_adjoint_alloc(&u.apply_alloc(&x));
-        assert!(max_abs_diff(&round, &x) < 1e-13, "unitary round trip {dims:?}");
+        assert!(
+            max_abs_diff(&round, &x) < 1e-13,
+            "unitary round trip {dims:?}"
+        );
         check_operator(&f);
         check_operator(&u);
         check_operator(&Fft::<f32>::new(dims.clone(), &axes, FftNorm::Unitary).unwrap());
@@ -79,7 +85,13 @@ fn fft_matches_the_naive_dft_on_chosen_axes() {
 }
 
 /// Direct `y[i] = sum_j h[j] x[i + c - j]` (zero outside, or periodic).
-fn direct_conv<T: Scalar>(x: &[T], dims: &[usize], h: &[T], kd: &[usize], circular: bool) -> Vec<T> {
+fn direct_conv<T: Scalar>(
+    x: &[T],
+    dims: &[usize],
+    h: &[T],
+    kd: &[usize],
+    circular: bool,
+) -> Vec<T> {
     let xs = Shape::new(dims.to_vec());
     let ks = Shape::new(kd.to_vec());
     let nd = dims.len();
@@ -96,7 +108,7 @@ fn direct_conv<T: Scalar>(x: &[T], dims: &[usize], h: &[T], kd: &[usize], circul
         .map(|i| {
             let ii = unravel(i, dims);
             let mut acc = T::zero();
-            for j in 0..ks.len() {
+            for (j, &hj) in h.iter().enumerate() {
                 let jj = unravel(j, kd);
                 let mut pos = 0usize;
                 let mut inside = true;
@@ -110,7 +122,7 @@ fn direct_conv<T: Scalar>(x: &[T], dims: &[usize], h: &[T], kd: &[usize], circul
                     pos += p.max(0) as usize * xstr[a];
                 }
                 if inside {
-                    acc += h[j] * x[pos];
+                    acc += hj * x[pos];
                 }
             }
             acc
@@ -123,7 +135,11 @@ fn conv_case<T: Scalar>(dims: &[usize], kd: &[usize], seed: u64, tol: f64) {
     let x: Vec<T> = random_vector(dims.iter().product(), &mut rng);
     let h: Vec<T> = random_vector(kd.iter().product(), &mut rng);
     for circular in [false, true] {
-        let mode = if circular { ConvMode::Circular } else { ConvMode::Same };
+        let mode = if circular {
+            ConvMode::Circular
+        } else {
+            ConvMode::Same
+        };
         let op = Convolution::new(dims.to_vec(), &h, kd.to_vec(), mode).unwrap();
         let got = op.apply_alloc(&x);
         let expect = direct_conv(&x, dims, &h, kd, circular);
@@ -150,7 +166,10 @@ fn convolution_rejects_bad_kernels() {
     assert!(Convolution::<f64>::new([8, 8], &[1.0; 9], [3, 3, 1], ConvMode::Same).is_err());
     assert!(Convolution::<f64>::new([8, 8], &[1.0; 8], [3, 3], ConvMode::Same).is_err());
     assert!(Convolution::<f64>::new([8, 8], &[f64::NAN; 9], [3, 3], ConvMode::Same).is_err());
-    assert!(Convolution::<f64>::with_centre([8, 8], &[1.0; 9], [3, 3], vec![3, 0], ConvMode::Same).is_err());
+    assert!(
+        Convolution::<f64>::with_centre([8, 8], &[1.0; 9], [3, 3], vec![3, 0], ConvMode::Same)
+            .is_err()
+    );
 }
 
 #[test]
@@ -170,7 +189,12 @@ fn finite_differences_follow_their_formulas() {
     let x = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0];
     let d = FiniteDifference::new([3, 2], 0, Boundary::Neumann).unwrap();
     assert_eq!(d.apply_alloc(&x), vec![3.0, 6.0, 12.0, 24.0, 0.0, 0.0]);
-    for b in [Boundary::Valid, Boundary::Neumann, Boundary::Periodic, Boundary::Dirichlet] {
+    for b in [
+        Boundary::Valid,
+        Boundary::Neumann,
+        Boundary::Periodic,
+        Boundary::Dirichlet,
+    ] {
         for dims in [vec![7], vec![1], vec![6, 5], vec![3, 4, 5], vec![2, 1, 3]] {
             for axis in 0..dims.len() {
                 if b == Boundary::Valid && dims[axis] < 2 {
@@ -228,7 +252,11 @@ fn pywt_cases() -> Vec<PywtCase> {
         assert_eq!(f[0], "case");
         let dims: Vec<usize> = f[3..].iter().map(|d| d.parse().unwrap()).collect();
         let n: usize = dims.iter().product();
-        let mut take = || (0..n).map(|_| lines.next().unwrap().parse::<f64>().unwrap()).collect::<Vec<_>>();
+        let mut take = || {
+            (0..n)
+                .map(|_| lines.next().unwrap().parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        };
         let input = take();
         let coeffs = take();
         cases.push(PywtCase {
@@ -250,11 +278,24 @@ fn wavelets_match_pywavelets_periodization() {
         let w = WaveletTransform::<f64>::new(c.dims.clone(), c.wavelet, c.levels).unwrap();
         let got = w.apply_alloc(&c.input);
         // sym4 uses coefficients refined past PyWavelets' 8e-13-accurate table
-        let tol = if c.wavelet == Wavelet::Sym4 { 2e-11 } else { 1e-12 };
+        let tol = if c.wavelet == Wavelet::Sym4 {
+            2e-11
+        } else {
+            1e-12
+        };
         let err = max_abs_diff(&got, &c.coeffs);
-        assert!(err < tol, "{} {:?} level {}: {err:e}", c.wavelet, c.dims, c.levels);
+        assert!(
+            err < tol,
+            "{} {:?} level {}: {err:e}",
+            c.wavelet,
+            c.dims,
+            c.levels
+        );
         let back = w.apply_adjoint_alloc(&c.coeffs);
-        assert!(max_abs_diff(&back, &c.input) < tol, "pywt waverec equivalent");
+        assert!(
+            max_abs_diff(&back, &c.input) < tol,
+            "pywt waverec equivalent"
+        );
     }
 }
 
@@ -262,7 +303,12 @@ fn wavelets_match_pywavelets_periodization() {
 fn wavelets_reconstruct_perfectly_in_1d_2d_3d() {
     let mut rng = seeded_rng(11);
     for w in Wavelet::ALL {
-        for (dims, levels) in [(vec![64], 5), (vec![64, 32], 4), (vec![16, 8, 32], 3), (vec![2, 2], 1)] {
+        for (dims, levels) in [
+            (vec![64], 5),
+            (vec![64, 32], 4),
+            (vec![16, 8, 32], 3),
+            (vec![2, 2], 1),
+        ] {
             let op = WaveletTransform::<f64>::new(dims.clone(), w, levels).unwrap();
             let x: Vec<f64> = random_vector(dims.iter().product(), &mut rng);
             let c = op.apply_alloc(&x);
@@ -273,7 +319,9 @@ fn wavelets_reconstruct_perfectly_in_1d_2d_3d() {
             let e = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>();
             assert!((e(&c) - e(&x)).abs() < 1e-12 * e(&x));
             check_operator(&op);
-            check_operator(&WaveletTransform::<Complex<f32>>::new(dims.clone(), w, levels).unwrap());
+            check_operator(
+                &WaveletTransform::<Complex<f32>>::new(dims.clone(), w, levels).unwrap(),
+            );
         }
     }
     assert!(WaveletTransform::<f64>::new([12, 8], Wavelet::Db4, 3).is_err());

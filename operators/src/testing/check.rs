@@ -64,7 +64,7 @@ pub struct CheckReport {
     pub opnorm: OpNorm,
 }
 
-/// A failed check: the report and what was out of tolerance.
+/// A failed check: the report and what was out of tolerance (large, but only built on failure).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CheckFailure {
     /// Everything that was measured.
@@ -133,6 +133,7 @@ fn rel_diff<T: Scalar>(a: &[T], b: &[T], scale: f64) -> f64 {
 /// 4. every output is finite;
 /// 5. for small operators, the materialised `A^H` equals the conjugate transpose of the materialised
 ///    `A` entrywise, and `A x` equals the dense product.
+#[allow(clippy::result_large_err)]
 pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
     op: &L,
     options: &CheckOptions,

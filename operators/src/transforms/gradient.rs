@@ -126,6 +126,8 @@ impl Divergence {
     }
 }
 
+// Divergence maps the gradient's range back to its domain, so the getters swap on purpose.
+#[allow(clippy::misnamed_getters)]
 impl<T: Scalar> LinearOperator<T> for Divergence {
     fn domain(&self) -> &Shape {
         &self.gradient.range

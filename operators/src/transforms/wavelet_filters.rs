@@ -23,7 +23,10 @@ pub enum Wavelet {
     Sym4,
 }
 
-const HAAR: [f64; 2] = [0.7071067811865476, 0.7071067811865476];
+const HAAR: [f64; 2] = [
+    std::f64::consts::FRAC_1_SQRT_2,
+    std::f64::consts::FRAC_1_SQRT_2,
+];
 const DB2: [f64; 4] = [
     0.48296291314453416,
     0.8365163037378079,

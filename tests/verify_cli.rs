@@ -1,0 +1,51 @@
+//! `clip verify`: every built-in operator passes, and the command line reports it.
+
+use std::process::Command;
+
+#[test]
+fn every_builtin_operator_passes_verification() {
+    let rows = clip::verify::verify_builtin(true).expect("catalogue builds");
+    assert!(
+        rows.len() >= 100,
+        "expected the full catalogue in five precisions, got {}",
+        rows.len()
+    );
+    for r in &rows {
+        assert!(
+            r.passed(),
+            "{} ({}) failed: {:?}",
+            r.name,
+            r.precision,
+            r.failures
+        );
+        assert!(r.dot_error <= r.rtol);
+    }
+    for p in ["f32", "f64", "c32", "c64"] {
+        assert!(rows.iter().any(|r| r.precision == p), "no {p} rows");
+    }
+}
+
+#[test]
+fn clip_verify_prints_the_table_and_exits_zero() {
+    let out = Command::new(env!("CARGO_BIN_EXE_clip"))
+        .args(["verify", "--small"])
+        .output()
+        .expect("run clip");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "clip verify failed:\n{text}");
+    assert!(
+        text.contains("dot err")
+            && text.contains("Wavelet(db4, 3 levels)")
+            && text.contains("Fft[0, 1]")
+    );
+    assert!(text.contains(" 0 failed"), "{text}");
+}
+
+#[test]
+fn clip_rejects_unknown_commands() {
+    let out = Command::new(env!("CARGO_BIN_EXE_clip"))
+        .arg("no-such-command")
+        .output()
+        .expect("run clip");
+    assert!(!out.status.success());
+}

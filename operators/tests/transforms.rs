@@ -93,7 +93,6 @@ fn direct_conv<T: Scalar>(
     circular: bool,
 ) -> Vec<T> {
     let xs = Shape::new(dims.to_vec());
-    let ks = Shape::new(kd.to_vec());
     let nd = dims.len();
     let unravel = |mut f: usize, d: &[usize]| -> Vec<isize> {
         let mut idx = vec![0isize; d.len()];

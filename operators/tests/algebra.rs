@@ -196,3 +196,16 @@ fn mismatched_shapes_are_errors_naming_both_shapes() {
     assert!(Dense::<f64>::from_row_major(2, 3, &[1.0; 5]).is_err());
     let _ = Shape::new([1]);
 }
+
+/// Found by the composition-tree property: `D R` with `R` repeating one sample is the zero map, but
+/// its f32 adjoint leaves `O(eps)` residues; the kit normalises a zero norm estimate as 1 instead
+/// of reporting an infinite relative error.
+#[test]
+fn a_composite_that_cancels_to_zero_passes_in_f32() {
+    let r: SharedOperator<Complex<f32>> = Arc::new(Restriction::new([1], vec![0, 0, 0]).unwrap());
+    let d: SharedOperator<Complex<f32>> = Arc::new(Gradient::new([3], Boundary::Neumann).unwrap());
+    let op = Compose::new(d, Arc::new(Scaled::new(Complex::new(0.149, -0.236), r))).unwrap();
+    let report = check_operator(&op);
+    assert_eq!(report.opnorm.norm, 0.0);
+    assert!(report.dot_error <= 1e-5);
+}

@@ -1,6 +1,7 @@
 use std::fmt;
 
 use crate::scalar::norm_f64;
+use crate::testing::dot::normalising_norm;
 use crate::testing::{
     dot_test_tolerance, dot_test_with_norm, opnorm, random_scalar, random_vector, seeded_rng,
     to_dense_row_major, OpNorm, OpNormParams,
@@ -140,6 +141,7 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
 ) -> Result<CheckReport, CheckFailure> {
     let rtol = options.rtol.unwrap_or_else(dot_test_tolerance::<T>);
     let norm = opnorm(op, &options.opnorm);
+    let scale_norm = normalising_norm(norm.norm);
     let mut rng = seeded_rng(options.seed);
     let (n, m) = (op.domain().len(), op.range().len());
     let mut failures = Vec::new();
@@ -164,7 +166,7 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
     let xz: Vec<T> = x.iter().zip(&z).map(|(&u, &v)| a * u + b * v).collect();
     op.apply(&mut comb, &xz, &mut scratch);
     let expect: Vec<T> = ax.iter().zip(&az).map(|(&u, &v)| a * u + b * v).collect();
-    let lin_scale = norm.norm
+    let lin_scale = scale_norm
         * (a.modulus().to_f64_lossy() * norm_f64(&x) + b.modulus().to_f64_lossy() * norm_f64(&z));
     let linearity_error = rel_diff(&comb, &expect, lin_scale);
     if linearity_error > rtol {
@@ -183,8 +185,8 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
     let mut aty2 = dirty::<T>(n);
     op.apply(&mut ax2, &x, &mut dirty_scratch);
     op.apply_adjoint(&mut aty2, &y, &mut dirty_scratch);
-    let fwd_scale = norm.norm * norm_f64(&x);
-    let adj_scale = norm.norm * norm_f64(&y);
+    let fwd_scale = scale_norm * norm_f64(&x);
+    let adj_scale = scale_norm * norm_f64(&y);
     let rerun_error = [
         rel_diff(&ax, &ax2, fwd_scale),
         rel_diff(&aty, &aty2, adj_scale),
@@ -216,7 +218,7 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
         let entry = if worst == 0.0 {
             0.0
         } else {
-            worst / norm.norm.max(f64::MIN_POSITIVE)
+            worst / scale_norm
         };
         entry.max(prod)
     });

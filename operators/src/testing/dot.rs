@@ -17,7 +17,8 @@ pub fn dot_test_tolerance<T: Scalar>() -> f64 {
 /// (complex for complex operators), with `||A||` from [`opnorm`].
 ///
 /// Inner products `<u, v> = sum conj(u_i) v_i` are accumulated in double precision so that the figure
-/// measures the operator, not the test. Returns 0 for the zero operator when both sides vanish.
+/// measures the operator, not the test. Returns 0 when both sides vanish; an operator whose norm
+/// estimate is exactly zero is normalised as if `||A|| = 1`.
 pub fn dot_test<T, L, R>(op: &L, rng: &mut R) -> f64
 where
     T: Scalar,
@@ -26,6 +27,19 @@ where
 {
     let norm = opnorm(op, &OpNormParams::default()).norm;
     dot_test_with_norm(op, norm, rng)
+}
+
+/// The norm used to normalise errors: the estimate, or 1 when it is exactly zero.
+///
+/// A composite can cancel to the zero map (a gradient of a constant-valued restriction, say) while
+/// its parts have norm `O(1)`: rounding then leaves `O(eps)` residues that must not read as an
+/// infinite relative error.
+pub(crate) fn normalising_norm(norm: f64) -> f64 {
+    if norm > 0.0 {
+        norm
+    } else {
+        1.0
+    }
 }
 
 /// [`dot_test`] with a known (or estimated) operator norm.
@@ -45,7 +59,7 @@ where
     let lhs = inner_c64(&y, &ax); // <A x, y> = y^H A x
     let rhs = inner_c64(&ahy, &x); // <x, A^H y> = (A^H y)^H x
     let diff = (lhs - rhs).norm();
-    let scale = norm * norm_f64(&x) * norm_f64(&y);
+    let scale = normalising_norm(norm) * norm_f64(&x) * norm_f64(&y);
     if diff == 0.0 {
         0.0
     } else if scale > 0.0 {

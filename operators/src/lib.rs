@@ -21,6 +21,8 @@
 #![warn(missing_docs)]
 
 pub mod algebra;
+mod batch;
+pub mod embodiments;
 mod error;
 mod operator;
 mod scalar;
@@ -28,6 +30,7 @@ mod shape;
 pub mod testing;
 pub mod transforms;
 
+pub use batch::check_batch_lengths;
 pub use error::OperatorError;
 pub use num_complex::Complex;
 pub use operator::{check_lengths, LinearOperator, SharedOperator};

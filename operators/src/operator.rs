@@ -42,6 +42,30 @@ pub trait LinearOperator<T: Scalar>: Send + Sync + Debug {
         short_type_name(std::any::type_name::<Self>())
     }
 
+    /// Scratch (in `T` units) that [`apply_batch`](Self::apply_batch) and
+    /// [`apply_adjoint_batch`](Self::apply_adjoint_batch) need for `batch` interleaved inputs.
+    ///
+    /// The default covers the bin-by-bin fallback: both transposed copies plus one operator scratch
+    /// per parallel task.
+    fn batch_scratch_len(&self, batch: usize) -> usize {
+        crate::batch::fallback_scratch_len(self.domain(), self.range(), self.scratch_len(), batch)
+    }
+    /// `out = A x` for `batch` inputs at once, stored interleaved with the batch axis innermost:
+    /// element `p` of input `b` is `x[p * batch + b]` and element `q` of result `b` is
+    /// `out[q * batch + b]` (row-major `[..domain, batch]` in, `[..range, batch]` out).
+    ///
+    /// This is how an operator on images acts on every time bin of an `(x, y, t)` cube (see
+    /// [`crate::embodiments::PerTimeBin`]). The default transposes into bin-major scratch, applies the
+    /// operator bin by bin (in parallel) and transposes back; operators whose weights do not depend
+    /// on the bin (projections, shears, diagonals, codes) override it with one pass that runs
+    /// contiguous loops along the batch axis.
+    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        crate::batch::apply_bin_by_bin(self, out, x, batch, scratch, false)
+    }
+    /// `out = A^H y` for `batch` interleaved inputs (layout of [`apply_batch`](Self::apply_batch)).
+    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        crate::batch::apply_bin_by_bin(self, out, y, batch, scratch, true)
+    }
     /// `A x` into a new vector (allocates the output and the scratch).
     fn apply_alloc(&self, x: &[T]) -> Vec<T> {
         let mut out = vec![T::zero(); self.range().len()];
@@ -84,6 +108,15 @@ impl<T: Scalar, L: LinearOperator<T> + ?Sized> LinearOperator<T> for Arc<L> {
     fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         (**self).apply_adjoint(out, y, scratch)
     }
+    fn batch_scratch_len(&self, batch: usize) -> usize {
+        (**self).batch_scratch_len(batch)
+    }
+    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        (**self).apply_batch(out, x, batch, scratch)
+    }
+    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        (**self).apply_adjoint_batch(out, y, batch, scratch)
+    }
     fn name(&self) -> String {
         (**self).name()
     }
@@ -104,6 +137,15 @@ impl<T: Scalar, L: LinearOperator<T> + ?Sized> LinearOperator<T> for &L {
     }
     fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         (**self).apply_adjoint(out, y, scratch)
+    }
+    fn batch_scratch_len(&self, batch: usize) -> usize {
+        (**self).batch_scratch_len(batch)
+    }
+    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        (**self).apply_batch(out, x, batch, scratch)
+    }
+    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        (**self).apply_adjoint_batch(out, y, batch, scratch)
     }
     fn name(&self) -> String {
         (**self).name()

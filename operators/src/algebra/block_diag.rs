@@ -1,4 +1,5 @@
-use super::stacking::{apply_parts_in_parallel, stacked_shape};
+use super::stacking::{apply_parts_in_parallel, parallel_scratch, stacked_shape};
+use crate::batch::check_batch_lengths;
 use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
@@ -43,15 +44,26 @@ impl<T: Scalar> LinearOperator<T> for BlockDiag<T> {
         &self.range
     }
     fn scratch_len(&self) -> usize {
-        self.blocks.iter().map(|b| b.scratch_len()).sum()
+        self.batch_scratch_len(1)
     }
     fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         check_lengths(self, out, x, scratch, false);
-        apply_parts_in_parallel(&self.blocks, out, x, true, scratch, false);
+        apply_parts_in_parallel(&self.blocks, out, x, true, scratch, false, 1);
     }
     fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         check_lengths(self, out, y, scratch, true);
-        apply_parts_in_parallel(&self.blocks, out, y, true, scratch, true);
+        apply_parts_in_parallel(&self.blocks, out, y, true, scratch, true, 1);
+    }
+    fn batch_scratch_len(&self, batch: usize) -> usize {
+        parallel_scratch(&self.blocks, batch)
+    }
+    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, x, batch, scratch, false);
+        apply_parts_in_parallel(&self.blocks, out, x, true, scratch, false, batch);
+    }
+    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, y, batch, scratch, true);
+        apply_parts_in_parallel(&self.blocks, out, y, true, scratch, true, batch);
     }
     fn name(&self) -> String {
         format!(

@@ -1,3 +1,4 @@
+use crate::batch::check_batch_lengths;
 use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
@@ -53,6 +54,25 @@ impl<T: Scalar> LinearOperator<T> for Compose<T> {
         let (mid, rest) = scratch.split_at_mut(self.inner.range().len());
         self.outer.apply_adjoint(mid, y, rest);
         self.inner.apply_adjoint(out, mid, rest);
+    }
+    fn batch_scratch_len(&self, batch: usize) -> usize {
+        self.inner.range().len() * batch
+            + self
+                .outer
+                .batch_scratch_len(batch)
+                .max(self.inner.batch_scratch_len(batch))
+    }
+    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, x, batch, scratch, false);
+        let (mid, rest) = scratch.split_at_mut(self.inner.range().len() * batch);
+        self.inner.apply_batch(mid, x, batch, rest);
+        self.outer.apply_batch(out, mid, batch, rest);
+    }
+    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, y, batch, scratch, true);
+        let (mid, rest) = scratch.split_at_mut(self.inner.range().len() * batch);
+        self.outer.apply_adjoint_batch(mid, y, batch, rest);
+        self.inner.apply_adjoint_batch(out, mid, batch, rest);
     }
     fn name(&self) -> String {
         format!("Compose({}, {})", self.outer.name(), self.inner.name())

@@ -38,6 +38,18 @@ impl<T: Scalar> LinearOperator<T> for Scaled<T> {
         let a = self.alpha.conj();
         out.iter_mut().for_each(|o| *o *= a);
     }
+    fn batch_scratch_len(&self, batch: usize) -> usize {
+        self.op.batch_scratch_len(batch)
+    }
+    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        self.op.apply_batch(out, x, batch, scratch);
+        out.iter_mut().for_each(|o| *o *= self.alpha);
+    }
+    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        self.op.apply_adjoint_batch(out, y, batch, scratch);
+        let a = self.alpha.conj();
+        out.iter_mut().for_each(|o| *o *= a);
+    }
     fn name(&self) -> String {
         format!("Scaled({}, {})", self.alpha, self.op.name())
     }

@@ -24,6 +24,32 @@ fn out_len<T: Scalar>(op: &SharedOperator<T>, adjoint: bool) -> usize {
     in_len(op, !adjoint)
 }
 
+/// Scratch of one part for a batch of `batch` (plain `scratch_len` when `batch == 1`).
+pub(crate) fn part_scratch<T: Scalar>(op: &SharedOperator<T>, batch: usize) -> usize {
+    if batch == 1 {
+        op.scratch_len()
+    } else {
+        op.batch_scratch_len(batch)
+    }
+}
+
+/// Runs one part (or its adjoint) on `batch` interleaved inputs (a plain call when `batch == 1`).
+pub(crate) fn run_part<T: Scalar>(
+    op: &SharedOperator<T>,
+    out: &mut [T],
+    x: &[T],
+    batch: usize,
+    scratch: &mut [T],
+    adjoint: bool,
+) {
+    match (batch == 1, adjoint) {
+        (true, false) => op.apply(out, x, scratch),
+        (true, true) => op.apply_adjoint(out, x, scratch),
+        (false, false) => op.apply_batch(out, x, batch, scratch),
+        (false, true) => op.apply_adjoint_batch(out, x, batch, scratch),
+    }
+}
+
 /// Applies each part (or its adjoint) to its own slice of the output, in parallel.
 ///
 /// `out` is split into consecutive pieces of the parts' output lengths, `scratch` into pieces of their
@@ -37,37 +63,34 @@ pub(crate) fn apply_parts_in_parallel<T: Scalar>(
     split_input: bool,
     scratch: &mut [T],
     adjoint: bool,
+    batch: usize,
 ) {
     if let [op] = ops {
         let x = if split_input {
-            &input[..in_len(op, adjoint)]
+            &input[..in_len(op, adjoint) * batch]
         } else {
             input
         };
-        let s = &mut scratch[..op.scratch_len()];
-        if adjoint {
-            op.apply_adjoint(out, x, s)
-        } else {
-            op.apply(out, x, s)
-        }
+        let s = &mut scratch[..part_scratch(op, batch)];
+        run_part(op, out, x, batch, s, adjoint);
         return;
     }
     if ops.is_empty() {
         return;
     }
     let (left, right) = ops.split_at(ops.len() / 2);
-    let o = left.iter().map(|op| out_len(op, adjoint)).sum();
-    let s = left.iter().map(|op| op.scratch_len()).sum();
+    let o = left.iter().map(|op| out_len(op, adjoint) * batch).sum();
+    let s = left.iter().map(|op| part_scratch(op, batch)).sum();
     let (o1, o2) = out.split_at_mut(o);
     let (s1, s2) = scratch.split_at_mut(s);
     let (x1, x2) = if split_input {
-        input.split_at(left.iter().map(|op| in_len(op, adjoint)).sum())
+        input.split_at(left.iter().map(|op| in_len(op, adjoint) * batch).sum())
     } else {
         (input, input)
     };
     rayon::join(
-        || apply_parts_in_parallel(left, o1, x1, split_input, s1, adjoint),
-        || apply_parts_in_parallel(right, o2, x2, split_input, s2, adjoint),
+        || apply_parts_in_parallel(left, o1, x1, split_input, s1, adjoint, batch),
+        || apply_parts_in_parallel(right, o2, x2, split_input, s2, adjoint, batch),
     );
 }
 
@@ -81,11 +104,12 @@ pub(crate) fn accumulate_parts<T: Scalar>(
     split_input: bool,
     scratch: &mut [T],
     adjoint: bool,
+    batch: usize,
 ) {
     let (partial, rest) = scratch.split_at_mut(out.len());
     let mut offset = 0;
     for (k, op) in ops.iter().enumerate() {
-        let n = in_len(op, adjoint);
+        let n = in_len(op, adjoint) * batch;
         let x = if split_input {
             &input[offset..offset + n]
         } else {
@@ -93,12 +117,8 @@ pub(crate) fn accumulate_parts<T: Scalar>(
         };
         offset += n;
         let target: &mut [T] = if k == 0 { out } else { partial };
-        let s = &mut rest[..op.scratch_len()];
-        if adjoint {
-            op.apply_adjoint(target, x, s)
-        } else {
-            op.apply(target, x, s)
-        }
+        let s = &mut rest[..part_scratch(op, batch)];
+        run_part(op, target, x, batch, s, adjoint);
         if k > 0 {
             for (o, &p) in out.iter_mut().zip(partial.iter()) {
                 *o += p;
@@ -107,8 +127,23 @@ pub(crate) fn accumulate_parts<T: Scalar>(
     }
 }
 
-/// Scratch needed by [`accumulate_parts`]: one output-sized buffer plus the largest part's scratch.
-pub(crate) fn accumulate_scratch<T: Scalar>(ops: &[SharedOperator<T>], out_len: usize) -> usize {
-    let extra = if ops.len() > 1 { out_len } else { 0 };
-    extra + ops.iter().map(|op| op.scratch_len()).max().unwrap_or(0)
+/// Scratch needed by [`accumulate_parts`] for a batch of `batch`: one output-sized buffer plus the
+/// largest part's scratch.
+pub(crate) fn accumulate_scratch<T: Scalar>(
+    ops: &[SharedOperator<T>],
+    out_len: usize,
+    batch: usize,
+) -> usize {
+    let extra = if ops.len() > 1 { out_len * batch } else { 0 };
+    extra
+        + ops
+            .iter()
+            .map(|op| part_scratch(op, batch))
+            .max()
+            .unwrap_or(0)
+}
+
+/// Scratch needed by [`apply_parts_in_parallel`] for a batch of `batch`: every part's own scratch.
+pub(crate) fn parallel_scratch<T: Scalar>(ops: &[SharedOperator<T>], batch: usize) -> usize {
+    ops.iter().map(|op| part_scratch(op, batch)).sum()
 }

@@ -1,4 +1,5 @@
 use super::stacking::{accumulate_parts, accumulate_scratch};
+use crate::batch::check_batch_lengths;
 use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
@@ -42,16 +43,30 @@ impl<T: Scalar> LinearOperator<T> for Sum<T> {
         self.parts[0].range()
     }
     fn scratch_len(&self) -> usize {
-        accumulate_scratch(&self.parts, self.range().len())
-            .max(accumulate_scratch(&self.parts, self.domain().len()))
+        self.batch_scratch_len(1)
     }
     fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         check_lengths(self, out, x, scratch, false);
-        accumulate_parts(&self.parts, out, x, false, scratch, false);
+        accumulate_parts(&self.parts, out, x, false, scratch, false, 1);
     }
     fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         check_lengths(self, out, y, scratch, true);
-        accumulate_parts(&self.parts, out, y, false, scratch, true);
+        accumulate_parts(&self.parts, out, y, false, scratch, true, 1);
+    }
+    fn batch_scratch_len(&self, batch: usize) -> usize {
+        accumulate_scratch(&self.parts, self.range().len(), batch).max(accumulate_scratch(
+            &self.parts,
+            self.domain().len(),
+            batch,
+        ))
+    }
+    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, x, batch, scratch, false);
+        accumulate_parts(&self.parts, out, x, false, scratch, false, batch);
+    }
+    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, y, batch, scratch, true);
+        accumulate_parts(&self.parts, out, y, false, scratch, true, batch);
     }
     fn name(&self) -> String {
         let names: Vec<String> = self.parts.iter().map(|p| p.name()).collect();

@@ -1,6 +1,7 @@
 use super::stacking::{
-    accumulate_parts, accumulate_scratch, apply_parts_in_parallel, stacked_shape,
+    accumulate_parts, accumulate_scratch, apply_parts_in_parallel, parallel_scratch, stacked_shape,
 };
+use crate::batch::check_batch_lengths;
 use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
@@ -41,16 +42,30 @@ impl<T: Scalar> LinearOperator<T> for VStack<T> {
         &self.range
     }
     fn scratch_len(&self) -> usize {
-        let parallel: usize = self.parts.iter().map(|p| p.scratch_len()).sum();
-        parallel.max(accumulate_scratch(&self.parts, self.domain().len()))
+        self.batch_scratch_len(1)
     }
     fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         check_lengths(self, out, x, scratch, false);
-        apply_parts_in_parallel(&self.parts, out, x, false, scratch, false);
+        apply_parts_in_parallel(&self.parts, out, x, false, scratch, false, 1);
     }
     fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         check_lengths(self, out, y, scratch, true);
-        accumulate_parts(&self.parts, out, y, true, scratch, true);
+        accumulate_parts(&self.parts, out, y, true, scratch, true, 1);
+    }
+    fn batch_scratch_len(&self, batch: usize) -> usize {
+        parallel_scratch(&self.parts, batch).max(accumulate_scratch(
+            &self.parts,
+            self.domain().len(),
+            batch,
+        ))
+    }
+    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, x, batch, scratch, false);
+        apply_parts_in_parallel(&self.parts, out, x, false, scratch, false, batch);
+    }
+    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, y, batch, scratch, true);
+        accumulate_parts(&self.parts, out, y, true, scratch, true, batch);
     }
     fn name(&self) -> String {
         format!("VStack[{}]({})", self.parts.len(), self.parts[0].name())

@@ -61,8 +61,59 @@ pub struct CheckReport {
     pub rerun_error: f64,
     /// `max |A^H - (A)^H|` entrywise over `||A||`, when the operator was small enough to materialise.
     pub dense_error: Option<f64>,
+    /// Largest difference between [`LinearOperator::apply_batch`] (and its adjoint) on
+    /// [`BATCH_CHECK_SIZE`] interleaved inputs, run with NaN-filled scratch and output, and the
+    /// bin-by-bin application, relative to `||A||` times the input norm.
+    pub batch_error: f64,
     /// The operator norm estimate used for the normalisation.
     pub opnorm: OpNorm,
+}
+
+/// Batch size of the batched-application check (not a multiple of any chunk width).
+pub const BATCH_CHECK_SIZE: usize = 3;
+
+/// Compares the batched application with bin-by-bin application in both directions.
+fn batch_error<T: Scalar, L: LinearOperator<T> + ?Sized, R: rand::Rng + ?Sized>(
+    op: &L,
+    rng: &mut R,
+    scale_norm: f64,
+) -> f64 {
+    let b = BATCH_CHECK_SIZE;
+    let mut scratch = vec![T::zero(); op.scratch_len()];
+    let mut batch_scratch = dirty::<T>(op.batch_scratch_len(b));
+    let mut worst: f64 = 0.0;
+    for adjoint in [false, true] {
+        let (n_in, n_out) = if adjoint {
+            (op.range().len(), op.domain().len())
+        } else {
+            (op.domain().len(), op.range().len())
+        };
+        let xs: Vec<T> = random_vector(n_in * b, rng);
+        let mut batched = dirty::<T>(n_out * b);
+        if adjoint {
+            op.apply_adjoint_batch(&mut batched, &xs, b, &mut batch_scratch);
+        } else {
+            op.apply_batch(&mut batched, &xs, b, &mut batch_scratch);
+        }
+        let mut single_in = vec![T::zero(); n_in];
+        let mut single_out = vec![T::zero(); n_out];
+        let mut expect = vec![T::zero(); n_out * b];
+        for k in 0..b {
+            for (p, v) in single_in.iter_mut().enumerate() {
+                *v = xs[p * b + k];
+            }
+            if adjoint {
+                op.apply_adjoint(&mut single_out, &single_in, &mut scratch);
+            } else {
+                op.apply(&mut single_out, &single_in, &mut scratch);
+            }
+            for (q, &v) in single_out.iter().enumerate() {
+                expect[q * b + k] = v;
+            }
+        }
+        worst = worst.max(rel_diff(&batched, &expect, scale_norm * norm_f64(&xs)));
+    }
+    worst
 }
 
 /// A failed check: the report and what was out of tolerance (large, but only built on failure).
@@ -133,7 +184,10 @@ fn rel_diff<T: Scalar>(a: &[T], b: &[T], scale: f64) -> f64 {
 ///    uninitialised scratch, every output written), as do the allocating wrappers;
 /// 4. every output is finite;
 /// 5. for small operators, the materialised `A^H` equals the conjugate transpose of the materialised
-///    `A` entrywise, and `A x` equals the dense product.
+///    `A` entrywise, and `A x` equals the dense product;
+/// 6. the batched application ([`LinearOperator::apply_batch`] and its adjoint, batch innermost) of
+///    [`BATCH_CHECK_SIZE`] inputs with NaN-filled scratch and output equals applying the operator to
+///    each input in turn.
 #[allow(clippy::result_large_err)]
 pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
     op: &L,
@@ -230,6 +284,13 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
         }
     }
 
+    let batch_error = batch_error(op, &mut rng, scale_norm);
+    if batch_error > rtol {
+        failures.push(format!(
+            "apply_batch / apply_adjoint_batch differ from bin-by-bin application by {batch_error:.3e}"
+        ));
+    }
+
     let report = CheckReport {
         name: op.name(),
         domain: op.domain().clone(),
@@ -240,6 +301,7 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
         linearity_error,
         rerun_error,
         dense_error,
+        batch_error,
         opnorm: norm,
     };
     if failures.is_empty() {

@@ -17,7 +17,9 @@ mod opnorm;
 mod random;
 pub mod strategies;
 
-pub use check::{check_operator, try_check_operator, CheckFailure, CheckOptions, CheckReport};
+pub use check::{
+    check_operator, try_check_operator, CheckFailure, CheckOptions, CheckReport, BATCH_CHECK_SIZE,
+};
 pub use dense::{to_dense, to_dense_row_major};
 pub use dot::{dot_test, dot_test_tolerance, dot_test_with_norm};
 pub use opnorm::{opnorm, OpNorm, OpNormParams};

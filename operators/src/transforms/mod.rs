@@ -4,7 +4,7 @@ mod convolution;
 mod fft;
 mod finite_difference;
 mod gradient;
-mod layout;
+pub(crate) mod layout;
 mod wavelet;
 mod wavelet_filters;
 

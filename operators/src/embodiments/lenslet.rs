@@ -1,0 +1,215 @@
+//! Cylindrical lenslets imaging onto a 1-D sensor: one lenslet ([`LensletProjection`]) and an array
+//! of lenslets at distinct orientations ([`LensletArray`]), the CLIP/LIFT line-integral model.
+
+use std::marker::PhantomData;
+
+use super::splat_table::SplatTable;
+use crate::batch::check_batch_lengths;
+use crate::operator::check_lengths;
+use crate::{LinearOperator, OperatorError, Scalar, Shape};
+
+/// Orientations `Angle_k` (degrees) of the 7 lenslets of the measured ToF-CLIP / LIFT camera in
+/// `../shared/data`; the line-integral angle is `theta_k = 90 - Angle_k` (see [`measured_thetas_deg`]).
+pub const MEASURED_LENSLET_ANGLES_DEG: [f64; 7] = [45.9, 64.4, 77.5, 90.8, 111.8, 127.7, 138.0];
+
+/// The projection angles `theta_k = 90 - Angle_k` (degrees) of [`MEASURED_LENSLET_ANGLES_DEG`].
+pub fn measured_thetas_deg() -> Vec<f64> {
+    MEASURED_LENSLET_ANGLES_DEG
+        .iter()
+        .map(|a| 90.0 - a)
+        .collect()
+}
+
+/// Which pixels a lenslet sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldOfView {
+    /// Every pixel (corners may project outside the detector when it has fewer than
+    /// `ceil(sqrt(ny^2 + nx^2))` bins).
+    Full,
+    /// Only pixels whose centre lies within `min(ny, nx) / 2` of the image centre (the inscribed
+    /// circle, scikit-image `circle=True`), so every angle sees the same support.
+    InscribedCircle,
+}
+
+/// Number of detector bins that catch every pixel at every angle: `ceil(sqrt(ny^2 + nx^2))`
+/// (scikit-image's padded width for `circle=False`: 177 for a 125 x 125 image).
+pub fn covering_detectors(ny: usize, nx: usize) -> usize {
+    ((ny * ny + nx * nx) as f64).sqrt().ceil() as usize
+}
+
+/// An array of `l` cylindrical lenslets at angles `theta_k` over one `ny x nx` image, each imaging
+/// line integrals onto its own `n_det`-pixel segment of a 1-D sensor (a 7-angle parallel-beam Radon
+/// transform for the measured camera).
+///
+/// Domain `[ny, nx]`, range `[l, n_det]`. With pixel centres `x_j = j - (nx-1)/2`,
+/// `y_i = (ny-1)/2 - i` and `u_k(i, j) = x_j cos(theta_k) + y_i sin(theta_k) + (n_det-1)/2`,
+/// every pixel splats linearly onto the two nearest bins:
+///
+/// ```text
+/// forward  y[k, u] = sum_{i,j} w(u - u_k(i, j)) x[i, j],       w(s) = max(0, 1 - |s|)
+/// adjoint  x[i, j] = sum_k sum_u w(u - u_k(i, j)) y[k, u]       (linear interpolation: back-projection)
+/// ```
+///
+/// The adjoint is the exact transpose of this discretisation (not a rotation by `-theta`). Bins
+/// outside `0..n_det` are dropped; the mass of a pixel whose two bins both lie on the detector is
+/// preserved (`sum_u y[k, u] = sum x` when `n_det >= covering_detectors(ny, nx)`).
+///
+/// On `(x, y, t)` cubes ([`super::PerTimeBin`]) the batched kernels run the same weights along
+/// the contiguous time axis, in L2-sized chunks of 64 bins.
+#[derive(Debug, Clone)]
+pub struct LensletArray<T: Scalar> {
+    table: SplatTable<T::Real>,
+    thetas_deg: Vec<f64>,
+    domain: Shape,
+    range: Shape,
+    _scalar: PhantomData<T>,
+}
+
+impl<T: Scalar> LensletArray<T> {
+    /// Lenslets at `thetas_deg` (degrees, any finite value) over `image = [ny, nx]`, onto `n_det`
+    /// bins each.
+    pub fn new(
+        image: [usize; 2],
+        thetas_deg: &[f64],
+        n_det: usize,
+        fov: FieldOfView,
+    ) -> Result<Self, OperatorError> {
+        let radians: Vec<f64> = thetas_deg.iter().map(|t| t.to_radians()).collect();
+        let table = SplatTable::new(
+            image[0],
+            image[1],
+            n_det,
+            &radians,
+            fov == FieldOfView::InscribedCircle,
+        )?;
+        Ok(LensletArray {
+            table,
+            thetas_deg: thetas_deg.to_vec(),
+            domain: Shape::new(image),
+            range: Shape::new([thetas_deg.len(), n_det]),
+            _scalar: PhantomData,
+        })
+    }
+
+    /// The measured 7-lenslet camera ([`measured_thetas_deg`]) over an `n x n` image onto `n` bins
+    /// per lenslet with the inscribed-circle field of view (the published 125 x 125 geometry).
+    pub fn measured(n: usize) -> Result<Self, OperatorError> {
+        LensletArray::new(
+            [n, n],
+            &measured_thetas_deg(),
+            n,
+            FieldOfView::InscribedCircle,
+        )
+    }
+
+    /// The projection angles, degrees.
+    pub fn thetas_deg(&self) -> &[f64] {
+        &self.thetas_deg
+    }
+}
+
+impl<T: Scalar> LinearOperator<T> for LensletArray<T> {
+    fn domain(&self) -> &Shape {
+        &self.domain
+    }
+    fn range(&self) -> &Shape {
+        &self.range
+    }
+    fn scratch_len(&self) -> usize {
+        self.table.scratch_len(1)
+    }
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, x, scratch, false);
+        self.table.forward(out, x, 1, scratch);
+    }
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, y, scratch, true);
+        self.table.adjoint(out, y, 1, scratch);
+    }
+    fn batch_scratch_len(&self, batch: usize) -> usize {
+        self.table.scratch_len(batch)
+    }
+    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, x, batch, scratch, false);
+        self.table.forward(out, x, batch, scratch);
+    }
+    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, y, batch, scratch, true);
+        self.table.adjoint(out, y, batch, scratch);
+    }
+    fn name(&self) -> String {
+        format!("LensletArray[{}]", self.thetas_deg.len())
+    }
+}
+
+/// One cylindrical lenslet: line integrals of an `ny x nx` image at angle `theta` onto `n_det`
+/// sensor pixels. Domain `[ny, nx]`, range `[n_det]`; the discretisation (linear splatting, exact
+/// transpose) is that of [`LensletArray`] with one angle:
+///
+/// ```text
+/// forward  y[u] = sum_{i,j} w(u - u(i, j)) x[i, j],   adjoint  x[i, j] = sum_u w(u - u(i, j)) y[u]
+/// ```
+#[derive(Debug, Clone)]
+pub struct LensletProjection<T: Scalar> {
+    array: LensletArray<T>,
+    range: Shape,
+}
+
+impl<T: Scalar> LensletProjection<T> {
+    /// A lenslet at `theta_deg` over `image`, onto `n_det` bins.
+    pub fn new(
+        image: [usize; 2],
+        theta_deg: f64,
+        n_det: usize,
+        fov: FieldOfView,
+    ) -> Result<Self, OperatorError> {
+        Ok(LensletProjection {
+            array: LensletArray::new(image, &[theta_deg], n_det, fov)?,
+            range: Shape::vector(n_det),
+        })
+    }
+
+    /// The projection angle, degrees.
+    pub fn theta_deg(&self) -> f64 {
+        self.array.thetas_deg[0]
+    }
+
+    /// The image shape `[ny, nx]`.
+    pub fn image(&self) -> [usize; 2] {
+        self.array.table.image()
+    }
+}
+
+impl<T: Scalar> LinearOperator<T> for LensletProjection<T> {
+    fn domain(&self) -> &Shape {
+        &self.array.domain
+    }
+    fn range(&self) -> &Shape {
+        &self.range
+    }
+    fn scratch_len(&self) -> usize {
+        self.array.scratch_len()
+    }
+    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, x, scratch, false);
+        self.array.table.forward(out, x, 1, scratch);
+    }
+    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        check_lengths(self, out, y, scratch, true);
+        self.array.table.adjoint(out, y, 1, scratch);
+    }
+    fn batch_scratch_len(&self, batch: usize) -> usize {
+        self.array.batch_scratch_len(batch)
+    }
+    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, x, batch, scratch, false);
+        self.array.table.forward(out, x, batch, scratch);
+    }
+    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        check_batch_lengths(self, out, y, batch, scratch, true);
+        self.array.table.adjoint(out, y, batch, scratch);
+    }
+    fn name(&self) -> String {
+        format!("LensletProjection({}deg)", self.theta_deg())
+    }
+}

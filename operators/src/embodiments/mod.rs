@@ -1,0 +1,26 @@
+//! The CLIP camera embodiments as matrix-free operators with exact adjoints, and the
+//! time-of-flight operators on `(x, y, t)` cubes.
+//!
+//! Every CLIP camera measures `f = A' P` of a light field `P = [P_1; ..; P_l]` with
+//! `A' = blockdiag(A_1, .., A_l)`, and with `P_k = B_k(d) h` (a shear of one reference image `h`)
+//! `f = F(d) h`, `F(d) = A' [B_1(d); ..; B_l(d)]` ([`refocus_model`], [`light_field_model`]). The
+//! per-view measurements `A_k` are:
+//!
+//! - [`LensletProjection`] / [`LensletArray`]: cylindrical lenslets, line integrals onto a 1-D sensor;
+//! - [`SinglePixel`] (seeded random binary codes) and [`HadamardPatterns`] (fast Walsh-Hadamard);
+//! - [`Diffuser`]: a wide depth-dependent PSF and a sensor crop ([`caustic_psf`] generates PSFs);
+//! - [`CameraArray`]: cameras recording a few coefficients of overlapping windows.
+//!
+//! The shears are [`BilinearShear`] and [`FourierShear`]; [`ViewGeometry`] turns depth into
+//! disparity. Time of flight: [`PerTimeBin`] (any image operator on every time bin), [`TimeGain`],
+//! [`TemporalResponse`] and [`TimeGate`].
+
+mod lenslet;
+mod per_time_bin;
+mod splat_table;
+
+pub use lenslet::{
+    covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, LensletProjection,
+    MEASURED_LENSLET_ANGLES_DEG,
+};
+pub use per_time_bin::PerTimeBin;

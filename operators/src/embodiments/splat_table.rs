@@ -1,0 +1,363 @@
+//! The discretised line-integral geometry of a set of cylindrical lenslets: which two detector
+//! bins every pixel splats into, with which weights, and the batched forward/adjoint kernels that
+//! [`LensletArray`](super::LensletArray) and [`LensletProjection`](super::LensletProjection) share.
+
+use rayon::prelude::*;
+
+use crate::{OperatorError, RealScalar, Scalar};
+
+/// Calls `$self.$method(args..)`, or its copy `$self.$wide(args..)` compiled with AVX2 and FMA
+/// enabled when the CPU has them (twice the vector width of the x86-64 baseline).
+macro_rules! dispatch {
+    ($self:ident . $method:ident / $wide:ident ( $($arg:expr),* )) => {{
+        #[cfg(target_arch = "x86_64")]
+        let wide = std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma");
+        #[cfg(not(target_arch = "x86_64"))]
+        let wide = false;
+        if wide {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the only precondition of calling a `#[target_feature]` function is that the
+            // CPU supports the enabled features; AVX2 and FMA were detected at run time above.
+            unsafe {
+                $self.$wide($($arg),*)
+            }
+        } else {
+            $self.$method($($arg),*)
+        }
+    }};
+}
+
+/// Width of a batch chunk (time bins per task): the per-task accumulator `l (n_det + 2) x CHUNK`
+/// stays in L2 (7 x 179 x 64 x 8 bytes = 640 KB in f64).
+const CHUNK: usize = 64;
+
+/// How many pixels ahead the forward prefetches its input rows: consecutive pixels of a chunk sit
+/// `batch` elements apart (a new page each for long batches), beyond the hardware prefetchers.
+const PREFETCH_AHEAD: usize = 8;
+
+/// Hints the CPU to bring the cache lines of `data` into L1 (no effect on other targets).
+#[inline(always)]
+fn prefetch<T>(data: &[T]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let bytes = std::mem::size_of_val(data);
+        let base = data.as_ptr() as *const i8;
+        for offset in (0..bytes).step_by(64) {
+            // SAFETY: `_mm_prefetch` needs SSE, which every x86-64 CPU has (it is in the target's
+            // baseline). A prefetch is only a hint: it never faults and never reads into the
+            // program, so any address is sound, and `base + offset` lies inside `data` anyway.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(base.wrapping_add(offset)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = data;
+}
+
+/// Image rows per task of the adjoint.
+const ROWS_PER_TASK: usize = 4;
+
+/// One pixel's contribution to one lenslet: rows `row` and `row + 1` of the guarded detector buffer
+/// (one zero guard bin on each side of every lenslet's `n_det` bins) with weights `w0`, `w1`.
+#[derive(Debug, Clone, Copy)]
+struct Entry<R> {
+    row: u32,
+    w0: R,
+    w1: R,
+}
+
+/// Pixel-driven linear splatting of an `ny x nx` image onto `l` detectors of `n_det` bins.
+///
+/// Pixel `(i, j)` has centre `x = j - (nx - 1)/2`, `y = (ny - 1)/2 - i` (y up). Lenslet `k` integrates
+/// along the direction at angle `theta_k` to the y axis, so the pixel lands at detector coordinate
+/// `u = x cos(theta_k) + y sin(theta_k) + (n_det - 1)/2` and splats `(1 - f)` of its value to bin
+/// `floor(u)` and `f = u - floor(u)` to bin `floor(u) + 1` (bins outside `0..n_det` are dropped).
+/// At `theta = 0` the projection is the column sums (scikit-image `radon`'s convention).
+#[derive(Debug, Clone)]
+pub(crate) struct SplatTable<R> {
+    ny: usize,
+    nx: usize,
+    n_det: usize,
+    lenslets: usize,
+    /// Pixels that contribute to at least one bin (row-major indices).
+    pixels: Vec<u32>,
+    /// `pixels.len() * lenslets` entries, pixel-major.
+    entries: Vec<Entry<R>>,
+    /// Position of every pixel in `pixels`, `u32::MAX` for pixels that contribute nothing.
+    active: Vec<u32>,
+}
+
+impl<R: RealScalar> SplatTable<R> {
+    /// The table of an `ny x nx` image, `n_det` bins, angles `theta` in radians and an optional
+    /// inscribed-circle mask (pixels whose centre lies further than `min(ny, nx)/2` from the centre
+    /// are left out).
+    pub(crate) fn new(
+        ny: usize,
+        nx: usize,
+        n_det: usize,
+        theta: &[f64],
+        circle: bool,
+    ) -> Result<Self, OperatorError> {
+        if ny == 0 || nx == 0 {
+            return Err(OperatorError::invalid(
+                "image shape",
+                format!("[{ny}, {nx}]"),
+                "needs at least one pixel",
+            ));
+        }
+        if n_det == 0 {
+            return Err(OperatorError::invalid(
+                "detectors",
+                0,
+                "needs at least one bin",
+            ));
+        }
+        if theta.is_empty() {
+            return Err(OperatorError::Empty("LensletArray"));
+        }
+        if let Some(t) = theta.iter().find(|t| !t.is_finite()) {
+            return Err(OperatorError::invalid("angle", t, "must be finite"));
+        }
+        let guarded = n_det + 2;
+        if theta.len() * guarded > u32::MAX as usize || ny * nx > u32::MAX as usize {
+            return Err(OperatorError::invalid(
+                "size",
+                format!("{ny} x {nx}, {} x {n_det}", theta.len()),
+                "too large for 32-bit indices",
+            ));
+        }
+        let (cy, cx, cu) = (
+            (ny as f64 - 1.0) / 2.0,
+            (nx as f64 - 1.0) / 2.0,
+            (n_det as f64 - 1.0) / 2.0,
+        );
+        let radius_sq = (ny.min(nx) as f64 / 2.0).powi(2);
+        let trig: Vec<(f64, f64)> = theta.iter().map(|t| (t.cos(), t.sin())).collect();
+        let mut pixels = Vec::new();
+        let mut entries = Vec::new();
+        let mut active = vec![u32::MAX; ny * nx];
+        let mut row_entries = Vec::with_capacity(theta.len());
+        for i in 0..ny {
+            let y = cy - i as f64;
+            for j in 0..nx {
+                let x = j as f64 - cx;
+                if circle && x * x + y * y > radius_sq {
+                    continue;
+                }
+                row_entries.clear();
+                let mut any = false;
+                for (k, &(c, s)) in trig.iter().enumerate() {
+                    let u = x * c + y * s + cu;
+                    let u0 = u.floor();
+                    let f = u - u0;
+                    // Guarded row of bin floor(u): bin b sits at row k * guarded + b + 1.
+                    let b = u0 as i64;
+                    let entry = if b >= -1 && b < n_det as i64 {
+                        any = true;
+                        let w0 = if b >= 0 { 1.0 - f } else { 0.0 };
+                        let w1 = if b < n_det as i64 - 1 { f } else { 0.0 };
+                        Entry {
+                            row: (k * guarded) as u32 + (b + 1) as u32,
+                            w0: R::from_f64_lossy(w0),
+                            w1: R::from_f64_lossy(w1),
+                        }
+                    } else {
+                        Entry {
+                            row: (k * guarded) as u32,
+                            w0: R::zero(),
+                            w1: R::zero(),
+                        }
+                    };
+                    row_entries.push(entry);
+                }
+                if any {
+                    active[i * nx + j] = pixels.len() as u32;
+                    pixels.push((i * nx + j) as u32);
+                    entries.extend_from_slice(&row_entries);
+                }
+            }
+        }
+        Ok(SplatTable {
+            ny,
+            nx,
+            n_det,
+            lenslets: theta.len(),
+            pixels,
+            entries,
+            active,
+        })
+    }
+
+    fn guarded_rows(&self) -> usize {
+        self.lenslets * (self.n_det + 2)
+    }
+
+    /// Scratch of a batched call of either direction.
+    pub(crate) fn scratch_len(&self, batch: usize) -> usize {
+        // Forward: one guarded accumulator per chunk (all chunks together cover the batch).
+        // Adjoint: one guarded copy of the measurements.
+        self.guarded_rows() * batch.max(1)
+    }
+
+    /// `out[(k n_det + u) batch + b] = sum_p w_k(p, u) x[p batch + b]`.
+    pub(crate) fn forward<T: Scalar<Real = R>>(
+        &self,
+        out: &mut [T],
+        x: &[T],
+        batch: usize,
+        scratch: &mut [T],
+    ) {
+        if batch == 0 {
+            return;
+        }
+        let rows = self.guarded_rows();
+        let acc = &mut scratch[..rows * batch];
+        // Chunk c covers batch columns [c CHUNK, min((c + 1) CHUNK, batch)) and owns the block
+        // acc[rows * c CHUNK ..][.. rows * width] (row-major rows x width).
+        acc.par_chunks_mut(rows * CHUNK)
+            .enumerate()
+            .for_each(|(c, block)| {
+                dispatch!(self.forward_chunk / forward_chunk_wide(block, x, batch, c * CHUNK))
+            });
+        // Gather the chunks into out, dropping the guard bins.
+        let acc = &*acc;
+        let n_det = self.n_det;
+        out.par_chunks_mut(batch)
+            .enumerate()
+            .with_min_len((4096 / batch).max(1))
+            .for_each(|(q, o)| {
+                let (k, u) = (q / n_det, q % n_det);
+                let row = k * (n_det + 2) + u + 1;
+                for (c, block) in acc.chunks(rows * CHUNK).enumerate() {
+                    let (t0, width) = (c * CHUNK, block.len() / rows);
+                    o[t0..t0 + width].copy_from_slice(&block[row * width..(row + 1) * width]);
+                }
+            });
+    }
+
+    /// `out[p batch + b] = sum_{k,u} w_k(p, u) y[(k n_det + u) batch + b]`.
+    pub(crate) fn adjoint<T: Scalar<Real = R>>(
+        &self,
+        out: &mut [T],
+        y: &[T],
+        batch: usize,
+        scratch: &mut [T],
+    ) {
+        if batch == 0 {
+            return;
+        }
+        let n_det = self.n_det;
+        let guarded = &mut scratch[..self.guarded_rows() * batch];
+        guarded
+            .par_chunks_mut((n_det + 2) * batch)
+            .zip(y.par_chunks(n_det * batch))
+            .for_each(|(g, yk)| {
+                g[..batch].fill(T::zero());
+                g[batch..(n_det + 1) * batch].copy_from_slice(yk);
+                g[(n_det + 1) * batch..].fill(T::zero());
+            });
+        let guarded = &*guarded;
+        let band = ROWS_PER_TASK * self.nx * batch;
+        out.par_chunks_mut(band).enumerate().for_each(|(task, o)| {
+            dispatch!(
+                self.adjoint_band
+                    / adjoint_band_wide(o, guarded, batch, task * ROWS_PER_TASK * self.nx)
+            )
+        });
+    }
+
+    /// One chunk of the forward: `block` (`rows x width`, guarded) accumulates columns
+    /// `t0..t0 + width` of every active pixel.
+    #[inline(always)]
+    fn forward_chunk<T: Scalar<Real = R>>(
+        &self,
+        block: &mut [T],
+        x: &[T],
+        batch: usize,
+        t0: usize,
+    ) {
+        let l = self.lenslets;
+        let width = block.len() / self.guarded_rows();
+        block.fill(T::zero());
+        for (pi, &p) in self.pixels.iter().enumerate() {
+            if let Some(&ahead) = self.pixels.get(pi + PREFETCH_AHEAD) {
+                let start = ahead as usize * batch + t0;
+                prefetch(&x[start..start + width]);
+            }
+            let start = p as usize * batch + t0;
+            let xs = &x[start..start + width];
+            for e in &self.entries[pi * l..(pi + 1) * l] {
+                let r = e.row as usize * width;
+                let (a, b) = block[r..r + 2 * width].split_at_mut(width);
+                let (w0, w1) = (e.w0, e.w1);
+                for ((a, b), &v) in a.iter_mut().zip(b.iter_mut()).zip(xs) {
+                    *a += v.scale(w0);
+                    *b += v.scale(w1);
+                }
+            }
+        }
+    }
+
+    /// One band of the adjoint: pixels `p0..` (all of `o`, `batch` values each), one whole pixel
+    /// row at a time (it stays in L1 while the lenslets accumulate; neighbouring pixels read
+    /// nearly the same measurement rows, so those stay in L2).
+    #[inline(always)]
+    fn adjoint_band<T: Scalar<Real = R>>(
+        &self,
+        o: &mut [T],
+        guarded: &[T],
+        batch: usize,
+        p0: usize,
+    ) {
+        let l = self.lenslets;
+        for (dp, os) in o.chunks_mut(batch).enumerate() {
+            os.fill(T::zero());
+            let a = self.active[p0 + dp];
+            if a == u32::MAX {
+                continue;
+            }
+            let pi = a as usize;
+            for e in &self.entries[pi * l..(pi + 1) * l] {
+                let r = e.row as usize * batch;
+                let g0 = &guarded[r..r + batch];
+                let g1 = &guarded[r + batch..r + 2 * batch];
+                let (w0, w1) = (e.w0, e.w1);
+                for ((o, &a), &b) in os.iter_mut().zip(g0).zip(g1) {
+                    *o += a.scale(w0) + b.scale(w1);
+                }
+            }
+        }
+    }
+
+    /// [`Self::forward_chunk`] compiled for AVX2 + FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn forward_chunk_wide<T: Scalar<Real = R>>(
+        &self,
+        block: &mut [T],
+        x: &[T],
+        batch: usize,
+        t0: usize,
+    ) {
+        self.forward_chunk(block, x, batch, t0)
+    }
+
+    /// [`Self::adjoint_band`] compiled for AVX2 + FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn adjoint_band_wide<T: Scalar<Real = R>>(
+        &self,
+        o: &mut [T],
+        guarded: &[T],
+        batch: usize,
+        p0: usize,
+    ) {
+        self.adjoint_band(o, guarded, batch, p0)
+    }
+
+    /// Image shape `[ny, nx]`.
+    pub(crate) fn image(&self) -> [usize; 2] {
+        [self.ny, self.nx]
+    }
+}

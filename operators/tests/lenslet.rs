@@ -1,0 +1,160 @@
+//! Cylindrical lenslets: exact adjoints, the closed-form projections at 0 and 90 degrees, mass
+//! conservation, point-source splats, and the array against a stack of single lenslets.
+
+use std::sync::Arc;
+
+use operators::algebra::VStack;
+use operators::embodiments::{
+    covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, LensletProjection,
+    PerTimeBin,
+};
+use operators::testing::{check_operator, random_vector, seeded_rng, to_dense};
+use operators::{LinearOperator, SharedOperator};
+
+#[test]
+fn lenslets_pass_the_operator_check_in_f32_and_f64() {
+    let thetas = measured_thetas_deg();
+    for fov in [FieldOfView::Full, FieldOfView::InscribedCircle] {
+        check_operator(&LensletArray::<f64>::new([16, 16], &thetas, 16, fov).unwrap());
+        check_operator(&LensletArray::<f32>::new([16, 16], &thetas, 23, fov).unwrap());
+        check_operator(&LensletArray::<f64>::new([7, 12], &[-37.0, 400.0, 90.0], 5, fov).unwrap());
+        check_operator(&LensletProjection::<f32>::new([9, 9], 33.3, 9, fov).unwrap());
+        check_operator(&LensletProjection::<f64>::new([1, 1], 10.0, 1, fov).unwrap());
+    }
+    check_operator(&LensletArray::<f32>::measured(31).unwrap());
+}
+
+#[test]
+fn zero_and_ninety_degrees_are_column_and_row_sums() {
+    let (ny, nx) = (6, 9);
+    let x: Vec<f64> = random_vector(ny * nx, &mut seeded_rng(3));
+    // theta = 0: u = x_j + (n_det - 1)/2 = j for n_det = nx, so y[u] = sum_i x[i, u].
+    let p0 = LensletProjection::<f64>::new([ny, nx], 0.0, nx, FieldOfView::Full).unwrap();
+    let y0 = p0.apply_alloc(&x);
+    for (u, &v) in y0.iter().enumerate() {
+        let col: f64 = (0..ny).map(|i| x[i * nx + u]).sum();
+        assert!((v - col).abs() < 1e-12, "bin {u}: {v} vs column sum {col}");
+    }
+    // theta = 90: u = y_i + (n_det - 1)/2 = (ny - 1) - i for n_det = ny (y points up).
+    let p90 = LensletProjection::<f64>::new([ny, nx], 90.0, ny, FieldOfView::Full).unwrap();
+    let y90 = p90.apply_alloc(&x);
+    for (u, &v) in y90.iter().enumerate() {
+        let i = ny - 1 - u;
+        let row: f64 = x[i * nx..(i + 1) * nx].iter().sum();
+        assert!((v - row).abs() < 1e-9, "bin {u}: {v} vs row sum {row}");
+    }
+}
+
+#[test]
+fn every_angle_preserves_mass_on_a_covering_detector() {
+    let n = 25;
+    let x: Vec<f64> = random_vector(n * n, &mut seeded_rng(5));
+    let total: f64 = x.iter().sum();
+    let thetas: Vec<f64> = (0..24).map(|k| k as f64 * 15.0 + 0.37).collect();
+    let op = LensletArray::<f64>::new([n, n], &thetas, covering_detectors(n, n), FieldOfView::Full)
+        .unwrap();
+    let y = op.apply_alloc(&x);
+    for (k, row) in y.chunks(op.range().dims()[1]).enumerate() {
+        let s: f64 = row.iter().sum();
+        assert!(
+            (s - total).abs() < 1e-10 * total.abs().max(1.0),
+            "angle {}: mass {s} vs {total}",
+            thetas[k]
+        );
+    }
+}
+
+#[test]
+fn a_point_source_splats_onto_the_two_nearest_bins() {
+    // Pixel (i, j) = (1, 4) of a 5 x 7 image: x = 4 - 3 = 1, y = 2 - 1 = 1.
+    let (ny, nx, n_det) = (5, 7, 11);
+    let theta: f64 = 30.0;
+    let u = theta.to_radians().cos() + theta.to_radians().sin() + (n_det as f64 - 1.0) / 2.0;
+    let (u0, f) = (u.floor() as usize, u - u.floor());
+    let mut x = vec![0.0f64; ny * nx];
+    x[nx + 4] = 2.0;
+    let y = LensletProjection::<f64>::new([ny, nx], theta, n_det, FieldOfView::Full)
+        .unwrap()
+        .apply_alloc(&x);
+    for (b, &v) in y.iter().enumerate() {
+        let expect = if b == u0 {
+            2.0 * (1.0 - f)
+        } else if b == u0 + 1 {
+            2.0 * f
+        } else {
+            0.0
+        };
+        assert!((v - expect).abs() < 1e-12, "bin {b}: {v} vs {expect}");
+    }
+}
+
+#[test]
+fn the_inscribed_circle_hides_the_corners() {
+    let n = 12;
+    let mut x = vec![0.0f64; n * n];
+    x[0] = 1.0; // corner pixel
+    let op =
+        LensletArray::<f64>::new([n, n], &[20.0, 70.0], n, FieldOfView::InscribedCircle).unwrap();
+    assert!(op.apply_alloc(&x).iter().all(|&v| v == 0.0));
+    x[0] = 0.0;
+    x[6 * n + 6] = 1.0; // near the centre
+    let s: f64 = op.apply_alloc(&x).iter().sum();
+    assert!((s - 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn the_array_equals_a_stack_of_single_lenslets() {
+    let thetas = [12.5, -80.0, 133.0];
+    let array = LensletArray::<f64>::new([8, 10], &thetas, 9, FieldOfView::Full).unwrap();
+    let parts: Vec<SharedOperator<f64>> = thetas
+        .iter()
+        .map(|&t| {
+            Arc::new(LensletProjection::new([8, 10], t, 9, FieldOfView::Full).unwrap())
+                as SharedOperator<f64>
+        })
+        .collect();
+    let stack = VStack::new(parts).unwrap();
+    let (a, b) = (to_dense(&array), to_dense(&stack));
+    assert_eq!((a.nrows(), a.ncols()), (b.nrows(), b.ncols()));
+    for i in 0..a.nrows() {
+        for j in 0..a.ncols() {
+            assert!((a[(i, j)] - b[(i, j)]).abs() < 1e-15);
+        }
+    }
+}
+
+#[test]
+fn per_time_bin_lenslets_equal_the_bin_by_bin_loop() {
+    // 70 bins: one full 64-bin chunk and a partial one.
+    let (n, nt) = (11, 70);
+    let array = LensletArray::<f64>::measured(n).unwrap();
+    let tof = PerTimeBin::new(Arc::new(array.clone()), nt).unwrap();
+    assert_eq!(tof.range().dims(), &[7, n, nt]);
+    let cube: Vec<f64> = random_vector(n * n * nt, &mut seeded_rng(8));
+    let y = tof.apply_alloc(&cube);
+    let meas: Vec<f64> = random_vector(7 * n * nt, &mut seeded_rng(9));
+    let back = tof.apply_adjoint_alloc(&meas);
+    for t in 0..nt {
+        let slice: Vec<f64> = (0..n * n).map(|p| cube[p * nt + t]).collect();
+        let yt = array.apply_alloc(&slice);
+        for (q, &v) in yt.iter().enumerate() {
+            assert!((y[q * nt + t] - v).abs() < 1e-12);
+        }
+        let mt: Vec<f64> = (0..7 * n).map(|q| meas[q * nt + t]).collect();
+        let bt = array.apply_adjoint_alloc(&mt);
+        for (p, &v) in bt.iter().enumerate() {
+            assert!((back[p * nt + t] - v).abs() < 1e-12);
+        }
+    }
+    check_operator(
+        &PerTimeBin::<f32>::new(Arc::new(LensletArray::measured(9).unwrap()), 67).unwrap(),
+    );
+}
+
+#[test]
+fn bad_geometry_is_an_error() {
+    assert!(LensletArray::<f64>::new([0, 4], &[1.0], 4, FieldOfView::Full).is_err());
+    assert!(LensletArray::<f64>::new([4, 4], &[], 4, FieldOfView::Full).is_err());
+    assert!(LensletArray::<f64>::new([4, 4], &[f64::NAN], 4, FieldOfView::Full).is_err());
+    assert!(LensletArray::<f64>::new([4, 4], &[1.0], 0, FieldOfView::Full).is_err());
+}

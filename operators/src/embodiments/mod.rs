@@ -15,12 +15,21 @@
 //! disparity. Time of flight: [`PerTimeBin`] (any image operator on every time bin), [`TimeGain`],
 //! [`TemporalResponse`] and [`TimeGate`].
 
+mod bilinear_shear;
+mod clip_model;
+mod fourier_shear;
 mod lenslet;
 mod per_time_bin;
 mod splat_table;
+mod view_geometry;
+
+pub use bilinear_shear::BilinearShear;
+pub use clip_model::{light_field_model, refocus_model, shear, shear_stack, ShearKind};
+pub use fourier_shear::FourierShear;
 
 pub use lenslet::{
     covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, LensletProjection,
     MEASURED_LENSLET_ANGLES_DEG,
 };
 pub use per_time_bin::PerTimeBin;
+pub use view_geometry::ViewGeometry;

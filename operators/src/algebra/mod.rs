@@ -8,6 +8,7 @@
 mod adjoint;
 mod block_diag;
 mod compose;
+mod crop;
 mod dense;
 mod diagonal;
 mod hstack;
@@ -25,6 +26,7 @@ mod zero;
 pub use adjoint::Adjoint;
 pub use block_diag::BlockDiag;
 pub use compose::Compose;
+pub use crop::Crop;
 pub use dense::Dense;
 pub use diagonal::Diagonal;
 pub use hstack::HStack;

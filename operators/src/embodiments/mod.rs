@@ -16,20 +16,30 @@
 //! [`TemporalResponse`] and [`TimeGate`].
 
 mod bilinear_shear;
+mod camera_array;
+mod caustic_psf;
 mod clip_model;
+mod diffuser;
 mod fourier_shear;
+mod hadamard;
 mod lenslet;
 mod per_time_bin;
+mod single_pixel;
 mod splat_table;
 mod view_geometry;
 
 pub use bilinear_shear::BilinearShear;
+pub use camera_array::{ArrayCamera, CameraArray};
+pub use caustic_psf::{caustic_psf, CausticParams};
 pub use clip_model::{light_field_model, refocus_model, shear, shear_stack, ShearKind};
+pub use diffuser::Diffuser;
 pub use fourier_shear::FourierShear;
+pub use hadamard::{fwht, HadamardPatterns};
 
 pub use lenslet::{
     covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, LensletProjection,
     MEASURED_LENSLET_ANGLES_DEG,
 };
 pub use per_time_bin::PerTimeBin;
+pub use single_pixel::{CodeKind, SinglePixel};
 pub use view_geometry::ViewGeometry;

@@ -122,7 +122,7 @@ pub(crate) fn apply_bin_by_bin<T: Scalar, L: LinearOperator<T> + ?Sized>(
 /// Splits `bins` (bin-major, `n_in`/`n_out` per bin) into `tasks` parallel groups by recursive
 /// `rayon::join`, each with its own `s_len` of scratch.
 #[allow(clippy::too_many_arguments)]
-fn run_tasks<T: Scalar, F: Fn(&mut [T], &[T], &mut [T]) + Sync>(
+pub(crate) fn run_tasks<T: Scalar, F: Fn(&mut [T], &[T], &mut [T]) + Sync>(
     one: &F,
     out: &mut [T],
     input: &[T],

@@ -26,6 +26,9 @@ mod lenslet;
 mod per_time_bin;
 mod single_pixel;
 mod splat_table;
+mod temporal_response;
+mod time_gain;
+mod time_gate;
 mod view_geometry;
 
 pub use bilinear_shear::BilinearShear;
@@ -42,4 +45,7 @@ pub use lenslet::{
 };
 pub use per_time_bin::PerTimeBin;
 pub use single_pixel::{CodeKind, SinglePixel};
+pub use temporal_response::TemporalResponse;
+pub use time_gain::{TimeGain, SPEED_OF_LIGHT};
+pub use time_gate::TimeGate;
 pub use view_geometry::ViewGeometry;

@@ -33,6 +33,10 @@ fn composites<T: Scalar + faer::traits::ComplexField>() -> Vec<SharedOperator<T>
         Arc::new(Adjoint::new(a.clone())),
         Arc::new(BlockDiag::new(vec![a.clone(), b.clone(), d.clone()]).unwrap()),
         Arc::new(VStack::new(vec![a.clone(), c.clone()]).unwrap()),
+        // Single-part stacks and sums (the adjoint of a one-part VStack once split an empty scratch).
+        Arc::new(VStack::new(vec![a.clone()]).unwrap()),
+        Arc::new(HStack::new(vec![b.clone()]).unwrap()),
+        Arc::new(Sum::new(vec![c.clone()]).unwrap()),
         Arc::new(HStack::new(vec![a.clone(), c.clone(), dense_op::<T>(5, 2, 5)]).unwrap()),
         Arc::new(Identity::new([3, 4])),
         Arc::new(Zero::new([3, 4], [5])),

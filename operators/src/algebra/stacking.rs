@@ -106,6 +106,23 @@ pub(crate) fn accumulate_parts<T: Scalar>(
     adjoint: bool,
     batch: usize,
 ) {
+    if let [op] = ops {
+        // One part: no partial sums, so no output-sized scratch (see `accumulate_scratch`).
+        let x = if split_input {
+            &input[..in_len(op, adjoint) * batch]
+        } else {
+            input
+        };
+        run_part(
+            op,
+            out,
+            x,
+            batch,
+            &mut scratch[..part_scratch(op, batch)],
+            adjoint,
+        );
+        return;
+    }
     let (partial, rest) = scratch.split_at_mut(out.len());
     let mut offset = 0;
     for (k, op) in ops.iter().enumerate() {

@@ -96,6 +96,107 @@ pub fn catalogue<T: Scalar + faer::traits::ComplexField>(
         shared(VStack::new(views.clone())?),
         shared(HStack::new(views)?),
         shared(Kronecker::new(dense, shared(Identity::new([4])))),
+        shared(Crop::new(img, &[1, 2], [n / 2, n / 4])?),
+    ]
+    .into_iter()
+    .chain(embodiment_catalogue::<T>(small)?)
+    .collect())
+}
+
+/// The CLIP embodiments and time-of-flight operators at their published sizes (125 x 125 images,
+/// 7 lenslets; the full 1016-bin cube is benchmarked, not verified, so cubes here are 32 x 32 x 64).
+pub fn embodiment_catalogue<T: Scalar>(
+    small: bool,
+) -> Result<Vec<SharedOperator<T>>, OperatorError> {
+    use operators::embodiments::*;
+    use operators::RealScalar;
+    let n = if small { 16 } else { 125 };
+    let img = [n, n];
+    let (cn, nt) = if small { (8, 16) } else { (32, 64) };
+    let to_t = |v: &f64| T::from_real(T::Real::from_f64_lossy(*v));
+    let defocus = vec![0.0, 6.0, 12.0];
+    let psf_size = if small { 8 } else { 32 };
+    let psfs: Vec<T> = caustic_psf(&CausticParams {
+        size: [psf_size, psf_size],
+        defocus,
+        ..CausticParams::default()
+    })?
+    .iter()
+    .map(to_t)
+    .collect();
+    let thetas = measured_thetas_deg();
+    let lenslet_views: Vec<SharedOperator<T>> = thetas
+        .iter()
+        .map(|&t| LensletProjection::new(img, t, n, FieldOfView::InscribedCircle).map(shared))
+        .collect::<Result<_, _>>()?;
+    // ToF-CLIP geometry: 7 views over a 15 mm baseline, 30 mm field of view at 60 mm.
+    let geometry = ViewGeometry::linear(
+        7,
+        0.015 / 6.0,
+        0.025,
+        0.03 * 0.025 / (0.06 * n as f64),
+        0.06,
+    )?;
+    let code_views: Vec<SharedOperator<T>> =
+        SinglePixel::views(img, 7, 7, CodeKind::ZeroOne, 2022)?
+            .into_iter()
+            .map(shared)
+            .collect();
+    let irf_long: Vec<T> = (0..60).map(|j| to_t(&(-(j as f64) / 9.0).exp())).collect();
+    Ok(vec![
+        lenslet_views[0].clone(),
+        shared(LensletArray::measured(n)?),
+        shared(LensletArray::new(
+            img,
+            &thetas,
+            covering_detectors(n, n),
+            FieldOfView::Full,
+        )?),
+        shared(SinglePixel::new(img, 7, CodeKind::ZeroOne, 1, 0)?),
+        shared(SinglePixel::new(img, 49, CodeKind::PlusMinusOne, 1, 0)?),
+        shared(HadamardPatterns::first(img, n * n / 20)?),
+        shared(Diffuser::new(
+            img,
+            &psfs,
+            [3, psf_size, psf_size],
+            [n / 8, n / 8],
+            [3 * n / 4, 3 * n / 4],
+        )?),
+        shared(CameraArray::with_random_codes(
+            img,
+            [3, 3],
+            [n / 2, n / 2],
+            16,
+            CodeKind::ZeroOne,
+            3,
+        )?),
+        shared(BilinearShear::new(img, [0.37, -2.61])?),
+        shared(BilinearShear::new(img, [3.0 * n as f64, 0.5])?),
+        shared(FourierShear::new(img, [0.37, -2.61])?),
+        shared(light_field_model(lenslet_views.clone())?),
+        shared(refocus_model(
+            lenslet_views.clone(),
+            &geometry,
+            img,
+            0.05,
+            ShearKind::Bilinear,
+        )?),
+        shared(refocus_model(
+            code_views,
+            &geometry,
+            img,
+            0.08,
+            ShearKind::Fourier,
+        )?),
+        shared(PerTimeBin::new(shared(LensletArray::measured(cn)?), nt)?),
+        shared(PerTimeBin::new(
+            shared(BilinearShear::new([cn, cn], [0.5, 1.25])?),
+            nt,
+        )?),
+        shared(TimeGain::range_power([cn, cn, nt], 4e-12, 1e-11, 2.0)?),
+        shared(TemporalResponse::gaussian([cn, cn, nt], 2.0)?),
+        shared(TemporalResponse::new([cn, cn, nt], &irf_long, 5)?),
+        shared(TimeGate::window([cn, cn, nt], nt / 4, 3 * nt / 4)?),
     ])
 }
 

@@ -8,7 +8,7 @@ use num_complex::Complex;
 use operators::algebra::*;
 use operators::testing::{check_operator, random_vector, seeded_rng, to_dense};
 use operators::transforms::{Boundary, FiniteDifference, Gradient};
-use operators::{OperatorError, Scalar, Shape, SharedOperator};
+use operators::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
 fn dense_op<T: Scalar + faer::traits::ComplexField>(
     rows: usize,
@@ -37,6 +37,8 @@ fn composites<T: Scalar + faer::traits::ComplexField>() -> Vec<SharedOperator<T>
         Arc::new(VStack::new(vec![a.clone()]).unwrap()),
         Arc::new(HStack::new(vec![b.clone()]).unwrap()),
         Arc::new(Sum::new(vec![c.clone()]).unwrap()),
+        Arc::new(Crop::new([3, 4], &[1, 1], [2, 3]).unwrap()),
+        Arc::new(Crop::new([3, 4, 5], &[0, 2, 1], [3, 1, 3]).unwrap()),
         Arc::new(HStack::new(vec![a.clone(), c.clone(), dense_op::<T>(5, 2, 5)]).unwrap()),
         Arc::new(Identity::new([3, 4])),
         Arc::new(Zero::new([3, 4], [5])),
@@ -212,4 +214,25 @@ fn a_composite_that_cancels_to_zero_passes_in_f32() {
     let report = check_operator(&op);
     assert_eq!(report.opnorm.norm, 0.0);
     assert!(report.dot_error <= 1e-5);
+}
+
+#[test]
+fn crop_extracts_the_window_and_pads_it_back() {
+    let x: Vec<f64> = (0..60).map(|v| v as f64).collect();
+    let crop = Crop::<f64>::new([3, 4, 5], &[1, 2, 1], [2, 2, 3]).unwrap();
+    let y = crop.apply_alloc(&x);
+    let mut expect = Vec::new();
+    for i in 1..3 {
+        for j in 2..4 {
+            for k in 1..4 {
+                expect.push(x[(i * 4 + j) * 5 + k]);
+            }
+        }
+    }
+    assert_eq!(y, expect);
+    let back = crop.apply_adjoint_alloc(&y);
+    let kept: f64 = back.iter().sum();
+    assert_eq!(kept, expect.iter().sum::<f64>());
+    assert!(Crop::<f64>::new([3, 4], &[2, 0], [2, 4]).is_err());
+    assert!(Crop::<f64>::new([3, 4], &[0, 0], [2]).is_err());
 }

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use num_complex::Complex;
 use operators::algebra::*;
+use operators::embodiments::*;
 use operators::testing::{random_vector, seeded_rng};
 use operators::transforms::*;
 use operators::{LinearOperator, SharedOperator};
@@ -81,6 +82,37 @@ fn applying_composites_and_transforms_allocates_nothing() {
             Arc::new(HStack::new(vec![fft.clone(), wav.clone()]).unwrap()),
             Arc::new(Kronecker::new(fft.clone(), Arc::new(Identity::new([3])))),
             Arc::new(Scaled::new(Complex::new(0.0, 2.0), wav)),
+            // The embodiments and time-of-flight operators (fast batched paths included).
+            Arc::new(LensletArray::measured(9).unwrap()),
+            Arc::new(PerTimeBin::new(Arc::new(LensletArray::measured(9).unwrap()), 70).unwrap()),
+            Arc::new(PerTimeBin::new(conv.clone(), 5).unwrap()),
+            Arc::new(SinglePixel::new(shape, 9, CodeKind::PlusMinusOne, 1, 0).unwrap()),
+            Arc::new(HadamardPatterns::first(shape, 20).unwrap()),
+            Arc::new(Diffuser::new(shape, &k, [1, 3, 3], [1, 1], [5, 6]).unwrap()),
+            Arc::new(
+                CameraArray::with_random_codes(shape, [2, 2], [5, 7], 3, CodeKind::ZeroOne, 2)
+                    .unwrap(),
+            ),
+            Arc::new(BilinearShear::new(shape, [0.5, -1.5]).unwrap()),
+            Arc::new(FourierShear::new(shape, [0.5, -1.5]).unwrap()),
+            Arc::new(
+                refocus_model(
+                    vec![g.clone(), conv.clone()],
+                    &ViewGeometry::linear(2, 0.01, 0.02, 1e-5, 1.0).unwrap(),
+                    shape,
+                    0.7,
+                    ShearKind::Bilinear,
+                )
+                .unwrap(),
+            ),
+            Arc::new(TimeGain::range_power([4, 12], 1e-11, 0.0, 2.0).unwrap()),
+            Arc::new(TemporalResponse::gaussian([4, 12], 1.0).unwrap()),
+            Arc::new(
+                TemporalResponse::new([4, 80], &random_vector::<C, _>(60, &mut seeded_rng(5)), 3)
+                    .unwrap(),
+            ),
+            Arc::new(TimeGate::window([4, 12], 2, 9).unwrap()),
+            Arc::new(Crop::new(shape, &[1, 2], [3, 4]).unwrap()),
         ];
         for op in ops {
             assert_eq!(

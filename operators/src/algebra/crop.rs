@@ -53,29 +53,24 @@ impl<T: Scalar> Crop<T> {
         &self.offset
     }
 
-    /// Calls `f(window_flat_start, array_flat_start, len)` for every contiguous innermost run.
+    /// Calls `f(window_flat_start, array_flat_start, len)` for every contiguous innermost run
+    /// (no allocation: the multi-index of run `r` is decomposed on the fly).
     fn for_each_run(&self, mut f: impl FnMut(usize, usize, usize)) {
         let nd = self.range.ndim();
         if self.range.is_empty() {
             return;
         }
-        let inner = self.range.dims()[nd - 1];
+        let (dims, full) = (self.range.dims(), self.domain.dims());
+        let inner = dims[nd - 1];
         let rows = self.range.len() / inner;
-        let strides = self.domain.strides();
-        let mut idx = vec![0usize; nd - 1];
         for r in 0..rows {
-            let mut start = self.offset[nd - 1];
-            for a in 0..nd - 1 {
-                start += (self.offset[a] + idx[a]) * strides[a];
+            let (mut rest, mut start, mut stride) = (r, self.offset[nd - 1], full[nd - 1]);
+            for a in (0..nd - 1).rev() {
+                start += (self.offset[a] + rest % dims[a]) * stride;
+                rest /= dims[a];
+                stride *= full[a];
             }
             f(r * inner, start, inner);
-            for a in (0..nd - 1).rev() {
-                idx[a] += 1;
-                if idx[a] < self.range.dims()[a] {
-                    break;
-                }
-                idx[a] = 0;
-            }
         }
     }
 }

@@ -61,6 +61,17 @@ fn radon7(c: &mut Criterion) {
     g.finish();
 }
 
+/// A sum with 8 independent lanes, so the read is not bound by one add chain.
+fn lane_sum(s: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    for c in s.chunks_exact(8) {
+        for (a, &v) in acc.iter_mut().zip(c) {
+            *a += v;
+        }
+    }
+    acc.iter().sum::<f64>() + s.chunks_exact(8).remainder().iter().sum::<f64>()
+}
+
 /// Memory bandwidth: a parallel copy of 256 MB (count read + write), and a parallel read-only sum.
 fn bandwidth(c: &mut Criterion) {
     let n = 32 << 20; // f64 elements: 256 MB
@@ -79,13 +90,7 @@ fn bandwidth(c: &mut Criterion) {
     });
     g.throughput(Throughput::Bytes(8 * n as u64));
     g.bench_function("read", |b| {
-        b.iter(|| {
-            black_box(
-                src.par_chunks(1 << 16)
-                    .map(|s| s.iter().sum::<f64>())
-                    .sum::<f64>(),
-            )
-        })
+        b.iter(|| black_box(src.par_chunks(1 << 16).map(lane_sum).sum::<f64>()))
     });
     g.finish();
 }

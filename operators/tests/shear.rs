@@ -97,9 +97,9 @@ fn fourier_shear_rolls_integers_and_moves_sinusoids_exactly() {
     let moved = FourierShear::<f64>::new([ny, nx], [dy, dx])
         .unwrap()
         .apply_alloc(&s);
-    for p in 0..ny * nx {
+    for (p, &m) in moved.iter().enumerate() {
         let expect = g((p / nx) as f64 - dy, (p % nx) as f64 - dx);
-        assert!((moved[p] - expect).abs() < 1e-12, "pixel {p}");
+        assert!((m - expect).abs() < 1e-12, "pixel {p}");
     }
     // Complex shears compose: B(a) B(b) = B(a + b), and preserve the norm.
     let z: Vec<Complex<f64>> = random_vector(ny * nx, &mut seeded_rng(3));

@@ -104,11 +104,11 @@ fn time_gain_compensates_the_inverse_square_fall_off() {
 fn direct_time_conv(x: &[f64], nt: usize, k: &[f64], c: usize) -> Vec<f64> {
     let mut out = vec![0.0; x.len()];
     for (row, o) in x.chunks(nt).zip(out.chunks_mut(nt)) {
-        for t in 0..nt {
+        for (t, ot) in o.iter_mut().enumerate() {
             for (j, &kj) in k.iter().enumerate() {
                 let s = t as i64 + c as i64 - j as i64;
                 if (0..nt as i64).contains(&s) {
-                    o[t] += kj * row[s as usize];
+                    *ot += kj * row[s as usize];
                 }
             }
         }

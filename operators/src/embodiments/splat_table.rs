@@ -55,6 +55,9 @@ fn prefetch<T>(data: &[T]) {
     let _ = data;
 }
 
+/// Batches up to this size run the direct gather of the forward (single images, short stacks).
+const SMALL_BATCH: usize = 16;
+
 /// Image rows per task of the adjoint.
 const ROWS_PER_TASK: usize = 4;
 
@@ -86,6 +89,50 @@ pub(crate) struct SplatTable<R> {
     entries: Vec<Entry<R>>,
     /// Position of every pixel in `pixels`, `u32::MAX` for pixels that contribute nothing.
     active: Vec<u32>,
+    /// The transpose of `entries` (CSR by detector bin `k n_det + u`): `gather[gather_ptr[q]..
+    /// gather_ptr[q + 1]]` lists `(position in pixels, weight)` of the pixels that splat into bin
+    /// `q`, in increasing pixel order (zero weights left out).
+    gather_ptr: Vec<u32>,
+    gather: Vec<(u32, R)>,
+}
+
+/// The bin-major (CSR) transpose of the pixel-major `entries`: for every detector bin, the active
+/// pixels that splat into it with their weights.
+fn transpose_entries<R: RealScalar>(
+    entries: &[Entry<R>],
+    lenslets: usize,
+    n_det: usize,
+) -> (Vec<u32>, Vec<(u32, R)>) {
+    let guarded = n_det + 2;
+    // Bin q = k n_det + u of guarded row r = k guarded + u + 1 (guard rows map to None).
+    let bin = |r: usize| {
+        let (k, g) = (r / guarded, r % guarded);
+        (1..=n_det).contains(&g).then(|| k * n_det + g - 1)
+    };
+    let each = |mut f: Box<dyn FnMut(usize, u32, R) + '_>| {
+        for (idx, e) in entries.iter().enumerate() {
+            let pi = (idx / lenslets) as u32;
+            for (r, w) in [(e.row as usize, e.w0), (e.row as usize + 1, e.w1)] {
+                if let (Some(q), false) = (bin(r), w == R::zero()) {
+                    f(q, pi, w);
+                }
+            }
+        }
+    };
+    let bins = lenslets * n_det;
+    let mut count = vec![0u32; bins + 1];
+    each(Box::new(|q, _, _| count[q + 1] += 1));
+    for q in 0..bins {
+        count[q + 1] += count[q];
+    }
+    let ptr = count.clone();
+    let mut fill = count;
+    let mut gather = vec![(0u32, R::zero()); ptr[bins] as usize];
+    each(Box::new(|q, pi, w| {
+        gather[fill[q] as usize] = (pi, w);
+        fill[q] += 1;
+    }));
+    (ptr, gather)
 }
 
 impl<R: RealScalar> SplatTable<R> {
@@ -178,6 +225,7 @@ impl<R: RealScalar> SplatTable<R> {
                 }
             }
         }
+        let (gather_ptr, gather) = transpose_entries(&entries, theta.len(), n_det);
         Ok(SplatTable {
             ny,
             nx,
@@ -186,6 +234,8 @@ impl<R: RealScalar> SplatTable<R> {
             pixels,
             entries,
             active,
+            gather_ptr,
+            gather,
         })
     }
 
@@ -209,6 +259,31 @@ impl<R: RealScalar> SplatTable<R> {
         scratch: &mut [T],
     ) {
         if batch == 0 {
+            return;
+        }
+        if batch <= SMALL_BATCH {
+            // Small batches (single images): the input is cache-resident, so gather straight from
+            // it through the transposed table, one detector bin per task (no accumulator, parallel).
+            out.par_chunks_mut(batch)
+                .enumerate()
+                .with_min_len((256 / batch).max(1))
+                .for_each(|(q, o)| {
+                    let range = self.gather_ptr[q] as usize..self.gather_ptr[q + 1] as usize;
+                    if batch == 1 {
+                        o[0] = self.gather[range]
+                            .iter()
+                            .map(|&(pi, w)| x[self.pixels[pi as usize] as usize].scale(w))
+                            .sum();
+                        return;
+                    }
+                    o.fill(T::zero());
+                    for &(pi, w) in &self.gather[range] {
+                        let start = self.pixels[pi as usize] as usize * batch;
+                        for (o, &v) in o.iter_mut().zip(&x[start..start + batch]) {
+                            *o += v.scale(w);
+                        }
+                    }
+                });
             return;
         }
         let rows = self.guarded_rows();

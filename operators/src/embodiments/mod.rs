@@ -14,6 +14,29 @@
 //! The shears are [`BilinearShear`] and [`FourierShear`]; [`ViewGeometry`] turns depth into
 //! disparity. Time of flight: [`PerTimeBin`] (any image operator on every time bin), [`TimeGain`],
 //! [`TemporalResponse`] and [`TimeGate`].
+//!
+//! ```
+//! use std::sync::Arc;
+//! use operators::embodiments::*;
+//! use operators::testing::check_operator;
+//! use operators::{LinearOperator, SharedOperator};
+//!
+//! // ToF-CLIP: the 7 measured lenslets over a 32 x 32 scene, every one of 50 time bins.
+//! let camera = PerTimeBin::new(Arc::new(LensletArray::<f32>::measured(32)?), 50)?;
+//! assert_eq!(camera.range().dims(), &[7, 32, 50]);
+//! check_operator(&camera); // exact adjoint, batched path included
+//!
+//! // Refocused-image model F(d) of a 7-view single-pixel camera, refocused at 0.8 m.
+//! let geometry = ViewGeometry::linear(7, 0.0025, 0.025, 1e-5, 1.0)?;
+//! let views: Vec<SharedOperator<f64>> = SinglePixel::views([24, 24], 7, 7, CodeKind::ZeroOne, 1)?
+//!     .into_iter()
+//!     .map(|v| Arc::new(v) as SharedOperator<f64>)
+//!     .collect();
+//! let f_d = refocus_model(views, &geometry, [24, 24], 0.8, ShearKind::Bilinear)?;
+//! assert_eq!(f_d.range().dims(), &[7, 7]); // 49 measurements of a 576-pixel image
+//! check_operator(&f_d);
+//! # Ok::<(), operators::OperatorError>(())
+//! ```
 
 mod bilinear_shear;
 mod camera_array;

@@ -62,6 +62,12 @@ pub trait Scalar:
     fn modulus(self) -> Self::Real;
     /// Multiplies by a real number.
     fn scale(self, r: Self::Real) -> Self;
+    /// `acc + self * r` with one rounding per part (fused multiply-add).
+    ///
+    /// Only worth calling inside kernels compiled with hardware FMA enabled (for example a
+    /// `#[target_feature(enable = "fma")]` function): elsewhere it is a software `fma` call, far
+    /// slower than `acc + self.scale(r)`.
+    fn fused_scale_add(self, r: Self::Real, acc: Self) -> Self;
     /// Whether both parts are finite (neither NaN nor infinite).
     fn is_finite_value(self) -> bool;
 
@@ -147,6 +153,10 @@ macro_rules! real_scalar {
                 self * r
             }
             #[inline(always)]
+            fn fused_scale_add(self, r: $t, acc: Self) -> Self {
+                self.mul_add(r, acc)
+            }
+            #[inline(always)]
             fn is_finite_value(self) -> bool {
                 self.is_finite()
             }
@@ -202,6 +212,10 @@ macro_rules! real_scalar {
             #[inline(always)]
             fn scale(self, r: $t) -> Self {
                 Complex::new(self.re * r, self.im * r)
+            }
+            #[inline(always)]
+            fn fused_scale_add(self, r: $t, acc: Self) -> Self {
+                Complex::new(self.re.mul_add(r, acc.re), self.im.mul_add(r, acc.im))
             }
             #[inline(always)]
             fn is_finite_value(self) -> bool {

@@ -352,6 +352,18 @@ impl<R: RealScalar> SplatTable<R> {
         batch: usize,
         t0: usize,
     ) {
+        self.forward_chunk_with::<T, false>(block, x, batch, t0)
+    }
+
+    /// [`Self::forward_chunk`] with fused multiply-adds when `FUSED` (only inside FMA kernels).
+    #[inline(always)]
+    fn forward_chunk_with<T: Scalar<Real = R>, const FUSED: bool>(
+        &self,
+        block: &mut [T],
+        x: &[T],
+        batch: usize,
+        t0: usize,
+    ) {
         let l = self.lenslets;
         let width = block.len() / self.guarded_rows();
         block.fill(T::zero());
@@ -367,8 +379,13 @@ impl<R: RealScalar> SplatTable<R> {
                 let (a, b) = block[r..r + 2 * width].split_at_mut(width);
                 let (w0, w1) = (e.w0, e.w1);
                 for ((a, b), &v) in a.iter_mut().zip(b.iter_mut()).zip(xs) {
-                    *a += v.scale(w0);
-                    *b += v.scale(w1);
+                    if FUSED {
+                        *a = v.fused_scale_add(w0, *a);
+                        *b = v.fused_scale_add(w1, *b);
+                    } else {
+                        *a += v.scale(w0);
+                        *b += v.scale(w1);
+                    }
                 }
             }
         }
@@ -379,6 +396,18 @@ impl<R: RealScalar> SplatTable<R> {
     /// nearly the same measurement rows, so those stay in L2).
     #[inline(always)]
     fn adjoint_band<T: Scalar<Real = R>>(
+        &self,
+        o: &mut [T],
+        guarded: &[T],
+        batch: usize,
+        p0: usize,
+    ) {
+        self.adjoint_band_with::<T, false>(o, guarded, batch, p0)
+    }
+
+    /// [`Self::adjoint_band`] with fused multiply-adds when `FUSED` (only inside FMA kernels).
+    #[inline(always)]
+    fn adjoint_band_with<T: Scalar<Real = R>, const FUSED: bool>(
         &self,
         o: &mut [T],
         guarded: &[T],
@@ -399,7 +428,11 @@ impl<R: RealScalar> SplatTable<R> {
                 let g1 = &guarded[r + batch..r + 2 * batch];
                 let (w0, w1) = (e.w0, e.w1);
                 for ((o, &a), &b) in os.iter_mut().zip(g0).zip(g1) {
-                    *o += a.scale(w0) + b.scale(w1);
+                    if FUSED {
+                        *o = b.fused_scale_add(w1, a.fused_scale_add(w0, *o));
+                    } else {
+                        *o += a.scale(w0) + b.scale(w1);
+                    }
                 }
             }
         }
@@ -415,7 +448,7 @@ impl<R: RealScalar> SplatTable<R> {
         batch: usize,
         t0: usize,
     ) {
-        self.forward_chunk(block, x, batch, t0)
+        self.forward_chunk_with::<T, true>(block, x, batch, t0)
     }
 
     /// [`Self::adjoint_band`] compiled for AVX2 + FMA.
@@ -428,7 +461,7 @@ impl<R: RealScalar> SplatTable<R> {
         batch: usize,
         p0: usize,
     ) {
-        self.adjoint_band(o, guarded, batch, p0)
+        self.adjoint_band_with::<T, true>(o, guarded, batch, p0)
     }
 
     /// Image shape `[ny, nx]`.

@@ -45,6 +45,9 @@ proptest! {
         passes(&LensletArray::<f64>::new([ny, nx], &angles, det, fov(circle)).unwrap())?;
         passes(&LensletArray::<f32>::new([ny, nx], &angles, det, fov(circle)).unwrap())?;
         passes(&LensletProjection::<f32>::new([ny, nx], angles[0], det, fov(circle)).unwrap())?;
+        // The large-batch kernels (paired-pixel stencils, chunks of 64 bins) on short cubes.
+        let small = LensletArray::<f64>::new([ny.min(24), nx.min(24)], &angles, det, fov(circle)).unwrap();
+        passes(&PerTimeBin::new(Arc::new(small), 17 + (ny + nx) % 60).unwrap())?;
     }
 
     #[test]

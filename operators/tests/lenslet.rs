@@ -127,12 +127,27 @@ fn the_array_equals_a_stack_of_single_lenslets() {
 fn per_time_bin_lenslets_equal_the_bin_by_bin_loop() {
     // 70 bins: one full 64-bin chunk and a partial one.
     let (n, nt) = (11, 70);
-    let array = LensletArray::<f64>::measured(n).unwrap();
+    let custom = [0.0, 90.0, 45.0, -45.0, 180.0, 12.3, -100.0];
+    for array in [
+        LensletArray::<f64>::measured(n).unwrap(),
+        // Exact 0/90/45 degree alignments, and a detector too short for the image (dropped bins).
+        LensletArray::<f64>::new([n, n], &custom, 6, FieldOfView::Full).unwrap(),
+    ] {
+        per_time_bin_case(&array, n, nt);
+    }
+    check_operator(
+        &PerTimeBin::<f32>::new(Arc::new(LensletArray::measured(9).unwrap()), 67).unwrap(),
+    );
+}
+
+/// The large-batch kernels against the single-image ones, bin by bin.
+fn per_time_bin_case(array: &LensletArray<f64>, n: usize, nt: usize) {
+    let det = array.range().dims()[1];
     let tof = PerTimeBin::new(Arc::new(array.clone()), nt).unwrap();
-    assert_eq!(tof.range().dims(), &[7, n, nt]);
+    assert_eq!(tof.range().dims(), &[7, det, nt]);
     let cube: Vec<f64> = random_vector(n * n * nt, &mut seeded_rng(8));
     let y = tof.apply_alloc(&cube);
-    let meas: Vec<f64> = random_vector(7 * n * nt, &mut seeded_rng(9));
+    let meas: Vec<f64> = random_vector(7 * det * nt, &mut seeded_rng(9));
     let back = tof.apply_adjoint_alloc(&meas);
     for t in 0..nt {
         let slice: Vec<f64> = (0..n * n).map(|p| cube[p * nt + t]).collect();
@@ -140,15 +155,12 @@ fn per_time_bin_lenslets_equal_the_bin_by_bin_loop() {
         for (q, &v) in yt.iter().enumerate() {
             assert!((y[q * nt + t] - v).abs() < 1e-12);
         }
-        let mt: Vec<f64> = (0..7 * n).map(|q| meas[q * nt + t]).collect();
+        let mt: Vec<f64> = (0..7 * det).map(|q| meas[q * nt + t]).collect();
         let bt = array.apply_adjoint_alloc(&mt);
         for (p, &v) in bt.iter().enumerate() {
             assert!((back[p * nt + t] - v).abs() < 1e-12);
         }
     }
-    check_operator(
-        &PerTimeBin::<f32>::new(Arc::new(LensletArray::measured(9).unwrap()), 67).unwrap(),
-    );
 }
 
 #[test]

@@ -94,6 +94,86 @@ pub(crate) struct SplatTable<R> {
     /// `q`, in increasing pixel order (zero weights left out).
     gather_ptr: Vec<u32>,
     gather: Vec<(u32, R)>,
+    /// The forward's work list: runs of one pixel, or two horizontally adjacent pixels whose
+    /// splats share detector rows (`(position in pixels, partner position or u32::MAX)`).
+    runs: Vec<(u32, u32)>,
+    /// `lenslets` stencils per run, run-major.
+    stencils: Vec<Stencil<R>>,
+}
+
+/// The splats of one run (one or two adjacent pixels `p`, `q`) for one lenslet: rows `row`,
+/// `row + 1`, `row + 2` of the guarded buffer get `wp[j] x_p + wq[j] x_q`. Adjacent pixels move by
+/// `|cos theta| <= 1` bins, so their four weights fall on at most three rows: one read-modify-write
+/// per row instead of two per pixel.
+#[derive(Debug, Clone, Copy)]
+struct Stencil<R> {
+    row: u32,
+    wp: [R; 3],
+    wq: [R; 3],
+}
+
+/// Groups horizontally adjacent active pixels into pairs and builds their shared-row stencils.
+fn pair_runs<R: RealScalar>(
+    pixels: &[u32],
+    entries: &[Entry<R>],
+    lenslets: usize,
+    nx: usize,
+) -> (Vec<(u32, u32)>, Vec<Stencil<R>>) {
+    let zero = R::zero();
+    let single = |e: &Entry<R>| Stencil {
+        row: e.row,
+        wp: [e.w0, e.w1, zero],
+        wq: [zero; 3],
+    };
+    let mut runs = Vec::with_capacity(pixels.len() / 2 + 1);
+    let mut stencils = Vec::with_capacity(entries.len());
+    let mut pi = 0;
+    while pi < pixels.len() {
+        let p = pixels[pi] as usize;
+        let ep = &entries[pi * lenslets..(pi + 1) * lenslets];
+        let partner =
+            (pi + 1 < pixels.len() && pixels[pi + 1] as usize == p + 1 && (p + 1) % nx != 0)
+                .then(|| &entries[(pi + 1) * lenslets..(pi + 2) * lenslets]);
+        // Entries with no weight may sit on any row: move them onto the partner's.
+        let pairable = partner.map(|eq| {
+            ep.iter().zip(eq).all(|(a, b)| {
+                let dead = |e: &Entry<R>| e.w0 == zero && e.w1 == zero;
+                dead(a) || dead(b) || a.row.abs_diff(b.row) <= 1
+            })
+        });
+        match (partner, pairable) {
+            (Some(eq), Some(true)) => {
+                runs.push((pi as u32, pi as u32 + 1));
+                for (a, b) in ep.iter().zip(eq) {
+                    let dead = |e: &Entry<R>| e.w0 == zero && e.w1 == zero;
+                    let (ra, rb) = match (dead(a), dead(b)) {
+                        (true, _) => (b.row, b.row),
+                        (_, true) => (a.row, a.row),
+                        _ => (a.row, b.row),
+                    };
+                    let row = ra.min(rb);
+                    let mut st = Stencil {
+                        row,
+                        wp: [zero; 3],
+                        wq: [zero; 3],
+                    };
+                    let (oa, ob) = ((ra - row) as usize, (rb - row) as usize);
+                    st.wp[oa] = a.w0;
+                    st.wp[oa + 1] = a.w1;
+                    st.wq[ob] = b.w0;
+                    st.wq[ob + 1] = b.w1;
+                    stencils.push(st);
+                }
+                pi += 2;
+            }
+            _ => {
+                runs.push((pi as u32, u32::MAX));
+                stencils.extend(ep.iter().map(single));
+                pi += 1;
+            }
+        }
+    }
+    (runs, stencils)
 }
 
 /// The bin-major (CSR) transpose of the pixel-major `entries`: for every detector bin, the active
@@ -226,6 +306,7 @@ impl<R: RealScalar> SplatTable<R> {
             }
         }
         let (gather_ptr, gather) = transpose_entries(&entries, theta.len(), n_det);
+        let (runs, stencils) = pair_runs(&pixels, &entries, theta.len(), nx);
         Ok(SplatTable {
             ny,
             nx,
@@ -236,6 +317,8 @@ impl<R: RealScalar> SplatTable<R> {
             active,
             gather_ptr,
             gather,
+            runs,
+            stencils,
         })
     }
 
@@ -367,24 +450,60 @@ impl<R: RealScalar> SplatTable<R> {
         let l = self.lenslets;
         let width = block.len() / self.guarded_rows();
         block.fill(T::zero());
-        for (pi, &p) in self.pixels.iter().enumerate() {
-            if let Some(&ahead) = self.pixels.get(pi + PREFETCH_AHEAD) {
-                let start = ahead as usize * batch + t0;
-                prefetch(&x[start..start + width]);
+        let madd = |v: T, w: R, acc: T| {
+            if FUSED {
+                v.fused_scale_add(w, acc)
+            } else {
+                acc + v.scale(w)
             }
-            let start = p as usize * batch + t0;
-            let xs = &x[start..start + width];
-            for e in &self.entries[pi * l..(pi + 1) * l] {
-                let r = e.row as usize * width;
-                let (a, b) = block[r..r + 2 * width].split_at_mut(width);
-                let (w0, w1) = (e.w0, e.w1);
-                for ((a, b), &v) in a.iter_mut().zip(b.iter_mut()).zip(xs) {
-                    if FUSED {
-                        *a = v.fused_scale_add(w0, *a);
-                        *b = v.fused_scale_add(w1, *b);
-                    } else {
-                        *a += v.scale(w0);
-                        *b += v.scale(w1);
+        };
+        for (ri, &(pi, qi)) in self.runs.iter().enumerate() {
+            if let Some(&(ahead, _)) = self.runs.get(ri + PREFETCH_AHEAD) {
+                // The run's first pixel and its right neighbour (the partner, when paired).
+                let a = self.pixels[ahead as usize] as usize * batch + t0;
+                prefetch(&x[a..a + width]);
+                let b = (a + batch).min(x.len());
+                prefetch(&x[b..(b + width).min(x.len())]);
+            }
+            let start = self.pixels[pi as usize] as usize * batch + t0;
+            let xp = &x[start..start + width];
+            let stencils = &self.stencils[ri * l..(ri + 1) * l];
+            if qi == u32::MAX {
+                for st in stencils {
+                    let r = st.row as usize * width;
+                    let (a, b) = block[r..r + 2 * width].split_at_mut(width);
+                    let (w0, w1) = (st.wp[0], st.wp[1]);
+                    for ((a, b), &v) in a.iter_mut().zip(b.iter_mut()).zip(xp) {
+                        *a = madd(v, w0, *a);
+                        *b = madd(v, w1, *b);
+                    }
+                }
+                continue;
+            }
+            let start = self.pixels[qi as usize] as usize * batch + t0;
+            let xq = &x[start..start + width];
+            for st in stencils {
+                let r = st.row as usize * width;
+                let (wp, wq) = (st.wp, st.wq);
+                if wp[2] == R::zero() && wq[2] == R::zero() {
+                    let (a, b) = block[r..r + 2 * width].split_at_mut(width);
+                    for (((a, b), &u), &v) in a.iter_mut().zip(b.iter_mut()).zip(xp).zip(xq) {
+                        *a = madd(v, wq[0], madd(u, wp[0], *a));
+                        *b = madd(v, wq[1], madd(u, wp[1], *b));
+                    }
+                } else {
+                    let (a, rest) = block[r..r + 3 * width].split_at_mut(width);
+                    let (b, c) = rest.split_at_mut(width);
+                    for ((((a, b), c), &u), &v) in a
+                        .iter_mut()
+                        .zip(b.iter_mut())
+                        .zip(c.iter_mut())
+                        .zip(xp)
+                        .zip(xq)
+                    {
+                        *a = madd(v, wq[0], madd(u, wp[0], *a));
+                        *b = madd(v, wq[1], madd(u, wp[1], *b));
+                        *c = madd(v, wq[2], madd(u, wp[2], *c));
                     }
                 }
             }

@@ -2,7 +2,9 @@
 //!
 //! Matrix-free linear operators with exact adjoints for computational imaging: the
 //! [`LinearOperator`] trait (real and complex, f32 and f64), a lazy [`algebra`] of composites,
-//! [`transforms`] (FFT, FFT convolution, finite differences, orthogonal wavelets) and a
+//! [`transforms`] (FFT, FFT convolution, finite differences, orthogonal wavelets), the CLIP camera
+//! [`embodiments`] (lenslets, single-pixel codes, diffusers, camera arrays, per-view shears, the
+//! refocus and light-field models, time-of-flight operators on `(x, y, t)` cubes) and a
 //! verification kit ([`testing`]: dot tests, full operator checks, operator norms, proptest
 //! strategies) that any new camera embodiment gets for free.
 //!

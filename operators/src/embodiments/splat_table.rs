@@ -12,7 +12,8 @@ macro_rules! dispatch {
     ($self:ident . $method:ident / $wide:ident ( $($arg:expr),* )) => {{
         #[cfg(target_arch = "x86_64")]
         let wide = std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma");
+            && std::arch::is_x86_feature_detected!("fma")
+            && !FORCE_BASELINE.load(std::sync::atomic::Ordering::Relaxed);
         #[cfg(not(target_arch = "x86_64"))]
         let wide = false;
         if wide {
@@ -27,6 +28,11 @@ macro_rules! dispatch {
         }
     }};
 }
+
+/// Makes [`dispatch!`] take the baseline kernels even where AVX2 + FMA exist, so the tests run
+/// the code that CPUs without them run.
+pub(crate) static FORCE_BASELINE: std::sync::atomic::AtomicBool =
+    std::sync::atomic::AtomicBool::new(false);
 
 /// Width of a batch chunk (time bins per task): the per-task accumulator `l (n_det + 2) x CHUNK`
 /// stays in L2 (7 x 179 x 64 x 8 bytes = 640 KB in f64).
@@ -586,5 +592,42 @@ impl<R: RealScalar> SplatTable<R> {
     /// Image shape `[ny, nx]`.
     pub(crate) fn image(&self) -> [usize; 2] {
         [self.ny, self.nx]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::{random_vector, seeded_rng};
+    use std::sync::atomic::Ordering;
+
+    /// The baseline kernels (what CPUs without AVX2 + FMA run) agree with the dispatched ones on
+    /// long batches, in both directions.
+    #[test]
+    fn baseline_and_wide_kernels_agree() {
+        let thetas: Vec<f64> = [44.1f64, 0.0, 90.0, -37.7, 133.0]
+            .iter()
+            .map(|t| t.to_radians())
+            .collect();
+        let table = SplatTable::<f64>::new(13, 11, 12, &thetas, false).unwrap();
+        let batch = 70;
+        let x: Vec<f64> = random_vector(13 * 11 * batch, &mut seeded_rng(1));
+        let y: Vec<f64> = random_vector(5 * 12 * batch, &mut seeded_rng(2));
+        let mut scratch = vec![0.0; table.scratch_len(batch)];
+        let run = |scratch: &mut [f64]| {
+            let mut fwd = vec![0.0; y.len()];
+            let mut adj = vec![0.0; x.len()];
+            table.forward(&mut fwd, &x, batch, scratch);
+            table.adjoint(&mut adj, &y, batch, scratch);
+            (fwd, adj)
+        };
+        let dispatched = run(&mut scratch);
+        FORCE_BASELINE.store(true, Ordering::Relaxed);
+        let baseline = run(&mut scratch);
+        FORCE_BASELINE.store(false, Ordering::Relaxed);
+        let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-12);
+        assert!(close(&dispatched.0, &baseline.0), "forward kernels differ");
+        assert!(close(&dispatched.1, &baseline.1), "adjoint kernels differ");
+        assert!(dispatched.0.iter().any(|&v| v != 0.0));
     }
 }

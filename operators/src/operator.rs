@@ -56,9 +56,13 @@ pub trait LinearOperator<T: Scalar>: Send + Sync + Debug {
     ///
     /// This is how an operator on images acts on every time bin of an `(x, y, t)` cube (see
     /// [`crate::embodiments::PerTimeBin`]). The default transposes into bin-major scratch, applies the
-    /// operator bin by bin (in parallel) and transposes back; operators whose weights do not depend
-    /// on the bin (projections, shears, diagonals, codes) override it with one pass that runs
-    /// contiguous loops along the batch axis.
+    /// operator bin by bin (in parallel) and transposes back. Operators whose weights do not depend
+    /// on the bin may override it with one pass of contiguous loops along the batch axis (the
+    /// lenslet projections and the bilinear shear do; the composites forward it to their parts).
+    ///
+    /// # Panics
+    /// When the slice lengths are not `batch` times the shapes, or the scratch is shorter than
+    /// [`batch_scratch_len`](Self::batch_scratch_len) (see [`crate::check_batch_lengths`]).
     fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         crate::batch::apply_bin_by_bin(self, out, x, batch, scratch, false)
     }

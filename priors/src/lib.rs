@@ -1,7 +1,36 @@
 //! # clip priors
 //!
-//! Placeholder crate of the clip workspace (see the workspace README): the priors layer builds on
-//! [`operators`] and is filled in by its own issue. It re-exports the operator core so that the
-//! dependency direction `operators <- priors <- solvers <- imaging <- clip` is already wired.
+//! The regularisers of CLIP reconstructions, as proximal operators ([`Prox`], for FISTA, ADMM and
+//! PDHG) and as denoisers ([`Denoiser`], for RED and plug-and-play). Every prior gives `f(x)`,
+//! `prox_{tau f}` and `prox_{sigma f*}` (closed forms, tied by Moreau's identity
+//! `x = prox_{tau f}(x) + tau prox_{f*/tau}(x / tau)`); a step `tau <= 0` is an error, never a NaN.
+//!
+//! ```
+//! use priors::{L1Norm, Prox};
+//! let l1 = L1Norm::new(0.5).unwrap();
+//! let mut out = [0.0f64; 3];
+//! l1.prox(&mut out, &[2.0, -0.3, -1.0], 1.0).unwrap();
+//! assert_eq!(out, [1.5, 0.0, -0.5]); // soft threshold at tau lambda = 0.5
+//! assert!(l1.prox(&mut out, &[1.0, 2.0, 3.0], 0.0).is_err());
+//! ```
 
+#![warn(missing_docs)]
+
+mod box_constraint;
+mod denoiser;
+mod error;
+mod group_l21;
+mod l1;
+mod l2_ball;
+mod prox;
+mod squared_l2;
+
+pub use box_constraint::BoxConstraint;
+pub use denoiser::{Denoiser, ProxDenoiser};
+pub use error::PriorError;
+pub use group_l21::GroupL21;
+pub use l1::{soft_threshold, L1Norm};
+pub use l2_ball::L2Ball;
 pub use operators;
+pub use prox::Prox;
+pub use squared_l2::SquaredL2;

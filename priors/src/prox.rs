@@ -1,0 +1,65 @@
+//! The [`Prox`] trait: proximal operators of convex functions.
+
+use std::fmt::Debug;
+
+use num_traits::One;
+use operators::{RealScalar, Scalar};
+
+use crate::error::{check_lengths, check_step};
+use crate::PriorError;
+
+/// A proper, closed, convex function `f` with its proximal operator
+///
+/// ```text
+/// prox_{tau f}(x) = argmin_z  tau f(z) + 1/2 ||z - x||^2        (tau > 0)
+/// ```
+///
+/// and the proximal operator of its convex conjugate `f*`, tied to it by Moreau's identity
+/// `x = prox_{tau f}(x) + tau prox_{f*/tau}(x / tau)`. For complex vectors the norm is the Euclidean
+/// norm of the real and imaginary parts together.
+pub trait Prox<T: Scalar>: Send + Sync + Debug {
+    /// `f(x)`; `f64::INFINITY` outside the domain of an indicator.
+    fn value(&self, x: &[T]) -> f64;
+
+    /// `out = prox_{tau f}(x)`.
+    ///
+    /// # Errors
+    /// `tau` not positive and finite, or mismatched lengths.
+    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError>;
+
+    /// `out = prox_{sigma f*}(v)`, by default from Moreau's identity
+    /// `prox_{sigma f*}(v) = v - sigma prox_{f/sigma}(v / sigma)` (allocates one vector; the
+    /// built-in priors override it with closed forms).
+    ///
+    /// # Errors
+    /// `sigma` not positive and finite, or mismatched lengths.
+    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
+        check_step("sigma", sigma.to_f64_lossy())?;
+        check_lengths("prox_conjugate", out.len(), v.len(), None)?;
+        let inv = T::Real::one() / sigma;
+        let scaled: Vec<T> = v.iter().map(|&z| z.scale(inv)).collect();
+        self.prox(out, &scaled, inv)?;
+        for (o, &z) in out.iter_mut().zip(v) {
+            *o = z - o.scale(sigma);
+        }
+        Ok(())
+    }
+}
+
+macro_rules! forward_prox {
+    ($($ptr:ty),*) => {$(
+        impl<T: Scalar, P: Prox<T> + ?Sized> Prox<T> for $ptr {
+            fn value(&self, x: &[T]) -> f64 {
+                (**self).value(x)
+            }
+            fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+                (**self).prox(out, x, tau)
+            }
+            fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
+                (**self).prox_conjugate(out, v, sigma)
+            }
+        }
+    )*};
+}
+
+forward_prox!(&P, Box<P>, std::sync::Arc<P>);

@@ -1,0 +1,54 @@
+//! [`SquaredL2`]: the Tikhonov prior `(lambda / 2) ||x||^2`.
+
+use num_traits::One;
+use operators::{RealScalar, Scalar};
+
+use crate::error::{check_lengths, check_step, check_weight};
+use crate::{PriorError, Prox};
+
+/// `f(x) = (lambda / 2) ||x||^2`, `f*(y) = ||y||^2 / (2 lambda)`:
+///
+/// ```text
+/// prox_{tau f}(x)    = x / (1 + tau lambda)
+/// prox_{sigma f*}(v) = v lambda / (lambda + sigma)
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SquaredL2 {
+    lambda: f64,
+}
+
+impl SquaredL2 {
+    /// `(lambda / 2) ||x||^2` with `lambda > 0`.
+    pub fn new(lambda: f64) -> Result<Self, PriorError> {
+        check_weight("lambda", lambda)?;
+        if lambda == 0.0 {
+            return Err(PriorError::invalid("lambda", 0, "must be positive"));
+        }
+        Ok(SquaredL2 { lambda })
+    }
+}
+
+impl<T: Scalar> Prox<T> for SquaredL2 {
+    fn value(&self, x: &[T]) -> f64 {
+        0.5 * self.lambda * x.iter().map(|v| v.abs_sqr().to_f64_lossy()).sum::<f64>()
+    }
+    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+        check_step("tau", tau.to_f64_lossy())?;
+        check_lengths("SquaredL2::prox", out.len(), x.len(), None)?;
+        let s = T::Real::one() / (T::Real::one() + tau * T::Real::from_f64_lossy(self.lambda));
+        for (o, &v) in out.iter_mut().zip(x) {
+            *o = v.scale(s);
+        }
+        Ok(())
+    }
+    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
+        check_step("sigma", sigma.to_f64_lossy())?;
+        check_lengths("SquaredL2::prox_conjugate", out.len(), v.len(), None)?;
+        let l = T::Real::from_f64_lossy(self.lambda);
+        let s = l / (l + sigma);
+        for (o, &z) in out.iter_mut().zip(v) {
+            *o = z.scale(s);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,232 @@
+//! Properties of every proximal operator on random inputs (256 cases each, real and complex):
+//! Moreau's identity against the closed-form conjugate proxes, the trait's default conjugate,
+//! non-expansiveness, optimality of the prox point, and errors for bad steps and lengths.
+
+use num_complex::Complex;
+use operators::testing::{random_vector, seeded_rng};
+use operators::{norm_f64, RealScalar, Scalar};
+use priors::*;
+use proptest::prelude::*;
+
+/// A prior that exposes only `value` and `prox`, so `prox_conjugate` is the trait's default.
+#[derive(Debug)]
+struct DefaultConjugate<P>(P);
+
+impl<T: Scalar, P: Prox<T>> Prox<T> for DefaultConjugate<P> {
+    fn value(&self, x: &[T]) -> f64 {
+        self.0.value(x)
+    }
+    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+        self.0.prox(out, x, tau)
+    }
+}
+
+fn priors_under_test(lambda: f64, lo: f64, width: f64) -> Vec<Box<dyn Prox<Complex<f64>>>> {
+    vec![
+        Box::new(L1Norm::new(lambda).unwrap()),
+        Box::new(SquaredL2::new(lambda + 1e-3).unwrap()),
+        Box::new(L2Ball::new(lambda).unwrap()),
+        Box::new(GroupL21::new(lambda, 2).unwrap()),
+        Box::new(BoxConstraint::new(lo, lo + width).unwrap()),
+        Box::new(BoxConstraint::non_negative()),
+    ]
+}
+
+fn real_priors(lambda: f64, lo: f64, width: f64) -> Vec<Box<dyn Prox<f64>>> {
+    vec![
+        Box::new(L1Norm::new(lambda).unwrap()),
+        Box::new(SquaredL2::new(lambda + 1e-3).unwrap()),
+        Box::new(L2Ball::new(lambda).unwrap()),
+        Box::new(GroupL21::new(lambda, 3).unwrap()),
+        Box::new(BoxConstraint::new(lo, lo + width).unwrap()),
+        Box::new(BoxConstraint::non_negative()),
+    ]
+}
+
+fn diff<T: Scalar>(a: &[T], b: &[T]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(u, v)| (u.to_c64() - v.to_c64()).norm_sqr())
+        .sum::<f64>()
+        .sqrt()
+}
+
+fn check_prior<T: Scalar>(
+    p: &dyn Prox<T>,
+    x: &[T],
+    y: &[T],
+    tau: f64,
+) -> Result<(), TestCaseError> {
+    let n = x.len();
+    let t = T::Real::from_f64_lossy(tau);
+    let inv = T::Real::from_f64_lossy(1.0 / tau);
+    let scale = 1.0 + norm_f64(x);
+    // Moreau: x = prox_{tau f}(x) + tau prox_{f*/tau}(x / tau).
+    let mut px = vec![T::zero(); n];
+    p.prox(&mut px, x, t).unwrap();
+    let xs: Vec<T> = x.iter().map(|v| v.scale(inv)).collect();
+    let mut conj = vec![T::zero(); n];
+    p.prox_conjugate(&mut conj, &xs, inv).unwrap();
+    let recon: Vec<T> = px
+        .iter()
+        .zip(&conj)
+        .map(|(&a, &b)| a + b.scale(t))
+        .collect();
+    prop_assert!(
+        diff(&recon, x) <= 1e-10 * scale,
+        "{p:?}: Moreau residual {}",
+        diff(&recon, x)
+    );
+    // The trait's default conjugate (from Moreau) equals the closed form.
+    let v: Vec<T> = y.to_vec();
+    let mut closed = vec![T::zero(); n];
+    let mut default = vec![T::zero(); n];
+    p.prox_conjugate(&mut closed, &v, t).unwrap();
+    DefaultConjugate(p)
+        .prox_conjugate(&mut default, &v, t)
+        .unwrap();
+    prop_assert!(
+        diff(&closed, &default) <= 1e-9 * (1.0 + norm_f64(&v)),
+        "{p:?}: default conjugate"
+    );
+    // Non-expansive.
+    let mut py = vec![T::zero(); n];
+    p.prox(&mut py, y, t).unwrap();
+    prop_assert!(
+        diff(&px, &py) <= diff(x, y) * (1.0 + 1e-12) + 1e-14,
+        "{p:?}: expansive"
+    );
+    // Optimality: tau f(z) + ||z - x||^2 / 2 is smallest at z = prox(x).
+    let objective = |z: &[T]| tau * p.value(z) + 0.5 * diff(z, x).powi(2);
+    let best = objective(&px);
+    prop_assert!(best.is_finite(), "{p:?}: prox point outside the domain");
+    let mut rng = seeded_rng(n as u64);
+    for eps in [1e-4, 1e-2, 1.0] {
+        let d: Vec<T> = random_vector(n, &mut rng);
+        let z: Vec<T> = px
+            .iter()
+            .zip(&d)
+            .map(|(&a, &b)| a + b.scale(T::Real::from_f64_lossy(eps)))
+            .collect();
+        let other = objective(&z);
+        prop_assert!(
+            other >= best - 1e-7 * scale * scale,
+            "{p:?}: {other} < {best} at eps {eps}"
+        );
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    #[test]
+    fn real_priors_satisfy_moreau_nonexpansiveness_and_optimality(
+        groups in 1usize..22, tau in 1e-3f64..10.0, lambda in 0.0f64..3.0,
+        lo in -2.0f64..1.0, width in 0.0f64..3.0, seed in any::<u64>()
+    ) {
+        let n = 6 * groups;
+        let x: Vec<f64> = random_vector::<f64, _>(n, &mut seeded_rng(seed)).iter().map(|v| 3.0 * v).collect();
+        let y: Vec<f64> = random_vector(n, &mut seeded_rng(seed ^ 1));
+        for p in real_priors(lambda, lo, width) {
+            check_prior(&*p, &x, &y, tau)?;
+        }
+    }
+
+    #[test]
+    fn complex_priors_satisfy_moreau_nonexpansiveness_and_optimality(
+        groups in 1usize..22, tau in 1e-3f64..10.0, lambda in 0.0f64..3.0,
+        lo in -2.0f64..1.0, width in 0.0f64..3.0, seed in any::<u64>()
+    ) {
+        let n = 2 * groups;
+        let x: Vec<Complex<f64>> = random_vector::<Complex<f64>, _>(n, &mut seeded_rng(seed)).iter().map(|v| v * 3.0).collect();
+        let y: Vec<Complex<f64>> = random_vector(n, &mut seeded_rng(seed ^ 1));
+        for p in priors_under_test(lambda, lo, width) {
+            check_prior(&*p, &x, &y, tau)?;
+        }
+    }
+}
+
+#[test]
+fn closed_forms_on_hand_computed_inputs() {
+    let mut out = [0.0f64; 4];
+    L1Norm::new(1.0)
+        .unwrap()
+        .prox(&mut out, &[3.0, -0.5, -2.0, 1.0], 1.0)
+        .unwrap();
+    assert_eq!(out, [2.0, 0.0, -1.0, 0.0]);
+    let mut c = [Complex::new(0.0, 0.0); 1];
+    L1Norm::new(1.0)
+        .unwrap()
+        .prox(&mut c, &[Complex::new(3.0, 4.0)], 1.0)
+        .unwrap();
+    assert!((c[0] - Complex::new(2.4, 3.2)).norm() < 1e-15); // modulus 5 -> 4, phase kept
+    SquaredL2::new(2.0)
+        .unwrap()
+        .prox(&mut out, &[3.0, -3.0, 6.0, 0.0], 1.0)
+        .unwrap();
+    assert_eq!(out, [1.0, -1.0, 2.0, 0.0]);
+    L2Ball::new(1.0)
+        .unwrap()
+        .prox(&mut out, &[3.0, 0.0, 4.0, 0.0], 1.0)
+        .unwrap();
+    assert!(diff(&out, &[0.6, 0.0, 0.8, 0.0]) < 1e-15);
+    // Groups of 2 components: (3, 4) has norm 5, (0, 0.5) norm 0.5.
+    GroupL21::new(1.0, 2)
+        .unwrap()
+        .prox(&mut out, &[3.0, 0.0, 4.0, 0.5], 1.0)
+        .unwrap();
+    assert!(diff(&out, &[2.4, 0.0, 3.2, 0.0]) < 1e-15);
+    BoxConstraint::new(-1.0, 2.0)
+        .unwrap()
+        .prox(&mut out, &[-3.0, 0.5, 5.0, 2.0], 1.0)
+        .unwrap();
+    assert_eq!(out, [-1.0, 0.5, 2.0, 2.0]);
+    BoxConstraint::non_negative()
+        .prox(&mut out, &[-3.0, 0.5, 5.0, -0.0], 1.0)
+        .unwrap();
+    assert_eq!(out, [0.0, 0.5, 5.0, 0.0]);
+    // The MAP denoiser of lambda ||x||_1 at sigma is the soft threshold at sigma^2 lambda.
+    let d = ProxDenoiser::new(L1Norm::new(2.0).unwrap());
+    d.denoise(&mut out, &[1.0, -0.1, 0.3, 0.0], 0.5).unwrap();
+    assert!(diff(&out, &[0.5, 0.0, 0.0, 0.0]) < 1e-15);
+    let f32_out = &mut [0.0f32; 2];
+    L1Norm::new(0.25)
+        .unwrap()
+        .prox(f32_out, &[1.0f32, -0.125], 2.0)
+        .unwrap();
+    assert_eq!(*f32_out, [0.5, 0.0]);
+}
+
+#[test]
+fn bad_steps_lengths_and_parameters_are_errors() {
+    let p = L1Norm::new(1.0).unwrap();
+    let mut out = [0.0f64; 3];
+    for tau in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(
+            p.prox(&mut out, &[1.0, 2.0, 3.0], tau).is_err(),
+            "tau {tau}"
+        );
+        assert!(
+            p.prox_conjugate(&mut out, &[1.0, 2.0, 3.0], tau).is_err(),
+            "sigma {tau}"
+        );
+    }
+    let err = p.prox(&mut out, &[1.0, 2.0], 1.0).unwrap_err();
+    assert!(
+        err.to_string().contains("2 versus 3") || err.to_string().contains("3 versus 2"),
+        "{err}"
+    );
+    assert!(GroupL21::new(1.0, 2)
+        .unwrap()
+        .prox(&mut out, &[1.0, 2.0, 3.0], 1.0)
+        .is_err());
+    assert!(ProxDenoiser::new(p)
+        .denoise(&mut out, &[1.0, 2.0, 3.0], 0.0)
+        .is_err());
+    assert!(L1Norm::new(-1.0).is_err() && L1Norm::new(f64::NAN).is_err());
+    assert!(SquaredL2::new(0.0).is_err());
+    assert!(L2Ball::new(-0.1).is_err());
+    assert!(GroupL21::new(1.0, 0).is_err());
+    assert!(BoxConstraint::new(2.0, 1.0).is_err() && BoxConstraint::new(f64::NAN, 1.0).is_err());
+}

@@ -24,6 +24,7 @@ mod l1;
 mod l2_ball;
 mod prox;
 mod squared_l2;
+mod total_variation;
 
 pub use box_constraint::BoxConstraint;
 pub use denoiser::{Denoiser, ProxDenoiser};
@@ -34,3 +35,4 @@ pub use l2_ball::L2Ball;
 pub use operators;
 pub use prox::Prox;
 pub use squared_l2::SquaredL2;
+pub use total_variation::{TotalVariation, TvInfo, TvNorm, TvParams, TvSolver};

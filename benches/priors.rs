@@ -1,0 +1,45 @@
+//! Criterion benchmarks of the priors beside their Python peers (`peers.py run tv200`, `run tv`).
+//!
+//! `cargo bench --bench priors`; ids are `family/precision/size/variant`.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use clip::priors::{TotalVariation, TvNorm, TvParams, TvSolver};
+use criterion::{criterion_group, criterion_main, Criterion};
+use operators::testing::{random_vector, seeded_rng};
+
+fn tv(c: &mut Criterion) {
+    let n = 512;
+    // A piecewise-constant image plus 0.1 Gaussian-like noise (the peer uses camera + 0.1 N(0,1)).
+    let noise: Vec<f64> = random_vector(n * n, &mut seeded_rng(1));
+    let f: Vec<f64> = (0..n * n)
+        .map(|p| {
+            let (i, j) = (p / n, p % n);
+            let base = if (i / 64 + j / 64) % 2 == 0 { 0.8 } else { 0.2 };
+            base + 0.17 * noise[p]
+        })
+        .collect();
+    let op = TotalVariation::new([n, n], 1.0, TvNorm::Isotropic).unwrap();
+    let mut out = vec![0.0; n * n];
+    let mut g = c.benchmark_group(format!("tv/f64/{n}x{n}"));
+    g.sample_size(10).measurement_time(Duration::from_secs(6));
+    for (name, params) in [
+        (
+            "chambolle_200_iterations",
+            TvParams {
+                solver: TvSolver::Chambolle { eps: 0.0 },
+                max_iter: 200,
+            },
+        ),
+        ("chambolle_default_stop", TvParams::default()),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| op.solve(&mut out, black_box(&f), 0.1, &params).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, tv);
+criterion_main!(benches);

@@ -263,42 +263,53 @@ impl TotalVariation {
         let strides: [usize; ND] = std::array::from_fn(|a| all_strides[a]);
         let row = dims[nd - 1];
         let tau = 1.0 / (2.0 * nd as f64);
-        // The dual, pixel-major: p[i * nd + a] is component a at pixel i; component a is zero on
-        // the last index of axis a (it starts at zero and its gradient is zero there).
+        // The dual, row-blocked: the block of image row r (rows along the last axis) holds its
+        // nd components one after the other, component a of pixel j at p[(r nd + a) row + j].
+        // Component a is zero on the last index of axis a (it starts at zero and its gradient is
+        // zero there), so reads across a block edge see zeros.
         let mut p = vec![0.0; nd * n];
+        // Rows between neighbours along each axis but the last.
+        let row_step: [usize; ND] = std::array::from_fn(|a| strides[a] / row);
         let (mut e_init, mut e_prev) = (0.0, 0.0);
         let mut iterations = 0;
         let mut converged = false;
         for i in 0..max_iter {
-            // Pass 1: u = f + D^T p, (D^T p)[i] = sum_a p_a[i - s_a] - p_a[i]; the term with
-            // i - s_a on the previous block's last index reads a zero, so no index tests.
+            // Pass 1: u = f + D^T p, (D^T p)[i] = sum_a p_a[i - s_a] - p_a[i], row by row.
+            let pr = &p;
             let fit: f64 = out
                 .par_chunks_mut(row)
                 .zip(f.par_chunks(row))
                 .enumerate()
                 .with_min_len(8)
                 .map(|(r, (ob, fb))| {
-                    let start = r * row;
-                    let mut acc = 0.0;
-                    // Rows past the first block of the slowest axis never need the i >= s_a test.
-                    let interior = start >= strides[0];
-                    for (j, (o, &fv)) in ob.iter_mut().zip(fb).enumerate() {
-                        let idx = start + j;
-                        let here = &p[idx * nd..(idx + 1) * nd];
-                        let mut d = 0.0;
-                        for (a, &s) in strides.iter().enumerate() {
-                            if interior || idx >= s {
-                                d += p[(idx - s) * nd + a];
-                            }
-                            d -= here[a];
+                    let block = &pr[r * nd * row..(r + 1) * nd * row];
+                    ob.copy_from_slice(fb);
+                    for a in 0..nd {
+                        let pa = &block[a * row..(a + 1) * row];
+                        for (o, &v) in ob.iter_mut().zip(pa) {
+                            *o -= v;
                         }
-                        *o = fv + d;
-                        acc += d * d;
+                        if a + 1 < nd {
+                            if r >= row_step[a] {
+                                let above = (r - row_step[a]) * nd + a;
+                                let pb = &pr[above * row..(above + 1) * row];
+                                for (o, &v) in ob.iter_mut().zip(pb) {
+                                    *o += v;
+                                }
+                            }
+                        } else {
+                            for (o, &v) in ob[1..].iter_mut().zip(pa) {
+                                *o += v;
+                            }
+                        }
                     }
-                    acc
+                    ob.iter()
+                        .zip(fb)
+                        .map(|(u, f)| (u - f) * (u - f))
+                        .sum::<f64>()
                 })
                 .sum();
-            // Pass 2: g = D u on the fly, p <- (p - tau g) / (1 + tau |g| / w), sum of |g|.
+            // Pass 2: g = D u, p <- (p - tau g) / (1 + tau |g| / w), sum of |g|, row by row.
             let u = &*out;
             let norm = self.norm;
             let tau_w = tau / w;
@@ -308,37 +319,43 @@ impl TotalVariation {
                 .with_min_len(8)
                 .map(|(r, pb)| {
                     let start = r * row;
-                    // Axes before the last: the row's index along them decides validity.
-                    let mut valid = [false; ND];
-                    for a in 0..nd - 1 {
-                        valid[a] = (start / strides[a]) % dims[a] + 1 < dims[a];
-                    }
+                    let here = &u[start..start + row];
+                    // The neighbour row along each axis but the last; the row itself where the
+                    // row sits on that axis' last index (so its difference is zero).
+                    let next: [&[f64]; ND] = std::array::from_fn(|a| {
+                        if a + 1 < nd && (start / strides[a]) % dims[a] + 1 < dims[a] {
+                            &u[start + strides[a]..start + strides[a] + row]
+                        } else {
+                            here
+                        }
+                    });
                     let mut acc = 0.0;
-                    let mut g = [0.0f64; ND];
+                    let pb = &mut pb[..nd * row];
                     for j in 0..row {
-                        let idx = start + j;
-                        let uc = u[idx];
-                        for a in 0..nd - 1 {
-                            g[a] = if valid[a] {
-                                u[idx + strides[a]] - uc
+                        let uc = here[j];
+                        let g: [f64; ND] = std::array::from_fn(|a| {
+                            if a + 1 < nd {
+                                next[a][j] - uc
+                            } else if j + 1 < row {
+                                here[j + 1] - uc
                             } else {
                                 0.0
-                            };
-                        }
-                        g[nd - 1] = if j + 1 < row { u[idx + 1] - uc } else { 0.0 };
-                        let pv = &mut pb[j * nd..(j + 1) * nd];
+                            }
+                        });
                         match norm {
                             TvNorm::Isotropic => {
                                 let m = g.iter().map(|v| v * v).sum::<f64>().sqrt();
                                 let inv = 1.0 / (1.0 + tau_w * m);
-                                for (pa, &ga) in pv.iter_mut().zip(&g) {
-                                    *pa = (*pa - tau * ga) * inv;
+                                for (a, &ga) in g.iter().enumerate() {
+                                    let pv = &mut pb[a * row + j];
+                                    *pv = (*pv - tau * ga) * inv;
                                 }
                                 acc += m;
                             }
                             TvNorm::Anisotropic => {
-                                for (pa, &ga) in pv.iter_mut().zip(&g) {
-                                    *pa = (*pa - tau * ga) / (1.0 + tau_w * ga.abs());
+                                for (a, &ga) in g.iter().enumerate() {
+                                    let pv = &mut pb[a * row + j];
+                                    *pv = (*pv - tau * ga) / (1.0 + tau_w * ga.abs());
                                     acc += ga.abs();
                                 }
                             }

@@ -5,7 +5,10 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use clip::priors::{TotalVariation, TvNorm, TvParams, TvSolver};
+use clip::operators::transforms::Wavelet;
+use clip::priors::{
+    Denoiser, ThresholdKind, TotalVariation, TvNorm, TvParams, TvSolver, WaveletShrinkage,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
 use operators::testing::{random_vector, seeded_rng};
 
@@ -41,5 +44,18 @@ fn tv(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, tv);
+fn visushrink(c: &mut Criterion) {
+    let n = 512;
+    let f: Vec<f64> = random_vector(n * n, &mut seeded_rng(2));
+    let op = WaveletShrinkage::new([n, n], Wavelet::Db4, 4, ThresholdKind::Soft, 1.0).unwrap();
+    let mut out = vec![0.0; n * n];
+    let mut g = c.benchmark_group(format!("wavelet_shrinkage/f64/{n}x{n}"));
+    g.sample_size(20);
+    g.bench_function("visushrink_db4_level4", |b| {
+        b.iter(|| op.denoise(&mut out, black_box(&f), 0.1).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, tv, visushrink);
 criterion_main!(benches);

@@ -25,6 +25,7 @@ mod l2_ball;
 mod prox;
 mod squared_l2;
 mod total_variation;
+mod wavelet_shrinkage;
 
 pub use box_constraint::BoxConstraint;
 pub use denoiser::{Denoiser, ProxDenoiser};
@@ -36,3 +37,4 @@ pub use operators;
 pub use prox::Prox;
 pub use squared_l2::SquaredL2;
 pub use total_variation::{TotalVariation, TvInfo, TvNorm, TvParams, TvSolver};
+pub use wavelet_shrinkage::{ThresholdKind, WaveletShrinkage};

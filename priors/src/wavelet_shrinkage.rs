@@ -1,0 +1,228 @@
+//! [`WaveletShrinkage`]: thresholding of the detail coefficients of an orthogonal wavelet
+//! transform (VisuShrink and friends), optionally cycle-spun.
+
+use operators::transforms::{Wavelet, WaveletTransform};
+use operators::{LinearOperator, RealScalar, Scalar, Shape};
+
+use crate::error::{check_lengths, check_step, check_weight};
+use crate::{soft_threshold, Denoiser, PriorError, Prox};
+
+/// Which threshold rule shrinks the detail coefficients.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ThresholdKind {
+    /// `c max(0, 1 - T / |c|)` (PyWavelets `mode='soft'`).
+    Soft,
+    /// `c [|c| > T]` (PyWavelets `mode='hard'`).
+    Hard,
+}
+
+/// Wavelet shrinkage `x -> W^T S_T(W x)`: the orthogonal periodized transform `W` of
+/// `operators::transforms` (PyWavelets' `wavedecn(mode='periodization')` coefficients), the
+/// threshold `S_T` on every detail band, the approximation band kept.
+///
+/// With `cycle_spins = k > 1` the result is averaged over the `k^ndim` circular shifts
+/// `0..k` along every axis (translation-invariant denoising, Coifman and Donoho 1995).
+///
+/// As a prior it is `f(x) = lambda ||detail(W x)||_1`, whose prox (for orthogonal `W`) is the
+/// soft shrinkage at `tau lambda` (without cycle spinning, which is not a prox). As a
+/// [`Denoiser`] it uses the VisuShrink threshold `T = sigma sqrt(2 ln N)` (Donoho and Johnstone
+/// 1994; `N` the number of samples).
+#[derive(Debug, Clone)]
+pub struct WaveletShrinkage {
+    transform: WaveletTransform<f64>,
+    shape: Shape,
+    kind: ThresholdKind,
+    lambda: f64,
+    cycle_spins: usize,
+    /// Approximation block size along each axis.
+    approx: Vec<usize>,
+}
+
+impl WaveletShrinkage {
+    /// Shrinkage over `levels` levels of `wavelet` on arrays of `shape` (every axis divisible by
+    /// `2^levels`), with prior weight `lambda` (used by [`Prox`]) and no cycle spinning.
+    pub fn new(
+        shape: impl Into<Shape>,
+        wavelet: Wavelet,
+        levels: usize,
+        kind: ThresholdKind,
+        lambda: f64,
+    ) -> Result<Self, PriorError> {
+        check_weight("lambda", lambda)?;
+        let shape = shape.into();
+        let transform = WaveletTransform::new(shape.clone(), wavelet, levels)
+            .map_err(|e| PriorError::invalid("wavelet", &shape, e.to_string()))?;
+        let approx = shape.dims().iter().map(|&d| d >> levels).collect();
+        Ok(WaveletShrinkage {
+            transform,
+            shape,
+            kind,
+            lambda,
+            cycle_spins: 1,
+            approx,
+        })
+    }
+
+    /// Averages over `k^ndim` circular shifts (`k >= 1`; 1 = none).
+    pub fn with_cycle_spins(mut self, k: usize) -> Result<Self, PriorError> {
+        if k == 0 {
+            return Err(PriorError::invalid("cycle spins", 0, "must be at least 1"));
+        }
+        self.cycle_spins = k;
+        Ok(self)
+    }
+
+    /// The VisuShrink threshold `sigma sqrt(2 ln N)` for this shape.
+    pub fn visushrink_threshold(&self, sigma: f64) -> f64 {
+        sigma * (2.0 * (self.shape.len() as f64).ln()).sqrt()
+    }
+
+    /// Whether flat coefficient index `i` lies in the approximation block.
+    fn is_approx(&self, mut i: usize) -> bool {
+        let dims = self.shape.dims();
+        for a in (0..dims.len()).rev() {
+            if i % dims[a] >= self.approx[a] {
+                return false;
+            }
+            i /= dims[a];
+        }
+        true
+    }
+
+    /// `out = W^T S_t(W x)` without cycle spinning.
+    fn shrink_once(&self, out: &mut [f64], x: &[f64], t: f64, coeffs: &mut [f64]) {
+        let mut scratch = vec![0.0; self.transform.scratch_len()];
+        self.transform.apply(coeffs, x, &mut scratch);
+        for (i, c) in coeffs.iter_mut().enumerate() {
+            if !self.is_approx(i) {
+                *c = match self.kind {
+                    ThresholdKind::Soft => soft_threshold(*c, t),
+                    ThresholdKind::Hard => {
+                        if c.abs() > t {
+                            *c
+                        } else {
+                            0.0
+                        }
+                    }
+                };
+            }
+        }
+        self.transform.apply_adjoint(out, coeffs, &mut scratch);
+    }
+
+    /// `out = shrinkage of x` at threshold `t >= 0` (cycle-spun when configured).
+    ///
+    /// # Errors
+    /// A negative or non-finite threshold, non-finite input, or mismatched lengths.
+    pub fn shrink(&self, out: &mut [f64], x: &[f64], t: f64) -> Result<(), PriorError> {
+        check_lengths(
+            "WaveletShrinkage::shrink",
+            out.len(),
+            x.len(),
+            Some(self.shape.len()),
+        )?;
+        check_weight("threshold", t)?;
+        if let Some(v) = x.iter().find(|v| !v.is_finite()) {
+            return Err(PriorError::invalid("input", v, "must be finite"));
+        }
+        let n = x.len();
+        let mut coeffs = vec![0.0; n];
+        let k = self.cycle_spins;
+        if k == 1 {
+            self.shrink_once(out, x, t, &mut coeffs);
+            return Ok(());
+        }
+        let dims = self.shape.dims().to_vec();
+        let nd = dims.len();
+        let shifts = k.pow(nd as u32);
+        let (mut shifted, mut result) = (vec![0.0; n], vec![0.0; n]);
+        out.fill(0.0);
+        for s in 0..shifts {
+            let shift: Vec<usize> = (0..nd).map(|a| (s / k.pow(a as u32)) % k).collect();
+            roll(&mut shifted, x, &dims, &shift, false);
+            self.shrink_once(&mut result, &shifted, t, &mut coeffs);
+            roll(&mut coeffs, &result, &dims, &shift, true);
+            for (o, &v) in out.iter_mut().zip(&coeffs) {
+                *o += v / shifts as f64;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Circular shift of `x` (shape `dims`) by `shift` along every axis (`back` undoes it).
+fn roll(out: &mut [f64], x: &[f64], dims: &[usize], shift: &[usize], back: bool) {
+    let nd = dims.len();
+    let mut idx = vec![0usize; nd];
+    for &v in x {
+        let mut dst = 0;
+        for a in 0..nd {
+            let s = if back {
+                dims[a] - shift[a] % dims[a]
+            } else {
+                shift[a]
+            };
+            dst = dst * dims[a] + (idx[a] + s) % dims[a];
+        }
+        out[dst] = v;
+        for a in (0..nd).rev() {
+            idx[a] += 1;
+            if idx[a] < dims[a] {
+                break;
+            }
+            idx[a] = 0;
+        }
+    }
+}
+
+impl<T: Scalar> Prox<T> for WaveletShrinkage {
+    fn value(&self, x: &[T]) -> f64 {
+        let re: Vec<f64> = x.iter().map(|v| v.re().to_f64_lossy()).collect();
+        let mut c = vec![0.0; re.len()];
+        let mut scratch = vec![0.0; self.transform.scratch_len()];
+        self.transform.apply(&mut c, &re, &mut scratch);
+        let l1: f64 = c
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !self.is_approx(*i))
+            .map(|(_, v)| v.abs())
+            .sum();
+        self.lambda * l1
+    }
+    /// Soft shrinkage at `tau lambda` (the exact prox for orthogonal `W`). Real data only; an
+    /// error for hard thresholding or cycle spinning, which are not proximal maps of this `f`.
+    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+        check_step("tau", tau.to_f64_lossy())?;
+        if self.kind != ThresholdKind::Soft || self.cycle_spins != 1 {
+            return Err(PriorError::invalid(
+                "shrinkage",
+                format!("{:?}, {} cycle spins", self.kind, self.cycle_spins),
+                "only soft shrinkage without cycle spinning is a prox",
+            ));
+        }
+        if T::IS_COMPLEX && x.iter().any(|v| v.im().to_f64_lossy() != 0.0) {
+            return Err(PriorError::invalid("input", "complex", "acts on real data"));
+        }
+        let f: Vec<f64> = x.iter().map(|v| v.re().to_f64_lossy()).collect();
+        let mut u = vec![0.0; f.len()];
+        check_lengths(
+            "WaveletShrinkage::prox",
+            out.len(),
+            x.len(),
+            Some(self.shape.len()),
+        )?;
+        self.shrink(&mut u, &f, tau.to_f64_lossy() * self.lambda)?;
+        for (o, v) in out.iter_mut().zip(u) {
+            *o = T::from_real(T::Real::from_f64_lossy(v));
+        }
+        Ok(())
+    }
+}
+
+impl Denoiser<f64> for WaveletShrinkage {
+    /// VisuShrink: shrinkage at `sigma sqrt(2 ln N)`.
+    fn denoise(&self, out: &mut [f64], x: &[f64], sigma: f64) -> Result<(), PriorError> {
+        check_step("sigma", sigma)?;
+        self.shrink(out, x, self.visushrink_threshold(sigma))
+    }
+}

@@ -67,9 +67,9 @@ fn cycle_spinning_averages_shifted_shrinkages() {
             })
             .collect();
         base.shrink(&mut one, &shifted, 0.3).unwrap();
-        for p in 0..256 {
+        for (p, e) in expect.iter_mut().enumerate() {
             let (i, j) = (p / 16, p % 16);
-            expect[p] += one[((i + dy) % 16) * 16 + (j + dx) % 16] / 4.0;
+            *e += one[((i + dy) % 16) * 16 + (j + dx) % 16] / 4.0;
         }
     }
     assert!(avg.iter().zip(&expect).all(|(a, b)| (a - b).abs() < 1e-12));

@@ -157,6 +157,34 @@ impl<T: Scalar, L: LinearOperator<T> + ?Sized> LinearOperator<T> for &L {
 }
 
 /// Strips module paths from a type name: `a::b::Foo<c::Bar>` becomes `Foo<Bar>`.
+/// Inside an `impl LinearOperator<T>`, forwards the application methods (scratch sizes, `apply`,
+/// `apply_adjoint` and their batched forms) to the operator in field `$inner`. Operators that are
+/// a named composite of the algebra (a diffuser, a camera array) then only write their shapes and
+/// name.
+macro_rules! forward_application {
+    ($inner:ident) => {
+        fn scratch_len(&self) -> usize {
+            self.$inner.scratch_len()
+        }
+        fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+            self.$inner.apply(out, x, scratch)
+        }
+        fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+            self.$inner.apply_adjoint(out, y, scratch)
+        }
+        fn batch_scratch_len(&self, batch: usize) -> usize {
+            self.$inner.batch_scratch_len(batch)
+        }
+        fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+            self.$inner.apply_batch(out, x, batch, scratch)
+        }
+        fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+            self.$inner.apply_adjoint_batch(out, y, batch, scratch)
+        }
+    };
+}
+pub(crate) use forward_application;
+
 pub(crate) fn short_type_name(full: &str) -> String {
     let mut out = String::with_capacity(full.len());
     let mut token = String::new();

@@ -90,9 +90,15 @@ impl WaveletShrinkage {
     }
 
     /// `out = W^T S_t(W x)` without cycle spinning.
-    fn shrink_once(&self, out: &mut [f64], x: &[f64], t: f64, coeffs: &mut [f64]) {
-        let mut scratch = vec![0.0; self.transform.scratch_len()];
-        self.transform.apply(coeffs, x, &mut scratch);
+    fn shrink_once(
+        &self,
+        out: &mut [f64],
+        x: &[f64],
+        t: f64,
+        coeffs: &mut [f64],
+        scratch: &mut [f64],
+    ) {
+        self.transform.apply(coeffs, x, scratch);
         for (i, c) in coeffs.iter_mut().enumerate() {
             if !self.is_approx(i) {
                 *c = match self.kind {
@@ -107,7 +113,7 @@ impl WaveletShrinkage {
                 };
             }
         }
-        self.transform.apply_adjoint(out, coeffs, &mut scratch);
+        self.transform.apply_adjoint(out, coeffs, scratch);
     }
 
     /// `out = shrinkage of x` at threshold `t >= 0` (cycle-spun when configured).
@@ -127,9 +133,10 @@ impl WaveletShrinkage {
         }
         let n = x.len();
         let mut coeffs = vec![0.0; n];
+        let mut scratch = vec![0.0; self.transform.scratch_len()];
         let k = self.cycle_spins;
         if k == 1 {
-            self.shrink_once(out, x, t, &mut coeffs);
+            self.shrink_once(out, x, t, &mut coeffs, &mut scratch);
             return Ok(());
         }
         let dims = self.shape.dims().to_vec();
@@ -140,7 +147,7 @@ impl WaveletShrinkage {
         for s in 0..shifts {
             let shift: Vec<usize> = (0..nd).map(|a| (s / k.pow(a as u32)) % k).collect();
             roll(&mut shifted, x, &dims, &shift, false);
-            self.shrink_once(&mut result, &shifted, t, &mut coeffs);
+            self.shrink_once(&mut result, &shifted, t, &mut coeffs, &mut scratch);
             roll(&mut coeffs, &result, &dims, &shift, true);
             for (o, &v) in out.iter_mut().zip(&coeffs) {
                 *o += v / shifts as f64;

@@ -50,6 +50,31 @@ pub(crate) fn run_part<T: Scalar>(
     }
 }
 
+/// A stack of one part: the part on its input (its own slice with `split_input`).
+fn run_single<T: Scalar>(
+    op: &SharedOperator<T>,
+    out: &mut [T],
+    input: &[T],
+    split_input: bool,
+    scratch: &mut [T],
+    adjoint: bool,
+    batch: usize,
+) {
+    let x = if split_input {
+        &input[..in_len(op, adjoint) * batch]
+    } else {
+        input
+    };
+    run_part(
+        op,
+        out,
+        x,
+        batch,
+        &mut scratch[..part_scratch(op, batch)],
+        adjoint,
+    );
+}
+
 /// Applies each part (or its adjoint) to its own slice of the output, in parallel.
 ///
 /// `out` is split into consecutive pieces of the parts' output lengths, `scratch` into pieces of their
@@ -66,14 +91,7 @@ pub(crate) fn apply_parts_in_parallel<T: Scalar>(
     batch: usize,
 ) {
     if let [op] = ops {
-        let x = if split_input {
-            &input[..in_len(op, adjoint) * batch]
-        } else {
-            input
-        };
-        let s = &mut scratch[..part_scratch(op, batch)];
-        run_part(op, out, x, batch, s, adjoint);
-        return;
+        return run_single(op, out, input, split_input, scratch, adjoint, batch);
     }
     if ops.is_empty() {
         return;
@@ -108,20 +126,7 @@ pub(crate) fn accumulate_parts<T: Scalar>(
 ) {
     if let [op] = ops {
         // One part: no partial sums, so no output-sized scratch (see `accumulate_scratch`).
-        let x = if split_input {
-            &input[..in_len(op, adjoint) * batch]
-        } else {
-            input
-        };
-        run_part(
-            op,
-            out,
-            x,
-            batch,
-            &mut scratch[..part_scratch(op, batch)],
-            adjoint,
-        );
-        return;
+        return run_single(op, out, input, split_input, scratch, adjoint, batch);
     }
     let (partial, rest) = scratch.split_at_mut(out.len());
     let mut offset = 0;

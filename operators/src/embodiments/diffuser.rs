@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use crate::algebra::{Compose, Crop, HStack};
+use crate::operator::forward_application;
 use crate::transforms::{ConvMode, Convolution};
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
@@ -89,24 +90,7 @@ impl<T: Scalar> LinearOperator<T> for Diffuser<T> {
     fn range(&self) -> &Shape {
         self.op.range()
     }
-    fn scratch_len(&self) -> usize {
-        self.op.scratch_len()
-    }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        self.op.apply(out, x, scratch)
-    }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        self.op.apply_adjoint(out, y, scratch)
-    }
-    fn batch_scratch_len(&self, batch: usize) -> usize {
-        self.op.batch_scratch_len(batch)
-    }
-    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
-        self.op.apply_batch(out, x, batch, scratch)
-    }
-    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
-        self.op.apply_adjoint_batch(out, y, batch, scratch)
-    }
+    forward_application!(op);
     fn name(&self) -> String {
         format!("Diffuser[{} planes -> {}]", self.planes, self.range())
     }

@@ -5,7 +5,7 @@ use std::marker::PhantomData;
 
 use super::splat_table::SplatTable;
 use crate::batch::check_batch_lengths;
-use crate::operator::check_lengths;
+use crate::operator::{check_lengths, forward_application};
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// Orientations `Angle_k` (degrees) of the 7 lenslets of the measured ToF-CLIP / LIFT camera in
@@ -187,28 +187,9 @@ impl<T: Scalar> LinearOperator<T> for LensletProjection<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn scratch_len(&self) -> usize {
-        self.array.scratch_len()
-    }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
-        self.array.table.forward(out, x, 1, scratch);
-    }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
-        self.array.table.adjoint(out, y, 1, scratch);
-    }
-    fn batch_scratch_len(&self, batch: usize) -> usize {
-        self.array.batch_scratch_len(batch)
-    }
-    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, x, batch, scratch, false);
-        self.array.table.forward(out, x, batch, scratch);
-    }
-    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, y, batch, scratch, true);
-        self.array.table.adjoint(out, y, batch, scratch);
-    }
+    // The array of one lenslet has range [1, n_det]: the same data, so its checks and kernels
+    // apply unchanged.
+    forward_application!(array);
     fn name(&self) -> String {
         format!("LensletProjection({}deg)", self.theta_deg())
     }

@@ -42,8 +42,9 @@ pub struct SinglePixel<T: Scalar> {
     shape: Shape,
     range: Shape,
     kind: CodeKind,
-    seed: u64,
     view: u64,
+    /// The hash key `mix(mix(seed, view), r)` of every code `r` (m words: memory stays O(N + m)).
+    keys: Vec<u64>,
     _scalar: PhantomData<T>,
 }
 
@@ -70,12 +71,16 @@ impl<T: Scalar> SinglePixel<T> {
                 "needs at least one code",
             ));
         }
+        let view_key = mix(seed ^ mix(view.wrapping_add(0x9e37_79b9_7f4a_7c15)));
+        let keys = (0..codes as u64)
+            .map(|r| mix(view_key ^ r.wrapping_mul(0xd1b5_4a32_d192_ed03)))
+            .collect();
         Ok(SinglePixel {
             shape: Shape::new(image),
             range: Shape::vector(codes),
             kind,
-            seed,
             view,
+            keys,
             _scalar: PhantomData,
         })
     }
@@ -93,15 +98,6 @@ impl<T: Scalar> SinglePixel<T> {
             .collect()
     }
 
-    /// The hash key of code `r`.
-    #[inline(always)]
-    fn row_key(&self, r: usize) -> u64 {
-        mix(
-            mix(self.seed ^ mix(self.view.wrapping_add(0x9e37_79b9_7f4a_7c15)))
-                ^ (r as u64).wrapping_mul(0xd1b5_4a32_d192_ed03),
-        )
-    }
-
     /// Bits `64 w .. 64 w + 63` of code `r` (bit `i` for pixel `64 w + i`).
     #[inline(always)]
     fn word(key: u64, w: usize) -> u64 {
@@ -110,7 +106,7 @@ impl<T: Scalar> SinglePixel<T> {
 
     /// Code `r` as 0/1 flags over the pixels (for inspection and tests).
     pub fn code(&self, r: usize) -> Vec<bool> {
-        let key = self.row_key(r);
+        let key = self.keys[r];
         (0..self.shape.len())
             .map(|p| (Self::word(key, p / 64) >> (p % 64)) & 1 == 1)
             .collect()
@@ -125,7 +121,7 @@ impl<T: Scalar> SinglePixel<T> {
             .map(|w| {
                 let mut any = 0u64;
                 for r in 0..self.range.len() {
-                    any |= Self::word(self.row_key(r), w);
+                    any |= Self::word(self.keys[r], w);
                 }
                 let valid = if (w + 1) * 64 <= n {
                     u64::MAX
@@ -163,7 +159,7 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
             .enumerate()
             .with_min_len(4)
             .for_each(|(r, o)| {
-                let key = self.row_key(r);
+                let key = self.keys[r];
                 let mut lit = T::zero();
                 for (w, xs) in x.chunks(64).enumerate() {
                     let bits = Self::word(key, w);
@@ -193,7 +189,7 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
             .for_each(|(w, os)| {
                 os.fill(T::zero());
                 for (r, &yr) in y.iter().enumerate() {
-                    let bits = Self::word(self.row_key(r), w);
+                    let bits = Self::word(self.keys[r], w);
                     for (i, o) in os.iter_mut().enumerate() {
                         let b = T::Real::from_f64_lossy(((bits >> i) & 1) as f64);
                         *o += yr.scale(b);

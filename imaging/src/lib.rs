@@ -1,7 +1,14 @@
 //! # clip imaging
 //!
-//! Placeholder crate of the clip workspace (see the workspace README): the imaging layer builds on
-//! [`operators`] and is filled in by its own issue. It re-exports the operator core so that the
-//! dependency direction `operators <- priors <- solvers <- imaging <- clip` is already wired.
+//! The imaging layer of clip: data I/O ([`io`]: `.npy` and PNG, typed errors, atomic writes) and,
+//! as their issues land, scenes, simulation and the ToF-CLIP, flash LiDAR and NLOS pipelines. It
+//! builds on [`operators`], [`priors`] and [`solvers`], following the one-way dependency
+//! direction `operators <- priors <- solvers <- imaging <- clip`.
+
+#![warn(missing_docs)]
+
+pub mod io;
 
 pub use operators;
+pub use priors;
+pub use solvers;

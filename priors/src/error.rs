@@ -23,6 +23,14 @@ pub enum PriorError {
         /// The length expected.
         expected: usize,
     },
+    /// The input holds a NaN or an infinity.
+    #[error("non-finite value in {context} at index {index}")]
+    NonFinite {
+        /// Which array.
+        context: &'static str,
+        /// The flat index of the first non-finite value.
+        index: usize,
+    },
 }
 
 impl PriorError {

@@ -16,6 +16,7 @@
 
 #![warn(missing_docs)]
 
+mod bm3d;
 mod box_constraint;
 mod denoiser;
 mod error;
@@ -27,6 +28,9 @@ mod squared_l2;
 mod total_variation;
 mod wavelet_shrinkage;
 
+pub use bm3d::{
+    BlockTransformKind, Bm3d, Bm3dInfo, Bm3dParams, Bm3dStageParams, Bm3dStages, MatchingPrefilter,
+};
 pub use box_constraint::BoxConstraint;
 pub use denoiser::{Denoiser, ProxDenoiser};
 pub use error::PriorError;

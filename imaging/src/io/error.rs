@@ -1,0 +1,42 @@
+//! Errors of the I/O layer.
+
+use std::path::PathBuf;
+
+/// What went wrong reading or writing a file; every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum IoError {
+    /// The operating system refused (missing file, permissions, disk full).
+    #[error("{path}: {source}")]
+    Os {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// The file is not a valid file of its format (truncated, corrupt header, inconsistent sizes).
+    #[error("{path}: not a valid {format} file: {reason}")]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// The format expected.
+        format: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A valid file of a kind this reader does not handle (dtype, colour type, rank, extension).
+    #[error("{path}: unsupported {what}")]
+    Unsupported {
+        /// The file.
+        path: PathBuf,
+        /// What is unsupported.
+        what: String,
+    },
+    /// The data to write cannot be written in this format.
+    #[error("{path}: cannot write: {reason}")]
+    InvalidData {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+}

@@ -1,0 +1,62 @@
+//! Data I/O: `.npy` arrays and grayscale PNG images, read into and written from [`ArrayData`],
+//! with typed errors (never a panic on a bad file) and atomic writes (a temporary file renamed
+//! into place, so a failed write leaves no half-written output).
+
+mod array_data;
+mod atomic_write;
+mod error;
+mod npy;
+mod png_image;
+
+pub use array_data::{ArrayData, ElementType};
+pub use atomic_write::write_atomically;
+pub use error::IoError;
+pub use npy::{read_npy, read_npy_bytes, write_npy};
+pub use png_image::{read_png, read_png_bytes, write_png};
+
+use std::path::Path;
+
+/// The file formats [`read_array`] and [`write_array`] know, chosen by extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileFormat {
+    /// NumPy `.npy`.
+    Npy,
+    /// PNG (grayscale 8- or 16-bit).
+    Png,
+}
+
+impl FileFormat {
+    /// The format of `path` from its extension (`.npy`, `.png`, case-insensitive).
+    pub fn from_path(path: &Path) -> Result<Self, IoError> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("npy") => Ok(FileFormat::Npy),
+            Some("png") => Ok(FileFormat::Png),
+            _ => Err(IoError::Unsupported {
+                path: path.to_path_buf(),
+                what: "file extension (expected .npy or .png)".into(),
+            }),
+        }
+    }
+}
+
+/// Reads `path` as `.npy` or PNG (by extension).
+pub fn read_array(path: &Path) -> Result<ArrayData, IoError> {
+    match FileFormat::from_path(path)? {
+        FileFormat::Npy => read_npy(path),
+        FileFormat::Png => read_png(path),
+    }
+}
+
+/// Writes `array` to `path` as `.npy` (in its element type, floats only) or PNG (values in [0, 1]
+/// mapped to 8 or 16 bits by its element type), atomically.
+pub fn write_array(path: &Path, array: &ArrayData) -> Result<(), IoError> {
+    match FileFormat::from_path(path)? {
+        FileFormat::Npy => write_npy(path, array),
+        FileFormat::Png => write_png(path, array),
+    }
+}

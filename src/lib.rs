@@ -19,4 +19,5 @@ pub use operators;
 pub use priors;
 pub use solvers;
 
+pub mod denoise_command;
 pub mod verify;

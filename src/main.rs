@@ -3,6 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use clip::denoise_command::{run_denoise, DenoiseArgs};
 
 #[derive(Parser)]
 #[command(
@@ -24,11 +25,23 @@ enum Command {
         #[arg(long)]
         small: bool,
     },
+    /// Denoise an .npy array or a grayscale PNG with TV, wavelet shrinkage or BM3D.
+    Denoise(DenoiseArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Denoise(args) => match run_denoise(&args) {
+            Ok(summary) => {
+                println!("{summary}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
         Command::Verify { small } => match clip::verify::verify_builtin(small) {
             Ok(rows) => {
                 print!("{}", clip::verify::format_table(&rows));

@@ -12,9 +12,9 @@ pub fn write_atomically(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), IoError> {
-    let os = |source| IoError::Os {
+    let os = |cause| IoError::Os {
         path: path.to_path_buf(),
-        source,
+        cause,
     };
     let name = path.file_name().ok_or_else(|| IoError::InvalidData {
         path: path.to_path_buf(),

@@ -10,9 +10,9 @@ use super::{write_atomically, ArrayData, ElementType, IoError};
 
 /// Reads a `.npy` file.
 pub fn read_npy(path: &Path) -> Result<ArrayData, IoError> {
-    let bytes = std::fs::read(path).map_err(|source| IoError::Os {
+    let bytes = std::fs::read(path).map_err(|cause| IoError::Os {
         path: path.to_path_buf(),
-        source,
+        cause,
     })?;
     read_npy_bytes(&bytes, path)
 }

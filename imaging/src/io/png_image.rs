@@ -12,9 +12,9 @@ const MAX_SIDE: u32 = 1 << 16;
 /// into `[rows, cols]` with values `v / 255` or `v / 65535`. Colour images are refused (convert
 /// to grayscale first) rather than silently mixed.
 pub fn read_png(path: &Path) -> Result<ArrayData, IoError> {
-    let bytes = std::fs::read(path).map_err(|source| IoError::Os {
+    let bytes = std::fs::read(path).map_err(|cause| IoError::Os {
         path: path.to_path_buf(),
-        source,
+        cause,
     })?;
     read_png_bytes(&bytes, path)
 }

@@ -1,0 +1,193 @@
+//! `clip denoise`: one prior's denoiser applied to an `.npy` array or a grayscale PNG.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+
+use crate::imaging::io::{read_array, write_array, ArrayData, ElementType, FileFormat};
+use crate::operators::transforms::Wavelet;
+use crate::priors::{
+    Bm3d, Bm3dParams, Bm3dStages, ThresholdKind, TotalVariation, TvNorm, TvParams, TvSolver,
+    WaveletShrinkage,
+};
+
+/// The prior whose denoiser runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DenoisePrior {
+    /// Total variation (ROF), Chambolle's projection as scikit-image.
+    Tv,
+    /// Wavelet shrinkage with the VisuShrink threshold `sigma sqrt(2 ln N)`.
+    Wavelet,
+    /// BM3D, both stages, 'np' profile.
+    Bm3d,
+}
+
+/// The options of `clip denoise`.
+#[derive(Debug, Clone, Args)]
+pub struct DenoiseArgs {
+    /// Which denoiser.
+    #[arg(long, value_enum)]
+    pub prior: DenoisePrior,
+    /// Noise standard deviation in the units of the data (0.1 for an image in [0, 1]; PNG
+    /// samples are read as v / 255 or v / 65535).
+    #[arg(long, allow_hyphen_values = true)]
+    pub sigma: f64,
+    /// Input: `.npy` (float32/float64/integers, C or Fortran order) or grayscale 8/16-bit `.png`.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// Output: `.npy` (the input's float type, float64 otherwise) or `.png` (the input's bit
+    /// depth, 8-bit otherwise; values clipped to [0, 1]). Written only on success.
+    #[arg(long)]
+    pub output: PathBuf,
+    /// TV: the weight `lambda` of `min_u 1/2 ||u - f||^2 + lambda TV(u)` (default: sigma).
+    #[arg(long, allow_hyphen_values = true)]
+    pub weight: Option<f64>,
+    /// TV: iteration cap (200).
+    #[arg(long, default_value_t = 200)]
+    pub iters: usize,
+    /// TV: relative energy change that stops the iteration (scikit-image's eps; 0 runs every
+    /// iteration).
+    #[arg(long, default_value_t = 2e-4)]
+    pub eps: f64,
+    /// TV: anisotropic instead of isotropic.
+    #[arg(long)]
+    pub anisotropic: bool,
+    /// Wavelet: haar, db2, db4, db8 or sym4.
+    #[arg(long, default_value = "db4")]
+    pub wavelet: String,
+    /// Wavelet: decomposition levels (default: up to 4, as many as every axis allows).
+    #[arg(long)]
+    pub levels: Option<usize>,
+    /// Wavelet: hard instead of soft thresholding.
+    #[arg(long)]
+    pub hard: bool,
+    /// Wavelet: cycle spins per axis (1 = none).
+    #[arg(long, default_value_t = 1)]
+    pub cycle_spins: usize,
+    /// BM3D: run the hard-thresholding stage only.
+    #[arg(long)]
+    pub basic_only: bool,
+    /// BM3D: the data range its matching thresholds refer to (1 for [0, 1], 255 for 8-bit values).
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub data_range: f64,
+}
+
+/// Runs `clip denoise`; returns a one-line summary.
+pub fn run_denoise(args: &DenoiseArgs) -> Result<String> {
+    // Check the output's format before any work, so a typo costs nothing.
+    let out_format = FileFormat::from_path(&args.output)?;
+    if !(args.sigma.is_finite() && args.sigma > 0.0) {
+        bail!("--sigma must be positive and finite, got {}", args.sigma);
+    }
+    let input = read_array(&args.input)?;
+    if input.data.is_empty() {
+        bail!("{}: the array is empty", args.input.display());
+    }
+    if let Some(i) = input.first_non_finite() {
+        bail!(
+            "{}: non-finite value at flat index {i} (C order)",
+            args.input.display()
+        );
+    }
+    let shape = input.shape.clone();
+    let mut out = vec![0.0; input.data.len()];
+    let start = Instant::now();
+    let detail = match args.prior {
+        DenoisePrior::Tv => {
+            let weight = args.weight.unwrap_or(args.sigma);
+            if !(weight.is_finite() && weight >= 0.0) {
+                bail!("--weight must be non-negative and finite, got {weight}");
+            }
+            let norm = if args.anisotropic {
+                TvNorm::Anisotropic
+            } else {
+                TvNorm::Isotropic
+            };
+            let tv = TotalVariation::new(shape.clone(), weight, norm)?;
+            let params = TvParams {
+                solver: TvSolver::Chambolle { eps: args.eps },
+                max_iter: args.iters,
+            };
+            if args.iters == 0 {
+                bail!("--iters must be at least 1");
+            }
+            let info = tv.solve(&mut out, &input.data, weight, &params)?;
+            format!(
+                "weight {weight}, {} iterations, duality gap {:.3e}",
+                info.iterations, info.duality_gap
+            )
+        }
+        DenoisePrior::Wavelet => {
+            let wavelet: Wavelet = args
+                .wavelet
+                .parse()
+                .map_err(|e| anyhow::anyhow!("--wavelet {}: {e}", args.wavelet))?;
+            let levels = match args.levels {
+                Some(l) => l,
+                None => (0..=4)
+                    .rev()
+                    .find(|&l| {
+                        shape
+                            .dims()
+                            .iter()
+                            .all(|&d| d % (1 << l) == 0 && d >> l > 0)
+                    })
+                    .unwrap_or(0),
+            };
+            if levels == 0 {
+                bail!("wavelet shrinkage needs at least one level: every axis of {shape} must be even");
+            }
+            let kind = if args.hard {
+                ThresholdKind::Hard
+            } else {
+                ThresholdKind::Soft
+            };
+            let shrink = WaveletShrinkage::new(shape.clone(), wavelet, levels, kind, 1.0)?
+                .with_cycle_spins(args.cycle_spins)?;
+            let t = shrink.visushrink_threshold(args.sigma);
+            shrink.shrink(&mut out, &input.data, t)?;
+            format!("{wavelet} level {levels}, threshold {t:.4e}")
+        }
+        DenoisePrior::Bm3d => {
+            let params = Bm3dParams {
+                data_range: args.data_range,
+                ..Bm3dParams::default()
+            };
+            let bm3d = Bm3d::new(shape.clone())?.with_params(params)?;
+            let stages = if args.basic_only {
+                Bm3dStages::HardThreshold
+            } else {
+                Bm3dStages::All
+            };
+            let info = bm3d.denoise_stages(&mut out, &input.data, args.sigma, stages)?;
+            format!(
+                "{} + {} reference blocks, mean group sizes {:.1} / {:.1}",
+                info.reference_blocks[0],
+                info.reference_blocks[1],
+                info.mean_group_size[0],
+                info.mean_group_size[1]
+            )
+        }
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+        bail!("internal error: the denoised array has a non-finite value at {i}; nothing written");
+    }
+    let element = match (out_format, input.element) {
+        (FileFormat::Npy, ElementType::F32) => ElementType::F32,
+        (FileFormat::Npy, _) => ElementType::F64,
+        (FileFormat::Png, ElementType::U16) => ElementType::U16,
+        (FileFormat::Png, _) => ElementType::U8,
+    };
+    let result = ArrayData::new(shape.clone(), out, element)
+        .context("output length does not match the shape")?;
+    write_array(&args.output, &result)?;
+    Ok(format!(
+        "{:?} denoised {} ({shape}) in {seconds:.3} s: {detail}; wrote {}",
+        args.prior,
+        args.input.display(),
+        args.output.display()
+    ))
+}

@@ -30,7 +30,7 @@ fn noisy_image() -> Vec<f64> {
     (0..32 * 32)
         .map(|k| {
             let (r, c) = (k / 32, k % 32);
-            let clean = if (r as i32 - 16).pow(2) + (c as i32 - 14).pow(2) < 80 {
+            let clean = if (r - 16i32).pow(2) + (c - 14i32).pow(2) < 80 {
                 0.8
             } else {
                 0.3

@@ -55,7 +55,7 @@ fn fortran_order_and_big_endian_files_read_in_c_order() {
     // 3-D Fortran: element (i, j, k) of a 2 x 3 x 2 array stored at i + 2 j + 6 k.
     let dims = [2usize, 3, 2];
     let value = |i: usize, j: usize, k: usize| (100 * i + 10 * j + k) as f32;
-    let mut stored = vec![0.0f32; 12];
+    let mut stored = [0.0f32; 12];
     for i in 0..2 {
         for j in 0..3 {
             for k in 0..2 {

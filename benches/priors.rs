@@ -1,4 +1,5 @@
-//! Criterion benchmarks of the priors beside their Python peers (`peers.py run tv200`, `run tv`).
+//! Criterion benchmarks of the priors beside their Python peers (`peers.py run tv200`, `run tv`,
+//! `run wavelet-visushrink`, `run bm3d256`, `run bm3d512`).
 //!
 //! `cargo bench --bench priors`; ids are `family/precision/size/variant`.
 
@@ -7,7 +8,7 @@ use std::time::Duration;
 
 use clip::operators::transforms::Wavelet;
 use clip::priors::{
-    Denoiser, ThresholdKind, TotalVariation, TvNorm, TvParams, TvSolver, WaveletShrinkage,
+    Bm3d, Denoiser, ThresholdKind, TotalVariation, TvNorm, TvParams, TvSolver, WaveletShrinkage,
 };
 use criterion::{criterion_group, criterion_main, Criterion};
 use operators::testing::{random_vector, seeded_rng};
@@ -57,5 +58,29 @@ fn visushrink(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, tv, visushrink);
+fn bm3d(c: &mut Criterion) {
+    // Both stages, 'np' defaults, sigma 25/255 on a piecewise-constant image plus noise (the
+    // peer, `peers.py run bm3d256`, uses the camera crop; the cost depends on the content only
+    // through the early exits of block matching).
+    for n in [256, 512] {
+        let noise: Vec<f64> = random_vector(n * n, &mut seeded_rng(3));
+        let f: Vec<f64> = (0..n * n)
+            .map(|p| {
+                let (i, j) = (p / n, p % n);
+                let base = if (i / 32 + j / 48) % 2 == 0 { 0.7 } else { 0.3 };
+                base + 0.17 * noise[p]
+            })
+            .collect();
+        let op = Bm3d::new([n, n]).unwrap();
+        let mut out = vec![0.0; n * n];
+        let mut g = c.benchmark_group(format!("bm3d/f64/{n}x{n}"));
+        g.sample_size(10).measurement_time(Duration::from_secs(10));
+        g.bench_function("both_stages_sigma25", |b| {
+            b.iter(|| op.denoise(&mut out, black_box(&f), 25.0 / 255.0).unwrap())
+        });
+        g.finish();
+    }
+}
+
+criterion_group!(benches, tv, visushrink, bm3d);
 criterion_main!(benches);

@@ -1,8 +1,9 @@
 //! # clip priors
 //!
 //! The regularisers of CLIP reconstructions, as proximal operators ([`Prox`], for FISTA, ADMM and
-//! PDHG) and as denoisers ([`Denoiser`], for RED and plug-and-play). Every prior gives `f(x)`,
-//! `prox_{tau f}` and `prox_{sigma f*}` (closed forms, tied by Moreau's identity
+//! PDHG) and as denoisers ([`Denoiser`], for RED and plug-and-play): the simple priors with
+//! closed-form proxes, [`TotalVariation`], [`WaveletShrinkage`] and [`Bm3d`] (a denoiser only).
+//! Every [`Prox`] gives `f(x)`, `prox_{tau f}` and `prox_{sigma f*}` (closed forms, tied by Moreau's identity
 //! `x = prox_{tau f}(x) + tau prox_{f*/tau}(x / tau)`); a step `tau <= 0` is an error, never a NaN.
 //!
 //! ```

@@ -7,7 +7,9 @@
 //!
 //! For every `noisy_{size}_{sigma}.npy` it runs clip's BM3D (both stages, 'np' defaults) and
 //! prints the median time, both PSNRs (data range 1, no clipping) and the PSNR of clip's output
-//! against the peer's.
+//! against the peer's. For experiments, `BM3D_LAMBDA`, `BM3D_MU2`, `BM3D_ALLOW1`, `BM3D_ALLOW2`,
+//! `BM3D_PREFILTER` (threshold; 0 = off) and `BM3D_PREFILTER_ABOVE` override the parameters,
+//! `BM3D_SIZE` picks one size, and `BM3D_SAVE=DIR` writes clip's outputs as `clip_{size}_{sigma}.npy`.
 
 use std::path::Path;
 use std::time::Instant;

@@ -14,51 +14,16 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
+use clip::imaging::io::read_npy;
 use clip::operators::embodiments::{
     covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, PerTimeBin,
 };
 use clip::operators::LinearOperator;
 
-/// A C-order little-endian float64 `.npy` file: its shape and data.
+/// The shape and samples of a `.npy` file (through the library's reader).
 fn read_npy_f64(path: &Path) -> anyhow::Result<(Vec<usize>, Vec<f64>)> {
-    let bytes = std::fs::read(path)?;
-    anyhow::ensure!(
-        bytes.len() > 10 && &bytes[..6] == b"\x93NUMPY",
-        "{path:?}: not an .npy file"
-    );
-    let (header_len, start) = if bytes[6] == 1 {
-        (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10)
-    } else {
-        (
-            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
-            12,
-        )
-    };
-    let header = std::str::from_utf8(&bytes[start..start + header_len])?;
-    anyhow::ensure!(header.contains("'<f8'"), "{path:?}: not float64 ({header})");
-    anyhow::ensure!(
-        header.contains("'fortran_order': False"),
-        "{path:?}: not C order"
-    );
-    let shape_text = header
-        .split("'shape': (")
-        .nth(1)
-        .and_then(|s| s.split(')').next())
-        .ok_or_else(|| anyhow::anyhow!("{path:?}: no shape in {header}"))?;
-    let shape: Vec<usize> = shape_text
-        .split(',')
-        .filter(|s| !s.trim().is_empty())
-        .map(|s| s.trim().parse())
-        .collect::<Result<_, _>>()?;
-    let data: Vec<f64> = bytes[start + header_len..]
-        .chunks_exact(8)
-        .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
-        .collect();
-    anyhow::ensure!(
-        data.len() == shape.iter().product::<usize>(),
-        "{path:?}: size mismatch"
-    );
-    Ok((shape, data))
+    let a = read_npy(path)?;
+    Ok((a.shape.dims().to_vec(), a.data))
 }
 
 fn main() -> anyhow::Result<()> {

@@ -105,14 +105,14 @@ pub fn run_denoise(args: &DenoiseArgs) -> Result<String> {
             } else {
                 TvNorm::Isotropic
             };
+            if args.iters == 0 {
+                bail!("--iters must be at least 1");
+            }
             let tv = TotalVariation::new(shape.clone(), weight, norm)?;
             let params = TvParams {
                 solver: TvSolver::Chambolle { eps: args.eps },
                 max_iter: args.iters,
             };
-            if args.iters == 0 {
-                bail!("--iters must be at least 1");
-            }
             let info = tv.solve(&mut out, &input.data, weight, &params)?;
             format!(
                 "weight {weight}, {} iterations, duality gap {:.3e}",

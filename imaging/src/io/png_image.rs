@@ -54,26 +54,9 @@ pub fn read_png_bytes(bytes: &[u8], path: &Path) -> Result<ArrayData, IoError> {
     };
     let (rows, cols) = (height as usize, width as usize);
     let line = frame.line_size;
-    let (data, element) = match depth {
-        png::BitDepth::Eight => {
-            let mut v = Vec::with_capacity(rows * cols);
-            for r in 0..rows {
-                let row = &buf[r * line..r * line + cols * channels];
-                v.extend(row.iter().step_by(channels).map(|&b| b as f64 / 255.0));
-            }
-            (v, ElementType::U8)
-        }
-        png::BitDepth::Sixteen => {
-            let mut v = Vec::with_capacity(rows * cols);
-            for r in 0..rows {
-                let row = &buf[r * line..r * line + 2 * cols * channels];
-                v.extend(
-                    row.chunks_exact(2 * channels)
-                        .map(|px| u16::from_be_bytes([px[0], px[1]]) as f64 / 65535.0),
-                );
-            }
-            (v, ElementType::U16)
-        }
+    let (sample_bytes, full_scale, element) = match depth {
+        png::BitDepth::Eight => (1, 255.0, ElementType::U8),
+        png::BitDepth::Sixteen => (2, 65535.0, ElementType::U16),
         other => {
             return Err(IoError::Unsupported {
                 path: path.to_path_buf(),
@@ -81,6 +64,20 @@ pub fn read_png_bytes(bytes: &[u8], path: &Path) -> Result<ArrayData, IoError> {
             })
         }
     };
+    let pixel_bytes = sample_bytes * channels;
+    let mut data = Vec::with_capacity(rows * cols);
+    for r in 0..rows {
+        let row = &buf[r * line..r * line + cols * pixel_bytes];
+        // The grey sample is the first of each pixel (alpha, if any, follows); 16-bit is big-endian.
+        data.extend(row.chunks_exact(pixel_bytes).map(|px| {
+            let v = if sample_bytes == 1 {
+                px[0] as f64
+            } else {
+                u16::from_be_bytes([px[0], px[1]]) as f64
+            };
+            v / full_scale
+        }));
+    }
     Ok(ArrayData {
         shape: [rows, cols].into(),
         data,

@@ -16,8 +16,9 @@ pub enum BlockTransformKind {
 
 /// The bior1.5 analysis matrix for 8 samples (row `i` is basis function `i`), as tabulated in
 /// the BM3D reference implementation (Dabov et al. 2007; Makinen et al. 2020): the level-3
-/// periodized decomposition [cA3, cD3, cD2 (2), cD1 (4)].
-const BIOR15_8: [[f64; 8]; 8] = [
+/// periodized decomposition [cA3, cD3, cD2 (2), cD1 (4)]. Rows 0-3 are tabulated here; the
+/// four finest-scale rows are the Haar differences of sample pairs (see [`bior15_8`]).
+const BIOR15_COARSE_ROWS: [[f64; 8]; 4] = [
     [0.343550200747110; 8],
     [
         -0.225454819240296,
@@ -49,47 +50,20 @@ const BIOR15_8: [[f64; 8]; 8] = [
         -0.402347308162280,
         -0.569359398342840,
     ],
-    [
-        std::f64::consts::FRAC_1_SQRT_2,
-        -std::f64::consts::FRAC_1_SQRT_2,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-    ],
-    [
-        0.0,
-        0.0,
-        std::f64::consts::FRAC_1_SQRT_2,
-        -std::f64::consts::FRAC_1_SQRT_2,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-    ],
-    [
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        std::f64::consts::FRAC_1_SQRT_2,
-        -std::f64::consts::FRAC_1_SQRT_2,
-        0.0,
-        0.0,
-    ],
-    [
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        0.0,
-        std::f64::consts::FRAC_1_SQRT_2,
-        -std::f64::consts::FRAC_1_SQRT_2,
-    ],
 ];
+
+/// The full bior1.5 8-point analysis matrix, row-major: the tabulated coarse rows, then row
+/// `4 + k` = `(e_{2k} - e_{2k+1}) / sqrt(2)`.
+fn bior15_8() -> Vec<f64> {
+    let mut m: Vec<f64> = BIOR15_COARSE_ROWS.iter().flatten().copied().collect();
+    for k in 0..4 {
+        let mut row = [0.0; 8];
+        row[2 * k] = std::f64::consts::FRAC_1_SQRT_2;
+        row[2 * k + 1] = -std::f64::consts::FRAC_1_SQRT_2;
+        m.extend(row);
+    }
+    m
+}
 
 /// A separable `n x n` block transform `C = F B F^T` with its exact inverse `B = G C G^T`,
 /// `G = F^{-1}`, and the noise standard deviation of every coefficient under unit white noise,
@@ -106,7 +80,7 @@ impl BlockTransform {
     /// The transform of `kind` for `n x n` blocks.
     pub(crate) fn new(kind: BlockTransformKind, n: usize) -> Result<Self, PriorError> {
         let matrix: Vec<f64> = match kind {
-            BlockTransformKind::Bior15 if n == 8 => BIOR15_8.iter().flatten().copied().collect(),
+            BlockTransformKind::Bior15 if n == 8 => bior15_8(),
             BlockTransformKind::Bior15 => {
                 return Err(PriorError::invalid(
                     "block_size",

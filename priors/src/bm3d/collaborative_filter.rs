@@ -141,18 +141,14 @@ pub(crate) fn run_stage(
             for ls in 0..band.slices {
                 let dst = noisy.offset(band.slice0 + ls, band.row0, 0);
                 let src = ls * band_len;
-                for (d, v) in numerator[dst..dst + band_len]
-                    .iter_mut()
-                    .zip(&band.numerator[src..src + band_len])
-                {
-                    *d += v;
-                }
-                for (d, v) in denominator[dst..dst + band_len]
-                    .iter_mut()
-                    .zip(&band.denominator[src..src + band_len])
-                {
-                    *d += v;
-                }
+                add_into(
+                    &mut numerator[dst..dst + band_len],
+                    &band.numerator[src..src + band_len],
+                );
+                add_into(
+                    &mut denominator[dst..dst + band_len],
+                    &band.denominator[src..src + band_len],
+                );
             }
         }
     }
@@ -164,6 +160,13 @@ pub(crate) fn run_stage(
         .map(|(&a, &b)| if b > 0.0 { a / b } else { 0.0 })
         .collect();
     (estimate, stats)
+}
+
+/// `dst += src`, elementwise.
+fn add_into(dst: &mut [f32], src: &[f32]) {
+    for (d, v) in dst.iter_mut().zip(src) {
+        *d += v;
+    }
 }
 
 /// The 2-D coefficients of every block origin of `stack`, hard-thresholded at `lambda` times

@@ -157,21 +157,19 @@ pub struct Bm3dInfo {
 pub struct Bm3d {
     shape: Shape,
     params: Bm3dParams,
+    /// The block transforms of stage 1 and stage 2, built once from the parameters.
+    transforms: [BlockTransform; 2],
 }
 
 impl Bm3d {
     /// BM3D with the 'np' defaults for data of `shape` (`[rows, cols]` or `[rows, cols, slices]`).
     pub fn new(shape: impl Into<Shape>) -> Result<Self, PriorError> {
-        Bm3d {
-            shape: shape.into(),
-            params: Bm3dParams::default(),
-        }
-        .validated()
+        Self::build(shape.into(), Bm3dParams::default())
     }
 
     /// The same denoiser with other parameters.
     pub fn with_params(self, params: Bm3dParams) -> Result<Self, PriorError> {
-        Bm3d { params, ..self }.validated()
+        Self::build(self.shape, params)
     }
 
     /// The parameters.
@@ -184,16 +182,17 @@ impl Bm3d {
         &self.shape
     }
 
-    fn validated(self) -> Result<Self, PriorError> {
-        let dims = self.shape.dims();
+    /// Validates `params` for `shape` and builds the block transforms.
+    fn build(shape: Shape, params: Bm3dParams) -> Result<Self, PriorError> {
+        let dims = shape.dims();
         if !(dims.len() == 2 || dims.len() == 3) {
             return Err(PriorError::invalid(
                 "shape",
-                &self.shape,
+                &shape,
                 "BM3D takes [rows, cols] or [rows, cols, slices]",
             ));
         }
-        let p = &self.params;
+        let p = &params;
         for (name, stage) in [("hard", &p.hard), ("wiener", &p.wiener)] {
             let err = |field: &str, value: String, why: &str| {
                 PriorError::invalid("bm3d stage", format!("{name}.{field} = {value}"), why)
@@ -208,7 +207,7 @@ impl Bm3d {
             if dims[0] < stage.block_size || dims[1] < stage.block_size {
                 return Err(PriorError::invalid(
                     "shape",
-                    &self.shape,
+                    &shape,
                     format!(
                         "each slice must be at least {0} x {0} (the block size)",
                         stage.block_size
@@ -265,7 +264,6 @@ impl Bm3d {
                     "must be finite and >= 0",
                 ));
             }
-            BlockTransform::new(stage.transform, stage.block_size)?;
         }
         check_step("lambda_3d", p.lambda_3d)?;
         check_step("wiener_mu2", p.wiener_mu2)?;
@@ -277,7 +275,15 @@ impl Bm3d {
                 "must be odd",
             ));
         }
-        Ok(self)
+        let transforms = [
+            BlockTransform::new(p.hard.transform, p.hard.block_size)?,
+            BlockTransform::new(p.wiener.transform, p.wiener.block_size)?,
+        ];
+        Ok(Bm3d {
+            shape,
+            params,
+            transforms,
+        })
     }
 
     /// Rows, columns and slices.
@@ -347,7 +353,7 @@ impl Bm3d {
         let mut hard = StageConfig::new(
             p.hard.step,
             search(&p.hard),
-            BlockTransform::new(p.hard.transform, p.hard.block_size)?,
+            self.transforms[0].clone(),
             p.hard.beta,
             Shrinkage::HardThreshold {
                 lambda: p.lambda_3d as f32,
@@ -368,7 +374,7 @@ impl Bm3d {
                 let mut wiener = StageConfig::new(
                     p.wiener.step,
                     search(&p.wiener),
-                    BlockTransform::new(p.wiener.transform, p.wiener.block_size)?,
+                    self.transforms[1].clone(),
                     p.wiener.beta,
                     Shrinkage::Wiener {
                         mu2: p.wiener_mu2 as f32,

@@ -1,0 +1,209 @@
+//! [`Monitor`]: the history every solver records, the error against a reference, and an observer
+//! callback that can report progress or stop a run.
+
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+use operators::Scalar;
+
+use crate::vector::{check_finite, distance, norm};
+use crate::SolverError;
+
+/// One row of a solver's history, recorded after iteration `iteration`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IterationRecord {
+    /// Iterations done (1-based).
+    pub iteration: usize,
+    /// The objective at the current iterate; NaN on iterations where it was not evaluated
+    /// ([`Monitor::objective_every`]) and for plug-and-play runs, which have none.
+    pub objective: f64,
+    /// The solver's primal residual: `||r|| / ||b||` for CG, `||A^H r|| / ||A^H y||` for CGLS,
+    /// `||x_k - x_{k-1}|| / ||x_k||` for FISTA and RED, `||K x - z||` for ADMM and the primal
+    /// residual of Goldstein et al. for PDHG.
+    pub primal_residual: f64,
+    /// The dual residual (ADMM, PDHG); NaN for the primal-only methods.
+    pub dual_residual: f64,
+    /// Seconds since the solve started.
+    pub elapsed_s: f64,
+    /// `||x_k - x_ref|| / ||x_ref||` when a reference was given ([`Monitor::with_reference`]).
+    pub reference_error: Option<f64>,
+}
+
+/// The observer: called after every iteration with its record; returning
+/// `ControlFlow::Break(())` stops the solve (reported as [`StopReason::Observer`]).
+pub type Observer<'a> = Box<dyn FnMut(&IterationRecord) -> ControlFlow<()> + 'a>;
+
+/// Why a solve returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// The solver's stopping rule was met within the iteration cap.
+    Converged,
+    /// The iteration cap was reached first.
+    IterationCap,
+    /// The observer asked to stop.
+    Observer,
+}
+
+/// What every solve reports, whatever the method.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveSummary {
+    /// Iterations run.
+    pub iterations: usize,
+    /// Why it returned.
+    pub stop: StopReason,
+    /// The last primal residual (see [`IterationRecord::primal_residual`]).
+    pub primal_residual: f64,
+    /// The objective at the returned iterate (evaluated once at the end; NaN for plug-and-play).
+    pub objective: f64,
+    /// Wall-clock seconds of the whole solve.
+    pub seconds: f64,
+    /// One record per iteration.
+    pub history: Vec<IterationRecord>,
+}
+
+impl SolveSummary {
+    /// Whether the stopping rule was met.
+    pub fn converged(&self) -> bool {
+        self.stop == StopReason::Converged
+    }
+}
+
+/// Collects a solve's history and forwards each record to an optional observer.
+///
+/// ```
+/// use solvers::Monitor;
+/// let truth = vec![1.0f64, 2.0];
+/// let mut seen = 0;
+/// let monitor = Monitor::new()
+///     .with_reference(&truth)
+///     .with_observer(|rec| {
+///         seen = rec.iteration;
+///         std::ops::ControlFlow::Continue(())
+///     });
+/// drop(monitor);
+/// ```
+pub struct Monitor<'a, T: Scalar> {
+    reference: Option<(&'a [T], f64)>,
+    observer: Option<Observer<'a>>,
+    objective_every: usize,
+    start: Instant,
+    history: Vec<IterationRecord>,
+}
+
+impl<T: Scalar> std::fmt::Debug for Monitor<'_, T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Monitor")
+            .field("reference", &self.reference.map(|r| r.0.len()))
+            .field("observer", &self.observer.is_some())
+            .field("objective_every", &self.objective_every)
+            .field("records", &self.history.len())
+            .finish()
+    }
+}
+
+impl<T: Scalar> Default for Monitor<'_, T> {
+    fn default() -> Self {
+        Monitor::new()
+    }
+}
+
+impl<'a, T: Scalar> Monitor<'a, T> {
+    /// No reference, no observer, the objective evaluated on every iteration.
+    pub fn new() -> Self {
+        Monitor {
+            reference: None,
+            observer: None,
+            objective_every: 1,
+            start: Instant::now(),
+            history: Vec::new(),
+        }
+    }
+
+    /// Also record `||x_k - reference|| / ||reference||` (the absolute error when the reference is zero).
+    pub fn with_reference(mut self, reference: &'a [T]) -> Self {
+        let n = norm(reference);
+        self.reference = Some((reference, if n > 0.0 { n } else { 1.0 }));
+        self
+    }
+
+    /// Call `observer` after every iteration (progress bars, logging, early stopping).
+    pub fn with_observer(
+        mut self,
+        observer: impl FnMut(&IterationRecord) -> ControlFlow<()> + 'a,
+    ) -> Self {
+        self.observer = Some(Box::new(observer));
+        self
+    }
+
+    /// Evaluate the objective only every `every` iterations (0: never during the run, only at the
+    /// end). The objective can cost an extra operator application per iteration (FISTA evaluates
+    /// `A x` where its gradient needs `A z`); timing runs switch it off.
+    pub fn objective_every(mut self, every: usize) -> Self {
+        self.objective_every = every;
+        self
+    }
+
+    /// Whether the objective is wanted after iteration `k`.
+    pub(crate) fn wants_objective(&self, k: usize) -> bool {
+        self.objective_every != 0 && k % self.objective_every == 0
+    }
+
+    /// Checks the reference against the problem size; restarts the clock and clears the history.
+    pub(crate) fn begin(&mut self, n: usize) -> Result<(), SolverError> {
+        if let Some((r, _)) = self.reference {
+            crate::error::check_len("monitor: reference vs solution", r.len(), n)?;
+            check_finite("reference", r)?;
+        }
+        self.start = Instant::now();
+        self.history.clear();
+        Ok(())
+    }
+
+    /// Seconds since [`begin`](Self::begin).
+    pub(crate) fn elapsed(&self) -> f64 {
+        self.start.elapsed().as_secs_f64()
+    }
+
+    /// Records iteration `k` at iterate `x`; `Break` when the observer asks to stop.
+    pub(crate) fn record(
+        &mut self,
+        k: usize,
+        x: &[T],
+        objective: f64,
+        primal_residual: f64,
+        dual_residual: f64,
+    ) -> ControlFlow<()> {
+        let reference_error = self.reference.map(|(r, n)| distance(x, r) / n);
+        let rec = IterationRecord {
+            iteration: k,
+            objective,
+            primal_residual,
+            dual_residual,
+            elapsed_s: self.elapsed(),
+            reference_error,
+        };
+        self.history.push(rec);
+        match self.observer.as_mut() {
+            Some(obs) => obs(&rec),
+            None => ControlFlow::Continue(()),
+        }
+    }
+
+    /// The summary of a finished run (moves the history out).
+    pub(crate) fn finish(
+        &mut self,
+        iterations: usize,
+        stop: StopReason,
+        primal_residual: f64,
+        objective: f64,
+    ) -> SolveSummary {
+        SolveSummary {
+            iterations,
+            stop,
+            primal_residual,
+            objective,
+            seconds: self.elapsed(),
+            history: std::mem::take(&mut self.history),
+        }
+    }
+}

@@ -1,0 +1,71 @@
+//! Small vector kernels shared by the solvers (reductions accumulate in f64 whatever `T` is).
+
+use operators::{RealScalar, Scalar};
+
+use crate::SolverError;
+
+/// `Re <u, v>` accumulated in f64.
+pub(crate) fn dot_re<T: Scalar>(u: &[T], v: &[T]) -> f64 {
+    if T::IS_COMPLEX {
+        operators::inner_c64(u, v).re
+    } else {
+        u.iter()
+            .zip(v)
+            .map(|(&a, &b)| a.re().to_f64_lossy() * b.re().to_f64_lossy())
+            .sum()
+    }
+}
+
+/// `Re(conj(a) b)` in f64.
+#[inline]
+pub(crate) fn re_conj_mul<T: Scalar>(a: T, b: T) -> f64 {
+    a.re().to_f64_lossy() * b.re().to_f64_lossy() + a.im().to_f64_lossy() * b.im().to_f64_lossy()
+}
+
+/// `||u||_2^2` accumulated in f64.
+pub(crate) fn norm_sq<T: Scalar>(u: &[T]) -> f64 {
+    u.iter().map(|&a| a.abs_sqr().to_f64_lossy()).sum()
+}
+
+/// `||u||_2`.
+pub(crate) fn norm<T: Scalar>(u: &[T]) -> f64 {
+    norm_sq(u).sqrt()
+}
+
+/// `||u - v||_2`.
+pub(crate) fn distance<T: Scalar>(u: &[T], v: &[T]) -> f64 {
+    u.iter()
+        .zip(v)
+        .map(|(&a, &b)| (a - b).abs_sqr().to_f64_lossy())
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// `out += a x`.
+pub(crate) fn axpy<T: Scalar>(out: &mut [T], a: f64, x: &[T]) {
+    let a = T::Real::from_f64_lossy(a);
+    for (o, &v) in out.iter_mut().zip(x) {
+        *o = v.fused_scale_add(a, *o);
+    }
+}
+
+/// `out = x + a (x - y)`, the extrapolation `x_k + a (x_k - x_{k-1})`.
+pub(crate) fn extrapolate<T: Scalar>(out: &mut [T], x: &[T], y: &[T], a: f64) {
+    let a = T::Real::from_f64_lossy(a);
+    for ((o, &u), &v) in out.iter_mut().zip(x).zip(y) {
+        *o = (u - v).fused_scale_add(a, u);
+    }
+}
+
+/// The index of the first non-finite entry.
+pub(crate) fn first_non_finite<T: Scalar>(u: &[T]) -> Option<usize> {
+    u.iter().position(|v| !v.is_finite_value())
+}
+
+/// `Err(NonFinite)` naming `context` when `u` holds a NaN or an infinity.
+pub(crate) fn check_finite<T: Scalar>(context: &'static str, u: &[T]) -> Result<(), SolverError> {
+    match first_non_finite(u) {
+        Some(index) => Err(SolverError::NonFinite { context, index }),
+        None => Ok(()),
+    }
+}

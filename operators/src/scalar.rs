@@ -68,6 +68,12 @@ pub trait Scalar:
     /// `#[target_feature(enable = "fma")]` function): elsewhere it is a software `fma` call, far
     /// slower than `acc + self.scale(r)`.
     fn fused_scale_add(self, r: Self::Real, acc: Self) -> Self;
+    /// `acc + self * r` with a separate multiply and add (what portable kernels and solvers use;
+    /// the compiler vectorises it and contracts it to FMA where the target allows).
+    #[inline(always)]
+    fn scale_add(self, r: Self::Real, acc: Self) -> Self {
+        acc + self.scale(r)
+    }
     /// Whether both parts are finite (neither NaN nor infinite).
     fn is_finite_value(self) -> bool;
 

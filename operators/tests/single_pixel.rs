@@ -36,6 +36,37 @@ fn the_fast_paths_equal_the_explicit_code_matrix() {
 }
 
 #[test]
+fn explicit_codes_equal_their_dense_matrix_and_pass_the_check() {
+    // 320 pixels (five full code words) and 135 (two words and a 7-pixel tail).
+    for image in [[16, 20], [9, 15]] {
+        let n = image[0] * image[1];
+        let m = 11;
+        let bits: Vec<bool> = (0..m * n)
+            .map(|i| (i * 2_654_435_761usize) % 7 < 3)
+            .collect();
+        for kind in [CodeKind::ZeroOne, CodeKind::PlusMinusOne] {
+            let op = SinglePixel::<f64>::from_codes(image, &bits, kind).unwrap();
+            let dense = to_dense(&op);
+            for r in 0..m {
+                for p in 0..n {
+                    let want = match (kind, bits[r * n + p]) {
+                        (_, true) => 1.0,
+                        (CodeKind::ZeroOne, false) => 0.0,
+                        (CodeKind::PlusMinusOne, false) => -1.0,
+                    };
+                    assert_eq!(dense[(r, p)], want, "code {r}, pixel {p}");
+                }
+            }
+            check_operator(&op);
+            check_operator(&SinglePixel::<f32>::from_codes(image, &bits, kind).unwrap());
+        }
+    }
+    assert!(SinglePixel::<f64>::from_codes([4, 4], &[true; 17], CodeKind::ZeroOne).is_err());
+    assert!(SinglePixel::<f64>::from_codes([4, 4], &[], CodeKind::ZeroOne).is_err());
+    assert!(SinglePixel::<f64>::from_codes([0, 4], &[true; 4], CodeKind::ZeroOne).is_err());
+}
+
+#[test]
 fn codes_are_reproducible_balanced_and_distinct_per_view() {
     let a = SinglePixel::<f64>::new([64, 64], 32, CodeKind::ZeroOne, 5, 0).unwrap();
     let b = SinglePixel::<f64>::new([64, 64], 32, CodeKind::ZeroOne, 5, 0).unwrap();

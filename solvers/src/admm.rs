@@ -192,7 +192,7 @@ pub fn admm<T: Scalar>(
         }
         apply_kh(&mut rhs, &v, &mut tmp, &mut scratch);
         for (r, &a) in rhs.iter_mut().zip(&aty) {
-            *r = r.fused_scale_add(rho_r, a);
+            *r = r.scale_add(rho_r, a);
         }
         x_update.solve(&system, x, &rhs)?;
         let x_norm = norm(x);

@@ -187,7 +187,7 @@ where
         let beta = rz_new / rz;
         rz = rz_new;
         for (pi, &zi) in p.iter_mut().zip(&z) {
-            *pi = pi.fused_scale_add(T::Real::from_f64_lossy(beta), zi);
+            *pi = pi.scale_add(T::Real::from_f64_lossy(beta), zi);
         }
     }
     let summary = monitor.finish(k, stop, rel, objective(x, &r));

@@ -159,7 +159,7 @@ where
         let beta = T::Real::from_f64_lossy(gamma_new / gamma);
         gamma = gamma_new;
         for (pi, &si) in p.iter_mut().zip(&s) {
-            *pi = pi.fused_scale_add(beta, si);
+            *pi = pi.scale_add(beta, si);
         }
     }
     let summary = monitor.finish(k, stop, rel, objective(&r, x));

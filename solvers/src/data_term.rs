@@ -89,7 +89,7 @@ impl<T: Scalar> Prox<T> for L2Data<T> {
         let tw = T::Real::from_f64_lossy(t * self.weight);
         let inv = T::Real::from_f64_lossy(1.0 / (1.0 + t * self.weight));
         for ((o, &v), &b) in out.iter_mut().zip(x).zip(&self.y) {
-            *o = b.fused_scale_add(tw, v).scale(inv);
+            *o = b.scale_add(tw, v).scale(inv);
         }
         Ok(())
     }
@@ -100,7 +100,7 @@ impl<T: Scalar> Prox<T> for L2Data<T> {
         let ms = T::Real::from_f64_lossy(-s);
         let inv = T::Real::from_f64_lossy(1.0 / (1.0 + s / self.weight));
         for ((o, &u), &b) in out.iter_mut().zip(v).zip(&self.y) {
-            *o = b.fused_scale_add(ms, u).scale(inv);
+            *o = b.scale_add(ms, u).scale(inv);
         }
         Ok(())
     }
@@ -161,7 +161,7 @@ impl<T: Scalar> Prox<T> for L1Data<T> {
         let ms = T::Real::from_f64_lossy(-s);
         let w = self.weight;
         for ((o, &u), &b) in out.iter_mut().zip(v).zip(&self.y) {
-            let z = b.fused_scale_add(ms, u);
+            let z = b.scale_add(ms, u);
             let m = z.modulus().to_f64_lossy();
             *o = if m > w {
                 z.scale(T::Real::from_f64_lossy(w / m))

@@ -119,7 +119,7 @@ where
         loop {
             let ms = T::Real::from_f64_lossy(-step);
             for ((vi, &zi), &gi) in v.iter_mut().zip(&z).zip(&g) {
-                *vi = gi.fused_scale_add(ms, zi);
+                *vi = gi.scale_add(ms, zi);
             }
             h.prox(x, &v, T::Real::from_f64_lossy(step))?;
             if !params.backtracking {

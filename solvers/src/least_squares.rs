@@ -1,6 +1,8 @@
 //! The smooth part of a composite objective: the [`Smooth`] trait and the least-squares data term
 //! [`LeastSquares`] `w/2 ||A x - y||^2`.
 
+use std::sync::OnceLock;
+
 use operators::testing::{opnorm, OpNormParams};
 use operators::{LinearOperator, RealScalar, Scalar};
 
@@ -29,14 +31,16 @@ pub trait Smooth<T: Scalar>: Send + Sync + std::fmt::Debug {
 /// `f(x) = w/2 ||A x - y||^2`, `nabla f(x) = w A^H (A x - y)`, `L = w ||A||^2`.
 ///
 /// `||A||` comes from [`opnorm`] (power iteration, a lower bound converging from below), inflated
-/// by 1 % so that the step `1/L` stays safe; pass a known bound with
-/// [`with_lipschitz`](Self::with_lipschitz) to skip the estimate.
+/// by 1 % so that the step `1/L` stays safe, computed on the first call of
+/// [`Smooth::lipschitz`]; pass a known bound with [`with_lipschitz`](Self::with_lipschitz) to
+/// skip the estimate.
 #[derive(Debug)]
 pub struct LeastSquares<'a, T: Scalar, A: LinearOperator<T> + ?Sized> {
     op: &'a A,
     y: &'a [T],
     weight: f64,
-    lipschitz: f64,
+    /// `L`, estimated on first use unless given.
+    lipschitz: OnceLock<f64>,
 }
 
 impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
@@ -51,12 +55,11 @@ impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
             op.range().len(),
         )?;
         check_finite("measurements", y)?;
-        let est = opnorm(op, &OpNormParams::default());
         Ok(LeastSquares {
             op,
             y,
             weight: 1.0,
-            lipschitz: 1.01 * est.norm * est.norm,
+            lipschitz: OnceLock::new(),
         })
     }
 
@@ -64,10 +67,10 @@ impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
     ///
     /// # Errors
     /// `norm_sq` not positive and finite.
-    pub fn with_operator_norm_sq(mut self, norm_sq: f64) -> Result<Self, SolverError> {
+    pub fn with_operator_norm_sq(self, norm_sq: f64) -> Result<Self, SolverError> {
         check_positive("operator norm squared", norm_sq)?;
-        self.lipschitz = self.weight * norm_sq;
-        Ok(self)
+        let l = self.weight * norm_sq;
+        self.with_lipschitz(l)
     }
 
     /// The same term with an explicit gradient Lipschitz constant `L`.
@@ -75,7 +78,7 @@ impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
     /// # Errors
     /// `lipschitz` not positive and finite.
     pub fn with_lipschitz(mut self, lipschitz: f64) -> Result<Self, SolverError> {
-        self.lipschitz = check_positive("lipschitz", lipschitz)?;
+        self.lipschitz = OnceLock::from(check_positive("lipschitz", lipschitz)?);
         Ok(self)
     }
 
@@ -85,7 +88,9 @@ impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
     /// `weight` not positive and finite.
     pub fn with_weight(mut self, weight: f64) -> Result<Self, SolverError> {
         check_positive("weight", weight)?;
-        self.lipschitz *= weight / self.weight;
+        if let Some(l) = self.lipschitz.get().copied() {
+            self.lipschitz = OnceLock::from(l * weight / self.weight);
+        }
         self.weight = weight;
         Ok(self)
     }
@@ -136,6 +141,9 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> Smooth<T> for LeastSquares<'_, T,
         f
     }
     fn lipschitz(&self) -> f64 {
-        self.lipschitz
+        *self.lipschitz.get_or_init(|| {
+            let est = opnorm(self.op, &OpNormParams::default());
+            self.weight * 1.01 * est.norm * est.norm
+        })
     }
 }

@@ -94,7 +94,7 @@ impl<'a, T: Scalar> NormalSystem<'a, T> {
         op.apply_adjoint(tmp, t, &mut rest[..op.scratch_len()]);
         let w = T::Real::from_f64_lossy(weight);
         for (o, &u) in out.iter_mut().zip(tmp.iter()) {
-            *o = u.fused_scale_add(w, *o);
+            *o = u.scale_add(w, *o);
         }
     }
 }

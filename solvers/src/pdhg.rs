@@ -166,7 +166,7 @@ where
         extrapolate(&mut xbar, x, &x_prev, params.theta);
         k_op.apply(&mut w, &xbar, &mut scratch);
         for (wi, &yi) in w.iter_mut().zip(&y) {
-            *wi = wi.fused_scale_add(sigma_r, yi);
+            *wi = wi.scale_add(sigma_r, yi);
         }
         g.prox_conjugate(&mut y, &w, sigma_r)?;
         k_op.apply_adjoint(&mut kty, &y, &mut scratch);

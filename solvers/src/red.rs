@@ -143,7 +143,7 @@ where
         a.apply_adjoint(grad, r, scratch);
         let l = T::Real::from_f64_lossy(lambda);
         for ((g, &xi), &di) in grad.iter_mut().zip(x).zip(d) {
-            *g = (xi - di).fused_scale_add(l, *g);
+            *g = (xi - di).scale_add(l, *g);
         }
         0.5 * norm_sq(r)
     };

@@ -45,7 +45,7 @@ pub(crate) fn distance<T: Scalar>(u: &[T], v: &[T]) -> f64 {
 pub(crate) fn axpy<T: Scalar>(out: &mut [T], a: f64, x: &[T]) {
     let a = T::Real::from_f64_lossy(a);
     for (o, &v) in out.iter_mut().zip(x) {
-        *o = v.fused_scale_add(a, *o);
+        *o = v.scale_add(a, *o);
     }
 }
 
@@ -53,7 +53,7 @@ pub(crate) fn axpy<T: Scalar>(out: &mut [T], a: f64, x: &[T]) {
 pub(crate) fn extrapolate<T: Scalar>(out: &mut [T], x: &[T], y: &[T], a: f64) {
     let a = T::Real::from_f64_lossy(a);
     for ((o, &u), &v) in out.iter_mut().zip(x).zip(y) {
-        *o = (u - v).fused_scale_add(a, u);
+        *o = (u - v).scale_add(a, u);
     }
 }
 

@@ -47,6 +47,7 @@ mod fourier_shear;
 mod hadamard;
 mod lenslet;
 mod per_time_bin;
+mod simd_dispatch;
 mod single_pixel;
 mod splat_table;
 mod temporal_response;

@@ -1,9 +1,11 @@
 //! [`SinglePixel`]: a bucket detector behind seeded random binary codes, generated on the fly.
 
 use std::marker::PhantomData;
+use std::sync::Arc;
 
 use rayon::prelude::*;
 
+use super::simd_dispatch::dispatch;
 use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
@@ -24,6 +26,18 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// Where the code bits of a [`SinglePixel`] come from.
+#[derive(Debug, Clone)]
+enum CodeSource {
+    /// The hash key `mix(mix(seed, view), r)` of every code `r` (m words: memory stays O(N + m)).
+    Hashed(Vec<u64>),
+    /// Explicit codes, bit-packed: `words_per_code` words per code, bit `p mod 64` of word `p / 64`.
+    Table {
+        words: Vec<u64>,
+        words_per_code: usize,
+    },
+}
+
 /// A single-pixel camera view: `m` sequential binary codes `c_r` over an `ny x nx` image, each
 /// integrated by one bucket detector.
 ///
@@ -37,15 +51,81 @@ fn mix(mut z: u64) -> u64 {
 /// from `(seed, view, r)` alone, and bits are independent with probability 1/2 (to the quality of
 /// the splitmix64 mixer). Views of one camera (the detector scanned along `(u, v)` splits the
 /// measurements into sub-apertures) use distinct `view` indices: [`SinglePixel::views`].
+/// [`SinglePixel::from_codes`] takes explicit codes instead (a measured DMD pattern set, or a
+/// peer's matrix), stored bit-packed: `m N / 8` bytes, a 32x saving over a dense f64 matrix.
 #[derive(Debug, Clone)]
 pub struct SinglePixel<T: Scalar> {
     shape: Shape,
     range: Shape,
     kind: CodeKind,
     view: u64,
-    /// The hash key `mix(mix(seed, view), r)` of every code `r` (m words: memory stays O(N + m)).
-    keys: Vec<u64>,
+    /// Where the code bits come from.
+    codes: CodeSource,
+    /// Byte expansion: entry `b` holds bits `0..8` of `b` as 0/1 values, so 8 pixels are weighted
+    /// by one table row (vectorised multiply-adds instead of per-bit shifts and conversions).
+    bytes: Arc<[[T::Real; 8]; 256]>,
     _scalar: PhantomData<T>,
+}
+
+fn byte_table<R: RealScalar>() -> Arc<[[R; 8]; 256]> {
+    Arc::new(std::array::from_fn(|b| {
+        std::array::from_fn(|j| R::from_f64_lossy(((b >> j) & 1) as f64))
+    }))
+}
+
+/// `acc + v r`, fused where the kernel is compiled with FMA.
+#[inline(always)]
+fn madd<T: Scalar, const FMA: bool>(v: T, r: T::Real, acc: T) -> T {
+    if FMA {
+        v.fused_scale_add(r, acc)
+    } else {
+        v.scale_add(r, acc)
+    }
+}
+
+/// `acc[k mod 4][j] += table[byte_k(bits)][j] x64[8k + j]`: the weighted sum of 64 pixels under
+/// one code word, in four accumulators of eight lanes (independent chains hide the multiply-add
+/// latency; the fixed-size body is what the compiler vectorises).
+#[inline(always)]
+fn accumulate_word<T: Scalar, const FMA: bool>(
+    acc: &mut [[T; 8]; 4],
+    bits: u64,
+    x64: &[T; 64],
+    table: &[[T::Real; 8]; 256],
+) {
+    let byte = |k: usize| &table[((bits >> (8 * k)) & 0xff) as usize];
+    let [a0, a1, a2, a3] = acc;
+    for half in 0..2 {
+        let base = 32 * half;
+        let (t0, t1, t2, t3) = (
+            byte(4 * half),
+            byte(4 * half + 1),
+            byte(4 * half + 2),
+            byte(4 * half + 3),
+        );
+        for j in 0..8 {
+            a0[j] = madd::<T, FMA>(x64[base + j], t0[j], a0[j]);
+            a1[j] = madd::<T, FMA>(x64[base + 8 + j], t1[j], a1[j]);
+            a2[j] = madd::<T, FMA>(x64[base + 16 + j], t2[j], a2[j]);
+            a3[j] = madd::<T, FMA>(x64[base + 24 + j], t3[j], a3[j]);
+        }
+    }
+}
+
+/// `o64[8k + j] += y table[byte_k(bits)][j]`: adds `y` times one code word to 64 outputs.
+#[inline(always)]
+fn spread_word<T: Scalar, const FMA: bool>(
+    o64: &mut [T; 64],
+    bits: u64,
+    y: T,
+    table: &[[T::Real; 8]; 256],
+) {
+    for k in 0..8 {
+        let t = &table[((bits >> (8 * k)) & 0xff) as usize];
+        for j in 0..8 {
+            o64[8 * k + j] = madd::<T, FMA>(y, t[j], o64[8 * k + j]);
+        }
+    }
 }
 
 impl<T: Scalar> SinglePixel<T> {
@@ -80,7 +160,8 @@ impl<T: Scalar> SinglePixel<T> {
             range: Shape::vector(codes),
             kind,
             view,
-            keys,
+            codes: CodeSource::Hashed(keys),
+            bytes: byte_table(),
             _scalar: PhantomData,
         })
     }
@@ -98,17 +179,73 @@ impl<T: Scalar> SinglePixel<T> {
             .collect()
     }
 
+    /// Explicit codes over `image`: `bits[r * N + p]` is bit `(r, p)` (row-major, one row per
+    /// code; for `PlusMinusOne` a set bit is `+1`, a clear one `-1`).
+    ///
+    /// # Errors
+    /// An empty image, no codes, or `bits.len()` not a multiple of the pixel count.
+    pub fn from_codes(
+        image: [usize; 2],
+        bits: &[bool],
+        kind: CodeKind,
+    ) -> Result<Self, OperatorError> {
+        let n = image[0] * image[1];
+        if n == 0 {
+            return Err(OperatorError::invalid(
+                "image shape",
+                format!("{image:?}"),
+                "needs at least one pixel",
+            ));
+        }
+        if bits.is_empty() || bits.len() % n != 0 {
+            return Err(OperatorError::invalid(
+                "codes",
+                bits.len(),
+                format!("must be a positive multiple of the {n} pixels"),
+            ));
+        }
+        let m = bits.len() / n;
+        let words_per_code = n.div_ceil(64);
+        let mut words = vec![0u64; m * words_per_code];
+        for (r, code) in bits.chunks(n).enumerate() {
+            for (p, &b) in code.iter().enumerate() {
+                if b {
+                    words[r * words_per_code + p / 64] |= 1 << (p % 64);
+                }
+            }
+        }
+        Ok(SinglePixel {
+            shape: Shape::new(image),
+            range: Shape::vector(m),
+            kind,
+            view: 0,
+            codes: CodeSource::Table {
+                words,
+                words_per_code,
+            },
+            bytes: byte_table(),
+            _scalar: PhantomData,
+        })
+    }
+
     /// Bits `64 w .. 64 w + 63` of code `r` (bit `i` for pixel `64 w + i`).
     #[inline(always)]
-    fn word(key: u64, w: usize) -> u64 {
-        mix(key ^ (w as u64).wrapping_mul(0x8cb9_2ba7_2f3d_8dd7))
+    fn word(&self, r: usize, w: usize) -> u64 {
+        match &self.codes {
+            CodeSource::Hashed(keys) => {
+                mix(keys[r] ^ (w as u64).wrapping_mul(0x8cb9_2ba7_2f3d_8dd7))
+            }
+            CodeSource::Table {
+                words,
+                words_per_code,
+            } => words[r * words_per_code + w],
+        }
     }
 
     /// Code `r` as 0/1 flags over the pixels (for inspection and tests).
     pub fn code(&self, r: usize) -> Vec<bool> {
-        let key = self.keys[r];
         (0..self.shape.len())
-            .map(|p| (Self::word(key, p / 64) >> (p % 64)) & 1 == 1)
+            .map(|p| (self.word(r, p / 64) >> (p % 64)) & 1 == 1)
             .collect()
     }
 
@@ -121,7 +258,7 @@ impl<T: Scalar> SinglePixel<T> {
             .map(|w| {
                 let mut any = 0u64;
                 for r in 0..self.range.len() {
-                    any |= Self::word(self.keys[r], w);
+                    any |= self.word(r, w);
                 }
                 let valid = if (w + 1) * 64 <= n {
                     u64::MAX
@@ -132,6 +269,70 @@ impl<T: Scalar> SinglePixel<T> {
             })
             .sum();
         covered as f64 / n as f64
+    }
+
+    /// `sum_p b_r[p] x[p]` (the lit pixels of code `r`).
+    #[inline(always)]
+    fn lit_sum_with<const FMA: bool>(&self, r: usize, x: &[T]) -> T {
+        let mut acc = [[T::zero(); 8]; 4];
+        let mut words = x.chunks_exact(64);
+        for (w, x64) in words.by_ref().enumerate() {
+            let x64: &[T; 64] = x64.try_into().expect("chunks of 64");
+            accumulate_word::<T, FMA>(&mut acc, self.word(r, w), x64, &self.bytes);
+        }
+        let tail = words.remainder();
+        let mut sum: T = acc.iter().flatten().copied().sum();
+        if !tail.is_empty() {
+            let bits = self.word(r, x.len() / 64);
+            for (i, &v) in tail.iter().enumerate() {
+                if (bits >> i) & 1 == 1 {
+                    sum += v;
+                }
+            }
+        }
+        sum
+    }
+
+    fn lit_sum(&self, r: usize, x: &[T]) -> T {
+        self.lit_sum_with::<false>(r, x)
+    }
+
+    /// [`Self::lit_sum`] compiled for AVX2 + FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn lit_sum_wide(&self, r: usize, x: &[T]) -> T {
+        self.lit_sum_with::<true>(r, x)
+    }
+
+    /// `os[i] = sum_r b_r[64 w + i] y[r]` for the 64 pixels of word `w`.
+    #[inline(always)]
+    fn spread_with<const FMA: bool>(&self, w: usize, os: &mut [T], y: &[T]) {
+        os.fill(T::zero());
+        if let Ok(o64) = <&mut [T; 64]>::try_from(&mut *os) {
+            for (r, &yr) in y.iter().enumerate() {
+                spread_word::<T, FMA>(o64, self.word(r, w), yr, &self.bytes);
+            }
+        } else {
+            for (r, &yr) in y.iter().enumerate() {
+                let bits = self.word(r, w);
+                for (i, o) in os.iter_mut().enumerate() {
+                    if (bits >> i) & 1 == 1 {
+                        *o += yr;
+                    }
+                }
+            }
+        }
+    }
+
+    fn spread(&self, w: usize, os: &mut [T], y: &[T]) {
+        self.spread_with::<false>(w, os, y)
+    }
+
+    /// [`Self::spread`] compiled for AVX2 + FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn spread_wide(&self, w: usize, os: &mut [T], y: &[T]) {
+        self.spread_with::<true>(w, os, y)
     }
 
     fn signed(&self) -> bool {
@@ -159,15 +360,7 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
             .enumerate()
             .with_min_len(4)
             .for_each(|(r, o)| {
-                let key = self.keys[r];
-                let mut lit = T::zero();
-                for (w, xs) in x.chunks(64).enumerate() {
-                    let bits = Self::word(key, w);
-                    for (i, &v) in xs.iter().enumerate() {
-                        let b = T::Real::from_f64_lossy(((bits >> i) & 1) as f64);
-                        lit += v.scale(b);
-                    }
-                }
+                let lit = dispatch!(self.lit_sum / lit_sum_wide(r, x));
                 *o = if self.signed() {
                     lit.scale(two) - total
                 } else {
@@ -187,14 +380,7 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
             .enumerate()
             .with_min_len(16)
             .for_each(|(w, os)| {
-                os.fill(T::zero());
-                for (r, &yr) in y.iter().enumerate() {
-                    let bits = Self::word(self.keys[r], w);
-                    for (i, o) in os.iter_mut().enumerate() {
-                        let b = T::Real::from_f64_lossy(((bits >> i) & 1) as f64);
-                        *o += yr.scale(b);
-                    }
-                }
+                dispatch!(self.spread / spread_wide(w, os, y));
                 if self.signed() {
                     for o in os.iter_mut() {
                         *o = o.scale(two) - total;
@@ -209,5 +395,29 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
             self.kind,
             self.view
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::embodiments::simd_dispatch::FORCE_BASELINE;
+    use crate::testing::{random_vector, seeded_rng};
+    use std::sync::atomic::Ordering;
+
+    /// The AVX2 + FMA kernels and the baseline ones give the same products (to rounding: FMA
+    /// skips one rounding per multiply-add), so CPUs without AVX2 run tested code.
+    #[test]
+    fn wide_and_baseline_kernels_agree() {
+        let op = SinglePixel::<f32>::new([24, 40], 33, CodeKind::PlusMinusOne, 5, 1).unwrap();
+        let x: Vec<f32> = random_vector(960, &mut seeded_rng(1));
+        let y: Vec<f32> = random_vector(33, &mut seeded_rng(2));
+        let (fw, aw) = (op.apply_alloc(&x), op.apply_adjoint_alloc(&y));
+        FORCE_BASELINE.store(true, Ordering::Relaxed);
+        let (fb, ab) = (op.apply_alloc(&x), op.apply_adjoint_alloc(&y));
+        FORCE_BASELINE.store(false, Ordering::Relaxed);
+        for (a, b) in fw.iter().zip(&fb).chain(aw.iter().zip(&ab)) {
+            assert!((a - b).abs() <= 1e-4 * (1.0 + b.abs()), "{a} vs {b}");
+        }
     }
 }

@@ -6,33 +6,9 @@ use rayon::prelude::*;
 
 use crate::{OperatorError, RealScalar, Scalar};
 
-/// Calls `$self.$method(args..)`, or its copy `$self.$wide(args..)` compiled with AVX2 and FMA
-/// enabled when the CPU has them (twice the vector width of the x86-64 baseline).
-macro_rules! dispatch {
-    ($self:ident . $method:ident / $wide:ident ( $($arg:expr),* )) => {{
-        #[cfg(target_arch = "x86_64")]
-        let wide = std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma")
-            && !FORCE_BASELINE.load(std::sync::atomic::Ordering::Relaxed);
-        #[cfg(not(target_arch = "x86_64"))]
-        let wide = false;
-        if wide {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: the only precondition of calling a `#[target_feature]` function is that the
-            // CPU supports the enabled features; AVX2 and FMA were detected at run time above.
-            unsafe {
-                $self.$wide($($arg),*)
-            }
-        } else {
-            $self.$method($($arg),*)
-        }
-    }};
-}
-
-/// Makes [`dispatch!`] take the baseline kernels even where AVX2 + FMA exist, so the tests run
-/// the code that CPUs without them run.
-pub(crate) static FORCE_BASELINE: std::sync::atomic::AtomicBool =
-    std::sync::atomic::AtomicBool::new(false);
+use super::simd_dispatch::dispatch;
+#[cfg(test)]
+use super::simd_dispatch::FORCE_BASELINE;
 
 /// Width of a batch chunk (time bins per task): the per-task accumulator `l (n_det + 2) x CHUNK`
 /// stays in L2 (7 x 179 x 64 x 8 bytes = 640 KB in f64).

@@ -19,5 +19,6 @@ pub use operators;
 pub use priors;
 pub use solvers;
 
+pub mod demo_command;
 pub mod denoise_command;
 pub mod verify;

@@ -3,6 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use clip::demo_command::{run_demo, DemoArgs};
 use clip::denoise_command::{run_denoise, DenoiseArgs};
 
 #[derive(Parser)]
@@ -27,11 +28,35 @@ enum Command {
     },
     /// Denoise an .npy array or a grayscale PNG with TV, wavelet shrinkage or BM3D.
     Denoise(DenoiseArgs),
+    /// Simulate the 7-lenslet CLIP camera on the built-in two-depth scene, reconstruct a focal
+    /// stack and an all-in-focus image, and write PNGs and report.json into --out.
+    Demo(DemoArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Demo(args) => match run_demo(&args) {
+            Ok(r) => {
+                println!(
+                    "all-in-focus PSNR {:.2} dB (relative error {:.4}), adjoint {:.2} dB, compression {:.1}x, {} + {} iterations over {} depths, {:.1} s; wrote {}",
+                    r.psnr_db,
+                    r.relative_error,
+                    r.adjoint_psnr_db,
+                    r.compression,
+                    r.iterations_warm,
+                    r.iterations_cold.map_or(String::from("-"), |c| format!("{c} cold")),
+                    r.sweep.len(),
+                    r.seconds,
+                    args.out.join("report.json").display()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
         Command::Denoise(args) => match run_denoise(&args) {
             Ok(summary) => {
                 println!("{summary}");

@@ -7,7 +7,15 @@
 
 #![warn(missing_docs)]
 
+mod error;
+pub mod focal_stack;
 pub mod io;
+pub mod metrics;
+pub mod noise;
+pub mod reconstruction;
+pub mod scene;
+
+pub use error::ImagingError;
 
 pub use operators;
 pub use priors;

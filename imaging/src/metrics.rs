@@ -1,0 +1,45 @@
+//! Image quality figures: PSNR and relative error.
+
+use operators::{RealScalar, Scalar};
+
+/// Peak signal-to-noise ratio `10 log10(peak^2 / MSE)` in dB of `x` against `truth`, with the
+/// given peak (data range; 1 for images in `[0, 1]`). Infinite for identical images.
+///
+/// ```
+/// let truth = [0.0, 0.5, 1.0, 0.5];
+/// let x = [0.1, 0.5, 0.9, 0.5];
+/// let db = imaging::metrics::psnr(&x, &truth, 1.0);
+/// assert!((db - 10.0 * (1.0f64 / 0.005).log10()).abs() < 1e-12);
+/// ```
+pub fn psnr<T: Scalar>(x: &[T], truth: &[T], peak: f64) -> f64 {
+    let n = x.len().max(1) as f64;
+    let mse: f64 = x
+        .iter()
+        .zip(truth)
+        .map(|(&a, &b)| (a - b).abs_sqr().to_f64_lossy())
+        .sum::<f64>()
+        / n;
+    10.0 * (peak * peak / mse).log10()
+}
+
+/// `||x - truth|| / ||truth||` (the absolute error `||x||` when the truth is zero).
+pub fn relative_error<T: Scalar>(x: &[T], truth: &[T]) -> f64 {
+    let d: f64 = x
+        .iter()
+        .zip(truth)
+        .map(|(&a, &b)| (a - b).abs_sqr().to_f64_lossy())
+        .sum();
+    let n: f64 = truth.iter().map(|&b| b.abs_sqr().to_f64_lossy()).sum();
+    if n > 0.0 {
+        (d / n).sqrt()
+    } else {
+        d.sqrt()
+    }
+}
+
+/// Converts a real vector between precisions.
+pub fn cast<S: RealScalar, T: RealScalar>(x: &[S]) -> Vec<T> {
+    x.iter()
+        .map(|&v| T::from_f64_lossy(v.to_f64_lossy()))
+        .collect()
+}

@@ -17,7 +17,7 @@ use imaging::scene::LayeredScene;
 use operators::embodiments::{
     measured_thetas_deg, FieldOfView, LensletProjection, ShearKind, ViewGeometry,
 };
-use operators::{LinearOperator, SharedOperator};
+use operators::{LinearOperator, RealScalar, SharedOperator};
 use serde::Serialize;
 
 /// Options of `clip demo`.
@@ -30,7 +30,7 @@ pub struct DemoArgs {
     #[arg(long, default_value_t = 128)]
     pub size: usize,
     /// TV weight lambda of the refocused images.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     pub weight: f64,
     /// Iteration cap per depth.
     #[arg(long, default_value_t = 1000)]
@@ -39,7 +39,7 @@ pub struct DemoArgs {
     #[arg(long, default_value_t = 1e-3)]
     pub tol: f64,
     /// Photons per unit radiance (brightness; noise falls as its square root).
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, default_value_t = 50.0, allow_hyphen_values = true)]
     pub photons: f64,
     /// Read noise, photons.
     #[arg(long, default_value_t = 5.0)]
@@ -48,7 +48,7 @@ pub struct DemoArgs {
     #[arg(long, default_value_t = 7)]
     pub seed: u64,
     /// TV weight of the layered all-in-focus solve.
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2, allow_hyphen_values = true)]
     pub layer_weight: f64,
     /// Iterations of the layered all-in-focus solve.
     #[arg(long, default_value_t = 300)]
@@ -112,12 +112,11 @@ pub struct DemoReport {
     pub files: Vec<String>,
 }
 
-/// The demo camera: the 7 measured lenslet angles, a 15 mm row of views, f = 25 mm, 20 um pixels,
-/// focused at infinity.
-pub fn demo_camera(n: usize) -> Result<ClipCamera<f64>> {
-    let views: Vec<SharedOperator<f64>> = measured_thetas_deg()
+/// The 7 measured lenslets over an `n x n` image, `n` bins each, inscribed-circle field of view.
+pub fn lenslet_views<T: RealScalar>(n: usize) -> Result<Vec<SharedOperator<T>>> {
+    measured_thetas_deg()
         .into_iter()
-        .map(|t| -> Result<SharedOperator<f64>> {
+        .map(|t| -> Result<SharedOperator<T>> {
             Ok(Arc::new(LensletProjection::new(
                 [n, n],
                 t,
@@ -125,7 +124,13 @@ pub fn demo_camera(n: usize) -> Result<ClipCamera<f64>> {
                 FieldOfView::InscribedCircle,
             )?))
         })
-        .collect::<Result<_>>()?;
+        .collect()
+}
+
+/// The demo camera: the 7 measured lenslet angles, a 15 mm row of views, f = 25 mm, 20 um pixels
+/// (at n = 128; the pitch scales so the parallax in pixels scales with n), focused at infinity.
+pub fn demo_camera(n: usize) -> Result<ClipCamera<f64>> {
+    let views = lenslet_views::<f64>(n)?;
     let geometry = ViewGeometry::linear(7, 2.5e-3, 25e-3, 20e-6 * 128.0 / n as f64, f64::INFINITY)?;
     Ok(ClipCamera {
         views,
@@ -193,6 +198,21 @@ pub fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
         "--size {n}: the demo scene needs at least 16 pixels"
     );
     anyhow::ensure!(args.iters >= 1, "--iters must be at least 1");
+    anyhow::ensure!(args.layer_iters >= 1, "--layer-iters must be at least 1");
+    for (name, v) in [
+        ("--weight", args.weight),
+        ("--layer-weight", args.layer_weight),
+    ] {
+        anyhow::ensure!(
+            v.is_finite() && v > 0.0,
+            "{name} {v}: the TV weight must be positive and finite"
+        );
+    }
+    anyhow::ensure!(
+        args.tol.is_finite() && args.tol >= 0.0,
+        "--tol {}: must be non-negative",
+        args.tol
+    );
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let scene = LayeredScene::two_depths(n)?;

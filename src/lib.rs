@@ -21,4 +21,5 @@ pub use solvers;
 
 pub mod demo_command;
 pub mod denoise_command;
+pub mod tradeoff_command;
 pub mod verify;

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use clip::demo_command::{run_demo, DemoArgs};
 use clip::denoise_command::{run_denoise, DenoiseArgs};
+use clip::tradeoff_command::{run_tradeoff, TradeoffArgs};
 
 #[derive(Parser)]
 #[command(
@@ -31,11 +32,51 @@ enum Command {
     /// Simulate the 7-lenslet CLIP camera on the built-in two-depth scene, reconstruct a focal
     /// stack and an all-in-focus image, and write PNGs and report.json into --out.
     Demo(DemoArgs),
+    /// Benchmarks that write tables and figures.
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Subcommand)]
+enum BenchCommand {
+    /// Time versus error of solver x prior x iterations x precision (and the adjoint) on two
+    /// CLIP problems: writes tradeoff.csv and tradeoff.png into --out.
+    Tradeoff(TradeoffArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Bench(BenchCommand::Tradeoff(args)) => match run_tradeoff(&args) {
+            Ok(rows) => {
+                println!("| problem | solver | prior | precision | iterations | seconds | PSNR dB | rel. error | Pareto |");
+                println!("|---|---|---|---|---:|---:|---:|---:|---|");
+                for r in &rows {
+                    println!(
+                        "| {} | {} | {} | {} | {} | {:.4} | {:.2} | {:.4} | {} |",
+                        r.problem,
+                        r.solver,
+                        r.prior,
+                        r.precision,
+                        r.iterations,
+                        r.seconds,
+                        r.psnr_db,
+                        r.relative_error,
+                        if r.pareto { "yes" } else { "" }
+                    );
+                }
+                println!(
+                    "wrote {} and {}",
+                    args.out.join("tradeoff.csv").display(),
+                    args.out.join("tradeoff.png").display()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::from(2)
+            }
+        },
         Command::Demo(args) => match run_demo(&args) {
             Ok(r) => {
                 println!(

@@ -12,6 +12,7 @@ pub mod focal_stack;
 pub mod io;
 pub mod metrics;
 pub mod noise;
+pub mod plot;
 pub mod reconstruction;
 pub mod scene;
 

@@ -3,13 +3,12 @@
 
 use std::sync::Arc;
 
-use operators::algebra::{Compose, Mask, Scaled, VStack};
+use operators::algebra::{Scaled, VStack};
 use operators::testing::{opnorm, OpNormParams};
 use operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
 use operators::{LinearOperator, RealScalar, Shape, SharedOperator};
 use priors::{
-    GroupL21, L1Norm, Prox, ThresholdKind, TotalVariation, TvNorm, TvParams, TvSolver,
-    WaveletShrinkage,
+    soft_threshold, GroupL21, L1Norm, PriorError, Prox, TotalVariation, TvNorm, TvParams, TvSolver,
 };
 use solvers::{
     admm, fista, pdhg, AdmmParams, AdmmTerm, CgParams, CgXUpdate, FistaParams, L2Data,
@@ -34,7 +33,9 @@ pub enum SolverKind {
 pub enum PriorKind {
     /// Isotropic total variation `lambda sum_p |grad h|_p` (Neumann boundary).
     Tv,
-    /// `lambda ||detail(W h)||_1` with an orthogonal db4 wavelet, up to 3 levels.
+    /// `lambda ||W h||_1` with an orthogonal db4 wavelet, up to 3 levels, every coefficient
+    /// included (PyLops' convention). Leaving the approximation band unpenalised lets
+    /// smooth components in the null space of a strongly compressive `F` drift without bound.
     Wavelet,
 }
 
@@ -250,14 +251,10 @@ impl<T: RealScalar> Reconstructor<T> {
             }
             PriorKind::Wavelet => {
                 let levels = wavelet_levels(self.image);
-                let w: SharedOperator<T> =
-                    Arc::new(WaveletTransform::new(self.image, Wavelet::Db4, levels)?);
-                let (ar, ac) = (self.image[0] >> levels, self.image[1] >> levels);
-                let detail: Vec<bool> = (0..n)
-                    .map(|i| i / self.image[1] >= ar || i % self.image[1] >= ac)
-                    .collect();
-                let mask: SharedOperator<T> = Arc::new(Mask::new(detail, self.image)?);
-                (Arc::new(Compose::new(mask, w)?), 1.0)
+                (
+                    Arc::new(WaveletTransform::new(self.image, Wavelet::Db4, levels)?),
+                    1.0,
+                )
             }
         };
         let k_prior: Box<dyn Prox<T>> = match params.prior {
@@ -276,13 +273,14 @@ impl<T: RealScalar> Reconstructor<T> {
                                 max_iter: 20,
                             }),
                     ),
-                    PriorKind::Wavelet => Box::new(WaveletShrinkage::new(
-                        self.image,
-                        Wavelet::Db4,
-                        wavelet_levels(self.image),
-                        ThresholdKind::Soft,
-                        params.weight,
-                    )?),
+                    PriorKind::Wavelet => Box::new(OrthogonalL1 {
+                        transform: WaveletTransform::new(
+                            self.image,
+                            Wavelet::Db4,
+                            wavelet_levels(self.image),
+                        )?,
+                        weight: params.weight,
+                    }),
                 };
                 let p = FistaParams {
                     step: None,
@@ -362,5 +360,33 @@ impl<T: RealScalar> Reconstructor<T> {
                 })
             }
         }
+    }
+}
+
+/// `f(h) = lambda ||W h||_1` for an orthogonal `W`: `prox_{tau f}(h) = W^T soft(W h, tau lambda)`.
+#[derive(Debug)]
+struct OrthogonalL1<T: RealScalar> {
+    transform: WaveletTransform<T>,
+    weight: f64,
+}
+
+impl<T: RealScalar> Prox<T> for OrthogonalL1<T> {
+    fn value(&self, x: &[T]) -> f64 {
+        let c = self.transform.apply_alloc(x);
+        self.weight * c.iter().map(|v| v.to_f64_lossy().abs()).sum::<f64>()
+    }
+    fn prox(&self, out: &mut [T], x: &[T], tau: T) -> Result<(), PriorError> {
+        let t = tau.to_f64_lossy();
+        if !(t.is_finite() && t > 0.0) {
+            return Err(PriorError::invalid("tau", t, "must be positive and finite"));
+        }
+        let mut c = self.transform.apply_alloc(x);
+        let thr = T::from_f64_lossy(t * self.weight);
+        for v in c.iter_mut() {
+            *v = soft_threshold(*v, thr);
+        }
+        let mut scratch = vec![T::zero(); self.transform.scratch_len()];
+        self.transform.apply_adjoint(out, &c, &mut scratch);
+        Ok(())
     }
 }

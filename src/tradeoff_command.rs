@@ -1,0 +1,336 @@
+//! `clip bench tradeoff`: what each second of compute buys. On two fixed CLIP problems (the
+//! 7-lenslet refocused image of the built-in scene at about 18x compression, and a single-pixel
+//! camera at 25 % sampling) sweep solver x prior x iteration budget x precision, plus the adjoint
+//! approximation, and write `tradeoff.csv` and `tradeoff.png` (PSNR against time, log time axis,
+//! Pareto front marked).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use imaging::io::write_atomically;
+use imaging::metrics::{cast, psnr, relative_error};
+use imaging::noise::{SensorNoise, SplitMix64};
+use imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
+use imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
+use imaging::scene::LayeredScene;
+use operators::embodiments::{CodeKind, SinglePixel};
+use operators::{LinearOperator, RealScalar, SharedOperator};
+use solvers::Monitor;
+
+use crate::demo_command::{demo_camera, field_of_view, simulate};
+
+/// Options of `clip bench tradeoff`.
+#[derive(Debug, Clone, Args)]
+pub struct TradeoffArgs {
+    /// Output folder (created if missing).
+    #[arg(long, default_value = "clip-tradeoff")]
+    pub out: PathBuf,
+    /// Small problems and two iteration budgets (seconds instead of minutes; what the tests run).
+    #[arg(long)]
+    pub quick: bool,
+    /// Timed runs per configuration (the median is reported).
+    #[arg(long, default_value_t = 3)]
+    pub repeats: usize,
+}
+
+/// One configuration's outcome (a row of `tradeoff.csv`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TradeoffRow {
+    /// `clip-refocus` or `single-pixel`.
+    pub problem: String,
+    /// `FISTA`, `PDHG`, `ADMM` or `adjoint`.
+    pub solver: String,
+    /// `TV`, `wavelet` or `-` (adjoint).
+    pub prior: String,
+    /// `f32` or `f64`.
+    pub precision: String,
+    /// Iteration budget (0 for the adjoint).
+    pub iterations: usize,
+    /// Median seconds.
+    pub seconds: f64,
+    /// PSNR against the truth, dB (inside the field of view).
+    pub psnr_db: f64,
+    /// Relative error against the truth (same region).
+    pub relative_error: f64,
+    /// On the problem's Pareto front (no other row is both faster and better).
+    pub pareto: bool,
+}
+
+/// A fixed inverse problem of the sweep.
+struct Problem {
+    name: &'static str,
+    op64: SharedOperator<f64>,
+    op32: SharedOperator<f32>,
+    f: Vec<f64>,
+    truth: Vec<f64>,
+    image: [usize; 2],
+    region: Vec<bool>,
+    tv_weight: f64,
+    wavelet_weight: f64,
+}
+
+fn refocus_problem(n: usize) -> Result<Problem> {
+    let depth = 0.8;
+    let scene = LayeredScene::two_depths(n)?.flattened(depth)?;
+    let camera = demo_camera(n)?;
+    let f = simulate(&camera, &scene, &SensorNoise::new(50.0, 5.0)?, 11)?;
+    let op64 = camera.model(depth)?;
+    let cam32 = imaging::focal_stack::ClipCamera::<f32> {
+        views: crate::demo_command::lenslet_views::<f32>(n)?,
+        geometry: camera.geometry.clone(),
+        image: camera.image,
+        shear: camera.shear,
+    };
+    Ok(Problem {
+        name: "clip-refocus",
+        op64,
+        op32: cam32.model(depth)?,
+        f,
+        truth: scene.reference_image(),
+        image: [n, n],
+        region: field_of_view(n),
+        tv_weight: 0.5,
+        wavelet_weight: 1.0,
+    })
+}
+
+fn single_pixel_problem(n: usize) -> Result<Problem> {
+    let truth = LayeredScene::two_depths(n)?.reference_image();
+    let m = n * n / 4;
+    let op64: SharedOperator<f64> = Arc::new(SinglePixel::<f64>::new(
+        [n, n],
+        m,
+        CodeKind::PlusMinusOne,
+        2026,
+        0,
+    )?);
+    let op32: SharedOperator<f32> = Arc::new(SinglePixel::<f32>::new(
+        [n, n],
+        m,
+        CodeKind::PlusMinusOne,
+        2026,
+        0,
+    )?);
+    let mut f = op64.apply_alloc(&truth);
+    let rms = (f.iter().map(|v| v * v).sum::<f64>() / m as f64).sqrt();
+    let mut rng = SplitMix64::new(3);
+    for v in f.iter_mut() {
+        *v += 0.01 * rms * rng.normal();
+    }
+    Ok(Problem {
+        name: "single-pixel",
+        op64,
+        op32,
+        f,
+        truth,
+        image: [n, n],
+        region: vec![true; n * n],
+        tv_weight: 1.0,
+        wavelet_weight: 50.0,
+    })
+}
+
+fn select(x: &[f64], mask: &[bool]) -> Vec<f64> {
+    x.iter()
+        .zip(mask)
+        .filter(|(_, &m)| m)
+        .map(|(&v, _)| v)
+        .collect()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+/// Runs every configuration of one precision on `problem`.
+fn sweep<T: RealScalar>(
+    problem: &Problem,
+    op: SharedOperator<T>,
+    norm: f64,
+    budgets: &[usize],
+    repeats: usize,
+    rows: &mut Vec<TradeoffRow>,
+    mut tick: impl FnMut(),
+) -> Result<()> {
+    let precision = if std::mem::size_of::<T>() == 4 {
+        "f32"
+    } else {
+        "f64"
+    };
+    let f: Vec<T> = cast(&problem.f);
+    let rec = Reconstructor::new(op, problem.image, Some(norm))?;
+    let truth = select(&problem.truth, &problem.region);
+    let mut push = |solver: &str, prior: &str, iterations: usize, seconds: f64, x: &[T]| {
+        let x = select(&cast::<T, f64>(x), &problem.region);
+        rows.push(TradeoffRow {
+            problem: problem.name.into(),
+            solver: solver.into(),
+            prior: prior.into(),
+            precision: precision.into(),
+            iterations,
+            seconds,
+            psnr_db: psnr(&x, &truth, 1.0),
+            relative_error: relative_error(&x, &truth),
+            pareto: false,
+        });
+    };
+    let mut times = Vec::new();
+    let mut x = Vec::new();
+    for _ in 0..repeats {
+        let t = Instant::now();
+        x = rec.adjoint_estimate(&f);
+        times.push(t.elapsed().as_secs_f64());
+    }
+    push("adjoint", "-", 0, median(times), &x);
+    tick();
+    for solver in [SolverKind::Fista, SolverKind::Pdhg, SolverKind::Admm] {
+        for prior in [PriorKind::Tv, PriorKind::Wavelet] {
+            let weight = match prior {
+                PriorKind::Tv => problem.tv_weight,
+                PriorKind::Wavelet => problem.wavelet_weight,
+            };
+            for &max_iter in budgets {
+                let params = ReconstructionParams {
+                    solver,
+                    prior,
+                    weight,
+                    max_iter,
+                    tol: 0.0,
+                };
+                let mut times = Vec::new();
+                let mut image = Vec::new();
+                for _ in 0..repeats {
+                    let t = Instant::now();
+                    let r = rec.solve(&f, &params, None, &mut Monitor::new().objective_every(0))?;
+                    times.push(t.elapsed().as_secs_f64());
+                    image = r.image;
+                }
+                let name = match solver {
+                    SolverKind::Fista => "FISTA",
+                    SolverKind::Pdhg => "PDHG",
+                    SolverKind::Admm => "ADMM",
+                };
+                let prior_name = match prior {
+                    PriorKind::Tv => "TV",
+                    PriorKind::Wavelet => "wavelet",
+                };
+                push(name, prior_name, max_iter, median(times), &image);
+                tick();
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs the sweep and writes `tradeoff.csv` and `tradeoff.png` into `args.out`.
+pub fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
+    anyhow::ensure!(args.repeats >= 1, "--repeats must be at least 1");
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let (n_refocus, n_spc, budgets): (usize, usize, Vec<usize>) = if args.quick {
+        (32, 32, vec![5, 20])
+    } else {
+        (128, 64, vec![10, 30, 100, 300])
+    };
+    let problems = [refocus_problem(n_refocus)?, single_pixel_problem(n_spc)?];
+    let per_precision = 1 + 6 * budgets.len();
+    let bar = indicatif::ProgressBar::new((problems.len() * 2 * per_precision) as u64);
+    let mut rows = Vec::new();
+    for p in &problems {
+        let norm = Reconstructor::new(p.op64.clone(), p.image, None)?.operator_norm();
+        bar.set_message(format!("{} f64", p.name));
+        sweep::<f64>(
+            p,
+            p.op64.clone(),
+            norm,
+            &budgets,
+            args.repeats,
+            &mut rows,
+            || bar.inc(1),
+        )?;
+        bar.set_message(format!("{} f32", p.name));
+        sweep::<f32>(
+            p,
+            p.op32.clone(),
+            norm,
+            &budgets,
+            args.repeats,
+            &mut rows,
+            || bar.inc(1),
+        )?;
+    }
+    bar.finish_and_clear();
+    for p in &problems {
+        let idx: Vec<usize> = (0..rows.len())
+            .filter(|&i| rows[i].problem == p.name)
+            .collect();
+        let pts: Vec<(f64, f64)> = idx
+            .iter()
+            .map(|&i| (rows[i].seconds, rows[i].psnr_db))
+            .collect();
+        for k in pareto_front(&pts) {
+            rows[idx[k]].pareto = true;
+        }
+    }
+    let mut csv = String::from(
+        "problem,solver,prior,precision,iterations,seconds,psnr_db,relative_error,pareto\n",
+    );
+    for r in &rows {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{:.6},{:.4},{:.6},{}",
+            r.problem,
+            r.solver,
+            r.prior,
+            r.precision,
+            r.iterations,
+            r.seconds,
+            r.psnr_db,
+            r.relative_error,
+            r.pareto
+        );
+    }
+    write_atomically(&args.out.join("tradeoff.csv"), |w| {
+        w.write_all(csv.as_bytes())
+    })?;
+    let colour = |s: &str| match s {
+        "FISTA" => [31, 119, 180],
+        "PDHG" => [255, 127, 14],
+        "ADMM" => [44, 160, 44],
+        _ => [214, 39, 40],
+    };
+    let panels: Vec<ScatterPanel> = problems
+        .iter()
+        .map(|p| ScatterPanel {
+            title: format!("{} {}X{}", p.name, p.image[0], p.image[1]),
+            points: rows
+                .iter()
+                .filter(|r| r.problem == p.name)
+                .map(|r| Point {
+                    seconds: r.seconds,
+                    value: r.psnr_db,
+                    colour: colour(&r.solver),
+                    square: r.prior != "TV",
+                    filled: r.precision == "f64",
+                    pareto: r.pareto,
+                })
+                .collect(),
+        })
+        .collect();
+    let legend: Vec<(String, [u8; 3])> = ["FISTA", "PDHG", "ADMM", "adjoint"]
+        .iter()
+        .map(|s| (s.to_string(), colour(s)))
+        .collect();
+    let fig = scatter_figure(
+        &panels,
+        &legend,
+        "DISC TV  SQUARE WAVELET/ADJOINT  FILLED F64  OUTLINE F32  RING + LINE: PARETO FRONT",
+    );
+    fig.write_png(&args.out.join("tradeoff.png"))?;
+    Ok(rows)
+}

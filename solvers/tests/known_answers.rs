@@ -936,3 +936,75 @@ fn monitor_records_history_reference_error_and_observer_stops() {
     .unwrap();
     assert_eq!(info.summary.iterations, 1);
 }
+
+#[test]
+fn f32_solves_agree_with_f64_to_single_precision() {
+    // LASSO with an orthogonal operator in f32: the closed-form answer to ~1e-6 relative.
+    let w32: WaveletTransform<f32> = WaveletTransform::new([16, 16], Wavelet::Db2, 2).unwrap();
+    let a32 = Adjoint::new(Arc::new(w32));
+    let y64: Vec<f64> = random_vector(256, &mut seeded_rng(13));
+    let y32: Vec<f32> = y64.iter().map(|&v| v as f32).collect();
+    let aty = Adjoint::new(Arc::new(orthogonal())).apply_adjoint_alloc(&y64);
+    let want: Vec<f64> = aty
+        .iter()
+        .map(|&v| priors::soft_threshold(v, 0.3))
+        .collect();
+    let f = LeastSquares::new(&a32, &y32).unwrap();
+    let mut x = vec![0.0f32; 256];
+    fista(
+        &f,
+        &L1Norm::new(0.3).unwrap(),
+        &mut x,
+        &FistaParams {
+            tol: 1e-7,
+            max_iter: 500,
+            ..Default::default()
+        },
+        &mut Monitor::new(),
+    )
+    .unwrap();
+    let x64: Vec<f64> = x.iter().map(|&v| v as f64).collect();
+    assert!(
+        rel_err(&x64, &want) < 1e-5,
+        "f32 fista {}",
+        rel_err(&x64, &want)
+    );
+    // TV-L2 by PDHG in f32 and f64: the same fixed iterations agree to single precision.
+    let (b, shape, lambda) = tv_problem();
+    let grad = Gradient::new(shape, Boundary::Neumann).unwrap();
+    let l21 = GroupL21::new(lambda, 2).unwrap();
+    let p = PdhgParams {
+        tol: 0.0,
+        max_iter: 300,
+        ..Default::default()
+    };
+    let mut x64 = vec![0.0; b.len()];
+    pdhg(
+        Some(&L2Data::new(b.clone(), 1.0).unwrap()),
+        &l21,
+        &grad,
+        &mut x64,
+        None,
+        &p,
+        &mut Monitor::new(),
+    )
+    .unwrap();
+    let b32: Vec<f32> = b.iter().map(|&v| v as f32).collect();
+    let mut x32 = vec![0.0f32; b.len()];
+    pdhg(
+        Some(&L2Data::new(b32, 1.0).unwrap()),
+        &l21,
+        &grad,
+        &mut x32,
+        None,
+        &p,
+        &mut Monitor::new(),
+    )
+    .unwrap();
+    let x32_64: Vec<f64> = x32.iter().map(|&v| v as f64).collect();
+    assert!(
+        rel_err(&x32_64, &x64) < 1e-5,
+        "f32 pdhg {}",
+        rel_err(&x32_64, &x64)
+    );
+}

@@ -10,7 +10,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use imaging::focal_stack::{flatten_layers, ClipCamera, FocalStack};
 use imaging::io::{write_png, ArrayData, ElementType};
-use imaging::metrics::{psnr, relative_error};
+use imaging::metrics::{masked, psnr, relative_error};
 use imaging::noise::SensorNoise;
 use imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
 use imaging::scene::LayeredScene;
@@ -151,14 +151,6 @@ pub fn field_of_view(n: usize) -> Vec<bool> {
         .collect()
 }
 
-fn select(x: &[f64], mask: &[bool]) -> Vec<f64> {
-    x.iter()
-        .zip(mask)
-        .filter(|(_, &m)| m)
-        .map(|(&v, _)| v)
-        .collect()
-}
-
 /// Measurements of `scene` through `camera`: `f_k = A_k P_k` per view, plus sensor noise.
 pub fn simulate(
     camera: &ClipCamera<f64>,
@@ -233,7 +225,7 @@ pub fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
         .zip(&fov)
         .map(|(&a, &m)| m && a < 0.01)
         .collect();
-    let region_psnr = |x: &[f64], mask: &[bool]| psnr(&select(x, mask), &select(&truth, mask), 1.0);
+    let region_psnr = |x: &[f64], mask: &[bool]| psnr(&masked(x, mask), &masked(&truth, mask), 1.0);
 
     let depths = vec![5.0, 3.0, 2.0, 4.0 / 3.0, 1.0, 0.8, 2.0 / 3.0];
     let params = ReconstructionParams {
@@ -328,7 +320,7 @@ pub fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
     files.push("report.json".into());
     let report = DemoReport {
         psnr_db: region_psnr(&fused, &fov),
-        relative_error: relative_error(&select(&fused, &fov), &select(&truth, &fov)),
+        relative_error: relative_error(&masked(&fused, &fov), &masked(&truth, &fov)),
         adjoint_psnr_db: region_psnr(&adjoint, &fov),
         seconds: 0.0,
         compression: (n * n) as f64 / measurements as f64,

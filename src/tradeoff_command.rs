@@ -12,7 +12,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 use imaging::io::write_atomically;
-use imaging::metrics::{cast, psnr, relative_error};
+use imaging::metrics::{cast, masked, psnr, relative_error};
 use imaging::noise::{SensorNoise, SplitMix64};
 use imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
 use imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
@@ -134,14 +134,6 @@ fn single_pixel_problem(n: usize) -> Result<Problem> {
     })
 }
 
-fn select(x: &[f64], mask: &[bool]) -> Vec<f64> {
-    x.iter()
-        .zip(mask)
-        .filter(|(_, &m)| m)
-        .map(|(&v, _)| v)
-        .collect()
-}
-
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     v[v.len() / 2]
@@ -164,9 +156,9 @@ fn sweep<T: RealScalar>(
     };
     let f: Vec<T> = cast(&problem.f);
     let rec = Reconstructor::new(op, problem.image, Some(norm))?;
-    let truth = select(&problem.truth, &problem.region);
+    let truth = masked(&problem.truth, &problem.region);
     let mut push = |solver: &str, prior: &str, iterations: usize, seconds: f64, x: &[T]| {
-        let x = select(&cast::<T, f64>(x), &problem.region);
+        let x = masked(&cast::<T, f64>(x), &problem.region);
         rows.push(TradeoffRow {
             problem: problem.name.into(),
             solver: solver.into(),

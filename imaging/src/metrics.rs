@@ -37,6 +37,16 @@ pub fn relative_error<T: Scalar>(x: &[T], truth: &[T]) -> f64 {
     }
 }
 
+/// The entries of `x` where `mask` is true, in order (the region a metric is computed over, such
+/// as the lenslets' field of view).
+pub fn masked<T: Copy>(x: &[T], mask: &[bool]) -> Vec<T> {
+    x.iter()
+        .zip(mask)
+        .filter(|(_, &m)| m)
+        .map(|(&v, _)| v)
+        .collect()
+}
+
 /// Converts a real vector between precisions.
 pub fn cast<S: RealScalar, T: RealScalar>(x: &[S]) -> Vec<T> {
     x.iter()

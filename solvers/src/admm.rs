@@ -9,7 +9,7 @@ use priors::Prox;
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
 use crate::monitor::{Monitor, SolveSummary, StopReason};
 use crate::normal_system::NormalSystem;
-use crate::vector::{check_finite, norm, norm_sq};
+use crate::vector::{check_finite, finite_norm_or_restore, norm, norm_sq};
 use crate::x_update::XUpdate;
 use crate::SolverError;
 
@@ -195,15 +195,7 @@ pub fn admm<T: Scalar>(
             *r = r.scale_add(rho_r, a);
         }
         x_update.solve(&system, x, &rhs)?;
-        let x_norm = norm(x);
-        if !x_norm.is_finite() {
-            x.copy_from_slice(&x_prev);
-            return Err(SolverError::Diverged {
-                iteration: it,
-                quantity: "||x||",
-                value: x_norm,
-            });
-        }
+        finite_norm_or_restore(x, &x_prev, it)?;
         apply_k(&mut kx, x, &mut scratch);
         // z update, keeping z_prev in v.
         v.copy_from_slice(&z);

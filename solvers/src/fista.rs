@@ -8,7 +8,9 @@ use priors::Prox;
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
 use crate::least_squares::Smooth;
 use crate::monitor::{Monitor, SolveSummary, StopReason};
-use crate::vector::{check_finite, distance, extrapolate, norm, re_conj_mul};
+use crate::vector::{
+    check_finite, extrapolate, finite_norm_or_restore, re_conj_mul, relative_change,
+};
 use crate::SolverError;
 
 /// Momentum restart of [`fista`].
@@ -150,17 +152,8 @@ where
                 });
             }
         }
-        let x_norm = norm(x);
-        if !x_norm.is_finite() {
-            x.copy_from_slice(&x_prev);
-            return Err(SolverError::Diverged {
-                iteration: k,
-                quantity: "||x||",
-                value: x_norm,
-            });
-        }
-        let dx = distance(x, &x_prev);
-        rel = if x_norm > 0.0 { dx / x_norm } else { dx };
+        let x_norm = finite_norm_or_restore(x, &x_prev, k)?;
+        rel = relative_change(x, &x_prev, x_norm);
         let mut t_next = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
         if params.restart == Restart::Gradient {
             // <z - x, x - x_prev> > 0: the momentum points uphill.

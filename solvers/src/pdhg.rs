@@ -8,7 +8,7 @@ use priors::Prox;
 
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
 use crate::monitor::{Monitor, SolveSummary, StopReason};
-use crate::vector::{axpy, check_finite, distance, extrapolate, norm};
+use crate::vector::{axpy, check_finite, extrapolate, norm, relative_change};
 use crate::SolverError;
 
 /// Settings of [`pdhg`].
@@ -180,10 +180,8 @@ where
                 value: if x_norm.is_finite() { y_norm } else { x_norm },
             });
         }
-        let dx = distance(x, &x_prev);
-        let dy = distance(&y, &y_prev);
-        rel_x = if x_norm > 0.0 { dx / x_norm } else { dx };
-        let rel_y = if y_norm > 0.0 { dy / y_norm } else { dy };
+        rel_x = relative_change(x, &x_prev, x_norm);
+        let rel_y = relative_change(&y, &y_prev, y_norm);
         let obj = if monitor.wants_objective(it) {
             objective(x, &mut kx, &mut scratch)
         } else {

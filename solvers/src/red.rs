@@ -11,7 +11,9 @@ use crate::cg::{cg, CgParams};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
 use crate::monitor::{Monitor, SolveSummary, StopReason};
 use crate::normal_system::NormalSystem;
-use crate::vector::{axpy, check_finite, distance, dot_re, norm, norm_sq};
+use crate::vector::{
+    axpy, check_finite, dot_re, finite_norm_or_restore, norm, norm_sq, relative_change,
+};
 use crate::SolverError;
 
 /// The RED iteration.
@@ -172,17 +174,8 @@ where
                 axpy(x, -step, &grad);
             }
         }
-        let x_norm = norm(x);
-        if !x_norm.is_finite() {
-            x.copy_from_slice(&x_prev);
-            return Err(SolverError::Diverged {
-                iteration: it,
-                quantity: "||x||",
-                value: x_norm,
-            });
-        }
-        let dx = distance(x, &x_prev);
-        rel = if x_norm > 0.0 { dx / x_norm } else { dx };
+        let x_norm = finite_norm_or_restore(x, &x_prev, it)?;
+        rel = relative_change(x, &x_prev, x_norm);
         let obj = if monitor.wants_objective(it) {
             denoiser.denoise(&mut d, x, sigma)?;
             let data = gradient(&mut grad, x, &d, &mut r, &mut scratch);

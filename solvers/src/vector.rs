@@ -69,3 +69,34 @@ pub(crate) fn check_finite<T: Scalar>(context: &'static str, u: &[T]) -> Result<
         None => Ok(()),
     }
 }
+
+/// `||x||` after an update from `x_prev`; when it is not finite, `x` is restored to `x_prev` and
+/// the update is reported as [`SolverError::Diverged`] at `iteration` (so a solver never hands
+/// back a NaN image).
+pub(crate) fn finite_norm_or_restore<T: Scalar>(
+    x: &mut [T],
+    x_prev: &[T],
+    iteration: usize,
+) -> Result<f64, SolverError> {
+    let x_norm = norm(x);
+    if x_norm.is_finite() {
+        Ok(x_norm)
+    } else {
+        x.copy_from_slice(x_prev);
+        Err(SolverError::Diverged {
+            iteration,
+            quantity: "||x||",
+            value: x_norm,
+        })
+    }
+}
+
+/// `||x - x_prev|| / ||x||` (the absolute change when `x` is zero).
+pub(crate) fn relative_change<T: Scalar>(x: &[T], x_prev: &[T], x_norm: f64) -> f64 {
+    let dx = distance(x, x_prev);
+    if x_norm > 0.0 {
+        dx / x_norm
+    } else {
+        dx
+    }
+}

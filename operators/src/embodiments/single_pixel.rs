@@ -293,6 +293,65 @@ impl<T: Scalar> SinglePixel<T> {
         sum
     }
 
+    /// [`Self::lit_sum_with`] for codes `r` and `r + 1` at once: each 8-pixel load of `x` feeds
+    /// both codes' multiply-adds.
+    #[inline(always)]
+    fn lit_sum_pair_with<const FMA: bool>(&self, r: usize, x: &[T]) -> [T; 2] {
+        let table = &self.bytes;
+        // Two accumulators per code (even and odd bytes) keep four independent chains.
+        let (mut a0, mut a1, mut b0, mut b1) = (
+            [T::zero(); 8],
+            [T::zero(); 8],
+            [T::zero(); 8],
+            [T::zero(); 8],
+        );
+        let mut chunks = x.chunks_exact(64);
+        for (w, x64) in chunks.by_ref().enumerate() {
+            let x64: &[T; 64] = x64.try_into().expect("64 pixels");
+            let (wa, wb) = (self.word(r, w), self.word(r + 1, w));
+            for k in 0..4 {
+                let (e, o) = (2 * k, 2 * k + 1);
+                let tae = &table[((wa >> (8 * e)) & 0xff) as usize];
+                let tbe = &table[((wb >> (8 * e)) & 0xff) as usize];
+                let tao = &table[((wa >> (8 * o)) & 0xff) as usize];
+                let tbo = &table[((wb >> (8 * o)) & 0xff) as usize];
+                for j in 0..8 {
+                    let (xe, xo) = (x64[8 * e + j], x64[8 * o + j]);
+                    a0[j] = madd::<T, FMA>(xe, tae[j], a0[j]);
+                    b0[j] = madd::<T, FMA>(xe, tbe[j], b0[j]);
+                    a1[j] = madd::<T, FMA>(xo, tao[j], a1[j]);
+                    b1[j] = madd::<T, FMA>(xo, tbo[j], b1[j]);
+                }
+            }
+        }
+        let acc = [[a0, a1], [b0, b1]];
+        let mut sums = [0, 1].map(|i| acc[i].iter().flatten().copied().sum::<T>());
+        let tail = chunks.remainder();
+        if !tail.is_empty() {
+            let w = x.len() / 64;
+            for (s, rr) in sums.iter_mut().zip([r, r + 1]) {
+                let bits = self.word(rr, w);
+                for (i, &v) in tail.iter().enumerate() {
+                    if (bits >> i) & 1 == 1 {
+                        *s += v;
+                    }
+                }
+            }
+        }
+        sums
+    }
+
+    fn lit_sum_pair(&self, r: usize, x: &[T]) -> [T; 2] {
+        self.lit_sum_pair_with::<false>(r, x)
+    }
+
+    /// [`Self::lit_sum_pair`] compiled for AVX2 + FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn lit_sum_pair_wide(&self, r: usize, x: &[T]) -> [T; 2] {
+        self.lit_sum_pair_with::<true>(r, x)
+    }
+
     fn lit_sum(&self, r: usize, x: &[T]) -> T {
         self.lit_sum_with::<false>(r, x)
     }
@@ -356,16 +415,24 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
             T::zero()
         };
         let two = T::Real::from_f64_lossy(2.0);
-        out.par_iter_mut()
+        // Codes in pairs: both rows share every load of x (the kernel is load-bound).
+        out.par_chunks_mut(2)
             .enumerate()
-            .with_min_len(4)
-            .for_each(|(r, o)| {
-                let lit = dispatch!(self.lit_sum / lit_sum_wide(r, x));
-                *o = if self.signed() {
-                    lit.scale(two) - total
+            .with_min_len(2)
+            .for_each(|(pair, o)| {
+                let r = 2 * pair;
+                let lit = if o.len() == 2 {
+                    dispatch!(self.lit_sum_pair / lit_sum_pair_wide(r, x))
                 } else {
-                    lit
+                    [dispatch!(self.lit_sum / lit_sum_wide(r, x)), T::zero()]
                 };
+                for (o, l) in o.iter_mut().zip(lit) {
+                    *o = if self.signed() {
+                        l.scale(two) - total
+                    } else {
+                        l
+                    };
+                }
             });
     }
     fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {

@@ -5,7 +5,11 @@
 //!
 //! - [`operators`]: the `LinearOperator` trait, lazy algebra, transforms and adjoint verification;
 //! - [`priors`], [`solvers`], [`imaging`]: regularisers, reconstruction algorithms and pipelines;
-//! - [`verify`]: the operator verification table behind `clip verify`.
+//! - [`verify`]: the operator verification table behind `clip verify`;
+//! - [`demo_command`]: `clip demo`, the end-to-end CLIP job on the built-in two-depth scene;
+//! - [`tradeoff_command`]: `clip bench tradeoff`, time against quality of solver x prior x
+//!   iterations x precision;
+//! - [`denoise_command`]: `clip denoise` on `.npy` and PNG files.
 //!
 //! ```
 //! use clip::operators::{testing::check_operator, transforms::{Wavelet, WaveletTransform}};

@@ -71,16 +71,24 @@ impl SolveSummary {
 /// Collects a solve's history and forwards each record to an optional observer.
 ///
 /// ```
-/// use solvers::Monitor;
-/// let truth = vec![1.0f64, 2.0];
-/// let mut seen = 0;
-/// let monitor = Monitor::new()
-///     .with_reference(&truth)
-///     .with_observer(|rec| {
-///         seen = rec.iteration;
-///         std::ops::ControlFlow::Continue(())
-///     });
+/// use std::ops::ControlFlow;
+/// use operators::algebra::Diagonal;
+/// use solvers::{cg, CgParams, Monitor, StopReason};
+/// let m = Diagonal::new((1..=50).map(f64::from).collect(), [50]).unwrap();
+/// let truth: Vec<f64> = (0..50).map(|i| 1.0 / (i as f64 + 1.0)).collect();
+/// let b = vec![1.0; 50]; // M truth = b
+/// let mut seen = Vec::new();
+/// let mut monitor = Monitor::new().with_reference(&truth).with_observer(|rec| {
+///     seen.push(rec.iteration);
+///     if rec.iteration == 5 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+/// });
+/// let mut x = vec![0.0; 50];
+/// let info = cg(&m, &b, &mut x, None, &CgParams::default(), &mut monitor).unwrap();
 /// drop(monitor);
+/// assert_eq!(info.summary.stop, StopReason::Observer);
+/// assert_eq!(seen, [1, 2, 3, 4, 5]);
+/// let errors: Vec<f64> = info.summary.history.iter().map(|r| r.reference_error.unwrap()).collect();
+/// assert!(errors[4] < errors[0]); // the error against the reference falls
 /// ```
 pub struct Monitor<'a, T: Scalar> {
     reference: Option<(&'a [T], f64)>,

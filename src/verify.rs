@@ -1,5 +1,5 @@
 //! The verification table of `clip verify`: every built-in operator at a representative size, in
-//! each precision it supports, through [`try_check_operator`](operators::testing::try_check_operator).
+//! each precision it supports, through [`try_check_operator`].
 
 use std::sync::Arc;
 use std::time::Instant;

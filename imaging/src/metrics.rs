@@ -16,7 +16,7 @@ pub fn psnr<T: Scalar>(x: &[T], truth: &[T], peak: f64) -> f64 {
     let mse: f64 = x
         .iter()
         .zip(truth)
-        .map(|(&a, &b)| (a - b).abs_sqr().to_f64_lossy())
+        .map(|(&a, &b)| (a - b).abs_sqr_f64())
         .sum::<f64>()
         / n;
     10.0 * (peak * peak / mse).log10()
@@ -27,9 +27,9 @@ pub fn relative_error<T: Scalar>(x: &[T], truth: &[T]) -> f64 {
     let d: f64 = x
         .iter()
         .zip(truth)
-        .map(|(&a, &b)| (a - b).abs_sqr().to_f64_lossy())
+        .map(|(&a, &b)| (a - b).abs_sqr_f64())
         .sum();
-    let n: f64 = truth.iter().map(|&b| b.abs_sqr().to_f64_lossy()).sum();
+    let n: f64 = truth.iter().map(|&b| b.abs_sqr_f64()).sum();
     if n > 0.0 {
         (d / n).sqrt()
     } else {

@@ -58,6 +58,12 @@ pub trait Scalar:
     fn conj(self) -> Self;
     /// Squared modulus `|z|^2`.
     fn abs_sqr(self) -> Self::Real;
+    /// `|z|^2` computed in f64 (no overflow or underflow for any f32 value, unlike
+    /// `abs_sqr().to_f64_lossy()`, which squares in the type's own precision): what reductions use.
+    #[inline(always)]
+    fn abs_sqr_f64(self) -> f64 {
+        self.to_c64().norm_sqr()
+    }
     /// Modulus `|z|`, computed without intermediate overflow.
     fn modulus(self) -> Self::Real;
     /// Multiplies by a real number.

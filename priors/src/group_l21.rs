@@ -51,7 +51,7 @@ impl GroupL21 {
         let g = self.groups(x.len())?;
         for p in 0..g {
             let n: f64 = (0..self.components)
-                .map(|c| x[c * g + p].abs_sqr().to_f64_lossy())
+                .map(|c| x[c * g + p].abs_sqr_f64())
                 .sum::<f64>()
                 .sqrt();
             let s = T::Real::from_f64_lossy(scale(n));
@@ -71,7 +71,7 @@ impl<T: Scalar> Prox<T> for GroupL21 {
         let total: f64 = (0..g)
             .map(|p| {
                 (0..self.components)
-                    .map(|c| x[c * g + p].abs_sqr().to_f64_lossy())
+                    .map(|c| x[c * g + p].abs_sqr_f64())
                     .sum::<f64>()
                     .sqrt()
             })

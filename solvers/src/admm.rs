@@ -175,7 +175,7 @@ pub fn admm<T: Scalar>(
                 * w
                 * r.iter()
                     .zip(y)
-                    .map(|(&p, &q)| (p - q).abs_sqr().to_f64_lossy())
+                    .map(|(&p, &q)| (p - q).abs_sqr_f64())
                     .sum::<f64>();
         }
         s
@@ -210,7 +210,7 @@ pub fn admm<T: Scalar>(
         let mut r_sq = 0.0;
         for ((ui, &k), &zi) in u.iter_mut().zip(&kx).zip(&z) {
             let d = k - zi;
-            r_sq += d.abs_sqr().to_f64_lossy();
+            r_sq += d.abs_sqr_f64();
             *ui += d;
         }
         let scale_p = norm(&kx).max(norm(&z)).max(f64::MIN_POSITIVE);

@@ -78,7 +78,7 @@ impl<T: Scalar> Prox<T> for L2Data<T> {
         let s: f64 = z
             .iter()
             .zip(&self.y)
-            .map(|(&a, &b)| (a - b).abs_sqr().to_f64_lossy())
+            .map(|(&a, &b)| (a - b).abs_sqr_f64())
             .sum();
         0.5 * self.weight * s
     }

@@ -134,7 +134,7 @@ where
             for ((&xi, &zi), &gi) in x.iter().zip(&z).zip(&g) {
                 let d = xi - zi;
                 lin += re_conj_mul(gi, d);
-                quad += d.abs_sqr().to_f64_lossy();
+                quad += d.abs_sqr_f64();
             }
             // Slack of a few ulps of f(z): near the solution both sides agree to rounding, and
             // without it the test would fail on noise and shrink the step for nothing.

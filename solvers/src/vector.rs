@@ -24,7 +24,7 @@ pub(crate) fn re_conj_mul<T: Scalar>(a: T, b: T) -> f64 {
 
 /// `||u||_2^2` accumulated in f64.
 pub(crate) fn norm_sq<T: Scalar>(u: &[T]) -> f64 {
-    u.iter().map(|&a| a.abs_sqr().to_f64_lossy()).sum()
+    u.iter().map(|&a| a.abs_sqr_f64()).sum()
 }
 
 /// `||u||_2`.
@@ -36,7 +36,7 @@ pub(crate) fn norm<T: Scalar>(u: &[T]) -> f64 {
 pub(crate) fn distance<T: Scalar>(u: &[T], v: &[T]) -> f64 {
     u.iter()
         .zip(v)
-        .map(|(&a, &b)| (a - b).abs_sqr().to_f64_lossy())
+        .map(|(&a, &b)| (a - b).abs_sqr_f64())
         .sum::<f64>()
         .sqrt()
 }

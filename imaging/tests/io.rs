@@ -208,3 +208,38 @@ fn unknown_extensions_are_refused() {
     ));
     assert!(read_array(Path::new("/tmp/x")).is_err());
 }
+
+/// Every input `cargo fuzz` found crashing or exhausting memory, kept under
+/// `tests/data/fuzz_regressions/` with what its error must say (each file is listed here, and
+/// every file there must be listed).
+#[test]
+fn fuzz_regressions_are_typed_errors() {
+    // (file, reader, expected words of the error)
+    let cases = [
+        (
+            "npy-v2-huge-header-length.npy",
+            "npy",
+            // A format-2 preamble declaring a 1.38 GB header: npyz allocated it before reading.
+            "header length 1383792758 exceeds",
+        ),
+        (
+            "npy-nested-brackets-parser-hang.npy",
+            "npy",
+            // Hundreds of nested '(' and '{': the header parser backtracked for minutes.
+            "nests brackets deeper than 8",
+        ),
+    ];
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz_regressions");
+    let on_disk = std::fs::read_dir(&dir).unwrap().count();
+    assert_eq!(on_disk, cases.len(), "every regression file has a case");
+    for (name, reader, words) in cases {
+        let path = dir.join(name);
+        let bytes = std::fs::read(&path).unwrap();
+        let result = match reader {
+            "npy" => imaging::io::read_npy_bytes(&bytes, &path),
+            _ => imaging::io::read_png_bytes(&bytes, &path),
+        };
+        let err = result.expect_err(name).to_string();
+        assert!(err.contains(words) && err.contains(name), "{name}: {err}");
+    }
+}

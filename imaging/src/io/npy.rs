@@ -17,6 +17,69 @@ pub fn read_npy(path: &Path) -> Result<ArrayData, IoError> {
     read_npy_bytes(&bytes, path)
 }
 
+/// Checks the preamble (magic, version, header length) before the header is parsed: npyz
+/// allocates the header buffer from the declared length, so a corrupt 4-byte length (format 2 and
+/// 3) would otherwise ask for gigabytes (found by `cargo fuzz`, kept as a regression test).
+fn check_header_length(bytes: &[u8]) -> Result<(), String> {
+    const MAGIC: &[u8] = b"\x93NUMPY";
+    if bytes.len() < 10 || &bytes[..6] != MAGIC {
+        return Err(format!(
+            "not an .npy file (no \\x93NUMPY magic in the first {} bytes)",
+            bytes.len().min(6)
+        ));
+    }
+    let (declared, prefix) = match bytes[6] {
+        1 => (usize::from(u16::from_le_bytes([bytes[8], bytes[9]])), 10),
+        2 | 3 if bytes.len() >= 12 => {
+            let len = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+            (usize::try_from(len).unwrap_or(usize::MAX), 12)
+        }
+        2 | 3 => return Err("truncated preamble".into()),
+        v => return Err(format!("unsupported format version {v}")),
+    };
+    let available = bytes.len() - prefix;
+    if declared > available {
+        return Err(format!(
+            "header length {declared} exceeds the {available} bytes after the preamble"
+        ));
+    }
+    if declared > MAX_HEADER {
+        return Err(format!(
+            "header of {declared} bytes is larger than any plain-dtype header (limit {MAX_HEADER})"
+        ));
+    }
+    // The header parser backtracks exponentially on deeply nested brackets (found by
+    // `cargo fuzz`: a few hundred '(' and '{' took minutes). A plain-dtype header nests at most
+    // three deep: the dict, the shape tuple, and a quoted string.
+    let mut depth = 0usize;
+    let mut quote: Option<u8> = None;
+    for &c in &bytes[prefix..prefix + declared] {
+        match (quote, c) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, b'\'' | b'"') => quote = Some(c),
+            (None, b'(' | b'[' | b'{') => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Err(format!(
+                        "header nests brackets deeper than {MAX_NESTING} (not a plain-dtype header)"
+                    ));
+                }
+            }
+            (None, b')' | b']' | b'}') => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Longest header accepted: plain-dtype headers are under 200 bytes; structured dtypes (refused
+/// anyway) can be longer.
+const MAX_HEADER: usize = 1 << 16;
+
+/// Deepest bracket nesting accepted in a header (plain dtypes need 2).
+const MAX_NESTING: usize = 8;
+
 /// Parses the bytes of a `.npy` file (`path` only names it in errors). Never panics: a bad
 /// header, an unsupported dtype, a size overflow or too few data bytes is an [`IoError`].
 pub fn read_npy_bytes(bytes: &[u8], path: &Path) -> Result<ArrayData, IoError> {
@@ -25,6 +88,7 @@ pub fn read_npy_bytes(bytes: &[u8], path: &Path) -> Result<ArrayData, IoError> {
         format: "npy",
         reason,
     };
+    check_header_length(bytes).map_err(corrupt)?;
     let mut cursor = Cursor::new(bytes);
     let header =
         npyz::NpyHeader::from_reader(&mut cursor).map_err(|e| corrupt(format!("header: {e}")))?;

@@ -1,0 +1,11 @@
+//! Fuzz target: the .npy reader must return `Ok` or a typed error for any bytes, never panic,
+//! abort or allocate without bound.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok(a) = imaging::io::read_npy_bytes(data, std::path::Path::new("fuzz.npy")) {
+        assert_eq!(a.data.len(), a.shape.len(), "data length matches the shape");
+    }
+});

@@ -7,10 +7,10 @@ use clip::operators::embodiments::{
 };
 use clip::operators::testing::check_operator;
 use clip::operators::transforms::{
-    Boundary, ConvMode, Convolution, Fft, FftNorm, FiniteDifference, Gradient, Wavelet,
+    Boundary, ConvMode, Convolution, Divergence, Fft, FftNorm, FiniteDifference, Gradient, Wavelet,
     WaveletTransform,
 };
-use clip::operators::Complex;
+use clip::operators::{Complex, LinearOperator, OperatorError};
 use clip::priors::{Bm3d, Denoiser, Prox, TotalVariation, TvNorm};
 
 const SHAPES: [[usize; 2]; 6] = [[1, 1], [1, 7], [7, 1], [13, 17], [31, 2], [2, 31]];
@@ -26,6 +26,7 @@ fn every_transform_at_1x1_non_square_odd_and_prime_sizes() {
         }
         for b in [Boundary::Neumann, Boundary::Periodic, Boundary::Dirichlet] {
             check_operator::<f64, _>(&Gradient::new(s, b).unwrap());
+            check_operator::<f64, _>(&Divergence::new(Gradient::new(s, b).unwrap()));
             check_operator::<f64, _>(&FiniteDifference::new(s, 1, b).unwrap());
         }
         // Valid differences need two samples along the axis.
@@ -67,7 +68,42 @@ fn every_transform_at_1x1_non_square_odd_and_prime_sizes() {
         let r = bm3d.and_then(|b| b.denoise(&mut o, &x, 0.1));
         assert_eq!(r.is_ok(), s.iter().all(|&d| d >= 8), "{s:?}: {r:?}");
     }
-    // Empty shapes are refused everywhere, never a panic.
+    // Empty shapes: either refused with a typed error, or a valid map between empty vectors that
+    // applies (forward and adjoint) without panicking.
+    fn empty_ok<L: LinearOperator<f64>>(op: Result<L, OperatorError>) {
+        if let Ok(op) = op {
+            assert_eq!(
+                op.domain().len() * op.range().len(),
+                0,
+                "an empty shape gives an empty map"
+            );
+            let mut scratch = vec![0.0; op.scratch_len()];
+            let mut out = vec![0.0; op.range().len()];
+            op.apply(&mut out, &vec![0.0; op.domain().len()], &mut scratch);
+            let mut back = vec![0.0; op.domain().len()];
+            op.apply_adjoint(&mut back, &out, &mut scratch);
+        }
+    }
+    // These were found to build and then panic in apply (a zero chunk size, a division by zero);
+    // they are refused now.
+    assert!(Fft::<f64>::all_axes([0, 3], FftNorm::Unitary).is_err());
+    assert!(Gradient::new([3, 0], Boundary::Neumann).is_err());
+    assert!(FiniteDifference::new([0, 3], 1, Boundary::Periodic).is_err());
+    empty_ok(Gradient::new([3, 0], Boundary::Neumann));
+    empty_ok(WaveletTransform::<f64>::new([0, 4], Wavelet::Haar, 1));
+    empty_ok(LensletArray::<f64>::new(
+        [0, 4],
+        &[0.0],
+        4,
+        FieldOfView::Full,
+    ));
+    empty_ok(Convolution::<f64>::new(
+        [0, 4],
+        &[1.0],
+        [1, 1],
+        ConvMode::Same,
+    ));
+    assert!(LensletArray::<f64>::new([4, 4], &[0.0], 0, FieldOfView::Full).is_err());
     assert!(SinglePixel::<f64>::new([0, 3], 1, CodeKind::ZeroOne, 0, 0).is_err());
     assert!(BilinearShear::<f64>::new([3, 0], [0.0, 0.0]).is_err());
     assert!(TotalVariation::new([0, 3], 0.5, TvNorm::Isotropic).is_err());

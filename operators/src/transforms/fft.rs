@@ -60,6 +60,14 @@ impl<R: RealScalar> Fft<R> {
         norm: FftNorm,
     ) -> Result<Self, OperatorError> {
         let shape = shape.into();
+        if shape.is_empty() {
+            // Found by tests/transform_sizes.rs: an empty shape built, then divided by zero in apply.
+            return Err(OperatorError::invalid(
+                "shape",
+                &shape,
+                "an FFT needs at least one sample along every axis",
+            ));
+        }
         let mut seen = vec![false; shape.ndim()];
         for &a in axes {
             if a >= shape.ndim() || seen[a] {

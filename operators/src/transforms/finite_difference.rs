@@ -37,6 +37,14 @@ impl FiniteDifference {
         boundary: Boundary,
     ) -> Result<Self, OperatorError> {
         let domain = shape.into();
+        if domain.is_empty() {
+            // Found by tests/transform_sizes.rs: an empty shape built, then panicked in apply.
+            return Err(OperatorError::invalid(
+                "shape",
+                &domain,
+                "differences need at least one sample along every axis",
+            ));
+        }
         if axis >= domain.ndim() {
             return Err(OperatorError::invalid(
                 "axis",

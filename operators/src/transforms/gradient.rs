@@ -30,6 +30,13 @@ impl Gradient {
         boundary: Boundary,
     ) -> Result<Self, OperatorError> {
         let domain = shape.into();
+        if domain.is_empty() {
+            return Err(OperatorError::invalid(
+                "shape",
+                &domain,
+                "a gradient needs at least one sample along every axis",
+            ));
+        }
         if boundary == Boundary::Valid {
             return Err(OperatorError::invalid(
                 "boundary",

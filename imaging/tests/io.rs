@@ -228,6 +228,13 @@ fn fuzz_regressions_are_typed_errors() {
             // Hundreds of nested '(' and '{': the header parser backtracked for minutes.
             "nests brackets deeper than 8",
         ),
+        (
+            "png-huge-declared-size.png",
+            "png",
+            // 85 bytes declaring 65286 x 32771 pixels: the reader allocated 4.3 GB for the frame (CRCs
+            // recomputed: fuzz builds of the png crate skip the CRC check).
+            "65286 x 32771 needs",
+        ),
     ];
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz_regressions");
     let on_disk = std::fs::read_dir(&dir).unwrap().count();

@@ -33,7 +33,18 @@ pub fn read_png_bytes(bytes: &[u8], path: &Path) -> Result<ArrayData, IoError> {
     if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
         return Err(corrupt(format!("image size {width} x {height}")));
     }
-    let mut buf = vec![0u8; reader.output_buffer_size()];
+    // Deflate expands at most 1032:1, so a frame larger than that bound cannot be in the file:
+    // refuse it before allocating (found by `cargo fuzz`: a 56-byte file declaring a
+    // 65286 x 32771 image asked for 4.3 GB).
+    let needed = reader.output_buffer_size();
+    let bound = bytes.len().saturating_mul(1032).saturating_add(1 << 16);
+    if needed > bound {
+        return Err(corrupt(format!(
+            "declared image of {width} x {height} needs {needed} bytes, more than the {}-byte file can hold",
+            bytes.len()
+        )));
+    }
+    let mut buf = vec![0u8; needed];
     let frame = reader
         .next_frame(&mut buf)
         .map_err(|e| corrupt(e.to_string()))?;

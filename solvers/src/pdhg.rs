@@ -19,7 +19,7 @@ pub struct PdhgParams {
     /// Dual step `sigma`; with `tau` also `None`, `sigma = 0.99 / (r ||K||)`. When only one of the
     /// two is given the other is `0.99 / (||K||^2 step)`.
     pub sigma: Option<f64>,
-    /// The ratio `r = tau / (sigma ||K||^2)^(1/2)` balancing the steps when both are derived.
+    /// The ratio `r = sqrt(tau / sigma)` balancing the steps when both are derived from `||K||`.
     pub ratio: f64,
     /// Over-relaxation `theta` in `[0, 1]` (1: Chambolle-Pock).
     pub theta: f64,

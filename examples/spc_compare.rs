@@ -197,6 +197,24 @@ fn operator<T: Scalar + faer::traits::ComplexField>(
     })
 }
 
+/// Times the workload's solver (`tv`: PDHG-TV, else FISTA-wavelet) in precision `T`.
+fn run<T: Scalar + faer::traits::ComplexField>(
+    p: &Problem,
+    n: usize,
+    dense: bool,
+    tv: bool,
+) -> Result<(f64, Vec<f64>)> {
+    let a = operator::<T>(p, n, dense)?;
+    Ok(timed(|| {
+        if tv {
+            tv_pdhg(a.clone(), p, n)
+        } else {
+            wavelet_fista(a.clone(), p, n)
+        }
+        .expect("solve")
+    }))
+}
+
 fn main() -> Result<()> {
     let root = PathBuf::from(
         std::env::args()
@@ -211,28 +229,8 @@ fn main() -> Result<()> {
         let peer_s = number(&p.meta, &["median_s"])?;
         let peer_db = psnr(&p.peer_output, &p.clean);
         for (label, dense) in [("bit-packed codes", false), ("dense faer", true)] {
-            let run64 = {
-                let a = operator::<f64>(&p, n, dense)?;
-                timed(|| {
-                    if tv {
-                        tv_pdhg(a.clone(), &p, n)
-                    } else {
-                        wavelet_fista(a.clone(), &p, n)
-                    }
-                    .expect("solve")
-                })
-            };
-            let run32 = {
-                let a = operator::<f32>(&p, n, dense)?;
-                timed(|| {
-                    if tv {
-                        tv_pdhg(a.clone(), &p, n)
-                    } else {
-                        wavelet_fista(a.clone(), &p, n)
-                    }
-                    .expect("solve")
-                })
-            };
+            let run64 = run::<f64>(&p, n, dense, tv)?;
+            let run32 = run::<f32>(&p, n, dense, tv)?;
             for (prec, (s, x)) in [("f64", run64), ("f32", run32)] {
                 let db = psnr(&x, &p.clean);
                 println!(

@@ -322,7 +322,7 @@ pub fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
         psnr_db: region_psnr(&fused, &fov),
         relative_error: relative_error(&masked(&fused, &fov), &masked(&truth, &fov)),
         adjoint_psnr_db: region_psnr(&adjoint, &fov),
-        seconds: 0.0,
+        seconds: start.elapsed().as_secs_f64(),
         compression: (n * n) as f64 / measurements as f64,
         size: n,
         views: camera.views.len(),
@@ -337,8 +337,6 @@ pub fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
         iterations_cold: cold.as_ref().map(|c| c.iterations.iter().sum()),
         files,
     };
-    let mut report = report;
-    report.seconds = start.elapsed().as_secs_f64();
     let json = serde_json::to_string_pretty(&report)?;
     imaging::io::write_atomically(&dir.join("report.json"), |w| {
         std::io::Write::write_all(w, json.as_bytes())

@@ -196,6 +196,35 @@ impl<T: RealScalar> Reconstructor<T> {
             .collect()
     }
 
+    /// The prior as `g(K h)` for PDHG and ADMM: the analysis operator `K` (the gradient within
+    /// each layer, or the wavelet transform), its norm, and `g` (group L2,1 or L1).
+    fn analysis_prior(
+        &self,
+        params: &ReconstructionParams,
+    ) -> Result<AnalysisPrior<T>, ImagingError> {
+        let (op, norm, g): (SharedOperator<T>, f64, Box<dyn Prox<T>>) = match params.prior {
+            PriorKind::Tv => {
+                let nd = self.shape.ndim();
+                let grad =
+                    Gradient::with_axes(self.shape.clone(), &[nd - 2, nd - 1], Boundary::Neumann)?;
+                (
+                    Arc::new(grad),
+                    8f64.sqrt(),
+                    Box::new(GroupL21::new(params.weight, 2)?),
+                )
+            }
+            PriorKind::Wavelet => {
+                let levels = wavelet_levels(self.image);
+                (
+                    Arc::new(WaveletTransform::new(self.image, Wavelet::Db4, levels)?),
+                    1.0,
+                    Box::new(L1Norm::new(params.weight)?),
+                )
+            }
+        };
+        Ok(AnalysisPrior { op, norm, g })
+    }
+
     /// Regularised reconstruction from the measurements `f`, from `warm` (zeros when `None`).
     ///
     /// # Errors
@@ -241,26 +270,6 @@ impl<T: RealScalar> Reconstructor<T> {
             }
             None => (vec![T::zero(); n], None),
         };
-        // The prior's analysis operator K and its norm, for PDHG and ADMM.
-        let (k_op, k_norm): (SharedOperator<T>, f64) = match params.prior {
-            PriorKind::Tv => {
-                let nd = self.shape.ndim();
-                let grad =
-                    Gradient::with_axes(self.shape.clone(), &[nd - 2, nd - 1], Boundary::Neumann)?;
-                (Arc::new(grad), 8f64.sqrt())
-            }
-            PriorKind::Wavelet => {
-                let levels = wavelet_levels(self.image);
-                (
-                    Arc::new(WaveletTransform::new(self.image, Wavelet::Db4, levels)?),
-                    1.0,
-                )
-            }
-        };
-        let k_prior: Box<dyn Prox<T>> = match params.prior {
-            PriorKind::Tv => Box::new(GroupL21::new(params.weight, 2)?),
-            PriorKind::Wavelet => Box::new(L1Norm::new(params.weight)?),
-        };
         match params.solver {
             SolverKind::Fista => {
                 let ls = LeastSquares::new(self.op.as_ref(), f)?
@@ -297,6 +306,11 @@ impl<T: RealScalar> Reconstructor<T> {
                 })
             }
             SolverKind::Pdhg => {
+                let AnalysisPrior {
+                    op: k_op,
+                    norm: k_norm,
+                    g: k_prior,
+                } = self.analysis_prior(params)?;
                 let sc = self.norm / k_norm;
                 let data_op: SharedOperator<T> =
                     Arc::new(Scaled::new(T::from_f64_lossy(1.0 / sc), self.op.clone()));
@@ -331,6 +345,11 @@ impl<T: RealScalar> Reconstructor<T> {
                 })
             }
             SolverKind::Admm => {
+                let AnalysisPrior {
+                    op: k_op,
+                    norm: k_norm,
+                    g: k_prior,
+                } = self.analysis_prior(params)?;
                 let terms = [AdmmTerm {
                     g: k_prior.as_ref(),
                     k: k_op.as_ref(),
@@ -361,6 +380,13 @@ impl<T: RealScalar> Reconstructor<T> {
             }
         }
     }
+}
+
+/// A prior written `g(K h)`: the analysis operator, its norm and the function.
+struct AnalysisPrior<T: RealScalar> {
+    op: SharedOperator<T>,
+    norm: f64,
+    g: Box<dyn Prox<T>>,
 }
 
 /// `f(h) = lambda ||W h||_1` for an orthogonal `W`: `prox_{tau f}(h) = W^T soft(W h, tau lambda)`.

@@ -1,8 +1,6 @@
 //! [`admm`]: the alternating direction method of multipliers for
 //! `min_x w/2 ||A x - y||^2 + sum_i g_i(K_i x)`.
 
-use std::ops::ControlFlow;
-
 use operators::{LinearOperator, RealScalar, Scalar};
 use priors::Prox;
 
@@ -231,12 +229,14 @@ pub fn admm<T: Scalar>(
                 value: primal,
             });
         }
-        let obj = if monitor.wants_objective(it) {
-            objective(x, &mut kx, &mut scratch)
-        } else {
-            f64::NAN
-        };
-        if monitor.record(it, x, obj, primal, dual) == ControlFlow::Break(()) {
+        let flow = monitor.observe(
+            it,
+            x,
+            || Ok(objective(x, &mut kx, &mut scratch)),
+            primal,
+            dual,
+        )?;
+        if flow.is_break() {
             stop = StopReason::Observer;
             break;
         }

@@ -1,7 +1,5 @@
 //! [`cg`]: preconditioned conjugate gradients for Hermitian positive-definite systems.
 
-use std::ops::ControlFlow;
-
 use operators::{LinearOperator, RealScalar, Scalar};
 
 use crate::error::{check_iterations, check_len, check_non_negative};
@@ -161,12 +159,10 @@ where
             });
         }
         rel = r_norm / b_norm;
-        let obj = if monitor.wants_objective(k) {
-            objective(x, &r)
-        } else {
-            f64::NAN
-        };
-        if monitor.record(k, x, obj, rel, f64::NAN) == ControlFlow::Break(()) {
+        if monitor
+            .observe(k, x, || Ok(objective(x, &r)), rel, f64::NAN)?
+            .is_break()
+        {
             stop = StopReason::Observer;
             break;
         }

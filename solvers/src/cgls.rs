@@ -1,7 +1,5 @@
 //! [`cgls`]: conjugate gradients on the normal equations for (damped) least squares.
 
-use std::ops::ControlFlow;
-
 use operators::{LinearOperator, RealScalar, Scalar};
 
 use crate::error::{check_iterations, check_len, check_non_negative};
@@ -143,12 +141,10 @@ where
             });
         }
         rel = gamma_new.sqrt() / denom;
-        let obj = if monitor.wants_objective(k) {
-            objective(&r, x)
-        } else {
-            f64::NAN
-        };
-        if monitor.record(k, x, obj, rel, f64::NAN) == ControlFlow::Break(()) {
+        if monitor
+            .observe(k, x, || Ok(objective(&r, x)), rel, f64::NAN)?
+            .is_break()
+        {
             stop = StopReason::Observer;
             break;
         }

@@ -1,7 +1,5 @@
 //! [`fista`]: accelerated proximal gradient for `min_x f(x) + h(x)`.
 
-use std::ops::ControlFlow;
-
 use operators::{RealScalar, Scalar};
 use priors::Prox;
 
@@ -169,12 +167,8 @@ where
         }
         extrapolate(&mut z, x, &x_prev, (t - 1.0) / t_next);
         t = t_next;
-        let obj = if monitor.wants_objective(k) {
-            f.value(x, &mut scratch) + h.value(x)
-        } else {
-            f64::NAN
-        };
-        if monitor.record(k, x, obj, rel, f64::NAN) == ControlFlow::Break(()) {
+        let objective = || Ok(f.value(x, &mut scratch) + h.value(x));
+        if monitor.observe(k, x, objective, rel, f64::NAN)?.is_break() {
             stop = StopReason::Observer;
             break;
         }

@@ -152,8 +152,30 @@ impl<'a, T: Scalar> Monitor<'a, T> {
     }
 
     /// Whether the objective is wanted after iteration `k`.
-    pub(crate) fn wants_objective(&self, k: usize) -> bool {
+    fn wants_objective(&self, k: usize) -> bool {
         self.objective_every != 0 && k % self.objective_every == 0
+    }
+
+    /// Records iteration `k` at iterate `x`, evaluating `objective` only on the iterations
+    /// [`objective_every`](Self::objective_every) asks for (NaN otherwise); `Break` when the
+    /// observer asks to stop.
+    ///
+    /// # Errors
+    /// Whatever the objective's evaluation returns (a denoiser failing inside RED's energy).
+    pub(crate) fn observe(
+        &mut self,
+        k: usize,
+        x: &[T],
+        objective: impl FnOnce() -> Result<f64, SolverError>,
+        primal_residual: f64,
+        dual_residual: f64,
+    ) -> Result<ControlFlow<()>, SolverError> {
+        let objective = if self.wants_objective(k) {
+            objective()?
+        } else {
+            f64::NAN
+        };
+        Ok(self.record(k, x, objective, primal_residual, dual_residual))
     }
 
     /// Checks the reference against the problem size; restarts the clock and clears the history.
@@ -173,7 +195,7 @@ impl<'a, T: Scalar> Monitor<'a, T> {
     }
 
     /// Records iteration `k` at iterate `x`; `Break` when the observer asks to stop.
-    pub(crate) fn record(
+    fn record(
         &mut self,
         k: usize,
         x: &[T],

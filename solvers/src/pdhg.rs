@@ -1,7 +1,5 @@
 //! [`pdhg`]: the primal-dual hybrid gradient (Chambolle-Pock) method for `min_x f(x) + g(K x)`.
 
-use std::ops::ControlFlow;
-
 use operators::testing::{opnorm, OpNormParams};
 use operators::{LinearOperator, RealScalar, Scalar};
 use priors::Prox;
@@ -182,12 +180,14 @@ where
         }
         rel_x = relative_change(x, &x_prev, x_norm);
         let rel_y = relative_change(&y, &y_prev, y_norm);
-        let obj = if monitor.wants_objective(it) {
-            objective(x, &mut kx, &mut scratch)
-        } else {
-            f64::NAN
-        };
-        if monitor.record(it, x, obj, rel_x, rel_y) == ControlFlow::Break(()) {
+        let flow = monitor.observe(
+            it,
+            x,
+            || Ok(objective(x, &mut kx, &mut scratch)),
+            rel_x,
+            rel_y,
+        )?;
+        if flow.is_break() {
             stop = StopReason::Observer;
             break;
         }

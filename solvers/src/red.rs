@@ -1,7 +1,5 @@
 //! [`red`]: regularisation by denoising (Romano, Elad and Milanfar 2017).
 
-use std::ops::ControlFlow;
-
 use operators::algebra::Identity;
 use operators::testing::{opnorm, OpNormParams};
 use operators::{LinearOperator, RealScalar, Scalar};
@@ -149,6 +147,12 @@ where
         }
         0.5 * norm_sq(r)
     };
+    // The RED energy at x; leaves D(x) in d and the stationarity gradient in grad.
+    let energy = |x: &[T], d: &mut [T], grad: &mut [T], r: &mut [T], scratch: &mut [T]| {
+        denoiser.denoise(d, x, sigma)?;
+        let data = gradient(grad, x, d, r, scratch);
+        Ok::<f64, SolverError>(data + 0.5 * lambda * (dot_re(x, x) - dot_re(x, d)))
+    };
     let mut rel = f64::NAN;
     let mut stop = StopReason::IterationCap;
     let mut it = 0;
@@ -176,15 +180,8 @@ where
         }
         let x_norm = finite_norm_or_restore(x, &x_prev, it)?;
         rel = relative_change(x, &x_prev, x_norm);
-        let obj = if monitor.wants_objective(it) {
-            denoiser.denoise(&mut d, x, sigma)?;
-            let data = gradient(&mut grad, x, &d, &mut r, &mut scratch);
-            let reg: f64 = dot_re(x, x) - dot_re(x, &d);
-            data + 0.5 * lambda * reg
-        } else {
-            f64::NAN
-        };
-        if monitor.record(it, x, obj, rel, f64::NAN) == ControlFlow::Break(()) {
+        let objective = || energy(x, &mut d, &mut grad, &mut r, &mut scratch);
+        if monitor.observe(it, x, objective, rel, f64::NAN)?.is_break() {
             stop = StopReason::Observer;
             break;
         }
@@ -193,10 +190,8 @@ where
             break;
         }
     }
-    denoiser.denoise(&mut d, x, sigma)?;
-    let data = gradient(&mut grad, x, &d, &mut r, &mut scratch);
+    let objective = energy(x, &mut d, &mut grad, &mut r, &mut scratch)?;
     let stationarity = norm(&grad) / scale;
-    let objective = data + 0.5 * lambda * (dot_re(x, x) - dot_re(x, &d));
     Ok(RedInfo {
         summary: monitor.finish(it, stop, rel, objective),
         stationarity,

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use operators::algebra::{Scaled, VStack};
-use operators::testing::{opnorm, OpNormParams};
+use operators::analysis::{opnorm, OpNormParams};
 use operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
 use operators::{LinearOperator, RealScalar, Shape, SharedOperator};
 use priors::{

@@ -1,7 +1,7 @@
 //! Batched application (batch axis innermost): the bin-by-bin fallback of
-//! [`LinearOperator::apply_batch`] and the length checks every batched override shares.
+//! [`LinearOperator::apply_batch`].
 
-use crate::transforms::layout::transpose_blocks;
+use crate::layout::transpose_blocks;
 use crate::{LinearOperator, Scalar, Shape};
 
 /// Most parallel tasks the bin-by-bin fallback splits a batch into (each gets its own operator
@@ -22,47 +22,6 @@ pub(crate) fn fallback_scratch_len(
     batch * (domain.len() + range.len()) + FALLBACK_TASKS.min(batch) * scratch_len
 }
 
-/// Checks the slice lengths of a batched call.
-///
-/// # Panics
-/// When `input`/`out` are not `batch` times the input/output shape, or `scratch` is shorter than
-/// [`LinearOperator::batch_scratch_len`]; the message names the operator and both shapes.
-#[track_caller]
-pub fn check_batch_lengths<T: Scalar, L: LinearOperator<T> + ?Sized>(
-    op: &L,
-    out: &[T],
-    input: &[T],
-    batch: usize,
-    scratch: &[T],
-    adjoint: bool,
-) {
-    let (ins, outs) = if adjoint {
-        (op.range(), op.domain())
-    } else {
-        (op.domain(), op.range())
-    };
-    assert!(
-        input.len() == ins.len() * batch && out.len() == outs.len() * batch,
-        "{}{} batch of {batch}: input length {} (expected {} for [{}, {batch}]), output length {} \
-         (expected {} for [{}, {batch}])",
-        op.name(),
-        if adjoint { " adjoint" } else { "" },
-        input.len(),
-        ins.len() * batch,
-        ins,
-        out.len(),
-        outs.len() * batch,
-        outs
-    );
-    assert!(
-        scratch.len() >= op.batch_scratch_len(batch),
-        "{}: batch scratch length {} is below the {} required",
-        op.name(),
-        scratch.len(),
-        op.batch_scratch_len(batch)
-    );
-}
-
 /// The default batched application: transpose to bin-major, apply bin by bin in up to
 /// [`FALLBACK_TASKS`] parallel tasks, transpose back.
 pub(crate) fn apply_bin_by_bin<T: Scalar, L: LinearOperator<T> + ?Sized>(
@@ -73,7 +32,6 @@ pub(crate) fn apply_bin_by_bin<T: Scalar, L: LinearOperator<T> + ?Sized>(
     scratch: &mut [T],
     adjoint: bool,
 ) {
-    check_batch_lengths(op, out, input, batch, scratch, adjoint);
     let (n_in, n_out) = if adjoint {
         (op.range().len(), op.domain().len())
     } else {
@@ -81,9 +39,9 @@ pub(crate) fn apply_bin_by_bin<T: Scalar, L: LinearOperator<T> + ?Sized>(
     };
     let one = |o: &mut [T], x: &[T], s: &mut [T]| {
         if adjoint {
-            op.apply_adjoint(o, x, s)
+            op.apply_adjoint_unchecked(o, x, s)
         } else {
-            op.apply(o, x, s)
+            op.apply_unchecked(o, x, s)
         }
     };
     if batch == 0 {

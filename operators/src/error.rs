@@ -1,6 +1,62 @@
-//! Errors raised when an operator is built from bad parameters.
+//! Errors raised when an operator is built from bad parameters, and [`ParameterError`], the
+//! parameter error every crate of clip shares.
 
 use crate::Shape;
+
+/// A parameter outside its valid range: its name, its value as text and why it is refused.
+///
+/// Each crate's error type wraps it (`OperatorError::InvalidParameter`,
+/// `PriorError::InvalidParameter`, `SolverError::InvalidParameter`,
+/// `ImagingError::InvalidParameter`), so a parameter is refused with the same words everywhere.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("invalid parameter {name} = {value}: {reason}")]
+pub struct ParameterError {
+    /// The parameter's name.
+    pub name: &'static str,
+    /// Its value, as text.
+    pub value: String,
+    /// Why it is invalid.
+    pub reason: String,
+}
+
+impl ParameterError {
+    /// `name = value` refused for `reason`.
+    pub fn new(name: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
+        ParameterError {
+            name,
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+
+    /// `Ok(v)` when `v` is positive and finite.
+    ///
+    /// # Errors
+    /// Otherwise, naming `name`.
+    pub fn positive(name: &'static str, v: f64) -> Result<f64, ParameterError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(ParameterError::new(name, v, "must be positive and finite"))
+        }
+    }
+
+    /// `Ok(v)` when `v` is zero or positive and finite.
+    ///
+    /// # Errors
+    /// Otherwise, naming `name`.
+    pub fn non_negative(name: &'static str, v: f64) -> Result<f64, ParameterError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(ParameterError::new(
+                name,
+                v,
+                "must be non-negative and finite",
+            ))
+        }
+    }
+}
 
 /// What went wrong when building an operator; every variant names the offending shapes or values.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -16,15 +72,8 @@ pub enum OperatorError {
         right: Shape,
     },
     /// A parameter is outside its valid range.
-    #[error("invalid parameter {name} = {value}: {reason}")]
-    InvalidParameter {
-        /// The parameter's name.
-        name: &'static str,
-        /// Its value, as text.
-        value: String,
-        /// Why it is invalid.
-        reason: String,
-    },
+    #[error(transparent)]
+    InvalidParameter(#[from] ParameterError),
     /// A list of operators that must not be empty is.
     #[error("{0} needs at least one operator")]
     Empty(&'static str),
@@ -41,10 +90,6 @@ impl OperatorError {
     }
     /// Shorthand for [`OperatorError::InvalidParameter`].
     pub fn invalid(name: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
-        OperatorError::InvalidParameter {
-            name,
-            value: value.to_string(),
-            reason: reason.into(),
-        }
+        ParameterError::new(name, value, reason).into()
     }
 }

@@ -4,9 +4,15 @@
 //! [`LinearOperator`] trait (real and complex, f32 and f64), a lazy [`algebra`] of composites,
 //! [`transforms`] (FFT, FFT convolution, finite differences, orthogonal wavelets), the CLIP camera
 //! [`embodiments`] (lenslets, single-pixel codes, diffusers, camera arrays, per-view shears, the
-//! refocus and light-field models, time-of-flight operators on `(x, y, t)` cubes) and a
-//! verification kit ([`testing`]: dot tests, full operator checks, operator norms, proptest
-//! strategies) that any new camera embodiment gets for free.
+//! refocus and light-field models, time-of-flight operators on `(x, y, t)` cubes), [`analysis`]
+//! (operator norms, dense matrices, condition numbers), seeded generators ([`random`]), the
+//! [`catalogue`] of every built-in operator, and a verification kit (`testing`, feature
+//! `testing`: dot tests, full operator checks, random vectors; proptest strategies with the feature
+//! `proptest`) that any new camera embodiment gets for free.
+//!
+//! Implementors write the kernels (`apply_unchecked`, `apply_adjoint_unchecked`); the public
+//! `apply`/`apply_adjoint` and their batched forms are provided by the trait and check every length
+//! first (see [`LinearOperator`]).
 //!
 //! ```
 //! use std::sync::Arc;
@@ -23,18 +29,22 @@
 #![warn(missing_docs)]
 
 pub mod algebra;
+pub mod analysis;
 mod batch;
+pub mod catalogue;
 pub mod embodiments;
 mod error;
+mod layout;
 mod operator;
+pub mod random;
 mod scalar;
 mod shape;
+#[cfg(any(test, feature = "testing"))]
 pub mod testing;
 pub mod transforms;
 
-pub use batch::check_batch_lengths;
-pub use error::OperatorError;
+pub use error::{OperatorError, ParameterError};
 pub use num_complex::Complex;
-pub use operator::{check_lengths, LinearOperator, SharedOperator};
+pub use operator::{LinearOperator, SharedOperator};
 pub use scalar::{axpy, inner_c64, norm_f64, RealScalar, Scalar};
 pub use shape::Shape;

@@ -6,7 +6,8 @@ use std::sync::Arc;
 use faer::Mat;
 use num_complex::Complex;
 use operators::algebra::*;
-use operators::testing::{check_operator, random_vector, seeded_rng, to_dense};
+use operators::analysis::to_dense;
+use operators::testing::{check_operator, random_vector, seeded_rng};
 use operators::transforms::{Boundary, FiniteDifference, Gradient};
 use operators::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 

@@ -5,7 +5,8 @@ use std::sync::Arc;
 use operators::embodiments::{
     caustic_psf, ArrayCamera, CameraArray, CausticParams, CodeKind, Diffuser, SinglePixel,
 };
-use operators::testing::{check_operator, random_vector, seeded_rng, to_dense};
+use operators::analysis::to_dense;
+use operators::testing::{check_operator, random_vector, seeded_rng};
 use operators::{LinearOperator, SharedOperator};
 
 /// `crop(sum_z h_z * x_z)` by direct loops, the kernel centred at `k/2`, zero outside.

@@ -8,7 +8,8 @@ use operators::embodiments::{
     covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, LensletProjection,
     PerTimeBin,
 };
-use operators::testing::{check_operator, random_vector, seeded_rng, to_dense};
+use operators::analysis::to_dense;
+use operators::testing::{check_operator, random_vector, seeded_rng};
 use operators::{LinearOperator, SharedOperator};
 
 #[test]

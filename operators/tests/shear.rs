@@ -8,7 +8,8 @@ use operators::embodiments::{
     light_field_model, refocus_model, shear_stack, BilinearShear, FieldOfView, FourierShear,
     LensletProjection, ShearKind, ViewGeometry,
 };
-use operators::testing::{check_operator, random_vector, seeded_rng, to_dense};
+use operators::analysis::to_dense;
+use operators::testing::{check_operator, random_vector, seeded_rng};
 use operators::{LinearOperator, SharedOperator};
 
 #[test]

@@ -4,7 +4,8 @@
 
 use num_complex::Complex;
 use operators::embodiments::{fwht, CodeKind, HadamardPatterns, SinglePixel};
-use operators::testing::{check_operator, random_vector, seeded_rng, to_dense};
+use operators::analysis::to_dense;
+use operators::testing::{check_operator, random_vector, seeded_rng};
 use operators::LinearOperator;
 
 #[test]

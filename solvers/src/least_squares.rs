@@ -3,7 +3,7 @@
 
 use std::sync::OnceLock;
 
-use operators::testing::{opnorm, OpNormParams};
+use operators::analysis::{opnorm, OpNormParams};
 use operators::{LinearOperator, RealScalar, Scalar};
 
 use crate::error::{check_len, check_positive};

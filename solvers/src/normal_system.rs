@@ -109,8 +109,7 @@ impl<T: Scalar> LinearOperator<T> for NormalSystem<'_, T> {
     fn scratch_len(&self) -> usize {
         self.range_len + self.shape.len() + self.op_scratch
     }
-    fn apply(&self, out: &mut [T], v: &[T], scratch: &mut [T]) {
-        operators::check_lengths(self, out, v, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], v: &[T], scratch: &mut [T]) {
         out.iter_mut().for_each(|o| *o = T::zero());
         if let Some((a, w)) = self.data {
             self.accumulate(out, v, a, w, scratch);
@@ -119,7 +118,7 @@ impl<T: Scalar> LinearOperator<T> for NormalSystem<'_, T> {
             self.accumulate(out, v, *k, self.rho, scratch);
         }
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         self.apply(out, y, scratch);
     }
 }

@@ -1,6 +1,6 @@
 //! [`pdhg`]: the primal-dual hybrid gradient (Chambolle-Pock) method for `min_x f(x) + g(K x)`.
 
-use operators::testing::{opnorm, OpNormParams};
+use operators::analysis::{opnorm, OpNormParams};
 use operators::{LinearOperator, RealScalar, Scalar};
 use priors::Prox;
 

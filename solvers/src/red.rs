@@ -1,7 +1,7 @@
 //! [`red`]: regularisation by denoising (Romano, Elad and Milanfar 2017).
 
 use operators::algebra::Identity;
-use operators::testing::{opnorm, OpNormParams};
+use operators::analysis::{opnorm, OpNormParams};
 use operators::{LinearOperator, RealScalar, Scalar};
 use priors::Denoiser;
 

@@ -8,7 +8,8 @@ use faer::linalg::solvers::Solve;
 use faer::traits::ComplexField;
 use faer::{Mat, MatMut, Side};
 use num_traits::Zero;
-use operators::testing::{random_vector, seeded_rng, to_dense};
+use operators::analysis::to_dense;
+use operators::testing::{random_vector, seeded_rng};
 use operators::transforms::Fft;
 use operators::{Complex, LinearOperator, RealScalar, Scalar};
 

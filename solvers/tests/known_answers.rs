@@ -8,7 +8,8 @@ use std::sync::Arc;
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
 use operators::algebra::{Adjoint, Dense, Diagonal, Identity, Scaled};
-use operators::testing::{random_vector, seeded_rng, to_dense};
+use operators::analysis::to_dense;
+use operators::testing::{random_vector, seeded_rng};
 use operators::transforms::{Boundary, ConvMode, Convolution, Gradient, Wavelet, WaveletTransform};
 use operators::{Complex, LinearOperator, Scalar};
 use priors::{

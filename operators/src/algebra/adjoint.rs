@@ -23,19 +23,19 @@ impl<T: Scalar> LinearOperator<T> for Adjoint<T> {
     fn scratch_len(&self) -> usize {
         self.op.scratch_len()
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         self.op.apply_adjoint(out, x, scratch)
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         self.op.apply(out, y, scratch)
     }
     fn batch_scratch_len(&self, batch: usize) -> usize {
         self.op.batch_scratch_len(batch)
     }
-    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+    fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         self.op.apply_adjoint_batch(out, x, batch, scratch)
     }
-    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
         self.op.apply_batch(out, y, batch, scratch)
     }
     fn name(&self) -> String {

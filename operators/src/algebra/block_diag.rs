@@ -1,6 +1,4 @@
 use super::stacking::{apply_parts_in_parallel, parallel_scratch, stacked_shape};
-use crate::batch::check_batch_lengths;
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
 /// Block-diagonal operator `blockdiag(A_1, .., A_k)`: each block acts on its own slice.
@@ -46,23 +44,19 @@ impl<T: Scalar> LinearOperator<T> for BlockDiag<T> {
     fn scratch_len(&self) -> usize {
         self.batch_scratch_len(1)
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         apply_parts_in_parallel(&self.blocks, out, x, true, scratch, false, 1);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         apply_parts_in_parallel(&self.blocks, out, y, true, scratch, true, 1);
     }
     fn batch_scratch_len(&self, batch: usize) -> usize {
         parallel_scratch(&self.blocks, batch)
     }
-    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, x, batch, scratch, false);
+    fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         apply_parts_in_parallel(&self.blocks, out, x, true, scratch, false, batch);
     }
-    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, y, batch, scratch, true);
+    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
         apply_parts_in_parallel(&self.blocks, out, y, true, scratch, true, batch);
     }
     fn name(&self) -> String {

@@ -1,5 +1,3 @@
-use crate::batch::check_batch_lengths;
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
 /// Composition `A B` (apply `B`, then `A`).
@@ -43,14 +41,12 @@ impl<T: Scalar> LinearOperator<T> for Compose<T> {
     fn scratch_len(&self) -> usize {
         self.inner.range().len() + self.outer.scratch_len().max(self.inner.scratch_len())
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         let (mid, rest) = scratch.split_at_mut(self.inner.range().len());
         self.inner.apply(mid, x, rest);
         self.outer.apply(out, mid, rest);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         let (mid, rest) = scratch.split_at_mut(self.inner.range().len());
         self.outer.apply_adjoint(mid, y, rest);
         self.inner.apply_adjoint(out, mid, rest);
@@ -62,14 +58,12 @@ impl<T: Scalar> LinearOperator<T> for Compose<T> {
                 .batch_scratch_len(batch)
                 .max(self.inner.batch_scratch_len(batch))
     }
-    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, x, batch, scratch, false);
+    fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         let (mid, rest) = scratch.split_at_mut(self.inner.range().len() * batch);
         self.inner.apply_batch(mid, x, batch, rest);
         self.outer.apply_batch(out, mid, batch, rest);
     }
-    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, y, batch, scratch, true);
+    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
         let (mid, rest) = scratch.split_at_mut(self.inner.range().len() * batch);
         self.outer.apply_adjoint_batch(mid, y, batch, rest);
         self.inner.apply_adjoint_batch(out, mid, batch, rest);

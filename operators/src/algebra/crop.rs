@@ -1,4 +1,3 @@
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// A rectangular window of an N-d array: `(C x)[i] = x[offset + i]` for `i` in the window.
@@ -82,12 +81,10 @@ impl<T: Scalar> LinearOperator<T> for Crop<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         self.for_each_run(|w, a, n| out[w..w + n].copy_from_slice(&x[a..a + n]));
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         out.fill(T::zero());
         self.for_each_run(|w, a, n| out[a..a + n].copy_from_slice(&y[w..w + n]));
     }

@@ -2,7 +2,6 @@ use faer::linalg::matmul::matmul;
 use faer::traits::ComplexField;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
 
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// An explicit matrix `A` (a faer [`Mat`]): forward `A x`, adjoint `A^H y` (conjugate transpose).
@@ -60,8 +59,7 @@ impl<T: Scalar + ComplexField> LinearOperator<T> for Dense<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         let n = out.len();
         let dst = MatMut::from_column_major_slice_mut(out, n, 1);
         let rhs = MatRef::from_column_major_slice(x, x.len(), 1);
@@ -74,8 +72,7 @@ impl<T: Scalar + ComplexField> LinearOperator<T> for Dense<T> {
             self.par(),
         );
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         let n = out.len();
         let dst = MatMut::from_column_major_slice_mut(out, n, 1);
         let rhs = MatRef::from_column_major_slice(y, y.len(), 1);

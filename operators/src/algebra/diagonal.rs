@@ -1,4 +1,3 @@
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// Pointwise multiplication `(D x)_i = d_i x_i`; adjoint `(D^H y)_i = conj(d_i) y_i`.
@@ -36,14 +35,12 @@ impl<T: Scalar> LinearOperator<T> for Diagonal<T> {
     fn range(&self) -> &Shape {
         &self.shape
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         for ((o, &v), &d) in out.iter_mut().zip(x).zip(&self.diag) {
             *o = d * v;
         }
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         for ((o, &v), &d) in out.iter_mut().zip(y).zip(&self.diag) {
             *o = d.conj() * v;
         }

@@ -1,4 +1,3 @@
-use crate::operator::check_lengths;
 use crate::{LinearOperator, Scalar, Shape, SharedOperator};
 
 /// Kronecker product `A ⊗ B`, applied without forming it.
@@ -94,12 +93,10 @@ impl<T: Scalar> LinearOperator<T> for Kronecker<T> {
         let adj = 2 * ra * db + da * db;
         fwd.max(adj) + self.a.scratch_len().max(self.b.scratch_len())
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         self.run(out, x, scratch, false);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         self.run(out, y, scratch, true);
     }
     fn name(&self) -> String {

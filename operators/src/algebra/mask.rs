@@ -1,4 +1,3 @@
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// Keeps the entries where a boolean mask is true and zeroes the rest, on one shape.
@@ -42,12 +41,10 @@ impl<T: Scalar> LinearOperator<T> for Mask {
     fn range(&self) -> &Shape {
         &self.shape
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         self.project(out, x);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         self.project(out, y);
     }
 }

@@ -1,4 +1,3 @@
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// Reinterprets a row-major array under another shape with the same number of elements.
@@ -32,12 +31,10 @@ impl<T: Scalar> LinearOperator<T> for Reshape {
     fn range(&self) -> &Shape {
         &self.to
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         out.copy_from_slice(x);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         out.copy_from_slice(y);
     }
 }

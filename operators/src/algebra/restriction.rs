@@ -1,4 +1,3 @@
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// Sampling `(R x)_j = x_{idx_j}` of chosen entries (time gating, sub-sampled pixels).
@@ -59,14 +58,12 @@ impl<T: Scalar> LinearOperator<T> for Restriction {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         for (o, &i) in out.iter_mut().zip(&self.indices) {
             *o = x[i];
         }
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         out.fill(T::zero());
         for (&v, &i) in y.iter().zip(&self.indices) {
             out[i] += v;

@@ -1,4 +1,3 @@
-use crate::operator::check_lengths;
 use crate::{LinearOperator, Scalar, Shape, SharedOperator};
 
 /// `alpha A` for a scalar `alpha`.
@@ -27,13 +26,11 @@ impl<T: Scalar> LinearOperator<T> for Scaled<T> {
     fn scratch_len(&self) -> usize {
         self.op.scratch_len()
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         self.op.apply(out, x, scratch);
         out.iter_mut().for_each(|o| *o *= self.alpha);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         self.op.apply_adjoint(out, y, scratch);
         let a = self.alpha.conj();
         out.iter_mut().for_each(|o| *o *= a);
@@ -41,11 +38,11 @@ impl<T: Scalar> LinearOperator<T> for Scaled<T> {
     fn batch_scratch_len(&self, batch: usize) -> usize {
         self.op.batch_scratch_len(batch)
     }
-    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+    fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         self.op.apply_batch(out, x, batch, scratch);
         out.iter_mut().for_each(|o| *o *= self.alpha);
     }
-    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
         self.op.apply_adjoint_batch(out, y, batch, scratch);
         let a = self.alpha.conj();
         out.iter_mut().for_each(|o| *o *= a);

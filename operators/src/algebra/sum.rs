@@ -1,6 +1,4 @@
 use super::stacking::{accumulate_parts, accumulate_scratch};
-use crate::batch::check_batch_lengths;
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
 /// Sum `A_1 + .. + A_k` of operators with one domain and one range.
@@ -45,12 +43,10 @@ impl<T: Scalar> LinearOperator<T> for Sum<T> {
     fn scratch_len(&self) -> usize {
         self.batch_scratch_len(1)
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         accumulate_parts(&self.parts, out, x, false, scratch, false, 1);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         accumulate_parts(&self.parts, out, y, false, scratch, true, 1);
     }
     fn batch_scratch_len(&self, batch: usize) -> usize {
@@ -60,12 +56,10 @@ impl<T: Scalar> LinearOperator<T> for Sum<T> {
             batch,
         ))
     }
-    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, x, batch, scratch, false);
+    fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         accumulate_parts(&self.parts, out, x, false, scratch, false, batch);
     }
-    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, y, batch, scratch, true);
+    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
         accumulate_parts(&self.parts, out, y, false, scratch, true, batch);
     }
     fn name(&self) -> String {

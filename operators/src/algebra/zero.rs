@@ -1,4 +1,3 @@
-use crate::operator::check_lengths;
 use crate::{LinearOperator, Scalar, Shape};
 
 /// The zero map `0 : K^domain -> K^range` (its adjoint is the zero map back).
@@ -25,12 +24,10 @@ impl<T: Scalar> LinearOperator<T> for Zero {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], _x: &[T], _scratch: &mut [T]) {
         out.fill(T::zero());
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], _y: &[T], _scratch: &mut [T]) {
         out.fill(T::zero());
     }
 }

@@ -5,8 +5,6 @@ use std::marker::PhantomData;
 use num_traits::Zero;
 use rayon::prelude::*;
 
-use crate::batch::check_batch_lengths;
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
 /// Sub-pixel translation of an `ny x nx` image by `(dy, dx)` pixels with bilinear interpolation and
@@ -121,23 +119,19 @@ impl<T: Scalar> LinearOperator<T> for BilinearShear<T> {
     fn range(&self) -> &Shape {
         &self.shape
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         self.run(out, x, 1, false);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         self.run(out, y, 1, true);
     }
     fn batch_scratch_len(&self, _batch: usize) -> usize {
         0
     }
-    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, x, batch, scratch, false);
+    fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, _scratch: &mut [T]) {
         self.run(out, x, batch, false);
     }
-    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, y, batch, scratch, true);
+    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, _scratch: &mut [T]) {
         self.run(out, y, batch, true);
     }
     fn name(&self) -> String {

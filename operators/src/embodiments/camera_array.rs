@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use super::{CodeKind, SinglePixel};
 use crate::algebra::{Compose, Crop, VStack};
-use crate::operator::forward_application;
+use crate::operator::forward_kernels;
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
 /// One camera of a [`CameraArray`]: the window of the scene it sees and what it records of it.
@@ -115,7 +115,7 @@ impl<T: Scalar> LinearOperator<T> for CameraArray<T> {
     fn range(&self) -> &Shape {
         self.op.range()
     }
-    forward_application!(op);
+    forward_kernels!(s => s.op);
     fn name(&self) -> String {
         format!("CameraArray[{}]", self.cameras)
     }

@@ -1,7 +1,6 @@
 //! [`caustic_psf`]: simulated diffuser PSFs (random caustics) at several depths.
 
 use num_complex::Complex;
-use rand::{RngExt, SeedableRng};
 
 use crate::transforms::{Fft, FftNorm};
 use crate::OperatorError;
@@ -76,9 +75,9 @@ pub fn caustic_psf(params: &CausticParams) -> Result<Vec<f64>, OperatorError> {
     let fft = Fft::<f64>::all_axes([ky, kx], FftNorm::Unnormalised)?;
     let mut scratch = vec![Complex::new(0.0, 0.0); fft.complex_scratch_len()];
     // Phase screen: white noise, low-passed in the Fourier domain.
-    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(params.seed);
+    let mut rng = crate::random::Xoshiro256PlusPlus::seed_from_u64(params.seed);
     let mut screen: Vec<Complex<f64>> = (0..n)
-        .map(|_| Complex::new(rng.random_range(-1.0..1.0), 0.0))
+        .map(|_| Complex::new(rng.uniform_in(-1.0, 1.0), 0.0))
         .collect();
     fft.transform_in_place(&mut screen, &mut scratch, false);
     let pupil_radius = 0.25 * ky.min(kx) as f64; // pupil diameter: half the grid

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use crate::algebra::{Compose, Crop, HStack};
-use crate::operator::forward_application;
+use crate::operator::forward_kernels;
 use crate::transforms::{ConvMode, Convolution};
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
@@ -90,7 +90,7 @@ impl<T: Scalar> LinearOperator<T> for Diffuser<T> {
     fn range(&self) -> &Shape {
         self.op.range()
     }
-    forward_application!(op);
+    forward_kernels!(s => s.op);
     fn name(&self) -> String {
         format!("Diffuser[{} planes -> {}]", self.planes, self.range())
     }

@@ -3,7 +3,6 @@
 use num_complex::Complex;
 use rayon::prelude::*;
 
-use crate::operator::check_lengths;
 use crate::transforms::{Fft, FftNorm};
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
@@ -125,12 +124,10 @@ impl<T: Scalar> LinearOperator<T> for FourierShear<T> {
     fn scratch_len(&self) -> usize {
         T::PER_COMPLEX * (self.shape.len() + self.fft.complex_scratch_len())
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         self.run(out, x, scratch, false);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         self.run(out, y, scratch, true);
     }
     fn name(&self) -> String {

@@ -3,7 +3,6 @@
 
 use rayon::prelude::*;
 
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// In-place unnormalised fast Walsh-Hadamard transform of a power-of-two length `N`:
@@ -122,8 +121,7 @@ impl<T: Scalar> LinearOperator<T> for HadamardPatterns<T> {
     fn scratch_len(&self) -> usize {
         self.padded
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         let buf = &mut scratch[..self.padded];
         buf[..x.len()].copy_from_slice(x);
         buf[x.len()..].fill(T::zero());
@@ -132,8 +130,7 @@ impl<T: Scalar> LinearOperator<T> for HadamardPatterns<T> {
             *o = buf[r];
         }
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         let buf = &mut scratch[..self.padded];
         buf.fill(T::zero());
         for (&v, &r) in y.iter().zip(&self.rows) {

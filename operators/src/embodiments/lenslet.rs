@@ -3,9 +3,9 @@
 
 use std::marker::PhantomData;
 
+use super::simd_dispatch::KernelPath;
 use super::splat_table::SplatTable;
-use crate::batch::check_batch_lengths;
-use crate::operator::{check_lengths, forward_application};
+use crate::operator::forward_kernels;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// Orientations `Angle_k` (degrees) of the 7 lenslets of the measured ToF-CLIP / LIFT camera in
@@ -29,6 +29,33 @@ pub enum FieldOfView {
     /// Only pixels whose centre lies within `min(ny, nx) / 2` of the image centre (the inscribed
     /// circle, scikit-image `circle=True`), so every angle sees the same support.
     InscribedCircle,
+}
+
+impl FieldOfView {
+    /// Whether the lenslets see pixel `(i, j)` of an `image = [ny, nx]`: every pixel for
+    /// [`Full`](Self::Full); for [`InscribedCircle`](Self::InscribedCircle) those with
+    /// `x^2 + y^2 <= (min(ny, nx) / 2)^2`, where `x = j - (nx - 1) / 2` and `y = (ny - 1) / 2 - i`
+    /// are the pixel centre's offsets from the image centre. The one inscribed-circle test: the
+    /// lenslet tables and every quality mask inside the field of view use it.
+    pub fn contains(self, image: [usize; 2], i: usize, j: usize) -> bool {
+        match self {
+            FieldOfView::Full => true,
+            FieldOfView::InscribedCircle => {
+                let [ny, nx] = image;
+                let y = (ny as f64 - 1.0) / 2.0 - i as f64;
+                let x = j as f64 - (nx as f64 - 1.0) / 2.0;
+                x * x + y * y <= (ny.min(nx) as f64 / 2.0).powi(2)
+            }
+        }
+    }
+
+    /// [`contains`](Self::contains) for every pixel, row-major.
+    pub fn mask(self, image: [usize; 2]) -> Vec<bool> {
+        let [ny, nx] = image;
+        (0..ny * nx)
+            .map(|p| self.contains(image, p / nx, p % nx))
+            .collect()
+    }
 }
 
 /// Number of detector bins that catch every pixel at every angle: `ceil(sqrt(ny^2 + nx^2))`
@@ -80,7 +107,7 @@ impl<T: Scalar> LensletArray<T> {
             image[1],
             n_det,
             &radians,
-            fov == FieldOfView::InscribedCircle,
+            fov,
         )?;
         Ok(LensletArray {
             table,
@@ -118,24 +145,20 @@ impl<T: Scalar> LinearOperator<T> for LensletArray<T> {
     fn scratch_len(&self) -> usize {
         self.table.scratch_len(1)
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
-        self.table.forward(out, x, 1, scratch);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        self.table.forward(KernelPath::detect(), out, x, 1, scratch);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
-        self.table.adjoint(out, y, 1, scratch);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        self.table.adjoint(KernelPath::detect(), out, y, 1, scratch);
     }
     fn batch_scratch_len(&self, batch: usize) -> usize {
         self.table.scratch_len(batch)
     }
-    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, x, batch, scratch, false);
-        self.table.forward(out, x, batch, scratch);
+    fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
+        self.table.forward(KernelPath::detect(), out, x, batch, scratch);
     }
-    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, y, batch, scratch, true);
-        self.table.adjoint(out, y, batch, scratch);
+    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+        self.table.adjoint(KernelPath::detect(), out, y, batch, scratch);
     }
     fn name(&self) -> String {
         format!("LensletArray[{}]", self.thetas_deg.len())
@@ -189,7 +212,7 @@ impl<T: Scalar> LinearOperator<T> for LensletProjection<T> {
     }
     // The array of one lenslet has range [1, n_det]: the same data, so its checks and kernels
     // apply unchanged.
-    forward_application!(array);
+    forward_kernels!(s => s.array);
     fn name(&self) -> String {
         format!("LensletProjection({}deg)", self.theta_deg())
     }

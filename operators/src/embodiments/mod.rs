@@ -9,6 +9,8 @@
 //! - [`LensletProjection`] / [`LensletArray`]: cylindrical lenslets, line integrals onto a 1-D sensor;
 //! - [`SinglePixel`] (seeded random binary codes) and [`HadamardPatterns`] (fast Walsh-Hadamard);
 //! - [`Diffuser`]: a wide depth-dependent PSF and a sensor crop ([`caustic_psf`] generates PSFs);
+//! - [`CodedAperture`]: a binary mask casting its shadow on the sensor (the worked example of
+//!   adding an embodiment, in the README);
 //! - [`CameraArray`]: cameras recording a few coefficients of overlapping windows.
 //!
 //! The shears are [`BilinearShear`] and [`FourierShear`]; [`ViewGeometry`] turns depth into
@@ -42,6 +44,7 @@ mod bilinear_shear;
 mod camera_array;
 mod caustic_psf;
 mod clip_model;
+mod coded_aperture;
 mod diffuser;
 mod fourier_shear;
 mod hadamard;
@@ -59,6 +62,7 @@ pub use bilinear_shear::BilinearShear;
 pub use camera_array::{ArrayCamera, CameraArray};
 pub use caustic_psf::{caustic_psf, CausticParams};
 pub use clip_model::{light_field_model, refocus_model, shear, shear_stack, ShearKind};
+pub use coded_aperture::CodedAperture;
 pub use diffuser::Diffuser;
 pub use fourier_shear::FourierShear;
 pub use hadamard::{fwht, HadamardPatterns};

@@ -1,6 +1,5 @@
 //! [`PerTimeBin`]: an image operator applied to every time bin of an `(x, y, t)` cube.
 
-use crate::batch::check_batch_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
 /// `A` applied independently to each of `nt` time bins: `(A x)[.., t] = A (x[.., t])`, i.e.
@@ -60,23 +59,19 @@ impl<T: Scalar> LinearOperator<T> for PerTimeBin<T> {
     fn scratch_len(&self) -> usize {
         self.op.batch_scratch_len(self.bins)
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        crate::check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         self.op.apply_batch(out, x, self.bins, scratch);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        crate::check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         self.op.apply_adjoint_batch(out, y, self.bins, scratch);
     }
     fn batch_scratch_len(&self, batch: usize) -> usize {
         self.op.batch_scratch_len(self.bins * batch)
     }
-    fn apply_batch(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, x, batch, scratch, false);
+    fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         self.op.apply_batch(out, x, self.bins * batch, scratch);
     }
-    fn apply_adjoint_batch(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
-        check_batch_lengths(self, out, y, batch, scratch, true);
+    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
         self.op
             .apply_adjoint_batch(out, y, self.bins * batch, scratch);
     }

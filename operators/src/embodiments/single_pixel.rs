@@ -5,8 +5,8 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use super::simd_dispatch::dispatch;
-use crate::operator::check_lengths;
+use super::simd_dispatch::{dispatch, KernelPath};
+use crate::random::SplitMix64;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
 /// The values a binary code takes.
@@ -18,18 +18,10 @@ pub enum CodeKind {
     PlusMinusOne,
 }
 
-/// The splitmix64 finaliser: a bijective 64-bit mixer (Steele, Lea and Flood 2014).
-#[inline(always)]
-fn mix(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
 /// Where the code bits of a [`SinglePixel`] come from.
 #[derive(Debug, Clone)]
 enum CodeSource {
-    /// The hash key `mix(mix(seed, view), r)` of every code `r` (m words: memory stays O(N + m)).
+    /// The hash key `mix(SplitMix64::mix(seed, view), r)` of every code `r` (m words: memory stays O(N + m)).
     Hashed(Vec<u64>),
     /// Explicit codes, bit-packed: `words_per_code` words per code, bit `p mod 64` of word `p / 64`.
     Table {
@@ -46,7 +38,7 @@ enum CodeSource {
 /// adjoint  x[p] = sum_r c_r[p] y[r]
 /// ```
 ///
-/// Code bit `(r, p)` is bit `p mod 64` of the counter-based hash `mix(mix(seed, view, r) ^ p / 64)`,
+/// Code bit `(r, p)` is bit `p mod 64` of the counter-based hash `mix(SplitMix64::mix(seed, view, r) ^ p / 64)`,
 /// recomputed on every application, so memory is O(N) rather than O(m N), any code is reproducible
 /// from `(seed, view, r)` alone, and bits are independent with probability 1/2 (to the quality of
 /// the splitmix64 mixer). Views of one camera (the detector scanned along `(u, v)` splits the
@@ -151,9 +143,9 @@ impl<T: Scalar> SinglePixel<T> {
                 "needs at least one code",
             ));
         }
-        let view_key = mix(seed ^ mix(view.wrapping_add(0x9e37_79b9_7f4a_7c15)));
+        let view_key = SplitMix64::mix(seed ^ SplitMix64::mix(view.wrapping_add(0x9e37_79b9_7f4a_7c15)));
         let keys = (0..codes as u64)
-            .map(|r| mix(view_key ^ r.wrapping_mul(0xd1b5_4a32_d192_ed03)))
+            .map(|r| SplitMix64::mix(view_key ^ r.wrapping_mul(0xd1b5_4a32_d192_ed03)))
             .collect();
         Ok(SinglePixel {
             shape: Shape::new(image),
@@ -233,7 +225,7 @@ impl<T: Scalar> SinglePixel<T> {
     fn word(&self, r: usize, w: usize) -> u64 {
         match &self.codes {
             CodeSource::Hashed(keys) => {
-                mix(keys[r] ^ (w as u64).wrapping_mul(0x8cb9_2ba7_2f3d_8dd7))
+                SplitMix64::mix(keys[r] ^ (w as u64).wrapping_mul(0x8cb9_2ba7_2f3d_8dd7))
             }
             CodeSource::Table {
                 words,
@@ -406,8 +398,25 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
+        self.forward_with(KernelPath::detect(), out, x)
+    }
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
+        self.adjoint_with(KernelPath::detect(), out, y)
+    }
+    fn name(&self) -> String {
+        format!(
+            "SinglePixel[{} {:?} codes, view {}]",
+            self.range.len(),
+            self.kind,
+            self.view
+        )
+    }
+}
+
+impl<T: Scalar> SinglePixel<T> {
+    /// `out = A x` through the kernels of `path`.
+    fn forward_with(&self, path: KernelPath, out: &mut [T], x: &[T]) {
         // +-1 codes: sum_p (2 b - 1) x[p] = 2 sum_{b = 1} x[p] - sum_p x[p].
         let total: T = if self.signed() {
             x.iter().copied().sum()
@@ -422,9 +431,9 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
             .for_each(|(pair, o)| {
                 let r = 2 * pair;
                 let lit = if o.len() == 2 {
-                    dispatch!(self.lit_sum_pair / lit_sum_pair_wide(r, x))
+                    dispatch!(path, self.lit_sum_pair / lit_sum_pair_wide(r, x))
                 } else {
-                    [dispatch!(self.lit_sum / lit_sum_wide(r, x)), T::zero()]
+                    [dispatch!(path, self.lit_sum / lit_sum_wide(r, x)), T::zero()]
                 };
                 for (o, l) in o.iter_mut().zip(lit) {
                     *o = if self.signed() {
@@ -435,8 +444,9 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
                 }
             });
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+
+    /// `out = A^H y` through the kernels of `path`.
+    fn adjoint_with(&self, path: KernelPath, out: &mut [T], y: &[T]) {
         let total: T = if self.signed() {
             y.iter().copied().sum()
         } else {
@@ -447,7 +457,7 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
             .enumerate()
             .with_min_len(16)
             .for_each(|(w, os)| {
-                dispatch!(self.spread / spread_wide(w, os, y));
+                dispatch!(path, self.spread / spread_wide(w, os, y));
                 if self.signed() {
                     for o in os.iter_mut() {
                         *o = o.scale(two) - total;
@@ -455,34 +465,32 @@ impl<T: Scalar> LinearOperator<T> for SinglePixel<T> {
                 }
             });
     }
-    fn name(&self) -> String {
-        format!(
-            "SinglePixel[{} {:?} codes, view {}]",
-            self.range.len(),
-            self.kind,
-            self.view
-        )
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::embodiments::simd_dispatch::FORCE_BASELINE;
     use crate::testing::{random_vector, seeded_rng};
-    use std::sync::atomic::Ordering;
 
-    /// The AVX2 + FMA kernels and the baseline ones give the same products (to rounding: FMA
-    /// skips one rounding per multiply-add), so CPUs without AVX2 run tested code.
+    /// The AVX2 + FMA kernels and the baseline ones, each asked for by name, give the same
+    /// products (to rounding: FMA skips one rounding per multiply-add), so CPUs without AVX2 run
+    /// tested code.
     #[test]
     fn wide_and_baseline_kernels_agree() {
+        if !KernelPath::wide_available() {
+            eprintln!("skipped: this CPU has no AVX2 + FMA, so there is no wide path to compare");
+            return;
+        }
         let op = SinglePixel::<f32>::new([24, 40], 33, CodeKind::PlusMinusOne, 5, 1).unwrap();
         let x: Vec<f32> = random_vector(960, &mut seeded_rng(1));
         let y: Vec<f32> = random_vector(33, &mut seeded_rng(2));
-        let (fw, aw) = (op.apply_alloc(&x), op.apply_adjoint_alloc(&y));
-        FORCE_BASELINE.store(true, Ordering::Relaxed);
-        let (fb, ab) = (op.apply_alloc(&x), op.apply_adjoint_alloc(&y));
-        FORCE_BASELINE.store(false, Ordering::Relaxed);
+        let run = |path: KernelPath| {
+            let (mut f, mut a) = (vec![0.0; 33], vec![0.0; 960]);
+            op.forward_with(path, &mut f, &x);
+            op.adjoint_with(path, &mut a, &y);
+            (f, a)
+        };
+        let ((fw, aw), (fb, ab)) = (run(KernelPath::Wide), run(KernelPath::Baseline));
         for (a, b) in fw.iter().zip(&fb).chain(aw.iter().zip(&ab)) {
             assert!((a - b).abs() <= 1e-4 * (1.0 + b.abs()), "{a} vs {b}");
         }

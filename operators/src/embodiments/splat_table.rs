@@ -6,9 +6,8 @@ use rayon::prelude::*;
 
 use crate::{OperatorError, RealScalar, Scalar};
 
-use super::simd_dispatch::dispatch;
-#[cfg(test)]
-use super::simd_dispatch::FORCE_BASELINE;
+use super::simd_dispatch::{dispatch, KernelPath};
+use super::FieldOfView;
 
 /// Width of a batch chunk (time bins per task): the per-task accumulator `l (n_det + 2) x CHUNK`
 /// stays in L2 (7 x 179 x 64 x 8 bytes = 640 KB in f64).
@@ -198,15 +197,14 @@ fn transpose_entries<R: RealScalar>(
 }
 
 impl<R: RealScalar> SplatTable<R> {
-    /// The table of an `ny x nx` image, `n_det` bins, angles `theta` in radians and an optional
-    /// inscribed-circle mask (pixels whose centre lies further than `min(ny, nx)/2` from the centre
-    /// are left out).
+    /// The table of an `ny x nx` image, `n_det` bins, angles `theta` in radians, over the pixels
+    /// that `fov` contains.
     pub(crate) fn new(
         ny: usize,
         nx: usize,
         n_det: usize,
         theta: &[f64],
-        circle: bool,
+        fov: FieldOfView,
     ) -> Result<Self, OperatorError> {
         if ny == 0 || nx == 0 {
             return Err(OperatorError::invalid(
@@ -241,7 +239,6 @@ impl<R: RealScalar> SplatTable<R> {
             (nx as f64 - 1.0) / 2.0,
             (n_det as f64 - 1.0) / 2.0,
         );
-        let radius_sq = (ny.min(nx) as f64 / 2.0).powi(2);
         let trig: Vec<(f64, f64)> = theta.iter().map(|t| (t.cos(), t.sin())).collect();
         let mut pixels = Vec::new();
         let mut entries = Vec::new();
@@ -251,7 +248,7 @@ impl<R: RealScalar> SplatTable<R> {
             let y = cy - i as f64;
             for j in 0..nx {
                 let x = j as f64 - cx;
-                if circle && x * x + y * y > radius_sq {
+                if !fov.contains([ny, nx], i, j) {
                     continue;
                 }
                 row_entries.clear();
@@ -318,6 +315,7 @@ impl<R: RealScalar> SplatTable<R> {
     /// `out[(k n_det + u) batch + b] = sum_p w_k(p, u) x[p batch + b]`.
     pub(crate) fn forward<T: Scalar<Real = R>>(
         &self,
+        path: KernelPath,
         out: &mut [T],
         x: &[T],
         batch: usize,
@@ -358,7 +356,7 @@ impl<R: RealScalar> SplatTable<R> {
         acc.par_chunks_mut(rows * CHUNK)
             .enumerate()
             .for_each(|(c, block)| {
-                dispatch!(self.forward_chunk / forward_chunk_wide(block, x, batch, c * CHUNK))
+                dispatch!(path, self.forward_chunk / forward_chunk_wide(block, x, batch, c * CHUNK))
             });
         // Gather the chunks into out, dropping the guard bins.
         let acc = &*acc;
@@ -379,6 +377,7 @@ impl<R: RealScalar> SplatTable<R> {
     /// `out[p batch + b] = sum_{k,u} w_k(p, u) y[(k n_det + u) batch + b]`.
     pub(crate) fn adjoint<T: Scalar<Real = R>>(
         &self,
+        path: KernelPath,
         out: &mut [T],
         y: &[T],
         batch: usize,
@@ -401,6 +400,7 @@ impl<R: RealScalar> SplatTable<R> {
         let band = ROWS_PER_TASK * self.nx * batch;
         out.par_chunks_mut(band).enumerate().for_each(|(task, o)| {
             dispatch!(
+                path,
                 self.adjoint_band
                     / adjoint_band_wide(o, guarded, batch, task * ROWS_PER_TASK * self.nx)
             )
@@ -575,35 +575,36 @@ impl<R: RealScalar> SplatTable<R> {
 mod tests {
     use super::*;
     use crate::testing::{random_vector, seeded_rng};
-    use std::sync::atomic::Ordering;
 
-    /// The baseline kernels (what CPUs without AVX2 + FMA run) agree with the dispatched ones on
-    /// long batches, in both directions.
+    /// The baseline kernels (what CPUs without AVX2 + FMA run) and the wide ones, each asked for
+    /// by name, agree on long batches in both directions.
     #[test]
     fn baseline_and_wide_kernels_agree() {
+        if !KernelPath::wide_available() {
+            eprintln!("skipped: this CPU has no AVX2 + FMA, so there is no wide path to compare");
+            return;
+        }
         let thetas: Vec<f64> = [44.1f64, 0.0, 90.0, -37.7, 133.0]
             .iter()
             .map(|t| t.to_radians())
             .collect();
-        let table = SplatTable::<f64>::new(13, 11, 12, &thetas, false).unwrap();
+        let table = SplatTable::<f64>::new(13, 11, 12, &thetas, FieldOfView::Full).unwrap();
         let batch = 70;
         let x: Vec<f64> = random_vector(13 * 11 * batch, &mut seeded_rng(1));
         let y: Vec<f64> = random_vector(5 * 12 * batch, &mut seeded_rng(2));
         let mut scratch = vec![0.0; table.scratch_len(batch)];
-        let run = |scratch: &mut [f64]| {
+        let mut run = |path: KernelPath| {
             let mut fwd = vec![0.0; y.len()];
             let mut adj = vec![0.0; x.len()];
-            table.forward(&mut fwd, &x, batch, scratch);
-            table.adjoint(&mut adj, &y, batch, scratch);
+            table.forward(path, &mut fwd, &x, batch, &mut scratch);
+            table.adjoint(path, &mut adj, &y, batch, &mut scratch);
             (fwd, adj)
         };
-        let dispatched = run(&mut scratch);
-        FORCE_BASELINE.store(true, Ordering::Relaxed);
-        let baseline = run(&mut scratch);
-        FORCE_BASELINE.store(false, Ordering::Relaxed);
+        let wide = run(KernelPath::Wide);
+        let baseline = run(KernelPath::Baseline);
         let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-12);
-        assert!(close(&dispatched.0, &baseline.0), "forward kernels differ");
-        assert!(close(&dispatched.1, &baseline.1), "adjoint kernels differ");
-        assert!(dispatched.0.iter().any(|&v| v != 0.0));
+        assert!(close(&wide.0, &baseline.0), "forward kernels differ");
+        assert!(close(&wide.1, &baseline.1), "adjoint kernels differ");
+        assert!(wide.0.iter().any(|&v| v != 0.0));
     }
 }

@@ -2,7 +2,6 @@
 //! along the time axis of every pixel.
 
 use crate::batch::run_tasks;
-use crate::operator::check_lengths;
 use crate::transforms::{ConvMode, Convolution};
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
@@ -169,12 +168,10 @@ impl<T: Scalar> LinearOperator<T> for TemporalResponse<T> {
     fn scratch_len(&self) -> usize {
         self.fft.as_ref().map_or(0, |c| TASKS * c.scratch_len())
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         self.run(out, x, scratch, false);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         self.run(out, y, scratch, true);
     }
     fn name(&self) -> String {

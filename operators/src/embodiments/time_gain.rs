@@ -3,7 +3,6 @@
 use num_traits::Zero;
 use rayon::prelude::*;
 
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
 /// Speed of light in vacuum, m/s.
@@ -97,8 +96,7 @@ impl<T: Scalar> LinearOperator<T> for TimeGain<T> {
     fn range(&self) -> &Shape {
         &self.shape
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         let nt = self.gains.len();
         out.par_chunks_mut(nt)
             .zip(x.par_chunks(nt))
@@ -109,7 +107,7 @@ impl<T: Scalar> LinearOperator<T> for TimeGain<T> {
                 }
             });
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         self.apply(out, y, scratch)
     }
     fn name(&self) -> String {

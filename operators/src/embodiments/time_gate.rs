@@ -2,7 +2,6 @@
 
 use rayon::prelude::*;
 
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
 /// Restriction of cubes `[.., nt]` to the time bins `bins` (strictly increasing):
@@ -110,8 +109,7 @@ impl<T: Scalar> LinearOperator<T> for TimeGate<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         let (nt, nk) = (self.domain.dims()[self.domain.ndim() - 1], self.bins.len());
         out.par_chunks_mut(nk)
             .zip(x.par_chunks(nt))
@@ -122,8 +120,7 @@ impl<T: Scalar> LinearOperator<T> for TimeGate<T> {
                 }
             });
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         let (nt, nk) = (self.domain.dims()[self.domain.ndim() - 1], self.bins.len());
         out.par_chunks_mut(nt)
             .zip(y.par_chunks(nk))

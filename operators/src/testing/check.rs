@@ -2,9 +2,9 @@ use std::fmt;
 
 use crate::scalar::norm_f64;
 use crate::testing::dot::normalising_norm;
+use crate::analysis::{opnorm, to_dense_row_major, OpNorm, OpNormParams};
 use crate::testing::{
-    dot_test_tolerance, dot_test_with_norm, opnorm, random_scalar, random_vector, seeded_rng,
-    to_dense_row_major, OpNorm, OpNormParams,
+    dot_test_tolerance, dot_test_with_norm, random_scalar, random_vector, seeded_rng, TestRng,
 };
 use crate::{LinearOperator, RealScalar, Scalar, Shape};
 
@@ -65,6 +65,9 @@ pub struct CheckReport {
     /// [`BATCH_CHECK_SIZE`] interleaved inputs, run with NaN-filled scratch and output, and the
     /// bin-by-bin application, relative to `||A||` times the input norm.
     pub batch_error: f64,
+    /// Whether `apply` and `apply_adjoint` refused (panicked on) an output one element too long:
+    /// the provided checked methods do; an implementation that overrides them might not.
+    pub refuses_wrong_lengths: bool,
     /// The operator norm estimate used for the normalisation.
     pub opnorm: OpNorm,
 }
@@ -73,9 +76,9 @@ pub struct CheckReport {
 pub const BATCH_CHECK_SIZE: usize = 3;
 
 /// Compares the batched application with bin-by-bin application in both directions.
-fn batch_error<T: Scalar, L: LinearOperator<T> + ?Sized, R: rand::Rng + ?Sized>(
+fn batch_error<T: Scalar, L: LinearOperator<T> + ?Sized>(
     op: &L,
-    rng: &mut R,
+    rng: &mut TestRng,
     scale_norm: f64,
 ) -> f64 {
     let b = BATCH_CHECK_SIZE;
@@ -114,6 +117,42 @@ fn batch_error<T: Scalar, L: LinearOperator<T> + ?Sized, R: rand::Rng + ?Sized>(
         worst = worst.max(rel_diff(&batched, &expect, scale_norm * norm_f64(&xs)));
     }
     worst
+}
+
+thread_local! {
+    /// Set while this thread runs the expected panics of [`refuses_wrong_lengths`].
+    static EXPECTING_PANIC: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f`, which is expected to panic, without the panic hook printing its message (and, with
+/// `RUST_BACKTRACE` set, a backtrace). The hook installed once wraps the previous one and stays
+/// silent only on the thread and for the time of the call; every other panic prints as before.
+fn panics_quietly(f: impl FnOnce()) -> bool {
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    INSTALL.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !EXPECTING_PANIC.with(|e| e.get()) {
+                previous(info);
+            }
+        }));
+    });
+    EXPECTING_PANIC.with(|e| e.set(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    EXPECTING_PANIC.with(|e| e.set(false));
+    result.is_err()
+}
+
+/// Whether `apply` and `apply_adjoint` panic when the output is one element too long.
+fn refuses_wrong_lengths<T: Scalar, L: LinearOperator<T> + ?Sized>(op: &L) -> bool {
+    let (n, m) = (op.domain().len(), op.range().len());
+    let mut scratch = vec![T::zero(); op.scratch_len()];
+    let (x, y) = (vec![T::zero(); n], vec![T::zero(); m]);
+    let mut wrong_out = vec![T::zero(); m + 1];
+    let mut wrong_back = vec![T::zero(); n + 1];
+    let forward = panics_quietly(|| op.apply(&mut wrong_out, &x, &mut scratch));
+    let adjoint = panics_quietly(|| op.apply_adjoint(&mut wrong_back, &y, &mut scratch));
+    forward && adjoint
 }
 
 /// A failed check: the report and what was out of tolerance (large, but only built on failure).
@@ -187,7 +226,9 @@ fn rel_diff<T: Scalar>(a: &[T], b: &[T], scale: f64) -> f64 {
 ///    `A` entrywise, and `A x` equals the dense product;
 /// 6. the batched application ([`LinearOperator::apply_batch`] and its adjoint, batch innermost) of
 ///    [`BATCH_CHECK_SIZE`] inputs with NaN-filled scratch and output equals applying the operator to
-///    each input in turn.
+///    each input in turn;
+/// 7. `apply` and `apply_adjoint` refuse an output of the wrong length (they panic, as the
+///    provided checked methods do; these expected panics are caught and not printed).
 #[allow(clippy::result_large_err)]
 pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
     op: &L,
@@ -291,6 +332,15 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
         ));
     }
 
+    let refuses = refuses_wrong_lengths(op);
+    if !refuses {
+        failures.push(
+            "apply or apply_adjoint accepted an output of the wrong length (do not override the \
+             checked methods: implement apply_unchecked and apply_adjoint_unchecked)"
+                .to_string(),
+        );
+    }
+
     let report = CheckReport {
         name: op.name(),
         domain: op.domain().clone(),
@@ -302,6 +352,7 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
         rerun_error,
         dense_error,
         batch_error,
+        refuses_wrong_lengths: refuses,
         opnorm: norm,
     };
     if failures.is_empty() {

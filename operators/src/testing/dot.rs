@@ -1,5 +1,6 @@
+use crate::analysis::{opnorm, OpNormParams};
 use crate::scalar::{inner_c64, norm_f64};
-use crate::testing::{opnorm, random_vector, OpNormParams};
+use crate::testing::{random_vector, TestRng};
 use crate::{LinearOperator, RealScalar, Scalar};
 
 /// The dot-test tolerance of a precision: about `1e-12` for f64 and `1e-5` for f32.
@@ -19,11 +20,10 @@ pub fn dot_test_tolerance<T: Scalar>() -> f64 {
 /// Inner products `<u, v> = sum conj(u_i) v_i` are accumulated in double precision so that the figure
 /// measures the operator, not the test. Returns 0 when both sides vanish; an operator whose norm
 /// estimate is exactly zero is normalised as if `||A|| = 1`.
-pub fn dot_test<T, L, R>(op: &L, rng: &mut R) -> f64
+pub fn dot_test<T, L>(op: &L, rng: &mut TestRng) -> f64
 where
     T: Scalar,
     L: LinearOperator<T> + ?Sized,
-    R: rand::Rng + ?Sized,
 {
     let norm = opnorm(op, &OpNormParams::default()).norm;
     dot_test_with_norm(op, norm, rng)
@@ -43,11 +43,10 @@ pub(crate) fn normalising_norm(norm: f64) -> f64 {
 }
 
 /// [`dot_test`] with a known (or estimated) operator norm.
-pub fn dot_test_with_norm<T, L, R>(op: &L, norm: f64, rng: &mut R) -> f64
+pub fn dot_test_with_norm<T, L>(op: &L, norm: f64, rng: &mut TestRng) -> f64
 where
     T: Scalar,
     L: LinearOperator<T> + ?Sized,
-    R: rand::Rng + ?Sized,
 {
     let x: Vec<T> = random_vector(op.domain().len(), rng);
     let y: Vec<T> = random_vector(op.range().len(), rng);

@@ -1,5 +1,6 @@
-//! Verification kit for operators: dot tests, full operator checks, operator norms, dense
-//! materialisation and proptest strategies for random composition trees.
+//! Verification kit for operators (feature `testing`): dot tests, full operator checks and
+//! random vectors; with the feature `proptest`, also proptest strategies for random shapes and
+//! random composition trees.
 //!
 //! Every built-in operator is checked with these tools, and so can any user's new embodiment:
 //!
@@ -11,16 +12,13 @@
 //! ```
 
 mod check;
-mod dense;
 mod dot;
-mod opnorm;
 mod random;
+#[cfg(feature = "proptest")]
 pub mod strategies;
 
 pub use check::{
     check_operator, try_check_operator, CheckFailure, CheckOptions, CheckReport, BATCH_CHECK_SIZE,
 };
-pub use dense::{to_dense, to_dense_row_major};
 pub use dot::{dot_test, dot_test_tolerance, dot_test_with_norm};
-pub use opnorm::{opnorm, OpNorm, OpNormParams};
 pub use random::{random_scalar, random_vector, seeded_rng, TestRng};

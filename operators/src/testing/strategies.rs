@@ -26,7 +26,7 @@ use crate::transforms::{
     Boundary, ConvMode, Convolution, FiniteDifference, Gradient, Wavelet, WaveletTransform,
 };
 use crate::{LinearOperator, RealScalar, Scalar, Shape, SharedOperator};
-use rand::RngExt;
+
 
 /// Shapes with 1 to `max_ndim` axes of 1 to `max_dim` elements each.
 pub fn shape_strategy(max_ndim: usize, max_dim: usize) -> impl Strategy<Value = Shape> {
@@ -185,8 +185,7 @@ impl<T: Scalar> LinearOperator<T> for Matrix<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        crate::check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         let n = x.len();
         for (i, o) in out.iter_mut().enumerate() {
             *o = self.entries[i * n..(i + 1) * n]
@@ -196,8 +195,7 @@ impl<T: Scalar> LinearOperator<T> for Matrix<T> {
                 .sum();
         }
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        crate::check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         let n = out.len();
         out.iter_mut().for_each(|o| *o = T::zero());
         for (i, &yi) in y.iter().enumerate() {
@@ -252,14 +250,14 @@ fn build_leaf<T: Scalar>(leaf: &LeafSpec, domain: &Shape) -> SharedOperator<T> {
         LeafSpec::Mask { seed } => {
             let mut rng = seeded_rng(seed);
             arc(Mask::new(
-                (0..n).map(|_| rng.random_bool(0.6)).collect(),
+                (0..n).map(|_| rng.bernoulli(0.6)).collect(),
                 domain.clone(),
             )
             .expect("lengths"))
         }
         LeafSpec::Restriction { count, seed } => {
             let mut rng = seeded_rng(seed);
-            let idx = (0..count).map(|_| rng.random_range(0..n)).collect();
+            let idx = (0..count).map(|_| rng.below(n)).collect();
             arc(Restriction::new(domain.clone(), idx).expect("indices in range"))
         }
         LeafSpec::Difference { axis, boundary } => {

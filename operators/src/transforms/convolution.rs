@@ -3,7 +3,6 @@ use num_traits::Zero;
 use rayon::prelude::*;
 
 use super::fft::{fast_len, Fft, FftNorm};
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
 /// Boundary handling of [`Convolution`].
@@ -257,12 +256,10 @@ impl<T: Scalar> LinearOperator<T> for Convolution<T> {
     fn scratch_len(&self) -> usize {
         T::PER_COMPLEX * (self.grid.len() + self.fft.complex_scratch_len())
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         self.run(out, x, scratch, false);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         self.run(out, y, scratch, true);
     }
     fn name(&self) -> String {

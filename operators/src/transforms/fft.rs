@@ -5,8 +5,7 @@ use num_complex::Complex;
 use rayon::prelude::*;
 use rustfft::FftPlanner;
 
-use super::layout::transpose_blocks;
-use crate::operator::check_lengths;
+use crate::layout::transpose_blocks;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
 /// Scaling convention of [`Fft`].
@@ -230,12 +229,10 @@ where
     fn scratch_len(&self) -> usize {
         self.complex_scratch_len()
     }
-    fn apply(&self, out: &mut [Complex<R>], x: &[Complex<R>], scratch: &mut [Complex<R>]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [Complex<R>], x: &[Complex<R>], scratch: &mut [Complex<R>]) {
         self.run(out, x, scratch, false);
     }
-    fn apply_adjoint(&self, out: &mut [Complex<R>], y: &[Complex<R>], scratch: &mut [Complex<R>]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [Complex<R>], y: &[Complex<R>], scratch: &mut [Complex<R>]) {
         self.run(out, y, scratch, true);
     }
     fn name(&self) -> String {

@@ -1,6 +1,5 @@
 use rayon::prelude::*;
 
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// Boundary rule of the forward difference `(D x)_i = x_{i+1} - x_i` along one axis of length `n`.
@@ -168,12 +167,10 @@ impl<T: Scalar> LinearOperator<T> for FiniteDifference {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         difference(out, x, &self.domain, self.axis, self.boundary, false, false);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         difference(out, y, &self.domain, self.axis, self.boundary, true, false);
     }
     fn name(&self) -> String {

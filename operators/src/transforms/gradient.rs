@@ -1,6 +1,5 @@
 use super::finite_difference::difference;
 use super::Boundary;
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// Discrete gradient `∇x = [D_{a_1} x; ..; D_{a_k} x]` over chosen axes (all by default).
@@ -104,12 +103,10 @@ impl<T: Scalar> LinearOperator<T> for Gradient {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         self.forward(out, x);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         self.transpose(out, y);
     }
     fn name(&self) -> String {
@@ -142,13 +139,11 @@ impl<T: Scalar> LinearOperator<T> for Divergence {
     fn range(&self) -> &Shape {
         &self.gradient.domain
     }
-    fn apply(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         self.gradient.transpose(out, y);
         out.iter_mut().for_each(|v| *v = -*v);
     }
-    fn apply_adjoint(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         self.gradient.forward(out, x);
         out.iter_mut().for_each(|v| *v = -*v);
     }

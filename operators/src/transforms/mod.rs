@@ -4,7 +4,6 @@ mod convolution;
 mod fft;
 mod finite_difference;
 mod gradient;
-pub(crate) mod layout;
 mod wavelet;
 mod wavelet_filters;
 

@@ -1,7 +1,6 @@
 use rayon::prelude::*;
 
 use super::Wavelet;
-use crate::operator::check_lengths;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
 /// Multi-level orthogonal discrete wavelet transform with periodization, over every axis.
@@ -244,12 +243,10 @@ impl<T: Scalar> LinearOperator<T> for WaveletTransform<T> {
     fn scratch_len(&self) -> usize {
         2 * self.shape.len()
     }
-    fn apply(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, x, scratch, false);
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         self.run(out, x, scratch, false);
     }
-    fn apply_adjoint(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        check_lengths(self, out, y, scratch, true);
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
         self.run(out, y, scratch, true);
     }
     fn name(&self) -> String {

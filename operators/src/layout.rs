@@ -1,4 +1,5 @@
-//! Memory-layout helpers shared by the transforms: parallel blocked transposes.
+//! Memory-layout helpers shared by the transforms and the batched fallback: parallel blocked
+//! transposes.
 
 use rayon::prelude::*;
 

@@ -1,5 +1,5 @@
+use crate::random::Xoshiro256PlusPlus;
 use crate::scalar::norm_f64;
-use crate::testing::{random_vector, seeded_rng};
 use crate::{LinearOperator, RealScalar, Scalar};
 
 /// Settings of the power iteration in [`opnorm`].
@@ -53,8 +53,7 @@ where
             converged: true,
         };
     }
-    let mut rng = seeded_rng(params.seed);
-    let mut x: Vec<T> = random_vector(n, &mut rng);
+    let mut x: Vec<T> = Xoshiro256PlusPlus::seed_from_u64(params.seed).uniform_vector(n);
     let mut ax = vec![T::zero(); op.range().len()];
     let mut scratch = vec![T::zero(); op.scratch_len()];
     let mut prev = 0.0;
@@ -110,7 +109,8 @@ fn normalise<T: Scalar>(x: &mut [T]) -> bool {
 mod tests {
     use super::*;
     use crate::algebra::Dense;
-    use crate::testing::{random_vector, seeded_rng, to_dense};
+    use crate::analysis::to_dense;
+    use crate::testing::{random_vector, seeded_rng};
     use faer::Mat;
     use num_complex::Complex;
 

@@ -1,0 +1,121 @@
+//! The catalogue of built-in operators is complete (every type of the crate that implements
+//! `LinearOperator` has an entry, read from the sources) and every entry passes the full operator
+//! check: at the small sizes in every precision, and at random sizes and seeds (proptest).
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use num_complex::Complex;
+use operators::catalogue::{builtin, builtin_complex, CatalogueSizes, Entry};
+use operators::testing::{try_check_operator, CheckOptions};
+use operators::Scalar;
+use proptest::prelude::*;
+
+/// Type names `X` of every `impl .. LinearOperator<..> for X` in the crate's sources, except the
+/// smart-pointer forwarding (`$ptr`) and the proptest stand-in matrix of the test kit.
+fn operator_types_in_sources() -> BTreeSet<String> {
+    fn walk(dir: &Path, found: &mut BTreeSet<String>) {
+        for entry in std::fs::read_dir(dir).expect("read the sources") {
+            let path = entry.expect("directory entry").path();
+            if path.is_dir() {
+                walk(&path, found);
+            } else if path.extension().is_some_and(|e| e == "rs")
+                && !path.ends_with("testing/strategies.rs")
+            {
+                let text = std::fs::read_to_string(&path).expect("read a source file");
+                // Every `impl` header (up to its brace), whitespace folded.
+                for chunk in text.split("impl").skip(1) {
+                    let header: String = chunk
+                        .split('{')
+                        .next()
+                        .unwrap_or("")
+                        .split_whitespace()
+                        .collect::<Vec<_>>()
+                        .join(" ");
+                    let Some(trait_at) = header.find("LinearOperator<") else {
+                        continue;
+                    };
+                    let Some(for_at) = header[trait_at..].find(" for ") else {
+                        continue;
+                    };
+                    let ty: String = header[trait_at + for_at + 5..]
+                        .chars()
+                        .take_while(|c| c.is_alphanumeric() || *c == '_')
+                        .collect();
+                    if !ty.is_empty() {
+                        found.insert(ty);
+                    }
+                }
+            }
+        }
+    }
+    let mut found = BTreeSet::new();
+    walk(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"), &mut found);
+    found
+}
+
+#[test]
+fn every_operator_type_has_a_catalogue_entry() {
+    let sizes = CatalogueSizes::small();
+    let kinds: BTreeSet<String> = builtin::<f64>(&sizes, 1)
+        .iter()
+        .map(|e| e.kind.to_string())
+        .chain(builtin_complex::<f64>(&sizes).iter().map(|e| e.kind.to_string()))
+        .collect();
+    let types = operator_types_in_sources();
+    // The scan must see the crate's operators (a broken scan must not pass vacuously).
+    for known in ["Compose", "Fft", "LensletArray", "CodedAperture", "PerTimeBin"] {
+        assert!(types.contains(known), "the source scan missed {known}: {types:?}");
+    }
+    let missing: Vec<&String> = types.iter().filter(|t| !kinds.contains(*t)).collect();
+    assert!(
+        missing.is_empty(),
+        "operators without a catalogue entry (add one line to operators/src/catalogue.rs): {missing:?}"
+    );
+    let stale: Vec<&String> = kinds.iter().filter(|k| !types.contains(*k)).collect();
+    assert!(stale.is_empty(), "catalogue kinds that are no operator type: {stale:?}");
+}
+
+fn check_all<T: Scalar>(entries: Vec<Entry<T>>, options: &CheckOptions) -> Result<usize, String> {
+    let mut n = 0;
+    for e in entries {
+        let op = e
+            .operator
+            .map_err(|err| format!("{} refused its sizes: {err}", e.label))?;
+        try_check_operator(&*op, options).map_err(|f| format!("{}: {f}", e.label))?;
+        n += 1;
+    }
+    Ok(n)
+}
+
+#[test]
+fn every_entry_passes_the_operator_check_in_every_precision() {
+    let sizes = CatalogueSizes::small();
+    let options = CheckOptions {
+        dense_limit: 1 << 14,
+        ..CheckOptions::default()
+    };
+    let real = check_all(builtin::<f32>(&sizes, 7), &options).unwrap()
+        + check_all(builtin::<f64>(&sizes, 7), &options).unwrap();
+    let complex = check_all(builtin::<Complex<f32>>(&sizes, 7), &options).unwrap()
+        + check_all(builtin::<Complex<f64>>(&sizes, 7), &options).unwrap()
+        + check_all(builtin_complex::<f32>(&sizes), &options).unwrap()
+        + check_all(builtin_complex::<f64>(&sizes), &options).unwrap();
+    // 47 entries in each of the four precisions, and the 4 FFTs in two.
+    assert_eq!((real, complex), (94, 102));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(6))]
+
+    /// Every entry at random sizes (multiples of 8, so that the three-level wavelets build) and
+    /// random parameters (kernels, codes, diagonals from the seed).
+    #[test]
+    fn every_entry_passes_at_random_sizes_and_seeds(ny in 1usize..=4, nx in 1usize..=4,
+                                                     bins in 1usize..=3, seed in any::<u64>()) {
+        let sizes = CatalogueSizes { image: [8 * ny, 8 * nx], bins: 8 * bins };
+        let options = CheckOptions { trials: 2, dense_limit: 1 << 12, ..CheckOptions::default() };
+        check_all(builtin::<f64>(&sizes, seed), &options).map_err(TestCaseError::fail)?;
+        check_all(builtin_complex::<f32>(&sizes), &options).map_err(TestCaseError::fail)?;
+    }
+}

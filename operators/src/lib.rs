@@ -46,5 +46,7 @@ pub mod transforms;
 pub use error::{OperatorError, ParameterError};
 pub use num_complex::Complex;
 pub use operator::{LinearOperator, SharedOperator};
-pub use scalar::{axpy, inner_c64, norm_f64, RealScalar, Scalar};
+pub use scalar::{
+    axpy, distance_f64, inner_c64, norm_f64, norm_sq_f64, real_inner_f64, RealScalar, Scalar,
+};
 pub use shape::Shape;

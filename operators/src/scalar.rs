@@ -248,11 +248,13 @@ macro_rules! real_scalar {
 real_scalar!(f32, "f32", "c32", 1e-5);
 real_scalar!(f64, "f64", "c64", 1e-12);
 
-/// Fills `out` with `alpha * x + out` (the BLAS `axpy`).
+/// `out += alpha x` for a real `alpha` (the BLAS `axpy`), one multiply-add per element
+/// ([`Scalar::scale_add`]): the one `axpy` of the workspace.
 #[inline]
-pub fn axpy<T: Scalar>(out: &mut [T], alpha: T, x: &[T]) {
+pub fn axpy<T: Scalar>(out: &mut [T], alpha: f64, x: &[T]) {
+    let a = T::Real::from_f64_lossy(alpha);
     for (o, &v) in out.iter_mut().zip(x) {
-        *o += alpha * v;
+        *o = v.scale_add(a, *o);
     }
 }
 
@@ -264,7 +266,34 @@ pub fn inner_c64<T: Scalar>(u: &[T], v: &[T]) -> Complex<f64> {
         .sum()
 }
 
+/// `Re <u, v>`, accumulated in double precision (the real inner product of the solvers).
+pub fn real_inner_f64<T: Scalar>(u: &[T], v: &[T]) -> f64 {
+    if T::IS_COMPLEX {
+        inner_c64(u, v).re
+    } else {
+        u.iter()
+            .zip(v)
+            .map(|(&a, &b)| a.re().to_f64_lossy() * b.re().to_f64_lossy())
+            .sum()
+    }
+}
+
+/// `||u||_2^2`, each term squared and accumulated in double precision ([`Scalar::abs_sqr_f64`]:
+/// no underflow or overflow for any f32 value).
+pub fn norm_sq_f64<T: Scalar>(u: &[T]) -> f64 {
+    u.iter().map(|&a| a.abs_sqr_f64()).sum()
+}
+
 /// Euclidean norm `||u||_2`, accumulated in double precision.
 pub fn norm_f64<T: Scalar>(u: &[T]) -> f64 {
-    u.iter().map(|&a| a.to_c64().norm_sqr()).sum::<f64>().sqrt()
+    norm_sq_f64(u).sqrt()
+}
+
+/// `||u - v||_2`, accumulated in double precision.
+pub fn distance_f64<T: Scalar>(u: &[T], v: &[T]) -> f64 {
+    u.iter()
+        .zip(v)
+        .map(|(&a, &b)| (a - b).abs_sqr_f64())
+        .sum::<f64>()
+        .sqrt()
 }

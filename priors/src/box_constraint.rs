@@ -44,16 +44,12 @@ impl BoxConstraint {
 }
 
 impl<T: Scalar> Prox<T> for BoxConstraint {
-    fn value(&self, x: &[T]) -> f64 {
+    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
         let inside = x.iter().all(|v| {
             let r = v.re().to_f64_lossy();
             v.im().is_zero() && r >= self.lo && r <= self.hi
         });
-        if inside {
-            0.0
-        } else {
-            f64::INFINITY
-        }
+        Ok(if inside { 0.0 } else { f64::INFINITY })
     }
     fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         check_step("tau", tau.to_f64_lossy())?;

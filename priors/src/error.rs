@@ -1,18 +1,13 @@
 //! Errors of the priors layer.
 
+use operators::ParameterError;
+
 /// What went wrong in a proximal or denoising call; every variant says which value was wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PriorError {
     /// A parameter (step, weight, radius, bound, noise level) is outside its valid range.
-    #[error("invalid parameter {name} = {value}: {reason}")]
-    InvalidParameter {
-        /// The parameter's name.
-        name: &'static str,
-        /// Its value, as text.
-        value: String,
-        /// Why it is invalid.
-        reason: String,
-    },
+    #[error(transparent)]
+    InvalidParameter(#[from] ParameterError),
     /// The input or output length does not match the prior's shape.
     #[error("length mismatch in {context}: {got} versus {expected}")]
     LengthMismatch {
@@ -31,42 +26,39 @@ pub enum PriorError {
         /// The flat index of the first non-finite value.
         index: usize,
     },
+    /// The function has no value to report (a plug-and-play denoiser stands in for a prox that
+    /// belongs to no known objective); solvers record NaN for it.
+    #[error("{0} has no objective value")]
+    NoObjective(&'static str),
 }
 
 impl PriorError {
     /// Shorthand for [`PriorError::InvalidParameter`].
     pub fn invalid(name: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
-        PriorError::InvalidParameter {
-            name,
-            value: value.to_string(),
-            reason: reason.into(),
-        }
+        ParameterError::new(name, value, reason).into()
     }
 }
 
 /// Checks a step size `tau`: finite and positive.
 pub(crate) fn check_step(name: &'static str, tau: f64) -> Result<(), PriorError> {
-    if tau.is_finite() && tau > 0.0 {
-        Ok(())
-    } else {
-        Err(PriorError::invalid(
-            name,
-            tau,
-            "must be positive and finite",
-        ))
-    }
+    ParameterError::positive(name, tau)?;
+    Ok(())
 }
 
 /// Checks a non-negative finite weight.
 pub(crate) fn check_weight(name: &'static str, w: f64) -> Result<(), PriorError> {
-    if w.is_finite() && w >= 0.0 {
-        Ok(())
-    } else {
-        Err(PriorError::invalid(
-            name,
-            w,
-            "must be non-negative and finite",
-        ))
+    ParameterError::non_negative(name, w)?;
+    Ok(())
+}
+
+/// `Err(NonFinite)` naming `context` when `x` holds a NaN or an infinity.
+pub(crate) fn check_finite<T: operators::Scalar>(
+    context: &'static str,
+    x: &[T],
+) -> Result<(), PriorError> {
+    match x.iter().position(|v| !v.is_finite_value()) {
+        Some(index) => Err(PriorError::NonFinite { context, index }),
+        None => Ok(()),
     }
 }
 

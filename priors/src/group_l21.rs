@@ -64,10 +64,8 @@ impl GroupL21 {
 }
 
 impl<T: Scalar> Prox<T> for GroupL21 {
-    fn value(&self, x: &[T]) -> f64 {
-        let Ok(g) = self.groups(x.len()) else {
-            return f64::NAN;
-        };
+    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+        let g = self.groups(x.len())?;
         let total: f64 = (0..g)
             .map(|p| {
                 (0..self.components)
@@ -76,7 +74,7 @@ impl<T: Scalar> Prox<T> for GroupL21 {
                     .sqrt()
             })
             .sum();
-        self.lambda * total
+        Ok(self.lambda * total)
     }
     fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         check_step("tau", tau.to_f64_lossy())?;

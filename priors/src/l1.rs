@@ -36,8 +36,8 @@ pub fn soft_threshold<T: Scalar>(x: T, t: T::Real) -> T {
 }
 
 impl<T: Scalar> Prox<T> for L1Norm {
-    fn value(&self, x: &[T]) -> f64 {
-        self.lambda * x.iter().map(|v| v.modulus().to_f64_lossy()).sum::<f64>()
+    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+        Ok(self.lambda * x.iter().map(|v| v.modulus().to_f64_lossy()).sum::<f64>())
     }
     fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         check_step("tau", tau.to_f64_lossy())?;

@@ -25,14 +25,16 @@ impl L2Ball {
 }
 
 impl<T: Scalar> Prox<T> for L2Ball {
-    fn value(&self, x: &[T]) -> f64 {
+    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
         // Rounding slack of the projection (a projected point is inside): 16 sqrt(n) ulps.
         let slack = 16.0 * (x.len().max(1) as f64).sqrt() * T::Real::EPS.to_f64_lossy();
-        if norm_f64(x) <= self.radius * (1.0 + slack) + f64::MIN_POSITIVE {
-            0.0
-        } else {
-            f64::INFINITY
-        }
+        Ok(
+            if norm_f64(x) <= self.radius * (1.0 + slack) + f64::MIN_POSITIVE {
+                0.0
+            } else {
+                f64::INFINITY
+            },
+        )
     }
     fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         check_step("tau", tau.to_f64_lossy())?;

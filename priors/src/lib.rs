@@ -1,8 +1,11 @@
 //! # clip priors
 //!
-//! The regularisers of CLIP reconstructions, as proximal operators ([`Prox`], for FISTA, ADMM and
-//! PDHG) and as denoisers ([`Denoiser`], for RED and plug-and-play): the simple priors with
-//! closed-form proxes, [`TotalVariation`], [`WaveletShrinkage`] and [`Bm3d`] (a denoiser only).
+//! The functions that CLIP reconstructions minimise: regularisers as proximal operators ([`Prox`],
+//! for FISTA, ADMM and PDHG) and as denoisers ([`Denoiser`], for RED and plug-and-play): the simple
+//! priors with closed-form proxes, [`TotalVariation`], [`WaveletL1`] and [`WaveletShrinkage`],
+//! [`Bm3d`] (a denoiser only); and the data terms: [`LeastSquares`] (a [`Smooth`] function, for
+//! FISTA and RED), [`L2Data`] and [`L1Data`] (proxes, for splitting the data fit off the forward
+//! model), with [`SeparableSum`] to stack functions over a stacked vector.
 //! Every [`Prox`] gives `f(x)`, `prox_{tau f}` and `prox_{sigma f*}` (closed forms, tied by Moreau's identity
 //! `x = prox_{tau f}(x) + tau prox_{f*/tau}(x / tau)`); a step `tau <= 0` is an error, never a NaN.
 //!
@@ -23,10 +26,16 @@ mod denoiser;
 mod error;
 mod group_l21;
 mod l1;
+mod l1_data;
 mod l2_ball;
+mod l2_data;
+mod least_squares;
 mod prox;
+mod separable_sum;
+mod smooth;
 mod squared_l2;
 mod total_variation;
+mod wavelet_l1;
 mod wavelet_shrinkage;
 
 pub use bm3d::{
@@ -37,9 +46,15 @@ pub use denoiser::{Denoiser, ProxDenoiser};
 pub use error::PriorError;
 pub use group_l21::GroupL21;
 pub use l1::{soft_threshold, L1Norm};
+pub use l1_data::L1Data;
 pub use l2_ball::L2Ball;
+pub use l2_data::L2Data;
+pub use least_squares::LeastSquares;
 pub use operators;
 pub use prox::Prox;
+pub use separable_sum::SeparableSum;
+pub use smooth::Smooth;
 pub use squared_l2::SquaredL2;
 pub use total_variation::{TotalVariation, TvInfo, TvNorm, TvParams, TvSolver};
-pub use wavelet_shrinkage::{ThresholdKind, WaveletShrinkage};
+pub use wavelet_l1::{ApproximationBand, ThresholdKind, WaveletL1};
+pub use wavelet_shrinkage::WaveletShrinkage;

@@ -19,7 +19,11 @@ use crate::PriorError;
 /// norm of the real and imaginary parts together.
 pub trait Prox<T: Scalar>: Send + Sync + Debug {
     /// `f(x)`; `f64::INFINITY` outside the domain of an indicator.
-    fn value(&self, x: &[T]) -> f64;
+    ///
+    /// # Errors
+    /// When `f` is not defined at `x` (a length that does not fit the prior's shape, complex input
+    /// to a prior of real images), or [`PriorError::NoObjective`] for a stand-in without one.
+    fn value(&self, x: &[T]) -> Result<f64, PriorError>;
 
     /// `out = prox_{tau f}(x)`.
     ///
@@ -49,7 +53,7 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
 macro_rules! forward_prox {
     ($($ptr:ty),*) => {$(
         impl<T: Scalar, P: Prox<T> + ?Sized> Prox<T> for $ptr {
-            fn value(&self, x: &[T]) -> f64 {
+            fn value(&self, x: &[T]) -> Result<f64, PriorError> {
                 (**self).value(x)
             }
             fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {

@@ -29,8 +29,8 @@ impl SquaredL2 {
 }
 
 impl<T: Scalar> Prox<T> for SquaredL2 {
-    fn value(&self, x: &[T]) -> f64 {
-        0.5 * self.lambda * x.iter().map(|v| v.abs_sqr_f64()).sum::<f64>()
+    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+        Ok(0.5 * self.lambda * x.iter().map(|v| v.abs_sqr_f64()).sum::<f64>())
     }
     fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         check_step("tau", tau.to_f64_lossy())?;

@@ -1,7 +1,8 @@
 //! [`TotalVariation`]: the ROF prior `lambda TV(u)` on 2-D images and 3-D `(x, y, t)` cubes, with
-//! its proximal operator by Chambolle's projection or by FGP (Beck-Teboulle).
+//! its proximal operator by Chambolle's projection or by FGP (Beck-Teboulle), in f32 or f64.
 
-use operators::{RealScalar, Scalar, Shape};
+use operators::transforms::{Boundary, Gradient};
+use operators::{LinearOperator, RealScalar, Scalar, Shape};
 use rayon::prelude::*;
 
 use crate::error::{check_lengths, check_step, check_weight};
@@ -46,11 +47,31 @@ pub struct TvParams {
 }
 
 impl Default for TvParams {
-    /// scikit-image's defaults: Chambolle, `eps = 2e-4`, at most 200 iterations.
+    /// scikit-image's defaults: Chambolle, `eps = 2e-4`, at most 200 iterations (a denoiser's
+    /// stop: about 5 % above the ROF minimum on typical images; see
+    /// [`TvParams::duality_gap`] for a prox inside a solver).
     fn default() -> Self {
         TvParams {
             solver: TvSolver::Chambolle { eps: 2e-4 },
             max_iter: 200,
+        }
+    }
+}
+
+impl TvParams {
+    /// Relative duality gap of the prox that [`TotalVariation::new`] sets: the ROF objective within
+    /// 0.01 % of its minimum.
+    pub const PROX_GAP_TOL: f64 = 1e-4;
+    /// Iteration cap of that prox.
+    pub const PROX_MAX_ITER: usize = 2000;
+
+    /// FGP stopped by its duality gap: `P(u) - D(p) <= gap_tol P(u)`, so the objective is within
+    /// `gap_tol` of the ROF minimum whatever the image (a stop on the change of the energy, as
+    /// scikit-image's, can halt several percent above it). What a prox inside a solver needs.
+    pub fn duality_gap(gap_tol: f64, max_iter: usize) -> Self {
+        TvParams {
+            solver: TvSolver::Fgp { gap_tol },
+            max_iter,
         }
     }
 }
@@ -68,17 +89,21 @@ pub struct TvInfo {
     pub converged: bool,
 }
 
-/// `f(u) = lambda TV(u) = lambda sum_p |D u|_p` on arrays of `shape` (any rank; 2-D images and
-/// `(x, y, t)` cubes), with forward differences `(D_a u)[i] = u[i + e_a] - u[i]` and zero on the
-/// last index of each axis (Neumann boundary, scikit-image's discretisation).
+/// `f(u) = lambda TV(u) = lambda sum_p |D u|_p` on arrays of `shape` (any rank up to 4; 2-D images
+/// and `(x, y, t)` cubes), where `D` is the [`Gradient`] with Neumann boundaries: forward
+/// differences `(D_a u)[i] = u[i + e_a] - u[i]`, zero on the last index of each axis
+/// (scikit-image's discretisation).
 ///
 /// The prox `prox_{tau f}(x) = argmin_u tau lambda TV(u) + 1/2 ||u - x||^2` is the ROF denoiser
 /// with weight `w = tau lambda`, computed through the dual `u = x + D^T p`, `|p|_p <= w`
-/// (Chambolle or FGP, see [`TvSolver`]). scikit-image's `denoise_tv_chambolle(image, weight)`
-/// solves the same problem with `w = weight`.
+/// (Chambolle or FGP, see [`TvSolver`]), in the precision of the data (f32 or f64; energies and
+/// gaps accumulate in f64). scikit-image's `denoise_tv_chambolle(image, weight)` solves the same
+/// problem with `w = weight`. FGP and the duality gaps apply [`Gradient`] and its adjoint; the
+/// Chambolle iteration fuses the same two stencils into two passes over the image.
 #[derive(Debug, Clone)]
 pub struct TotalVariation {
     shape: Shape,
+    gradient: Gradient,
     lambda: f64,
     norm: TvNorm,
     params: TvParams,
@@ -95,24 +120,28 @@ impl TotalVariation {
         if shape.ndim() > 4 {
             return Err(PriorError::invalid("shape", &shape, "at most 4 axes"));
         }
+        let gradient = Gradient::new(shape.clone(), Boundary::Neumann)
+            .map_err(|e| PriorError::invalid("shape", &shape, e.to_string()))?;
         Ok(TotalVariation {
             shape,
+            gradient,
             lambda,
             norm,
-            params: TvParams::default(),
+            params: TvParams::duality_gap(TvParams::PROX_GAP_TOL, TvParams::PROX_MAX_ITER),
         })
     }
 
-    /// The same prior with other solver settings for [`Prox::prox`].
+    /// The same prior with other solver settings for [`Prox::prox`] (by default
+    /// [`TvParams::duality_gap`] with [`TvParams::PROX_GAP_TOL`]).
     pub fn with_params(mut self, params: TvParams) -> Self {
         self.params = params;
         self
     }
 
     /// `sum_p |D u|_p` (without `lambda`).
-    pub fn tv(&self, u: &[f64]) -> f64 {
-        let mut g = vec![0.0; self.shape.ndim() * u.len()];
-        self.gradient(&mut g, u);
+    pub fn tv<R: RealScalar>(&self, u: &[R]) -> f64 {
+        let mut g = vec![R::zero(); self.shape.ndim() * u.len()];
+        self.gradient.apply(&mut g, u, &mut []);
         self.pointwise_norms(&g).iter().sum()
     }
 
@@ -121,10 +150,10 @@ impl TotalVariation {
     ///
     /// # Errors
     /// A negative or non-finite weight, a non-finite input, mismatched lengths or bad settings.
-    pub fn solve(
+    pub fn solve<R: RealScalar>(
         &self,
-        out: &mut [f64],
-        f: &[f64],
+        out: &mut [R],
+        f: &[R],
         weight: f64,
         params: &TvParams,
     ) -> Result<TvInfo, PriorError> {
@@ -135,7 +164,7 @@ impl TotalVariation {
             Some(self.shape.len()),
         )?;
         check_weight("weight", weight)?;
-        if let Some(v) = f.iter().find(|v| !v.is_finite()) {
+        if let Some(v) = f.iter().find(|v| !v.is_finite_value()) {
             return Err(PriorError::invalid("input", v, "must be finite"));
         }
         if weight == 0.0 {
@@ -171,87 +200,69 @@ impl TotalVariation {
         self.shape.ndim()
     }
 
-    /// `g[a * N + i] = (D_a u)[i]`.
-    fn gradient(&self, g: &mut [f64], u: &[f64]) {
-        let n = u.len();
-        for (a, ga) in g.chunks_mut(n).enumerate() {
-            let (_, len, inner) = self.shape.split_at_axis(a);
-            let block = len * inner;
-            ga.par_chunks_mut(block)
-                .zip(u.par_chunks(block))
-                .for_each(|(gb, ub)| {
-                    let split = (len - 1) * inner;
-                    for ((o, &next), &cur) in gb[..split].iter_mut().zip(&ub[inner..]).zip(ub) {
-                        *o = next - cur;
-                    }
-                    gb[split..].fill(0.0);
-                });
-        }
-    }
-
-    /// `out = f + D^T p` (with `p[a]` zero on the last index of axis `a`).
-    fn primal_from_dual(&self, out: &mut [f64], f: &[f64], p: &[f64]) {
-        let n = f.len();
-        out.copy_from_slice(f);
-        for (a, pa) in p.chunks(n).enumerate() {
-            let (_, len, inner) = self.shape.split_at_axis(a);
-            let block = len * inner;
-            out.par_chunks_mut(block)
-                .zip(pa.par_chunks(block))
-                .for_each(|(ob, pb)| {
-                    // (D^T q)[i] = q[i - e_a] [i >= e_a] - q[i] [i < last]
-                    let split = (len - 1) * inner;
-                    for (o, &q) in ob[..split].iter_mut().zip(&pb[..split]) {
-                        *o -= q;
-                    }
-                    for (o, &q) in ob[inner..].iter_mut().zip(&pb[..split]) {
-                        *o += q;
-                    }
-                });
+    /// `out = f + D^T p`.
+    fn primal_from_dual<R: RealScalar>(&self, out: &mut [R], f: &[R], p: &[R]) {
+        self.gradient.apply_adjoint(out, p, &mut []);
+        for (o, &v) in out.iter_mut().zip(f) {
+            *o += v;
         }
     }
 
     /// `|g|_p` for every pixel.
-    fn pointwise_norms(&self, g: &[f64]) -> Vec<f64> {
+    fn pointwise_norms<R: RealScalar>(&self, g: &[R]) -> Vec<f64> {
         let n = g.len() / self.ndim();
         (0..n)
             .into_par_iter()
             .with_min_len(4096)
             .map(|i| match self.norm {
                 TvNorm::Isotropic => (0..self.ndim())
-                    .map(|a| g[a * n + i].powi(2))
+                    .map(|a| g[a * n + i].to_f64_lossy().powi(2))
                     .sum::<f64>()
                     .sqrt(),
-                TvNorm::Anisotropic => (0..self.ndim()).map(|a| g[a * n + i].abs()).sum(),
+                TvNorm::Anisotropic => (0..self.ndim())
+                    .map(|a| g[a * n + i].to_f64_lossy().abs())
+                    .sum(),
             })
             .collect()
     }
 
     /// Primal objective, dual objective and their gap for `u = f + D^T p`.
-    fn gap(&self, u: &[f64], f: &[f64], g: &mut [f64], weight: f64) -> (f64, f64) {
-        self.gradient(g, u);
+    fn gap<R: RealScalar>(&self, u: &[R], f: &[R], g: &mut [R], weight: f64) -> (f64, f64) {
+        self.gradient.apply(g, u, &mut []);
         let tv: f64 = self.pointwise_norms(g).iter().sum();
-        let fit: f64 = u.iter().zip(f).map(|(a, b)| (a - b).powi(2)).sum();
+        let fit: f64 = u
+            .iter()
+            .zip(f)
+            .map(|(&a, &b)| (a.to_f64_lossy() - b.to_f64_lossy()).powi(2))
+            .sum();
         let primal = 0.5 * fit + weight * tv;
-        let (ff, uu): (f64, f64) = (f.iter().map(|v| v * v).sum(), u.iter().map(|v| v * v).sum());
+        let sq = |x: &[R]| x.iter().map(|v| v.to_f64_lossy().powi(2)).sum::<f64>();
+        let (ff, uu) = (sq(f), sq(u));
         let dual = 0.5 * (ff - uu);
         (primal, (primal - dual).max(0.0))
     }
 
-    fn chambolle(&self, out: &mut [f64], f: &[f64], w: f64, eps: f64, max_iter: usize) -> TvInfo {
+    fn chambolle<R: RealScalar>(
+        &self,
+        out: &mut [R],
+        f: &[R],
+        w: f64,
+        eps: f64,
+        max_iter: usize,
+    ) -> TvInfo {
         match self.ndim() {
-            1 => self.chambolle_nd::<1>(out, f, w, eps, max_iter),
-            2 => self.chambolle_nd::<2>(out, f, w, eps, max_iter),
-            3 => self.chambolle_nd::<3>(out, f, w, eps, max_iter),
-            _ => self.chambolle_nd::<4>(out, f, w, eps, max_iter),
+            1 => self.chambolle_nd::<R, 1>(out, f, w, eps, max_iter),
+            2 => self.chambolle_nd::<R, 2>(out, f, w, eps, max_iter),
+            3 => self.chambolle_nd::<R, 3>(out, f, w, eps, max_iter),
+            _ => self.chambolle_nd::<R, 4>(out, f, w, eps, max_iter),
         }
     }
 
     /// [`Self::chambolle`] for `ND` axes (compile-time, so the per-pixel loops unroll).
-    fn chambolle_nd<const ND: usize>(
+    fn chambolle_nd<R: RealScalar, const ND: usize>(
         &self,
-        out: &mut [f64],
-        f: &[f64],
+        out: &mut [R],
+        f: &[R],
         w: f64,
         eps: f64,
         max_iter: usize,
@@ -263,11 +274,12 @@ impl TotalVariation {
         let strides: [usize; ND] = std::array::from_fn(|a| all_strides[a]);
         let row = dims[nd - 1];
         let tau = 1.0 / (2.0 * nd as f64);
+        let tau_r = R::from_f64_lossy(tau);
         // The dual, row-blocked: the block of image row r (rows along the last axis) holds its
         // nd components one after the other, component a of pixel j at p[(r nd + a) row + j].
         // Component a is zero on the last index of axis a (it starts at zero and its gradient is
         // zero there), so reads across a block edge see zeros.
-        let mut p = vec![0.0; nd * n];
+        let mut p = vec![R::zero(); nd * n];
         // Rows between neighbours along each axis but the last.
         let row_step: [usize; ND] = std::array::from_fn(|a| strides[a] / row);
         let (mut e_init, mut e_prev) = (0.0, 0.0);
@@ -305,7 +317,10 @@ impl TotalVariation {
                     }
                     ob.iter()
                         .zip(fb)
-                        .map(|(u, f)| (u - f) * (u - f))
+                        .map(|(&u, &f)| {
+                            let d = (u - f).to_f64_lossy();
+                            d * d
+                        })
                         .sum::<f64>()
                 })
                 .sum();
@@ -322,7 +337,7 @@ impl TotalVariation {
                     let here = &u[start..start + row];
                     // The neighbour row along each axis but the last; the row itself where the
                     // row sits on that axis' last index (so its difference is zero).
-                    let next: [&[f64]; ND] = std::array::from_fn(|a| {
+                    let next: [&[R]; ND] = std::array::from_fn(|a| {
                         if a + 1 < nd && (start / strides[a]) % dims[a] + 1 < dims[a] {
                             &u[start + strides[a]..start + strides[a] + row]
                         } else {
@@ -333,30 +348,37 @@ impl TotalVariation {
                     let pb = &mut pb[..nd * row];
                     for j in 0..row {
                         let uc = here[j];
-                        let g: [f64; ND] = std::array::from_fn(|a| {
+                        let g: [R; ND] = std::array::from_fn(|a| {
                             if a + 1 < nd {
                                 next[a][j] - uc
                             } else if j + 1 < row {
                                 here[j + 1] - uc
                             } else {
-                                0.0
+                                R::zero()
                             }
                         });
+                        // Norms and denominators in f64 (no underflow of |g|^2 in f32), the
+                        // update in the data's precision.
                         match norm {
                             TvNorm::Isotropic => {
-                                let m = g.iter().map(|v| v * v).sum::<f64>().sqrt();
-                                let inv = 1.0 / (1.0 + tau_w * m);
+                                let m = g
+                                    .iter()
+                                    .map(|v| v.to_f64_lossy().powi(2))
+                                    .sum::<f64>()
+                                    .sqrt();
+                                let inv = R::from_f64_lossy(1.0 / (1.0 + tau_w * m));
                                 for (a, &ga) in g.iter().enumerate() {
                                     let pv = &mut pb[a * row + j];
-                                    *pv = (*pv - tau * ga) * inv;
+                                    *pv = (*pv - tau_r * ga) * inv;
                                 }
                                 acc += m;
                             }
                             TvNorm::Anisotropic => {
                                 for (a, &ga) in g.iter().enumerate() {
                                     let pv = &mut pb[a * row + j];
-                                    *pv = (*pv - tau * ga) / (1.0 + tau_w * ga.abs());
-                                    acc += ga.abs();
+                                    let abs = ga.to_f64_lossy().abs();
+                                    *pv = (*pv - tau_r * ga) / R::from_f64_lossy(1.0 + tau_w * abs);
+                                    acc += abs;
                                 }
                             }
                         }
@@ -379,7 +401,7 @@ impl TotalVariation {
         // `out` is the u the last iteration started from (scikit-image's result): u = f + D^T p
         // for the feasible p of the iteration before, so the dual value 1/2 (||f||^2 - ||u||^2)
         // and the gap are valid at it.
-        let mut g = vec![0.0; nd * n];
+        let mut g = vec![R::zero(); nd * n];
         let (objective, duality_gap) = self.gap(out, f, &mut g, w);
         TvInfo {
             iterations,
@@ -390,17 +412,23 @@ impl TotalVariation {
     }
 
     /// Projection onto `|p|_p <= w`.
-    fn project(&self, p: &mut [f64], w: f64) {
+    fn project<R: RealScalar>(&self, p: &mut [R], w: f64) {
         let nd = self.ndim();
         let n = p.len() / nd;
         match self.norm {
-            TvNorm::Anisotropic => p.par_iter_mut().for_each(|v| *v = v.clamp(-w, w)),
+            TvNorm::Anisotropic => {
+                let (lo, hi) = (R::from_f64_lossy(-w), R::from_f64_lossy(w));
+                p.par_iter_mut().for_each(|v| *v = v.max(lo).min(hi));
+            }
             TvNorm::Isotropic => {
                 let scale: Vec<f64> = (0..n)
                     .into_par_iter()
                     .with_min_len(4096)
                     .map(|i| {
-                        let m = (0..nd).map(|a| p[a * n + i].powi(2)).sum::<f64>().sqrt();
+                        let m = (0..nd)
+                            .map(|a| p[a * n + i].to_f64_lossy().powi(2))
+                            .sum::<f64>()
+                            .sqrt();
                         if m > w {
                             w / m
                         } else {
@@ -412,20 +440,27 @@ impl TotalVariation {
                     pa.par_iter_mut()
                         .zip(scale.par_iter())
                         .with_min_len(4096)
-                        .for_each(|(v, &s)| *v *= s);
+                        .for_each(|(v, &s)| *v = *v * R::from_f64_lossy(s));
                 }
             }
         }
     }
 
-    fn fgp(&self, out: &mut [f64], f: &[f64], w: f64, gap_tol: f64, max_iter: usize) -> TvInfo {
+    fn fgp<R: RealScalar>(
+        &self,
+        out: &mut [R],
+        f: &[R],
+        w: f64,
+        gap_tol: f64,
+        max_iter: usize,
+    ) -> TvInfo {
         let n = f.len();
         let nd = self.ndim();
-        let step = 1.0 / (4.0 * nd as f64);
-        let mut p = vec![0.0; nd * n];
-        let mut p_prev = vec![0.0; nd * n];
-        let mut r = vec![0.0; nd * n];
-        let mut g = vec![0.0; nd * n];
+        let step = R::from_f64_lossy(1.0 / (4.0 * nd as f64));
+        let mut p = vec![R::zero(); nd * n];
+        let mut p_prev = vec![R::zero(); nd * n];
+        let mut r = vec![R::zero(); nd * n];
+        let mut g = vec![R::zero(); nd * n];
         let mut t = 1.0f64;
         let mut iterations = 0;
         let mut converged = false;
@@ -433,7 +468,7 @@ impl TotalVariation {
         for i in 0..max_iter {
             // p = P(r - step D (f + D^T r)): projected gradient step on 1/2 ||f + D^T p||^2.
             self.primal_from_dual(out, f, &r);
-            self.gradient(&mut g, out);
+            self.gradient.apply(&mut g, out, &mut []);
             std::mem::swap(&mut p, &mut p_prev);
             p.par_iter_mut()
                 .zip(r.par_iter().zip(g.par_iter()))
@@ -441,7 +476,7 @@ impl TotalVariation {
                 .for_each(|(pv, (&rv, &gv))| *pv = rv - step * gv);
             self.project(&mut p, w);
             let t_next = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
-            let mom = (t - 1.0) / t_next;
+            let mom = R::from_f64_lossy((t - 1.0) / t_next);
             r.par_iter_mut()
                 .zip(p.par_iter().zip(p_prev.par_iter()))
                 .with_min_len(4096)
@@ -472,16 +507,19 @@ impl TotalVariation {
 }
 
 impl<T: Scalar> Prox<T> for TotalVariation {
-    fn value(&self, x: &[T]) -> f64 {
-        let re: Vec<f64> = x.iter().map(|v| v.re().to_f64_lossy()).collect();
-        if x.iter().any(|v| v.im().to_f64_lossy() != 0.0) {
-            return f64::NAN;
-        }
-        self.lambda * self.tv(&re)
+    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+        let re = real_image(x)?;
+        check_lengths(
+            "TotalVariation::value",
+            re.len(),
+            re.len(),
+            Some(self.shape.len()),
+        )?;
+        Ok(self.lambda * self.tv(&re))
     }
-    /// The ROF denoiser with weight `tau lambda`, computed in f64 with the prior's settings
-    /// ([`TotalVariation::with_params`]). Real data only: complex input with a non-zero imaginary
-    /// part is an error.
+    /// The ROF denoiser with weight `tau lambda`, computed in the data's precision with the
+    /// prior's settings ([`TotalVariation::with_params`]; by default a duality-gap stop). Real
+    /// data only: complex input with a non-zero imaginary part is an error.
     fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         check_step("tau", tau.to_f64_lossy())?;
         check_lengths(
@@ -490,19 +528,24 @@ impl<T: Scalar> Prox<T> for TotalVariation {
             x.len(),
             Some(self.shape.len()),
         )?;
-        if T::IS_COMPLEX && x.iter().any(|v| v.im().to_f64_lossy() != 0.0) {
-            return Err(PriorError::invalid(
-                "input",
-                "complex",
-                "TV acts on real images",
-            ));
-        }
-        let f: Vec<f64> = x.iter().map(|v| v.re().to_f64_lossy()).collect();
-        let mut u = vec![0.0; f.len()];
+        let f = real_image(x)?;
+        let mut u = vec![<T::Real as num_traits::Zero>::zero(); f.len()];
         self.solve(&mut u, &f, tau.to_f64_lossy() * self.lambda, &self.params)?;
         for (o, v) in out.iter_mut().zip(u) {
-            *o = T::from_real(T::Real::from_f64_lossy(v));
+            *o = T::from_real(v);
         }
         Ok(())
     }
+}
+
+/// The real parts of `x`; an error when any imaginary part is non-zero (TV acts on real images).
+fn real_image<T: Scalar>(x: &[T]) -> Result<Vec<T::Real>, PriorError> {
+    if T::IS_COMPLEX && x.iter().any(|v| v.im().to_f64_lossy() != 0.0) {
+        return Err(PriorError::invalid(
+            "input",
+            "complex",
+            "TV acts on real images",
+        ));
+    }
+    Ok(x.iter().map(|v| v.re()).collect())
 }

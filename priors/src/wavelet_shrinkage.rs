@@ -1,20 +1,11 @@
 //! [`WaveletShrinkage`]: thresholding of the detail coefficients of an orthogonal wavelet
 //! transform (VisuShrink and friends), optionally cycle-spun.
 
-use operators::transforms::{Wavelet, WaveletTransform};
+use operators::transforms::Wavelet;
 use operators::{LinearOperator, RealScalar, Scalar, Shape};
 
 use crate::error::{check_lengths, check_step, check_weight};
-use crate::{soft_threshold, Denoiser, PriorError, Prox};
-
-/// Which threshold rule shrinks the detail coefficients.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ThresholdKind {
-    /// `c max(0, 1 - T / |c|)` (PyWavelets `mode='soft'`).
-    Soft,
-    /// `c [|c| > T]` (PyWavelets `mode='hard'`).
-    Hard,
-}
+use crate::{ApproximationBand, Denoiser, PriorError, Prox, ThresholdKind, WaveletL1};
 
 /// Wavelet shrinkage `x -> W^T S_T(W x)`: the orthogonal periodized transform `W` of
 /// `operators::transforms` (PyWavelets' `wavedecn(mode='periodization')` coefficients), the
@@ -23,19 +14,17 @@ pub enum ThresholdKind {
 /// With `cycle_spins = k > 1` the result is averaged over the `k^ndim` circular shifts
 /// `0..k` along every axis (translation-invariant denoising, Coifman and Donoho 1995).
 ///
-/// As a prior it is `f(x) = lambda ||detail(W x)||_1`, whose prox (for orthogonal `W`) is the
-/// soft shrinkage at `tau lambda` (without cycle spinning, which is not a prox). As a
+/// As a prior it is [`WaveletL1`] with the approximation band kept, `f(x) = lambda
+/// ||detail(W x)||_1`, whose prox (for orthogonal `W`) is the soft shrinkage at `tau lambda`
+/// (without cycle spinning, which is not a prox). As a
 /// [`Denoiser`] it uses the VisuShrink threshold `T = sigma sqrt(2 ln N)` (Donoho and Johnstone
 /// 1994; `N` the number of samples).
 #[derive(Debug, Clone)]
 pub struct WaveletShrinkage {
-    transform: WaveletTransform<f64>,
+    l1: WaveletL1<f64>,
     shape: Shape,
     kind: ThresholdKind,
-    lambda: f64,
     cycle_spins: usize,
-    /// Approximation block size along each axis.
-    approx: Vec<usize>,
 }
 
 impl WaveletShrinkage {
@@ -48,18 +37,13 @@ impl WaveletShrinkage {
         kind: ThresholdKind,
         lambda: f64,
     ) -> Result<Self, PriorError> {
-        check_weight("lambda", lambda)?;
         let shape = shape.into();
-        let transform = WaveletTransform::new(shape.clone(), wavelet, levels)
-            .map_err(|e| PriorError::invalid("wavelet", &shape, e.to_string()))?;
-        let approx = shape.dims().iter().map(|&d| d >> levels).collect();
+        let l1 = WaveletL1::new(shape.clone(), wavelet, levels, lambda, ApproximationBand::Kept)?;
         Ok(WaveletShrinkage {
-            transform,
+            l1,
             shape,
             kind,
-            lambda,
             cycle_spins: 1,
-            approx,
         })
     }
 
@@ -77,18 +61,6 @@ impl WaveletShrinkage {
         sigma * (2.0 * (self.shape.len() as f64).ln()).sqrt()
     }
 
-    /// Whether flat coefficient index `i` lies in the approximation block.
-    fn is_approx(&self, mut i: usize) -> bool {
-        let dims = self.shape.dims();
-        for a in (0..dims.len()).rev() {
-            if i % dims[a] >= self.approx[a] {
-                return false;
-            }
-            i /= dims[a];
-        }
-        true
-    }
-
     /// `out = W^T S_t(W x)` without cycle spinning.
     fn shrink_once(
         &self,
@@ -98,22 +70,10 @@ impl WaveletShrinkage {
         coeffs: &mut [f64],
         scratch: &mut [f64],
     ) {
-        self.transform.apply(coeffs, x, scratch);
-        for (i, c) in coeffs.iter_mut().enumerate() {
-            if !self.is_approx(i) {
-                *c = match self.kind {
-                    ThresholdKind::Soft => soft_threshold(*c, t),
-                    ThresholdKind::Hard => {
-                        if c.abs() > t {
-                            *c
-                        } else {
-                            0.0
-                        }
-                    }
-                };
-            }
-        }
-        self.transform.apply_adjoint(out, coeffs, scratch);
+        let transform = self.l1.transform();
+        transform.apply(coeffs, x, scratch);
+        self.l1.threshold(coeffs, t, self.kind);
+        transform.apply_adjoint(out, coeffs, scratch);
     }
 
     /// `out = shrinkage of x` at threshold `t >= 0` (cycle-spun when configured).
@@ -133,7 +93,7 @@ impl WaveletShrinkage {
         }
         let n = x.len();
         let mut coeffs = vec![0.0; n];
-        let mut scratch = vec![0.0; self.transform.scratch_len()];
+        let mut scratch = vec![0.0; self.l1.transform().scratch_len()];
         let k = self.cycle_spins;
         if k == 1 {
             self.shrink_once(out, x, t, &mut coeffs, &mut scratch);
@@ -183,18 +143,8 @@ fn roll(out: &mut [f64], x: &[f64], dims: &[usize], shift: &[usize], back: bool)
 }
 
 impl<T: Scalar> Prox<T> for WaveletShrinkage {
-    fn value(&self, x: &[T]) -> f64 {
-        let re: Vec<f64> = x.iter().map(|v| v.re().to_f64_lossy()).collect();
-        let mut c = vec![0.0; re.len()];
-        let mut scratch = vec![0.0; self.transform.scratch_len()];
-        self.transform.apply(&mut c, &re, &mut scratch);
-        let l1: f64 = c
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| !self.is_approx(*i))
-            .map(|(_, v)| v.abs())
-            .sum();
-        self.lambda * l1
+    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+        self.l1.value(&real_parts(x)?)
     }
     /// Soft shrinkage at `tau lambda` (the exact prox for orthogonal `W`). Real data only; an
     /// error for hard thresholding or cycle spinning, which are not proximal maps of this `f`.
@@ -207,23 +157,28 @@ impl<T: Scalar> Prox<T> for WaveletShrinkage {
                 "only soft shrinkage without cycle spinning is a prox",
             ));
         }
-        if T::IS_COMPLEX && x.iter().any(|v| v.im().to_f64_lossy() != 0.0) {
-            return Err(PriorError::invalid("input", "complex", "acts on real data"));
-        }
-        let f: Vec<f64> = x.iter().map(|v| v.re().to_f64_lossy()).collect();
-        let mut u = vec![0.0; f.len()];
+        let f = real_parts(x)?;
         check_lengths(
             "WaveletShrinkage::prox",
             out.len(),
             x.len(),
             Some(self.shape.len()),
         )?;
-        self.shrink(&mut u, &f, tau.to_f64_lossy() * self.lambda)?;
+        let mut u = vec![0.0; f.len()];
+        self.shrink(&mut u, &f, tau.to_f64_lossy() * self.l1.lambda())?;
         for (o, v) in out.iter_mut().zip(u) {
             *o = T::from_real(T::Real::from_f64_lossy(v));
         }
         Ok(())
     }
+}
+
+/// The real parts of `x` in f64; an error when any imaginary part is non-zero.
+fn real_parts<T: Scalar>(x: &[T]) -> Result<Vec<f64>, PriorError> {
+    if T::IS_COMPLEX && x.iter().any(|v| v.im().to_f64_lossy() != 0.0) {
+        return Err(PriorError::invalid("input", "complex", "acts on real data"));
+    }
+    Ok(x.iter().map(|v| v.re().to_f64_lossy()).collect())
 }
 
 impl Denoiser<f64> for WaveletShrinkage {

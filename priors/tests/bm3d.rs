@@ -5,13 +5,12 @@
 //! produced `data/bm3d_reference.txt` (the package's PSNRs): regenerate with
 //! `$PY benches/bm3d_reference.py synthetic > priors/tests/data/bm3d_reference.txt`.
 
+use operators::ParameterError;
 use priors::{Bm3d, Bm3dParams, Bm3dStages, Denoiser, PriorError};
 
+/// splitmix64 of `z` (the reference script's hash): one step of the generator started at `z`.
 fn splitmix64(z: u64) -> u64 {
-    let mut z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    operators::random::SplitMix64::new(z).next_u64()
 }
 
 /// The Irwin-Hall normal of the reference script: 12 hashed uniforms minus 6 (bit-identical to
@@ -306,7 +305,7 @@ fn bad_input_gives_typed_errors() {
     for sigma in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
             bm3d.denoise(&mut out, &x, sigma),
-            Err(PriorError::InvalidParameter { name: "sigma", .. })
+            Err(PriorError::InvalidParameter(ParameterError { name: "sigma", .. }))
         ));
     }
     let mut bad = x.clone();

@@ -13,7 +13,7 @@ use proptest::prelude::*;
 struct DefaultConjugate<P>(P);
 
 impl<T: Scalar, P: Prox<T>> Prox<T> for DefaultConjugate<P> {
-    fn value(&self, x: &[T]) -> f64 {
+    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
         self.0.value(x)
     }
     fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
@@ -97,7 +97,7 @@ fn check_prior<T: Scalar>(
         "{p:?}: expansive"
     );
     // Optimality: tau f(z) + ||z - x||^2 / 2 is smallest at z = prox(x).
-    let objective = |z: &[T]| tau * p.value(z) + 0.5 * diff(z, x).powi(2);
+    let objective = |z: &[T]| tau * p.value(z).unwrap() + 0.5 * diff(z, x).powi(2);
     let best = objective(&px);
     prop_assert!(best.is_finite(), "{p:?}: prox point outside the domain");
     let mut rng = seeded_rng(n as u64);
@@ -126,7 +126,7 @@ proptest! {
         lo in -2.0f64..1.0, width in 0.0f64..3.0, seed in any::<u64>()
     ) {
         let n = 6 * groups;
-        let x: Vec<f64> = random_vector::<f64, _>(n, &mut seeded_rng(seed)).iter().map(|v| 3.0 * v).collect();
+        let x: Vec<f64> = random_vector::<f64>(n, &mut seeded_rng(seed)).iter().map(|v| 3.0 * v).collect();
         let y: Vec<f64> = random_vector(n, &mut seeded_rng(seed ^ 1));
         for p in real_priors(lambda, lo, width) {
             check_prior(&*p, &x, &y, tau)?;
@@ -139,7 +139,7 @@ proptest! {
         lo in -2.0f64..1.0, width in 0.0f64..3.0, seed in any::<u64>()
     ) {
         let n = 2 * groups;
-        let x: Vec<Complex<f64>> = random_vector::<Complex<f64>, _>(n, &mut seeded_rng(seed)).iter().map(|v| v * 3.0).collect();
+        let x: Vec<Complex<f64>> = random_vector::<Complex<f64>>(n, &mut seeded_rng(seed)).iter().map(|v| v * 3.0).collect();
         let y: Vec<Complex<f64>> = random_vector(n, &mut seeded_rng(seed ^ 1));
         for p in priors_under_test(lambda, lo, width) {
             check_prior(&*p, &x, &y, tau)?;

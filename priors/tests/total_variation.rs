@@ -151,7 +151,7 @@ fn tv_prox_is_nonexpansive_and_optimal() {
                 .sqrt()
         };
         assert!(d(&px, &py) <= d(&x, &y) * (1.0 + 1e-6));
-        let obj = |z: &[f64]| tau * Prox::<f64>::value(&tv, z) + 0.5 * d(z, &x).powi(2);
+        let obj = |z: &[f64]| tau * Prox::<f64>::value(&tv, z).unwrap() + 0.5 * d(z, &x).powi(2);
         let best = obj(&px);
         for eps in [1e-3, 1e-1] {
             let dz: Vec<f64> = random_vector(n, &mut seeded_rng(seed + 7));
@@ -189,4 +189,121 @@ fn bad_input_is_an_error() {
     assert!(tv.prox(&mut out, &f, 0.0).is_err());
     assert!(TotalVariation::new([4, 4], -0.5, TvNorm::Isotropic).is_err());
     assert!(TotalVariation::new([0, 4], 0.5, TvNorm::Isotropic).is_err());
+}
+
+/// A noisy piecewise-constant 64 x 64 image (squares and a bar, noise 0.1 from the test kit).
+fn noisy_blocks() -> (Vec<f64>, [usize; 2]) {
+    let n = 64;
+    let noise: Vec<f64> = random_vector(n * n, &mut seeded_rng(31));
+    let x = (0..n * n)
+        .map(|p| {
+            let (r, c) = (p / n, p % n);
+            let clean = if (10..30).contains(&r) && (12..40).contains(&c) {
+                0.8
+            } else if (40..52).contains(&r) {
+                0.4
+            } else {
+                0.1
+            };
+            clean + 0.1 * noise[p]
+        })
+        .collect();
+    (x, [n, n])
+}
+
+/// The ROF objective `1/2 ||u - f||^2 + w TV(u)`.
+fn rof(tv: &TotalVariation, u: &[f64], f: &[f64], w: f64) -> f64 {
+    let fit: f64 = u.iter().zip(f).map(|(a, b)| (a - b).powi(2)).sum();
+    0.5 * fit + w * tv.tv(u)
+}
+
+/// The prox inside solvers stops on its duality gap, so its objective is within the gap tolerance
+/// of the ROF minimum; scikit-image's energy-change stop (the denoiser default) can halt far
+/// above it, which is why it is not the prox's default.
+#[test]
+fn the_prox_stops_on_its_duality_gap_near_the_rof_minimum() {
+    let (f, shape) = noisy_blocks();
+    let w = 0.3;
+    let tv = TotalVariation::new(shape, 1.0, TvNorm::Isotropic).unwrap();
+    let mut best = vec![0.0; f.len()];
+    tv.solve(&mut best, &f, w, &TvParams::duality_gap(1e-8, 100_000))
+        .unwrap();
+    let minimum = rof(&tv, &best, &f, w);
+    let mut prox = vec![0.0; f.len()];
+    tv.prox(&mut prox, &f, w).unwrap(); // tau lambda = w
+    let excess = rof(&tv, &prox, &f, w) / minimum - 1.0;
+    assert!(
+        (0.0..=TvParams::PROX_GAP_TOL).contains(&excess),
+        "default prox {excess:e} above the minimum"
+    );
+    let mut sk = vec![0.0; f.len()];
+    tv.solve(&mut sk, &f, w, &TvParams::default()).unwrap();
+    let sk_excess = rof(&tv, &sk, &f, w) / minimum - 1.0;
+    eprintln!("energy-change stop: {:.2} % above the minimum; gap stop: {:.4} %", 100.0 * sk_excess, 100.0 * excess);
+    assert!(sk_excess > 10.0 * excess, "{sk_excess} vs {excess}");
+}
+
+/// TV in f32 solves the same problem as in f64, to single precision.
+#[test]
+fn f32_tv_agrees_with_f64() {
+    let (f, shape) = noisy_blocks();
+    let f32_in: Vec<f32> = f.iter().map(|&v| v as f32).collect();
+    let tv = TotalVariation::new(shape, 1.0, TvNorm::Isotropic).unwrap();
+    for params in [TvParams::default(), TvParams::duality_gap(1e-4, 2000)] {
+        let mut u64 = vec![0.0f64; f.len()];
+        let mut u32 = vec![0.0f32; f.len()];
+        let i64 = tv.solve(&mut u64, &f, 0.2, &params).unwrap();
+        let i32 = tv.solve(&mut u32, &f32_in, 0.2, &params).unwrap();
+        let err = u64
+            .iter()
+            .zip(&u32)
+            .map(|(&a, &b)| (a - b as f64).abs())
+            .fold(0.0, f64::max);
+        // Both runs stop on their own rule; the solutions agree to the f32 rounding of ~1e-7
+        // amplified by the iterations, and well inside the 1e-4 gap tolerance.
+        assert!(err < 2e-4, "{params:?}: max difference {err:e}");
+        assert!((i64.objective - i32.objective).abs() <= 1e-4 * i64.objective);
+    }
+}
+
+/// The fused Chambolle iteration is Chambolle's projection written with the operators'
+/// `Gradient` (D) and its adjoint: `u = f + D^T p`, `p <- (p - tau D u) / (1 + tau |D u| / w)`.
+#[test]
+fn the_fused_chambolle_iteration_is_the_gradient_operator_iteration() {
+    use operators::transforms::{Boundary, Gradient};
+    use operators::LinearOperator;
+    for shape in [vec![9, 13], vec![5, 4, 6]] {
+        let n: usize = shape.iter().product();
+        let nd = shape.len();
+        let f: Vec<f64> = random_vector(n, &mut seeded_rng(5));
+        let (w, iters) = (0.35, 7);
+        let tv = TotalVariation::new(shape.clone(), 1.0, TvNorm::Isotropic).unwrap();
+        let params = TvParams {
+            solver: TvSolver::Chambolle { eps: 0.0 },
+            max_iter: iters,
+        };
+        let mut fused = vec![0.0; n];
+        tv.solve(&mut fused, &f, w, &params).unwrap();
+        let d = Gradient::new(shape.clone(), Boundary::Neumann).unwrap();
+        let tau = 1.0 / (2.0 * nd as f64);
+        let (mut p, mut u, mut g) = (vec![0.0; nd * n], vec![0.0; n], vec![0.0; nd * n]);
+        // The returned u is the one the last iteration started from.
+        for _ in 0..iters {
+            d.apply_adjoint(&mut u, &p, &mut []);
+            u.iter_mut().zip(&f).for_each(|(a, b)| *a += b);
+            d.apply(&mut g, &u, &mut []);
+            for i in 0..n {
+                let m = (0..nd).map(|a| g[a * n + i].powi(2)).sum::<f64>().sqrt();
+                for a in 0..nd {
+                    p[a * n + i] = (p[a * n + i] - tau * g[a * n + i]) / (1.0 + tau * m / w);
+                }
+            }
+        }
+        let err = fused
+            .iter()
+            .zip(&u)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-12, "{shape:?}: {err:e}");
+    }
 }

@@ -96,7 +96,7 @@ fn soft_shrinkage_is_the_prox_of_the_detail_l1_norm() {
         op.prox(&mut px, &x, tau).unwrap();
         op.prox(&mut py, &y, tau).unwrap();
         assert!(d(&px, &py) <= d(&x, &y) * (1.0 + 1e-12));
-        let obj = |z: &[f64]| tau * Prox::<f64>::value(&op, z) + 0.5 * d(z, &x).powi(2);
+        let obj = |z: &[f64]| tau * Prox::<f64>::value(&op, z).unwrap() + 0.5 * d(z, &x).powi(2);
         let best = obj(&px);
         for eps in [1e-4, 1e-2, 1.0] {
             let dz: Vec<f64> = random_vector(128, &mut seeded_rng(seed + 9));

@@ -267,7 +267,7 @@ fn cg_reports_breakdown_cap_and_divergence_as_such() {
     .unwrap_err();
     assert!(matches!(
         e,
-        SolverError::InvalidParameter { name: "tol", .. }
+        SolverError::InvalidParameter(ParameterError { name: "tol", .. })
     ));
     // Zero right-hand side: the zero solution at once.
     let mut x = vec![1.0; 40];

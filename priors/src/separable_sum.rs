@@ -1,8 +1,9 @@
 //! [`SeparableSum`]: `g(z_1, .., z_n) = sum_i g_i(z_i)` over a stacked vector, the function that
-//! meets a [`VStack`](operators::algebra::VStack) of operators in PDHG.
+//! meets a [`VStack`](operators::algebra::VStack) of operators.
 
 use operators::Scalar;
-use priors::{PriorError, Prox};
+
+use crate::{PriorError, Prox};
 
 /// `g(z) = sum_i g_i(z_i)` where `z = [z_1; ..; z_n]` is cut into consecutive blocks of the given
 /// lengths. Separable, so `prox_{tau g}` and `prox_{sigma g*}` act block by block.
@@ -50,17 +51,15 @@ impl<'a, T: Scalar> SeparableSum<'a, T> {
 }
 
 impl<T: Scalar> Prox<T> for SeparableSum<'_, T> {
-    fn value(&self, z: &[T]) -> f64 {
-        if z.len() != self.len {
-            return f64::NAN;
-        }
+    fn value(&self, z: &[T]) -> Result<f64, PriorError> {
+        self.check("SeparableSum::value", z.len(), z.len())?;
         let mut at = 0;
         let mut s = 0.0;
         for &(n, g) in &self.blocks {
-            s += g.value(&z[at..at + n]);
+            s += g.value(&z[at..at + n])?;
             at += n;
         }
-        s
+        Ok(s)
     }
 
     fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {

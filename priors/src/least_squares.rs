@@ -1,39 +1,20 @@
-//! The smooth part of a composite objective: the [`Smooth`] trait and the least-squares data term
-//! [`LeastSquares`] `w/2 ||A x - y||^2`.
+//! [`LeastSquares`]: the smooth data term `w/2 ||A x - y||^2`.
 
 use std::sync::OnceLock;
 
 use operators::analysis::{opnorm, OpNormParams};
-use operators::{LinearOperator, RealScalar, Scalar};
+use operators::{norm_sq_f64, LinearOperator, ParameterError, RealScalar, Scalar};
 
-use crate::error::{check_len, check_positive};
-use crate::vector::{check_finite, norm_sq};
-use crate::SolverError;
-
-/// A convex function with an `L`-Lipschitz gradient, the `f` of FISTA and RED.
-pub trait Smooth<T: Scalar>: Send + Sync + std::fmt::Debug {
-    /// Length of `x`.
-    fn len(&self) -> usize;
-    /// Whether `x` is empty.
-    fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-    /// Scratch length that [`value`](Self::value) and [`value_and_gradient`](Self::value_and_gradient) need.
-    fn scratch_len(&self) -> usize;
-    /// `f(x)`.
-    fn value(&self, x: &[T], scratch: &mut [T]) -> f64;
-    /// `grad = nabla f(x)`, returning `f(x)` (which the gradient computes on the way).
-    fn value_and_gradient(&self, grad: &mut [T], x: &[T], scratch: &mut [T]) -> f64;
-    /// A Lipschitz constant `L` of the gradient (`||nabla f(x) - nabla f(z)|| <= L ||x - z||`).
-    fn lipschitz(&self) -> f64;
-}
+use crate::error::check_finite;
+use crate::{PriorError, Smooth};
 
 /// `f(x) = w/2 ||A x - y||^2`, `nabla f(x) = w A^H (A x - y)`, `L = w ||A||^2`.
 ///
 /// `||A||` comes from [`opnorm`] (power iteration, a lower bound converging from below), inflated
 /// by 1 % so that the step `1/L` stays safe, computed on the first call of
 /// [`Smooth::lipschitz`]; pass a known bound with [`with_lipschitz`](Self::with_lipschitz) to
-/// skip the estimate.
+/// skip the estimate. Its Bregman distance is computed as `w/2 ||A (x - z)||^2`, without the
+/// cancellation of `f(x) - f(z)`.
 #[derive(Debug)]
 pub struct LeastSquares<'a, T: Scalar, A: LinearOperator<T> + ?Sized> {
     op: &'a A,
@@ -48,12 +29,14 @@ impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
     ///
     /// # Errors
     /// `y` not the length of `A`'s range, or non-finite.
-    pub fn new(op: &'a A, y: &'a [T]) -> Result<Self, SolverError> {
-        check_len(
-            "LeastSquares: measurements vs operator range",
-            y.len(),
-            op.range().len(),
-        )?;
+    pub fn new(op: &'a A, y: &'a [T]) -> Result<Self, PriorError> {
+        if y.len() != op.range().len() {
+            return Err(PriorError::LengthMismatch {
+                context: "LeastSquares: measurements vs operator range",
+                got: y.len(),
+                expected: op.range().len(),
+            });
+        }
         check_finite("measurements", y)?;
         Ok(LeastSquares {
             op,
@@ -67,8 +50,8 @@ impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
     ///
     /// # Errors
     /// `norm_sq` not positive and finite.
-    pub fn with_operator_norm_sq(self, norm_sq: f64) -> Result<Self, SolverError> {
-        check_positive("operator norm squared", norm_sq)?;
+    pub fn with_operator_norm_sq(self, norm_sq: f64) -> Result<Self, PriorError> {
+        ParameterError::positive("operator norm squared", norm_sq)?;
         let l = self.weight * norm_sq;
         self.with_lipschitz(l)
     }
@@ -77,8 +60,8 @@ impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
     ///
     /// # Errors
     /// `lipschitz` not positive and finite.
-    pub fn with_lipschitz(mut self, lipschitz: f64) -> Result<Self, SolverError> {
-        self.lipschitz = OnceLock::from(check_positive("lipschitz", lipschitz)?);
+    pub fn with_lipschitz(mut self, lipschitz: f64) -> Result<Self, PriorError> {
+        self.lipschitz = OnceLock::from(ParameterError::positive("lipschitz", lipschitz)?);
         Ok(self)
     }
 
@@ -86,8 +69,8 @@ impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
     ///
     /// # Errors
     /// `weight` not positive and finite.
-    pub fn with_weight(mut self, weight: f64) -> Result<Self, SolverError> {
-        check_positive("weight", weight)?;
+    pub fn with_weight(mut self, weight: f64) -> Result<Self, PriorError> {
+        ParameterError::positive("weight", weight)?;
         if let Some(l) = self.lipschitz.get().copied() {
             self.lipschitz = OnceLock::from(l * weight / self.weight);
         }
@@ -121,15 +104,16 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> Smooth<T> for LeastSquares<'_, T,
         self.op.domain().len()
     }
     fn scratch_len(&self) -> usize {
-        self.y.len() + self.op.scratch_len()
+        // A x - y (or A d), then d = x - z, then the operator's scratch.
+        self.y.len() + self.op.domain().len() + self.op.scratch_len()
     }
     fn value(&self, x: &[T], scratch: &mut [T]) -> f64 {
         let (r, _) = self.residual(x, scratch);
-        0.5 * self.weight * norm_sq(r)
+        0.5 * self.weight * norm_sq_f64(r)
     }
     fn value_and_gradient(&self, grad: &mut [T], x: &[T], scratch: &mut [T]) -> f64 {
         let (r, rest) = self.residual(x, scratch);
-        let f = 0.5 * self.weight * norm_sq(r);
+        let f = 0.5 * self.weight * norm_sq_f64(r);
         self.op
             .apply_adjoint(grad, r, &mut rest[..self.op.scratch_len()]);
         if self.weight != 1.0 {
@@ -145,5 +129,22 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> Smooth<T> for LeastSquares<'_, T,
             let est = opnorm(self.op, &OpNormParams::default());
             self.weight * 1.01 * est.norm * est.norm
         })
+    }
+    /// `w/2 ||A (x - z)||^2`: the exact Bregman distance of a quadratic, with no cancellation.
+    fn bregman_distance(
+        &self,
+        x: &[T],
+        z: &[T],
+        _f_z: f64,
+        _grad_z: &[T],
+        scratch: &mut [T],
+    ) -> f64 {
+        let (ad, rest) = scratch.split_at_mut(self.y.len());
+        let (d, rest) = rest.split_at_mut(x.len());
+        for ((di, &a), &b) in d.iter_mut().zip(x).zip(z) {
+            *di = a - b;
+        }
+        self.op.apply(ad, d, &mut rest[..self.op.scratch_len()]);
+        0.5 * self.weight * norm_sq_f64(ad)
     }
 }

@@ -12,7 +12,9 @@ fn diag(n: usize) -> Diagonal<f64> {
 
 fn assert_invalid<T>(r: Result<T, SolverError>, name: &str) {
     match r {
-        Err(SolverError::InvalidParameter(ParameterError { name: got, .. })) => assert_eq!(got, name),
+        Err(SolverError::InvalidParameter(ParameterError { name: got, .. })) => {
+            assert_eq!(got, name)
+        }
         Err(e) => panic!("expected an invalid {name}, got {e}"),
         Ok(_) => panic!("expected an invalid {name}, got Ok"),
     }

@@ -176,8 +176,18 @@ fn algebra<T: Scalar + ComplexField>(
     let n = sizes.pixels();
     b.add::<Identity>("Identity", "Identity", A, Ok(Identity::new(img)));
     b.add::<Zero>("Zero", "Zero", A, Ok(Zero::new(img, [img[0]])));
-    b.add("Diagonal", "Diagonal", A, Diagonal::new(rng.uniform_vector::<T>(n), img));
-    b.add("Mask", "Mask", A, Mask::new((0..n).map(|i| i % 3 != 0).collect(), img));
+    b.add(
+        "Diagonal",
+        "Diagonal",
+        A,
+        Diagonal::new(rng.uniform_vector::<T>(n), img),
+    );
+    b.add(
+        "Mask",
+        "Mask",
+        A,
+        Mask::new((0..n).map(|i| i % 3 != 0).collect(), img),
+    );
     b.add(
         "Restriction",
         "Restriction",
@@ -221,7 +231,12 @@ fn algebra<T: Scalar + ComplexField>(
         conv.clone()
             .map(|c| Scaled::new(T::from_c64(Complex::new(0.5, 0.25)), c)),
     );
-    b.add("Adjoint", "Adjoint(Convolution)", A, conv.clone().map(Adjoint::new));
+    b.add(
+        "Adjoint",
+        "Adjoint(Convolution)",
+        A,
+        conv.clone().map(Adjoint::new),
+    );
     b.add(
         "BlockDiag",
         "BlockDiag of 7 convolutions",
@@ -234,7 +249,12 @@ fn algebra<T: Scalar + ComplexField>(
         A,
         views.clone().and_then(VStack::new),
     );
-    b.add("HStack", "HStack of 7 convolutions", A, views.and_then(HStack::new));
+    b.add(
+        "HStack",
+        "HStack of 7 convolutions",
+        A,
+        views.and_then(HStack::new),
+    );
     b.add(
         "Kronecker",
         "Kronecker(Dense, Identity 4)",
@@ -448,9 +468,9 @@ fn embodiments<T: Scalar>(b: &mut Builder<T>, sizes: &CatalogueSizes, seed: u64)
         "Compose",
         "refocus_model of 7 lenslets, bilinear",
         E,
-        lenslets.clone().and_then(|v| {
-            refocus_model(v, &geometry.clone()?, img, 0.05, ShearKind::Bilinear)
-        }),
+        lenslets
+            .clone()
+            .and_then(|v| refocus_model(v, &geometry.clone()?, img, 0.05, ShearKind::Bilinear)),
     );
     let code_views: Result<Vec<SharedOperator<T>>, OperatorError> =
         SinglePixel::views(img, 7, 7, CodeKind::ZeroOne, seed)
@@ -512,7 +532,12 @@ where
         entries: Vec::new(),
     };
     let t = Family::Transform;
-    b.add("Fft", "Fft unitary", t, Fft::<R>::all_axes(img, FftNorm::Unitary));
+    b.add(
+        "Fft",
+        "Fft unitary",
+        t,
+        Fft::<R>::all_axes(img, FftNorm::Unitary),
+    );
     b.add(
         "Fft",
         "Fft unnormalised",
@@ -525,6 +550,11 @@ where
         t,
         Fft::<R>::new(cube, &[2], FftNorm::Unitary),
     );
-    b.add("Fft", "Fft cube", t, Fft::<R>::all_axes(cube, FftNorm::Unitary));
+    b.add(
+        "Fft",
+        "Fft cube",
+        t,
+        Fft::<R>::all_axes(cube, FftNorm::Unitary),
+    );
     b.entries
 }

@@ -50,7 +50,10 @@ fn operator_types_in_sources() -> BTreeSet<String> {
         }
     }
     let mut found = BTreeSet::new();
-    walk(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"), &mut found);
+    walk(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
+        &mut found,
+    );
     found
 }
 
@@ -60,12 +63,25 @@ fn every_operator_type_has_a_catalogue_entry() {
     let kinds: BTreeSet<String> = builtin::<f64>(&sizes, 1)
         .iter()
         .map(|e| e.kind.to_string())
-        .chain(builtin_complex::<f64>(&sizes).iter().map(|e| e.kind.to_string()))
+        .chain(
+            builtin_complex::<f64>(&sizes)
+                .iter()
+                .map(|e| e.kind.to_string()),
+        )
         .collect();
     let types = operator_types_in_sources();
     // The scan must see the crate's operators (a broken scan must not pass vacuously).
-    for known in ["Compose", "Fft", "LensletArray", "CodedAperture", "PerTimeBin"] {
-        assert!(types.contains(known), "the source scan missed {known}: {types:?}");
+    for known in [
+        "Compose",
+        "Fft",
+        "LensletArray",
+        "CodedAperture",
+        "PerTimeBin",
+    ] {
+        assert!(
+            types.contains(known),
+            "the source scan missed {known}: {types:?}"
+        );
     }
     let missing: Vec<&String> = types.iter().filter(|t| !kinds.contains(*t)).collect();
     assert!(
@@ -73,7 +89,10 @@ fn every_operator_type_has_a_catalogue_entry() {
         "operators without a catalogue entry (add one line to operators/src/catalogue.rs): {missing:?}"
     );
     let stale: Vec<&String> = kinds.iter().filter(|k| !types.contains(*k)).collect();
-    assert!(stale.is_empty(), "catalogue kinds that are no operator type: {stale:?}");
+    assert!(
+        stale.is_empty(),
+        "catalogue kinds that are no operator type: {stale:?}"
+    );
 }
 
 fn check_all<T: Scalar>(entries: Vec<Entry<T>>, options: &CheckOptions) -> Result<usize, String> {

@@ -2,10 +2,10 @@
 
 use std::sync::Arc;
 
+use operators::analysis::to_dense;
 use operators::embodiments::{
     caustic_psf, ArrayCamera, CameraArray, CausticParams, CodeKind, Diffuser, SinglePixel,
 };
-use operators::analysis::to_dense;
 use operators::testing::{check_operator, random_vector, seeded_rng};
 use operators::{LinearOperator, SharedOperator};
 

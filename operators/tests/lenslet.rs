@@ -4,11 +4,11 @@
 use std::sync::Arc;
 
 use operators::algebra::VStack;
+use operators::analysis::to_dense;
 use operators::embodiments::{
     covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, LensletProjection,
     PerTimeBin,
 };
-use operators::analysis::to_dense;
 use operators::testing::{check_operator, random_vector, seeded_rng};
 use operators::{LinearOperator, SharedOperator};
 

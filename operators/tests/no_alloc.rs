@@ -2,12 +2,12 @@
 //! embodiments) allocate nothing once scratch is sized: a counting global allocator observes a
 //! second application on a one-thread rayon pool.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use num_complex::Complex;
 use operators::catalogue::{builtin, builtin_complex, CatalogueSizes};
 use operators::testing::{random_vector, seeded_rng};
 use operators::LinearOperator;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);

@@ -4,11 +4,11 @@
 use std::sync::Arc;
 
 use num_complex::Complex;
+use operators::analysis::to_dense;
 use operators::embodiments::{
     light_field_model, refocus_model, shear_stack, BilinearShear, FieldOfView, FourierShear,
     LensletProjection, ShearKind, ViewGeometry,
 };
-use operators::analysis::to_dense;
 use operators::testing::{check_operator, random_vector, seeded_rng};
 use operators::{LinearOperator, SharedOperator};
 

@@ -3,8 +3,8 @@
 //! the closed-form Sylvester matrix.
 
 use num_complex::Complex;
-use operators::embodiments::{fwht, CodeKind, HadamardPatterns, SinglePixel};
 use operators::analysis::to_dense;
+use operators::embodiments::{fwht, CodeKind, HadamardPatterns, SinglePixel};
 use operators::testing::{check_operator, random_vector, seeded_rng};
 use operators::LinearOperator;
 

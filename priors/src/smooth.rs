@@ -28,14 +28,7 @@ pub trait Smooth<T: Scalar>: Send + Sync + std::fmt::Debug {
     /// rounding and the difference is noise of about `eps f(z)` or more. Functions that can
     /// compute it without the cancellation should (a quadratic `w/2 ||A x - y||^2` has
     /// `D_f = w/2 ||A (x - z)||^2` exactly).
-    fn bregman_distance(
-        &self,
-        x: &[T],
-        z: &[T],
-        f_z: f64,
-        grad_z: &[T],
-        scratch: &mut [T],
-    ) -> f64 {
+    fn bregman_distance(&self, x: &[T], z: &[T], f_z: f64, grad_z: &[T], scratch: &mut [T]) -> f64 {
         let f_x = self.value(x, scratch);
         let lin: f64 = grad_z
             .iter()

@@ -38,7 +38,13 @@ impl WaveletShrinkage {
         lambda: f64,
     ) -> Result<Self, PriorError> {
         let shape = shape.into();
-        let l1 = WaveletL1::new(shape.clone(), wavelet, levels, lambda, ApproximationBand::Kept)?;
+        let l1 = WaveletL1::new(
+            shape.clone(),
+            wavelet,
+            levels,
+            lambda,
+            ApproximationBand::Kept,
+        )?;
         Ok(WaveletShrinkage {
             l1,
             shape,

@@ -305,7 +305,10 @@ fn bad_input_gives_typed_errors() {
     for sigma in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
             bm3d.denoise(&mut out, &x, sigma),
-            Err(PriorError::InvalidParameter(ParameterError { name: "sigma", .. }))
+            Err(PriorError::InvalidParameter(ParameterError {
+                name: "sigma",
+                ..
+            }))
         ));
     }
     let mut bad = x.clone();

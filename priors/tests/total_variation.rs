@@ -239,7 +239,11 @@ fn the_prox_stops_on_its_duality_gap_near_the_rof_minimum() {
     let mut sk = vec![0.0; f.len()];
     tv.solve(&mut sk, &f, w, &TvParams::default()).unwrap();
     let sk_excess = rof(&tv, &sk, &f, w) / minimum - 1.0;
-    eprintln!("energy-change stop: {:.2} % above the minimum; gap stop: {:.4} %", 100.0 * sk_excess, 100.0 * excess);
+    eprintln!(
+        "energy-change stop: {:.2} % above the minimum; gap stop: {:.4} %",
+        100.0 * sk_excess,
+        100.0 * excess
+    );
     assert!(sk_excess > 10.0 * excess, "{sk_excess} vs {excess}");
 }
 

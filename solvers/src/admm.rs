@@ -1,25 +1,18 @@
 //! [`admm`]: the alternating direction method of multipliers for
 //! `min_x w/2 ||A x - y||^2 + sum_i g_i(K_i x)`.
 
-use operators::{LinearOperator, RealScalar, Scalar};
-use priors::Prox;
+use operators::algebra::VStack;
+use operators::{norm_f64, norm_sq_f64, LinearOperator, RealScalar, Scalar};
+use priors::{Prox, SeparableSum};
 
+use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
-use crate::monitor::{Monitor, SolveSummary, StopReason};
+use crate::monitor::{Monitor, SolveSummary};
 use crate::normal_system::NormalSystem;
-use crate::vector::{check_finite, finite_norm_or_restore, norm, norm_sq};
+use crate::split_terms::SplitTerms;
+use crate::vector::{check_finite, value_or_nan};
 use crate::x_update::XUpdate;
 use crate::SolverError;
-
-/// One split term `g_i(K_i x)` of [`admm`].
-#[derive(Debug, Clone, Copy)]
-pub struct AdmmTerm<'a, T: Scalar> {
-    /// The function `g_i` (a prior, a constraint, an [`L1Data`](crate::L1Data) term, or a
-    /// [`PlugAndPlay`](crate::PlugAndPlay) denoiser).
-    pub g: &'a dyn Prox<T>,
-    /// The operator `K_i` (an identity, a gradient, a wavelet transform, the forward model).
-    pub k: &'a dyn LinearOperator<T>,
-}
 
 /// Settings of [`admm`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,34 +57,32 @@ pub struct AdmmInfo {
 /// ```
 ///
 /// `data = Some((A, y, w))` is the least-squares term; `None` drops it (then every data term is a
-/// split term, as for the L1 data fit `||A x - y||_1`: `AdmmTerm { g: &L1Data, k: &A }`). The
-/// x-update strategy solves with `M`: [`CgXUpdate`](crate::CgXUpdate) (any operators),
-/// [`FftXUpdate`](crate::FftXUpdate) (circulant `M`), [`DenseXUpdate`](crate::DenseXUpdate)
-/// (small problems). `x` holds the warm start on entry (the splitting variables start at
-/// `z_i = K_i x`, `u_i = 0`) and the solution on return.
+/// split term, as for the L1 data fit `||A x - y||_1`: a term `(L1Data, A)`). The terms
+/// `g_i(K_i x)` are [`SplitTerms`], as for [`pdhg`](crate::pdhg). The x-update strategy solves
+/// with `M`: [`CgXUpdate`](crate::CgXUpdate) (any operators), [`FftXUpdate`](crate::FftXUpdate)
+/// (circulant `M`), [`DenseXUpdate`](crate::DenseXUpdate) (small problems). `x` holds the warm
+/// start on entry and the solution on return; `dual`, when given, holds the scaled dual `u` of the
+/// stacked split (length `sum_i |range K_i|`, zeros for a cold start) on entry and receives the
+/// final `u`, so a restart from a solution `(x, u)` stays at it. The split variables start at
+/// `z = K x`. A scaled dual belongs to its penalty: rescale it by `rho_old / rho_new` when `rho`
+/// changes between warm starts.
 ///
 /// # Errors
 /// No terms, mismatched lengths, bad settings, a failing x-update or prox, non-finite data, or a
 /// non-finite iterate (`x` then holds the last finite one).
 pub fn admm<T: Scalar>(
     data: Option<(&dyn LinearOperator<T>, &[T], f64)>,
-    terms: &[AdmmTerm<'_, T>],
+    terms: &SplitTerms<'_, T>,
     x_update: &mut dyn XUpdate<T>,
     x: &mut [T],
+    dual: Option<&mut [T]>,
     params: &AdmmParams,
     monitor: &mut Monitor<'_, T>,
 ) -> Result<AdmmInfo, SolverError> {
-    if terms.is_empty() {
-        return Err(SolverError::invalid(
-            "terms",
-            0,
-            "ADMM needs at least one split term",
-        ));
-    }
     let rho = check_positive("rho", params.rho)?;
     check_non_negative("tol", params.tol)?;
     check_iterations("max_iter", params.max_iter)?;
-    let n = terms[0].k.domain().len();
+    let n = terms.domain_len();
     check_len("admm: solution vs K domain", x.len(), n)?;
     if let Some((a, y, w)) = data {
         check_len("admm: data operator domain", a.domain().len(), n)?;
@@ -104,149 +95,157 @@ pub fn admm<T: Scalar>(
         check_finite("admm: measurements", y)?;
     }
     check_finite("admm: warm start", x)?;
-    let system = NormalSystem::new(
-        data.map(|(a, _, w)| (a, w)),
-        terms.iter().map(|t| t.k).collect(),
-        rho,
-    )?;
-    monitor.begin(n)?;
-    x_update.prepare(&system)?;
-
-    let lens: Vec<usize> = terms.iter().map(|t| t.k.range().len()).collect();
-    let total: usize = lens.iter().sum();
-    let op_scratch = terms
-        .iter()
-        .map(|t| t.k.scratch_len())
-        .chain(data.map(|d| d.0.scratch_len()))
-        .max()
-        .unwrap_or(0);
-    let mut scratch = vec![T::zero(); op_scratch];
-    let mut aty = vec![T::zero(); n];
-    if let Some((a, y, w)) = data {
-        a.apply_adjoint(&mut aty, y, &mut scratch[..a.scratch_len()]);
-        let w = T::Real::from_f64_lossy(w);
-        aty.iter_mut().for_each(|v| *v = v.scale(w));
-    }
-    // Stacked split variables: z, u, K x, and a work vector v = z - u (or z - z_prev).
-    let mut z = vec![T::zero(); total];
+    let total = terms.range_len();
     let mut u = vec![T::zero(); total];
-    let mut kx = vec![T::zero(); total];
-    let mut v = vec![T::zero(); total];
-    let mut arg = vec![T::zero(); total];
-    let mut rhs = vec![T::zero(); n];
-    let mut tmp = vec![T::zero(); n];
-    let mut x_prev = x.to_vec();
-    let apply_k = |out: &mut [T], x: &[T], scratch: &mut [T]| {
-        let mut at = 0;
-        for (t, &len) in terms.iter().zip(&lens) {
-            t.k.apply(&mut out[at..at + len], x, &mut scratch[..t.k.scratch_len()]);
-            at += len;
-        }
+    if let Some(d) = dual.as_deref() {
+        check_len("admm: dual warm start vs stacked K range", d.len(), total)?;
+        check_finite("admm: dual warm start", d)?;
+        u.copy_from_slice(d);
+    }
+    let parts: Vec<&dyn LinearOperator<T>> = terms.parts().iter().map(|k| k.as_ref()).collect();
+    let system = NormalSystem::new(data.map(|(a, _, w)| (a, w)), parts, rho)?;
+    x_update.prepare(&system)?;
+    let k_op = terms.operator();
+    let op_scratch = k_op
+        .scratch_len()
+        .max(data.map_or(0, |d| d.0.scratch_len()));
+    let mut state = AdmmIteration {
+        data,
+        k_op,
+        g: terms.function(),
+        system: &system,
+        x_update,
+        rho,
+        tol: params.tol,
+        scratch: vec![T::zero(); op_scratch],
+        aty: vec![T::zero(); n],
+        z: vec![T::zero(); total],
+        u,
+        kx: vec![T::zero(); total],
+        v: vec![T::zero(); total],
+        arg: vec![T::zero(); total],
+        rhs: vec![T::zero(); n],
+        residual: vec![T::zero(); data.map_or(0, |d| d.1.len())],
     };
-    // out = sum_i K_i^H v_i
-    let apply_kh = |out: &mut [T], v: &[T], tmp: &mut [T], scratch: &mut [T]| {
-        out.iter_mut().for_each(|o| *o = T::zero());
-        let mut at = 0;
-        for (t, &len) in terms.iter().zip(&lens) {
-            t.k.apply_adjoint(tmp, &v[at..at + len], &mut scratch[..t.k.scratch_len()]);
-            for (o, &s) in out.iter_mut().zip(tmp.iter()) {
-                *o += s;
-            }
-            at += len;
+    let mut x_prev = vec![T::zero(); n];
+    let summary = run(&mut state, x, &mut x_prev, params.max_iter, monitor)?;
+    if let Some(d) = dual {
+        d.copy_from_slice(&state.u);
+    }
+    Ok(AdmmInfo { summary })
+}
+
+/// ADMM's state between iterations: the stacked split variables `z`, `u`, `K x` and work
+/// vectors, sized once.
+struct AdmmIteration<'a, 'x, T: Scalar> {
+    data: Option<(&'a dyn LinearOperator<T>, &'a [T], f64)>,
+    k_op: &'a VStack<T>,
+    g: &'a SeparableSum<'a, T>,
+    system: &'a NormalSystem<'a, T>,
+    x_update: &'x mut dyn XUpdate<T>,
+    rho: f64,
+    tol: f64,
+    scratch: Vec<T>,
+    /// `w A^H y`.
+    aty: Vec<T>,
+    z: Vec<T>,
+    u: Vec<T>,
+    kx: Vec<T>,
+    /// `z - u`, then `z_prev`, then `z - z_prev`.
+    v: Vec<T>,
+    arg: Vec<T>,
+    rhs: Vec<T>,
+    /// `A x - y` for the objective.
+    residual: Vec<T>,
+}
+
+impl<T: Scalar> Iteration<T> for AdmmIteration<'_, '_, T> {
+    fn start(&mut self, x: &mut [T]) -> Result<Progress, SolverError> {
+        if let Some((a, y, w)) = self.data {
+            a.apply_adjoint(&mut self.aty, y, &mut self.scratch[..a.scratch_len()]);
+            let w = T::Real::from_f64_lossy(w);
+            self.aty.iter_mut().for_each(|v| *v = v.scale(w));
         }
-    };
-    apply_k(&mut z, x, &mut scratch);
-    let rho_r = T::Real::from_f64_lossy(rho);
-    let inv_rho = T::Real::from_f64_lossy(1.0 / rho);
-    let objective = |x: &[T], kx: &mut [T], scratch: &mut [T]| -> f64 {
-        apply_k(kx, x, scratch);
-        let mut s = 0.0;
-        let mut at = 0;
-        for (t, &len) in terms.iter().zip(&lens) {
-            s += t.g.value(&kx[at..at + len]);
-            at += len;
-        }
-        if let Some((a, y, w)) = data {
-            let mut r = vec![T::zero(); y.len()];
-            a.apply(&mut r, x, &mut scratch[..a.scratch_len()]);
-            s += 0.5
-                * w
-                * r.iter()
-                    .zip(y)
-                    .map(|(&p, &q)| (p - q).abs_sqr_f64())
-                    .sum::<f64>();
-        }
-        s
-    };
-    let mut primal = f64::NAN;
-    let mut stop = StopReason::IterationCap;
-    let mut it = 0;
-    while it < params.max_iter {
-        it += 1;
-        x_prev.copy_from_slice(x);
+        self.k_op.apply(&mut self.z, x, &mut self.scratch);
+        Ok(Progress::running())
+    }
+
+    fn step(&mut self, k: usize, x: &mut [T], _x_prev: &[T]) -> Result<Progress, SolverError> {
+        let rho_r = T::Real::from_f64_lossy(self.rho);
+        let inv_rho = T::Real::from_f64_lossy(1.0 / self.rho);
         // rhs = w A^H y + rho K^H (z - u)
-        for ((vi, &zi), &ui) in v.iter_mut().zip(&z).zip(&u) {
+        for ((vi, &zi), &ui) in self.v.iter_mut().zip(&self.z).zip(&self.u) {
             *vi = zi - ui;
         }
-        apply_kh(&mut rhs, &v, &mut tmp, &mut scratch);
-        for (r, &a) in rhs.iter_mut().zip(&aty) {
+        self.k_op
+            .apply_adjoint(&mut self.rhs, &self.v, &mut self.scratch);
+        for (r, &a) in self.rhs.iter_mut().zip(&self.aty) {
             *r = r.scale_add(rho_r, a);
         }
-        x_update.solve(&system, x, &rhs)?;
-        finite_norm_or_restore(x, &x_prev, it)?;
-        apply_k(&mut kx, x, &mut scratch);
+        self.x_update.solve(self.system, x, &self.rhs)?;
+        let x_norm = norm_f64(x);
+        if !x_norm.is_finite() {
+            return Err(SolverError::Diverged {
+                iteration: k,
+                quantity: "||x||",
+                value: x_norm,
+            });
+        }
+        self.k_op.apply(&mut self.kx, x, &mut self.scratch);
         // z update, keeping z_prev in v.
-        v.copy_from_slice(&z);
-        for ((ai, &k), &ui) in arg.iter_mut().zip(&kx).zip(&u) {
-            *ai = k + ui;
+        self.v.copy_from_slice(&self.z);
+        for ((ai, &kx), &ui) in self.arg.iter_mut().zip(&self.kx).zip(&self.u) {
+            *ai = kx + ui;
         }
-        let mut at = 0;
-        for (t, &len) in terms.iter().zip(&lens) {
-            t.g.prox(&mut z[at..at + len], &arg[at..at + len], inv_rho)?;
-            at += len;
-        }
+        self.g.prox(&mut self.z, &self.arg, inv_rho)?;
         let mut r_sq = 0.0;
-        for ((ui, &k), &zi) in u.iter_mut().zip(&kx).zip(&z) {
-            let d = k - zi;
+        for ((ui, &kx), &zi) in self.u.iter_mut().zip(&self.kx).zip(&self.z) {
+            let d = kx - zi;
             r_sq += d.abs_sqr_f64();
             *ui += d;
         }
-        let scale_p = norm(&kx).max(norm(&z)).max(f64::MIN_POSITIVE);
-        primal = r_sq.sqrt() / scale_p;
-        for (vi, &zi) in v.iter_mut().zip(&z) {
+        let scale_p = norm_f64(&self.kx)
+            .max(norm_f64(&self.z))
+            .max(f64::MIN_POSITIVE);
+        let primal = r_sq.sqrt() / scale_p;
+        for (vi, &zi) in self.v.iter_mut().zip(&self.z) {
             *vi = zi - *vi;
         }
-        apply_kh(&mut rhs, &v, &mut tmp, &mut scratch);
-        let s_norm = norm(&rhs);
-        apply_kh(&mut rhs, &u, &mut tmp, &mut scratch);
-        let scale_d = norm(&rhs).max(f64::MIN_POSITIVE);
+        self.k_op
+            .apply_adjoint(&mut self.rhs, &self.v, &mut self.scratch);
+        let s_norm = norm_f64(&self.rhs);
+        self.k_op
+            .apply_adjoint(&mut self.rhs, &self.u, &mut self.scratch);
+        let scale_d = norm_f64(&self.rhs).max(f64::MIN_POSITIVE);
         let dual = s_norm / scale_d;
-        if !(primal.is_finite() && norm_sq(&u).is_finite()) {
-            x.copy_from_slice(&x_prev);
+        if !(primal.is_finite() && norm_sq_f64(&self.u).is_finite()) {
             return Err(SolverError::Diverged {
-                iteration: it,
+                iteration: k,
                 quantity: "primal residual",
                 value: primal,
             });
         }
-        let flow = monitor.observe(
-            it,
-            x,
-            || Ok(objective(x, &mut kx, &mut scratch)),
-            primal,
-            dual,
-        )?;
-        if flow.is_break() {
-            stop = StopReason::Observer;
-            break;
-        }
-        if params.tol > 0.0 && primal <= params.tol && dual <= params.tol {
-            stop = StopReason::Converged;
-            break;
-        }
+        Ok(Progress {
+            primal_residual: primal,
+            dual_residual: dual,
+            converged: self.tol > 0.0 && primal <= self.tol && dual <= self.tol,
+            x_norm: Some(x_norm),
+        })
     }
-    let obj = objective(x, &mut kx, &mut scratch);
-    Ok(AdmmInfo {
-        summary: monitor.finish(it, stop, primal, obj),
-    })
+
+    fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
+        self.k_op.apply(&mut self.kx, x, &mut self.scratch);
+        let mut s = value_or_nan(self.g, &self.kx)?;
+        if let Some((a, y, w)) = self.data {
+            a.apply(&mut self.residual, x, &mut self.scratch[..a.scratch_len()]);
+            let fit: f64 = self
+                .residual
+                .iter()
+                .zip(y)
+                .map(|(&p, &q)| (p - q).abs_sqr_f64())
+                .sum();
+            s += 0.5 * w * fit;
+        }
+        Ok(s)
+    }
 }

@@ -1,10 +1,11 @@
 //! [`cg`]: preconditioned conjugate gradients for Hermitian positive-definite systems.
 
-use operators::{LinearOperator, RealScalar, Scalar};
+use operators::{axpy, norm_f64, norm_sq_f64, real_inner_f64, LinearOperator, RealScalar, Scalar};
 
+use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative};
-use crate::monitor::{Monitor, SolveSummary, StopReason};
-use crate::vector::{axpy, check_finite, dot_re, norm, norm_sq};
+use crate::monitor::{Monitor, SolveSummary};
+use crate::vector::check_finite;
 use crate::SolverError;
 
 /// Settings of [`cg`].
@@ -35,6 +36,50 @@ pub struct CgInfo {
     pub relative_residual: f64,
 }
 
+/// The work buffers of [`cg`], sized once for a system (faer's `conjugate_gradient_scratch`): a
+/// solve through [`cg_in`] with a workspace allocates nothing, so an inner CG (ADMM's x-update,
+/// RED's fixed point) costs no allocation per outer iteration.
+#[derive(Debug, Clone)]
+pub struct CgWorkspace<T: Scalar> {
+    r: Vec<T>,
+    z: Vec<T>,
+    p: Vec<T>,
+    mp: Vec<T>,
+    x_prev: Vec<T>,
+    scratch: Vec<T>,
+}
+
+impl<T: Scalar> CgWorkspace<T> {
+    /// Buffers for systems of `n` unknowns whose operator and preconditioner need at most
+    /// `scratch_len` scratch elements.
+    pub fn new(n: usize, scratch_len: usize) -> Self {
+        CgWorkspace {
+            r: vec![T::zero(); n],
+            z: vec![T::zero(); n],
+            p: vec![T::zero(); n],
+            mp: vec![T::zero(); n],
+            x_prev: vec![T::zero(); n],
+            scratch: vec![T::zero(); scratch_len],
+        }
+    }
+
+    /// Buffers sized for `m` (and `preconditioner`): the workspace query.
+    pub fn for_system<M: LinearOperator<T> + ?Sized>(
+        m: &M,
+        preconditioner: Option<&dyn LinearOperator<T>>,
+    ) -> Self {
+        let scratch = m
+            .scratch_len()
+            .max(preconditioner.map_or(0, |p| p.scratch_len()));
+        Self::new(m.domain().len(), scratch)
+    }
+
+    /// Whether the buffers fit `n` unknowns and `scratch_len` scratch.
+    fn fits(&self, n: usize, scratch_len: usize) -> bool {
+        self.r.len() == n && self.scratch.len() >= scratch_len
+    }
+}
+
 /// Solves `M x = b` for Hermitian positive-definite `M` by (preconditioned) conjugate gradients,
 /// starting from the `x` passed in (a warm start; zeros for a cold one).
 ///
@@ -45,8 +90,9 @@ pub struct CgInfo {
 /// ```
 ///
 /// `P` (optional) approximates `M^-1` and must itself be Hermitian positive definite. Stops when
-/// the recurrence residual satisfies `||r_k|| <= tol ||b||`; reaching the cap is reported as
-/// [`StopReason::IterationCap`] in the summary, not as an error.
+/// the recurrence residual satisfies `||r_k|| <= tol ||b||` (or `p` vanishes: `x` is exact);
+/// reaching the cap is reported as [`StopReason::IterationCap`](crate::StopReason) in the
+/// summary, not as an error.
 ///
 /// # Errors
 /// Mismatched lengths, a non-square `M`, non-finite `b` or `x`, bad settings; a breakdown
@@ -74,6 +120,28 @@ where
     T: Scalar,
     M: LinearOperator<T> + ?Sized,
 {
+    let mut workspace = CgWorkspace::for_system(m, preconditioner);
+    cg_in(m, b, x, preconditioner, params, monitor, &mut workspace)
+}
+
+/// [`cg`] in a caller's [`CgWorkspace`] (sized by [`CgWorkspace::for_system`]): allocates nothing
+/// when `monitor` records no history ([`Monitor::silent`]).
+///
+/// # Errors
+/// As [`cg`], and a workspace that does not fit the system.
+pub fn cg_in<T, M>(
+    m: &M,
+    b: &[T],
+    x: &mut [T],
+    preconditioner: Option<&dyn LinearOperator<T>>,
+    params: &CgParams,
+    monitor: &mut Monitor<'_, T>,
+    workspace: &mut CgWorkspace<T>,
+) -> Result<CgInfo, SolverError>
+where
+    T: Scalar,
+    M: LinearOperator<T> + ?Sized,
+{
     let n = m.domain().len();
     check_len("cg: operator range vs domain", m.range().len(), n)?;
     check_len("cg: right-hand side", b.len(), n)?;
@@ -86,50 +154,118 @@ where
     check_iterations("max_iter", params.max_iter)?;
     check_finite("cg: right-hand side", b)?;
     check_finite("cg: warm start", x)?;
-    monitor.begin(n)?;
-
-    let scratch_len = m
+    let scratch = m
         .scratch_len()
         .max(preconditioner.map_or(0, |p| p.scratch_len()));
-    let mut scratch = vec![T::zero(); scratch_len];
-    let mut r = vec![T::zero(); n];
-    let mut mp = vec![T::zero(); n];
-    m.apply(&mut r, x, &mut scratch[..m.scratch_len()]);
-    for (ri, &bi) in r.iter_mut().zip(b) {
-        *ri = bi - *ri;
+    if !workspace.fits(n, scratch) {
+        return Err(SolverError::invalid(
+            "workspace",
+            workspace.r.len(),
+            format!("does not fit a system of {n} unknowns and {scratch} scratch"),
+        ));
     }
-    let b_norm = norm(b);
-    let objective = |x: &[T], r: &[T]| -0.5 * (dot_re(x, b) + dot_re(x, r));
-    if b_norm == 0.0 {
-        x.iter_mut().for_each(|v| *v = T::zero());
-        let summary = monitor.finish(0, StopReason::Converged, 0.0, 0.0);
-        return Ok(CgInfo {
-            summary,
-            relative_residual: 0.0,
-        });
-    }
-    let mut rel = norm(&r) / b_norm;
-    if rel <= params.tol {
-        let summary = monitor.finish(0, StopReason::Converged, rel, objective(x, &r));
-        return Ok(CgInfo {
-            summary,
-            relative_residual: rel,
-        });
-    }
-    let precondition = |z: &mut [T], r: &[T], scratch: &mut [T]| match preconditioner {
-        Some(p) => p.apply(z, r, &mut scratch[..p.scratch_len()]),
-        None => z.copy_from_slice(r),
+    let CgWorkspace {
+        r,
+        z,
+        p,
+        mp,
+        x_prev,
+        scratch,
+    } = workspace;
+    let mut state = CgIteration {
+        m,
+        b,
+        preconditioner,
+        tol: params.tol,
+        r,
+        z,
+        p,
+        mp,
+        scratch,
+        b_norm: 0.0,
+        rz: 0.0,
+        new_direction: false,
     };
-    let mut z = vec![T::zero(); n];
-    precondition(&mut z, &r, &mut scratch);
-    let mut p = z.clone();
-    let mut rz = dot_re(&r, &z);
-    let mut stop = StopReason::IterationCap;
-    let mut k = 0;
-    while k < params.max_iter {
-        k += 1;
-        m.apply(&mut mp, &p, &mut scratch[..m.scratch_len()]);
-        let pmp = dot_re(&p, &mp);
+    let summary = run(&mut state, x, x_prev, params.max_iter, monitor)?;
+    Ok(CgInfo {
+        relative_residual: summary.primal_residual,
+        summary,
+    })
+}
+
+/// CG's state between iterations.
+struct CgIteration<'a, T: Scalar, M: ?Sized> {
+    m: &'a M,
+    b: &'a [T],
+    preconditioner: Option<&'a dyn LinearOperator<T>>,
+    tol: f64,
+    r: &'a mut [T],
+    z: &'a mut [T],
+    p: &'a mut [T],
+    mp: &'a mut [T],
+    scratch: &'a mut [T],
+    b_norm: f64,
+    rz: f64,
+    /// Whether the next step starts by preconditioning the residual and updating the direction
+    /// (deferred from the end of the previous step, so a run that stops does not pay for it).
+    new_direction: bool,
+}
+
+impl<T: Scalar, M: LinearOperator<T> + ?Sized> CgIteration<'_, T, M> {
+    /// `z = P r` (or `z = r`).
+    fn precondition(&mut self) {
+        match self.preconditioner {
+            Some(p) => p.apply(self.z, self.r, &mut self.scratch[..p.scratch_len()]),
+            None => self.z.copy_from_slice(self.r),
+        }
+    }
+}
+
+impl<T: Scalar, M: LinearOperator<T> + ?Sized> Iteration<T> for CgIteration<'_, T, M> {
+    fn start(&mut self, x: &mut [T]) -> Result<Progress, SolverError> {
+        self.m
+            .apply(self.r, x, &mut self.scratch[..self.m.scratch_len()]);
+        for (ri, &bi) in self.r.iter_mut().zip(self.b) {
+            *ri = bi - *ri;
+        }
+        self.b_norm = norm_f64(self.b);
+        if self.b_norm == 0.0 {
+            x.iter_mut().for_each(|v| *v = T::zero());
+            self.r.iter_mut().for_each(|v| *v = T::zero());
+            return Ok(Progress::done(0.0));
+        }
+        let rel = norm_f64(self.r) / self.b_norm;
+        if rel <= self.tol {
+            return Ok(Progress::done(rel));
+        }
+        self.precondition();
+        self.p.copy_from_slice(self.z);
+        self.rz = real_inner_f64(self.r, self.z);
+        self.new_direction = false;
+        Ok(Progress::running())
+    }
+
+    fn step(&mut self, k: usize, x: &mut [T], _x_prev: &[T]) -> Result<Progress, SolverError> {
+        if self.new_direction {
+            self.precondition();
+            let rz_new = real_inner_f64(self.r, self.z);
+            if rz_new <= 0.0 || !rz_new.is_finite() {
+                return Err(SolverError::Breakdown {
+                    iteration: k - 1,
+                    reason: format!(
+                        "<r, P r> = {rz_new:e}: the preconditioner is not positive definite"
+                    ),
+                });
+            }
+            let beta = T::Real::from_f64_lossy(rz_new / self.rz);
+            self.rz = rz_new;
+            for (pi, &zi) in self.p.iter_mut().zip(self.z.iter()) {
+                *pi = pi.scale_add(beta, zi);
+            }
+        }
+        self.m
+            .apply(self.mp, self.p, &mut self.scratch[..self.m.scratch_len()]);
+        let pmp = real_inner_f64(self.p, self.mp);
         if !pmp.is_finite() {
             return Err(SolverError::Diverged {
                 iteration: k,
@@ -138,57 +274,37 @@ where
             });
         }
         if pmp <= 0.0 {
-            if norm_sq(&p) == 0.0 {
-                break;
+            if norm_sq_f64(self.p) == 0.0 {
+                // No direction left: the residual is zero and x is exact.
+                return Ok(Progress::done(norm_f64(self.r) / self.b_norm));
             }
             return Err(SolverError::Breakdown {
                 iteration: k,
                 reason: format!("<p, M p> = {pmp:e} <= 0: the operator is not positive definite"),
             });
         }
-        let alpha = rz / pmp;
-        axpy(x, alpha, &p);
-        axpy(&mut r, -alpha, &mp);
-        let r_norm = norm(&r);
+        let alpha = self.rz / pmp;
+        axpy(x, alpha, self.p);
+        axpy(self.r, -alpha, self.mp);
+        let r_norm = norm_f64(self.r);
         if !r_norm.is_finite() {
-            axpy(x, -alpha, &p);
             return Err(SolverError::Diverged {
                 iteration: k,
                 quantity: "residual norm",
                 value: r_norm,
             });
         }
-        rel = r_norm / b_norm;
-        if monitor
-            .observe(k, x, || Ok(objective(x, &r)), rel, f64::NAN)?
-            .is_break()
-        {
-            stop = StopReason::Observer;
-            break;
-        }
-        if rel <= params.tol {
-            stop = StopReason::Converged;
-            break;
-        }
-        precondition(&mut z, &r, &mut scratch);
-        let rz_new = dot_re(&r, &z);
-        if rz_new <= 0.0 || !rz_new.is_finite() {
-            return Err(SolverError::Breakdown {
-                iteration: k,
-                reason: format!(
-                    "<r, P r> = {rz_new:e}: the preconditioner is not positive definite"
-                ),
-            });
-        }
-        let beta = rz_new / rz;
-        rz = rz_new;
-        for (pi, &zi) in p.iter_mut().zip(&z) {
-            *pi = pi.scale_add(T::Real::from_f64_lossy(beta), zi);
-        }
+        let rel = r_norm / self.b_norm;
+        self.new_direction = true;
+        Ok(Progress {
+            primal_residual: rel,
+            dual_residual: f64::NAN,
+            converged: rel <= self.tol,
+            x_norm: None,
+        })
     }
-    let summary = monitor.finish(k, stop, rel, objective(x, &r));
-    Ok(CgInfo {
-        summary,
-        relative_residual: rel,
-    })
+
+    fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
+        Ok(-0.5 * (real_inner_f64(x, self.b) + real_inner_f64(x, self.r)))
+    }
 }

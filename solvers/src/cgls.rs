@@ -1,10 +1,11 @@
 //! [`cgls`]: conjugate gradients on the normal equations for (damped) least squares.
 
-use operators::{LinearOperator, RealScalar, Scalar};
+use operators::{axpy, norm_f64, norm_sq_f64, LinearOperator, RealScalar, Scalar};
 
+use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative};
-use crate::monitor::{Monitor, SolveSummary, StopReason};
-use crate::vector::{axpy, check_finite, norm, norm_sq};
+use crate::monitor::{Monitor, SolveSummary};
+use crate::vector::check_finite;
 use crate::SolverError;
 
 /// Settings of [`cgls`].
@@ -71,56 +72,93 @@ where
     check_iterations("max_iter", params.max_iter)?;
     check_finite("cgls: measurements", y)?;
     check_finite("cgls: warm start", x)?;
-    monitor.begin(n)?;
-
-    let mut scratch = vec![T::zero(); a.scratch_len()];
-    let mut r = vec![T::zero(); m];
-    a.apply(&mut r, x, &mut scratch);
-    for (ri, &yi) in r.iter_mut().zip(y) {
-        *ri = yi - *ri;
-    }
-    let mut s = vec![T::zero(); n];
-    let mut aty = vec![T::zero(); n];
-    a.apply_adjoint(&mut aty, y, &mut scratch);
-    let scale = norm(&aty);
-    let normal_residual = |s: &mut [T], r: &[T], x: &[T], scratch: &mut [T]| {
-        a.apply_adjoint(s, r, scratch);
-        if lambda > 0.0 {
-            axpy(s, -lambda, x);
-        }
+    let mut state = CglsIteration {
+        a,
+        y,
+        lambda,
+        tol: params.tol,
+        r: vec![T::zero(); m],
+        s: vec![T::zero(); n],
+        p: vec![T::zero(); n],
+        q: vec![T::zero(); m],
+        scratch: vec![T::zero(); a.scratch_len()],
+        denom: 1.0,
+        gamma: 0.0,
+        beta: None,
     };
-    normal_residual(&mut s, &r, x, &mut scratch);
-    let objective = |r: &[T], x: &[T]| 0.5 * norm_sq(r) + 0.5 * lambda * norm_sq(x);
-    let mut gamma = norm_sq(&s);
-    if scale == 0.0 && lambda == 0.0 && gamma == 0.0 {
-        let summary = monitor.finish(0, StopReason::Converged, 0.0, objective(&r, x));
-        return Ok(CglsInfo {
-            summary,
-            residual_norm: norm(&r),
-        });
-    }
-    let denom = if scale > 0.0 { scale } else { 1.0 };
-    let mut rel = gamma.sqrt() / denom;
-    let mut stop = StopReason::IterationCap;
-    if rel <= params.tol {
-        let summary = monitor.finish(0, StopReason::Converged, rel, objective(&r, x));
-        return Ok(CglsInfo {
-            summary,
-            residual_norm: norm(&r),
-        });
-    }
-    let mut p = s.clone();
-    let mut q = vec![T::zero(); m];
-    let mut k = 0;
-    while k < params.max_iter {
-        k += 1;
-        a.apply(&mut q, &p, &mut scratch);
-        let delta = norm_sq(&q) + lambda * norm_sq(&p);
-        if delta == 0.0 {
-            stop = StopReason::Converged;
-            break;
+    let mut x_prev = vec![T::zero(); n];
+    let summary = run(&mut state, x, &mut x_prev, params.max_iter, monitor)?;
+    Ok(CglsInfo {
+        summary,
+        residual_norm: norm_f64(&state.r),
+    })
+}
+
+/// CGLS's state between iterations.
+struct CglsIteration<'a, T: Scalar, A: ?Sized> {
+    a: &'a A,
+    y: &'a [T],
+    lambda: f64,
+    tol: f64,
+    r: Vec<T>,
+    s: Vec<T>,
+    p: Vec<T>,
+    q: Vec<T>,
+    scratch: Vec<T>,
+    /// `||A^H y||` (1 when it is zero).
+    denom: f64,
+    gamma: f64,
+    /// `||s_new||^2 / ||s_old||^2` for the direction update that opens the next step.
+    beta: Option<f64>,
+}
+
+impl<T: Scalar, A: LinearOperator<T> + ?Sized> CglsIteration<'_, T, A> {
+    /// `s = A^H r - lambda x`.
+    fn normal_residual(&mut self, x: &[T]) {
+        self.a
+            .apply_adjoint(&mut self.s, &self.r, &mut self.scratch);
+        if self.lambda > 0.0 {
+            axpy(&mut self.s, -self.lambda, x);
         }
-        let alpha = gamma / delta;
+    }
+}
+
+impl<T: Scalar, A: LinearOperator<T> + ?Sized> Iteration<T> for CglsIteration<'_, T, A> {
+    fn start(&mut self, x: &mut [T]) -> Result<Progress, SolverError> {
+        self.a.apply(&mut self.r, x, &mut self.scratch);
+        for (ri, &yi) in self.r.iter_mut().zip(self.y) {
+            *ri = yi - *ri;
+        }
+        // A^H y, held in p until the first direction is set.
+        self.a.apply_adjoint(&mut self.p, self.y, &mut self.scratch);
+        let scale = norm_f64(&self.p);
+        self.normal_residual(x);
+        self.gamma = norm_sq_f64(&self.s);
+        if scale == 0.0 && self.lambda == 0.0 && self.gamma == 0.0 {
+            return Ok(Progress::done(0.0));
+        }
+        self.denom = if scale > 0.0 { scale } else { 1.0 };
+        let rel = self.gamma.sqrt() / self.denom;
+        if rel <= self.tol {
+            return Ok(Progress::done(rel));
+        }
+        self.p.copy_from_slice(&self.s);
+        Ok(Progress::running())
+    }
+
+    fn step(&mut self, k: usize, x: &mut [T], _x_prev: &[T]) -> Result<Progress, SolverError> {
+        if let Some(beta) = self.beta.take() {
+            let beta = T::Real::from_f64_lossy(beta);
+            for (pi, &si) in self.p.iter_mut().zip(&self.s) {
+                *pi = pi.scale_add(beta, si);
+            }
+        }
+        self.a.apply(&mut self.q, &self.p, &mut self.scratch);
+        let delta = norm_sq_f64(&self.q) + self.lambda * norm_sq_f64(&self.p);
+        if delta == 0.0 {
+            return Ok(Progress::done(self.gamma.sqrt() / self.denom));
+        }
+        let alpha = self.gamma / delta;
         if !alpha.is_finite() {
             return Err(SolverError::Diverged {
                 iteration: k,
@@ -128,39 +166,29 @@ where
                 value: alpha,
             });
         }
-        axpy(x, alpha, &p);
-        axpy(&mut r, -alpha, &q);
-        normal_residual(&mut s, &r, x, &mut scratch);
-        let gamma_new = norm_sq(&s);
+        axpy(x, alpha, &self.p);
+        axpy(&mut self.r, -alpha, &self.q);
+        self.normal_residual(x);
+        let gamma_new = norm_sq_f64(&self.s);
         if !gamma_new.is_finite() {
-            axpy(x, -alpha, &p);
             return Err(SolverError::Diverged {
                 iteration: k,
                 quantity: "normal-equation residual",
                 value: gamma_new,
             });
         }
-        rel = gamma_new.sqrt() / denom;
-        if monitor
-            .observe(k, x, || Ok(objective(&r, x)), rel, f64::NAN)?
-            .is_break()
-        {
-            stop = StopReason::Observer;
-            break;
-        }
-        if rel <= params.tol {
-            stop = StopReason::Converged;
-            break;
-        }
-        let beta = T::Real::from_f64_lossy(gamma_new / gamma);
-        gamma = gamma_new;
-        for (pi, &si) in p.iter_mut().zip(&s) {
-            *pi = pi.scale_add(beta, si);
-        }
+        let rel = gamma_new.sqrt() / self.denom;
+        self.beta = Some(gamma_new / self.gamma);
+        self.gamma = gamma_new;
+        Ok(Progress {
+            primal_residual: rel,
+            dual_residual: f64::NAN,
+            converged: rel <= self.tol,
+            x_norm: None,
+        })
     }
-    let summary = monitor.finish(k, stop, rel, objective(&r, x));
-    Ok(CglsInfo {
-        summary,
-        residual_norm: norm(&r),
-    })
+
+    fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
+        Ok(0.5 * norm_sq_f64(&self.r) + 0.5 * self.lambda * norm_sq_f64(x))
+    }
 }

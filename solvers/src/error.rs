@@ -1,6 +1,7 @@
-//! [`SolverError`]: everything a solver can refuse or run into, each variant naming where.
+//! [`SolverError`]: everything a solver can refuse or run into, each variant naming where. It is
+//! the one error type of every solver of the crate.
 
-use operators::OperatorError;
+use operators::{OperatorError, ParameterError};
 use priors::PriorError;
 
 /// Why a solve failed. A solver never returns a NaN image: non-finite input is refused before the
@@ -9,15 +10,8 @@ use priors::PriorError;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolverError {
     /// A parameter (step, tolerance, iteration cap, penalty, weight) is outside its valid range.
-    #[error("invalid parameter {name} = {value}: {reason}")]
-    InvalidParameter {
-        /// The parameter's name.
-        name: &'static str,
-        /// Its value, as text.
-        value: String,
-        /// Why it is invalid.
-        reason: String,
-    },
+    #[error(transparent)]
+    InvalidParameter(#[from] ParameterError),
     /// A vector's length does not match the operator it meets.
     #[error("length mismatch in {context}: {got} versus {expected}")]
     LengthMismatch {
@@ -66,47 +60,18 @@ pub enum SolverError {
 impl SolverError {
     /// Shorthand for [`SolverError::InvalidParameter`].
     pub fn invalid(name: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
-        SolverError::InvalidParameter {
-            name,
-            value: value.to_string(),
-            reason: reason.into(),
-        }
+        ParameterError::new(name, value, reason).into()
     }
 }
 
-/// Errors of [`crate::cg`].
-pub type CgError = SolverError;
-/// Errors of [`crate::cgls`].
-pub type CglsError = SolverError;
-/// Errors of [`crate::fista`].
-pub type FistaError = SolverError;
-/// Errors of [`crate::pdhg`].
-pub type PdhgError = SolverError;
-/// Errors of [`crate::admm`].
-pub type AdmmError = SolverError;
-/// Errors of [`crate::red`].
-pub type RedError = SolverError;
-
 /// `Ok` when `v` is positive and finite.
 pub(crate) fn check_positive(name: &'static str, v: f64) -> Result<f64, SolverError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(SolverError::invalid(name, v, "must be positive and finite"))
-    }
+    Ok(ParameterError::positive(name, v)?)
 }
 
 /// `Ok` when `v` is zero or positive and finite.
 pub(crate) fn check_non_negative(name: &'static str, v: f64) -> Result<f64, SolverError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(SolverError::invalid(
-            name,
-            v,
-            "must be non-negative and finite",
-        ))
-    }
+    Ok(ParameterError::non_negative(name, v)?)
 }
 
 /// `Ok` when `n >= 1`.

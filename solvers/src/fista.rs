@@ -1,14 +1,12 @@
 //! [`fista`]: accelerated proximal gradient for `min_x f(x) + h(x)`.
 
-use operators::{RealScalar, Scalar};
-use priors::Prox;
+use operators::{distance_f64, norm_f64, RealScalar, Scalar};
+use priors::{Prox, Smooth};
 
+use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
-use crate::least_squares::Smooth;
-use crate::monitor::{Monitor, SolveSummary, StopReason};
-use crate::vector::{
-    check_finite, extrapolate, finite_norm_or_restore, re_conj_mul, relative_change,
-};
+use crate::monitor::{Monitor, SolveSummary};
+use crate::vector::{check_finite, extrapolate, re_conj_mul, value_or_nan};
 use crate::SolverError;
 
 /// Momentum restart of [`fista`].
@@ -61,6 +59,16 @@ pub struct FistaInfo {
     pub restarts: usize,
 }
 
+/// Slack of the sufficient-decrease test, in ulps: `D_f <= (1 + 8 eps) q / (2 s) + 8 eps |f(z)|`
+/// absorbs the rounding of the two sides (the Bregman distance of [`Smooth::bregman_distance`]
+/// is computed without cancellation where the function allows, so both sides are accurate to a
+/// few ulps of themselves).
+const BACKTRACKING_SLACK_ULPS: f64 = 8.0;
+
+/// Smallest step backtracking may reach before the run is reported as diverged (`f` is not smooth
+/// or not finite near the iterate).
+const MIN_BACKTRACKING_STEP: f64 = 1e-30;
+
 /// Minimises `f(x) + h(x)` (`f` smooth, `h` with a cheap prox: an L1 or TV prior, a constraint,
 /// or a [`PlugAndPlay`](crate::PlugAndPlay) denoiser) by FISTA, from the `x` passed in.
 ///
@@ -70,7 +78,10 @@ pub struct FistaInfo {
 /// ```
 ///
 /// with `z_0 = x_0`, `t_0 = 1`. Constraints enter through `h` (for example a
-/// [`BoxConstraint`](priors::BoxConstraint)).
+/// [`BoxConstraint`](priors::BoxConstraint)). Backtracking tests the sufficient decrease as
+/// `D_f(x+, z) <= ||x+ - z||^2 / (2 s)` with the Bregman distance `D_f` of
+/// [`Smooth::bregman_distance`]: for least squares it is `w/2 ||A (x+ - z)||^2`, exact near the
+/// solution, where `f(x+) - f(z)` would be rounding noise and would shrink the step for nothing.
 ///
 /// # Errors
 /// Mismatched lengths, a zero or non-finite Lipschitz constant without an explicit step, bad
@@ -90,98 +101,106 @@ where
     check_len("fista: solution vs smooth term", x.len(), n)?;
     check_non_negative("tol", params.tol)?;
     check_iterations("max_iter", params.max_iter)?;
-    let mut step = match params.step {
+    let step = match params.step {
         Some(s) => check_positive("step", s)?,
         None => 1.0 / check_positive("lipschitz constant of grad f", f.lipschitz())?,
     };
     check_finite("fista: warm start", x)?;
-    monitor.begin(n)?;
-
-    let epsilon = if std::mem::size_of::<T::Real>() == 4 {
-        f64::from(f32::EPSILON)
-    } else {
-        f64::EPSILON
+    let mut state = FistaIteration {
+        f,
+        h,
+        params: *params,
+        step,
+        restarts: 0,
+        t: 1.0,
+        eps: T::Real::EPS,
+        scratch: vec![T::zero(); f.scratch_len()],
+        z: x.to_vec(),
+        g: vec![T::zero(); n],
+        v: vec![T::zero(); n],
     };
-    let mut scratch = vec![T::zero(); f.scratch_len()];
-    let mut x_prev = x.to_vec();
-    let mut z = x.to_vec();
-    let mut g = vec![T::zero(); n];
-    let mut v = vec![T::zero(); n];
-    let mut t = 1.0f64;
-    let mut restarts = 0;
-    let mut rel = f64::NAN;
-    let mut stop = StopReason::IterationCap;
-    let mut k = 0;
-    while k < params.max_iter {
-        k += 1;
-        x_prev.copy_from_slice(x);
-        let fz = f.value_and_gradient(&mut g, &z, &mut scratch);
+    let mut x_prev = vec![T::zero(); n];
+    let summary = run(&mut state, x, &mut x_prev, params.max_iter, monitor)?;
+    Ok(FistaInfo {
+        summary,
+        step: state.step,
+        restarts: state.restarts,
+    })
+}
+
+/// FISTA's state between iterations.
+struct FistaIteration<'a, T: Scalar, F: ?Sized> {
+    f: &'a F,
+    h: &'a dyn Prox<T>,
+    params: FistaParams,
+    step: f64,
+    restarts: usize,
+    t: f64,
+    /// Machine epsilon of the data's precision.
+    eps: f64,
+    scratch: Vec<T>,
+    /// The extrapolated point.
+    z: Vec<T>,
+    /// `grad f(z)`.
+    g: Vec<T>,
+    /// The gradient step `z - s g`.
+    v: Vec<T>,
+}
+
+impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F> {
+    fn step(&mut self, k: usize, x: &mut [T], x_prev: &[T]) -> Result<Progress, SolverError> {
+        let fz = self
+            .f
+            .value_and_gradient(&mut self.g, &self.z, &mut self.scratch);
         loop {
-            let ms = T::Real::from_f64_lossy(-step);
-            for ((vi, &zi), &gi) in v.iter_mut().zip(&z).zip(&g) {
+            let ms = T::Real::from_f64_lossy(-self.step);
+            for ((vi, &zi), &gi) in self.v.iter_mut().zip(&self.z).zip(&self.g) {
                 *vi = gi.scale_add(ms, zi);
             }
-            h.prox(x, &v, T::Real::from_f64_lossy(step))?;
-            if !params.backtracking {
+            self.h
+                .prox(x, &self.v, T::Real::from_f64_lossy(self.step))?;
+            if !self.params.backtracking {
                 break;
             }
-            // Sufficient decrease of the quadratic model around z.
-            let fx = f.value(x, &mut scratch);
-            let mut lin = 0.0;
-            let mut quad = 0.0;
-            for ((&xi, &zi), &gi) in x.iter().zip(&z).zip(&g) {
-                let d = xi - zi;
-                lin += re_conj_mul(gi, d);
-                quad += d.abs_sqr_f64();
-            }
-            // Slack of a few ulps of f(z): near the solution both sides agree to rounding, and
-            // without it the test would fail on noise and shrink the step for nothing.
-            let slack = 8.0 * epsilon * fz.abs();
-            if fx.is_finite() && fx <= fz + lin + quad / (2.0 * step) + slack {
+            let bregman = self
+                .f
+                .bregman_distance(x, &self.z, fz, &self.g, &mut self.scratch);
+            let quad = distance_f64(x, &self.z).powi(2);
+            let slack = BACKTRACKING_SLACK_ULPS * self.eps;
+            let bound = (1.0 + slack) * quad / (2.0 * self.step) + slack * fz.abs();
+            if bregman.is_finite() && bregman <= bound {
                 break;
             }
-            step *= 0.5;
-            if step < 1e-30 {
-                x.copy_from_slice(&x_prev);
+            self.step *= 0.5;
+            if self.step < MIN_BACKTRACKING_STEP {
                 return Err(SolverError::Diverged {
                     iteration: k,
                     quantity: "backtracking step (f is not smooth or not finite here)",
-                    value: step,
+                    value: self.step,
                 });
             }
         }
-        let x_norm = finite_norm_or_restore(x, &x_prev, k)?;
-        rel = relative_change(x, &x_prev, x_norm);
-        let mut t_next = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
-        if params.restart == Restart::Gradient {
+        let x_norm = norm_f64(x);
+        let rel = crate::vector::relative_change(x, x_prev, x_norm);
+        let mut t_next = 0.5 * (1.0 + (1.0 + 4.0 * self.t * self.t).sqrt());
+        if self.params.restart == Restart::Gradient {
             // <z - x, x - x_prev> > 0: the momentum points uphill.
             let mut c = 0.0;
-            for ((&zi, &xi), &pi) in z.iter().zip(x.iter()).zip(&x_prev) {
+            for ((&zi, &xi), &pi) in self.z.iter().zip(x.iter()).zip(x_prev) {
                 c += re_conj_mul(zi - xi, xi - pi);
             }
             if c > 0.0 {
-                restarts += 1;
-                t = 1.0;
+                self.restarts += 1;
+                self.t = 1.0;
                 t_next = 1.0;
             }
         }
-        extrapolate(&mut z, x, &x_prev, (t - 1.0) / t_next);
-        t = t_next;
-        let objective = || Ok(f.value(x, &mut scratch) + h.value(x));
-        if monitor.observe(k, x, objective, rel, f64::NAN)?.is_break() {
-            stop = StopReason::Observer;
-            break;
-        }
-        if params.tol > 0.0 && rel <= params.tol {
-            stop = StopReason::Converged;
-            break;
-        }
+        extrapolate(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
+        self.t = t_next;
+        Ok(Progress::primal(rel, self.params.tol, Some(x_norm)))
     }
-    let objective = f.value(x, &mut scratch) + h.value(x);
-    let summary = monitor.finish(k, stop, rel, objective);
-    Ok(FistaInfo {
-        summary,
-        step,
-        restarts,
-    })
+
+    fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
+        Ok(self.f.value(x, &mut self.scratch) + value_or_nan(self.h, x)?)
+    }
 }

@@ -1,28 +1,33 @@
 //! # clip solvers
 //!
 //! Reconstruction algorithms over the [`operators`] and [`priors`] of clip, each with a
-//! `XxxParams` (with `Default`), a `XxxInfo` (iterations, stop reason, history) and typed errors:
+//! `XxxParams` (with `Default`), a `XxxInfo` (iterations, stop reason, history) and the one
+//! error type [`SolverError`]:
 //!
 //! | solver | problem |
 //! |---|---|
 //! | [`cg`] | `M x = b`, `M` Hermitian positive definite (optional preconditioner) |
 //! | [`cgls`] | `min ||A x - y||^2 + lambda ||x||^2` |
-//! | [`fista`] | `min f(x) + h(x)`, `f` smooth ([`LeastSquares`]), `h` with a prox |
-//! | [`pdhg`] | `min f(x) + g(K x)` (Chambolle-Pock) |
+//! | [`fista`] | `min f(x) + h(x)`, `f` [`Smooth`](priors::Smooth) (least squares), `h` with a prox |
+//! | [`pdhg`] | `min f(x) + sum_i g_i(K_i x)` (Chambolle-Pock) |
 //! | [`admm`] | `min w/2 ||A x - y||^2 + sum_i g_i(K_i x)` with a pluggable [`XUpdate`] |
 //! | [`red`] | regularisation by denoising, fixed-point or steepest descent |
 //! | [`PlugAndPlay`] | a denoiser as the prox of [`fista`] or [`admm`] |
 //!
-//! Data terms: [`LeastSquares`] (smooth), [`L2Data`] and [`L1Data`] (`||F h - f||_1`, the
-//! published CLIP objective) as proxes for splitting. Every solver takes `x` as its warm start,
-//! records a history into a [`Monitor`] (objective, residuals, time, error against a reference),
-//! calls the monitor's observer after every iteration, honours a tolerance and an iteration cap,
-//! and never returns a NaN image: non-finite iterates are [`SolverError::Diverged`].
+//! Every solver is its step (an [`Iteration`]) run by one driver, [`run`], which owns the loop,
+//! the [`Monitor`] (objective, residuals, time, error against a reference; an observer that can
+//! stop the run), the stopping rules and the divergence guard: a solver never returns a NaN
+//! image, non-finite iterates are [`SolverError::Diverged`] and `x` keeps the last finite
+//! iterate. Every solver takes `x` as its warm start (PDHG and ADMM their duals too); terms
+//! `g_i(K_i x)` reach PDHG and ADMM the same way, as [`SplitTerms`]. Work buffers are sized once
+//! per solve, and [`cg_in`] runs in a caller's [`CgWorkspace`], so ADMM's and RED's inner CG
+//! allocate nothing per outer iteration. The data terms (`LeastSquares`, `L2Data`, `L1Data`) are
+//! in [`priors`].
 //!
 //! ```
 //! use operators::algebra::Diagonal;
-//! use priors::L1Norm;
-//! use solvers::{fista, FistaParams, LeastSquares, Monitor};
+//! use priors::{L1Norm, LeastSquares};
+//! use solvers::{fista, FistaParams, Monitor};
 //! // LASSO with A = I: the solution is the soft threshold of y.
 //! let a = Diagonal::new(vec![1.0f64; 4], [4]).unwrap();
 //! let y = [3.0, -0.2, 0.5, -2.0];
@@ -40,26 +45,24 @@
 mod admm;
 mod cg;
 mod cgls;
-mod data_term;
+mod driver;
 mod error;
 mod fista;
-mod least_squares;
 mod monitor;
 mod normal_system;
 mod pdhg;
 mod plug_and_play;
 mod red;
-mod separable_sum;
+mod split_terms;
 mod vector;
 mod x_update;
 
-pub use admm::{admm, AdmmInfo, AdmmParams, AdmmTerm};
-pub use cg::{cg, CgInfo, CgParams};
+pub use admm::{admm, AdmmInfo, AdmmParams};
+pub use cg::{cg, cg_in, CgInfo, CgParams, CgWorkspace};
 pub use cgls::{cgls, CglsInfo, CglsParams};
-pub use data_term::{L1Data, L2Data};
-pub use error::{AdmmError, CgError, CglsError, FistaError, PdhgError, RedError, SolverError};
+pub use driver::{run, Iteration, Progress};
+pub use error::SolverError;
 pub use fista::{fista, FistaInfo, FistaParams, Restart};
-pub use least_squares::{LeastSquares, Smooth};
 pub use monitor::{IterationRecord, Monitor, Observer, SolveSummary, StopReason};
 pub use normal_system::NormalSystem;
 pub use operators;
@@ -67,5 +70,5 @@ pub use pdhg::{pdhg, PdhgInfo, PdhgParams};
 pub use plug_and_play::PlugAndPlay;
 pub use priors;
 pub use red::{red, RedInfo, RedParams, RedVariant};
-pub use separable_sum::SeparableSum;
+pub use split_terms::SplitTerms;
 pub use x_update::{CgXUpdate, DenseXUpdate, FftXUpdate, XUpdate};

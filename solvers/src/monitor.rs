@@ -6,7 +6,9 @@ use std::time::Instant;
 
 use operators::Scalar;
 
-use crate::vector::{check_finite, distance, norm};
+use operators::{distance_f64, norm_f64};
+
+use crate::vector::check_finite;
 use crate::SolverError;
 
 /// One row of a solver's history, recorded after iteration `iteration`.
@@ -17,11 +19,12 @@ pub struct IterationRecord {
     /// The objective at the current iterate; NaN on iterations where it was not evaluated
     /// ([`Monitor::objective_every`]) and for plug-and-play runs, which have none.
     pub objective: f64,
-    /// The solver's primal residual: `||r|| / ||b||` for CG, `||A^H r|| / ||A^H y||` for CGLS,
-    /// `||x_k - x_{k-1}|| / ||x_k||` for FISTA and RED, `||K x - z||` for ADMM and the primal
-    /// residual of Goldstein et al. for PDHG.
+    /// The solver's primal residual: `||b - M x|| / ||b||` for CG (the recurrence residual),
+    /// `||A^H (y - A x) - lambda x|| / ||A^H y||` for CGLS, `||x_k - x_{k-1}|| / ||x_k||` for
+    /// FISTA, RED and PDHG, and `||K x - z|| / max(||K x||, ||z||)` for ADMM.
     pub primal_residual: f64,
-    /// The dual residual (ADMM, PDHG); NaN for the primal-only methods.
+    /// The dual residual: `||y_k - y_{k-1}|| / ||y_k||` of the dual variable for PDHG,
+    /// `||K^H (z_k - z_{k-1})|| / ||K^H u_k||` for ADMM; NaN for the primal-only methods.
     pub dual_residual: f64,
     /// Seconds since the solve started.
     pub elapsed_s: f64,
@@ -94,6 +97,7 @@ pub struct Monitor<'a, T: Scalar> {
     reference: Option<(&'a [T], f64)>,
     observer: Option<Observer<'a>>,
     objective_every: usize,
+    keep_history: bool,
     start: Instant,
     history: Vec<IterationRecord>,
 }
@@ -104,6 +108,7 @@ impl<T: Scalar> std::fmt::Debug for Monitor<'_, T> {
             .field("reference", &self.reference.map(|r| r.0.len()))
             .field("observer", &self.observer.is_some())
             .field("objective_every", &self.objective_every)
+            .field("keep_history", &self.keep_history)
             .field("records", &self.history.len())
             .finish()
     }
@@ -122,14 +127,25 @@ impl<'a, T: Scalar> Monitor<'a, T> {
             reference: None,
             observer: None,
             objective_every: 1,
+            keep_history: true,
             start: Instant::now(),
             history: Vec::new(),
         }
     }
 
+    /// No history, no objective, no reference, no observer: what an inner solve uses (an inner CG
+    /// inside ADMM or RED), so that it records and allocates nothing per iteration.
+    pub fn silent() -> Self {
+        Monitor {
+            objective_every: 0,
+            keep_history: false,
+            ..Monitor::new()
+        }
+    }
+
     /// Also record `||x_k - reference|| / ||reference||` (the absolute error when the reference is zero).
     pub fn with_reference(mut self, reference: &'a [T]) -> Self {
-        let n = norm(reference);
+        let n = norm_f64(reference);
         self.reference = Some((reference, if n > 0.0 { n } else { 1.0 }));
         self
     }
@@ -178,14 +194,19 @@ impl<'a, T: Scalar> Monitor<'a, T> {
         Ok(self.record(k, x, objective, primal_residual, dual_residual))
     }
 
-    /// Checks the reference against the problem size; restarts the clock and clears the history.
-    pub(crate) fn begin(&mut self, n: usize) -> Result<(), SolverError> {
+    /// Checks the reference against the problem size; restarts the clock, clears the history and
+    /// reserves room for `max_iter` records (up to a cap), so recording allocates nothing per
+    /// iteration.
+    pub(crate) fn begin(&mut self, n: usize, max_iter: usize) -> Result<(), SolverError> {
         if let Some((r, _)) = self.reference {
             crate::error::check_len("monitor: reference vs solution", r.len(), n)?;
             check_finite("reference", r)?;
         }
         self.start = Instant::now();
         self.history.clear();
+        if self.keep_history {
+            self.history.reserve(max_iter.min(1 << 16));
+        }
         Ok(())
     }
 
@@ -203,7 +224,7 @@ impl<'a, T: Scalar> Monitor<'a, T> {
         primal_residual: f64,
         dual_residual: f64,
     ) -> ControlFlow<()> {
-        let reference_error = self.reference.map(|(r, n)| distance(x, r) / n);
+        let reference_error = self.reference.map(|(r, n)| distance_f64(x, r) / n);
         let rec = IterationRecord {
             iteration: k,
             objective,
@@ -212,7 +233,9 @@ impl<'a, T: Scalar> Monitor<'a, T> {
             elapsed_s: self.elapsed(),
             reference_error,
         };
-        self.history.push(rec);
+        if self.keep_history {
+            self.history.push(rec);
+        }
         match self.observer.as_mut() {
             Some(obs) => obs(&rec),
             None => ControlFlow::Continue(()),

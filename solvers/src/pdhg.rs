@@ -1,12 +1,16 @@
-//! [`pdhg`]: the primal-dual hybrid gradient (Chambolle-Pock) method for `min_x f(x) + g(K x)`.
+//! [`pdhg`]: the primal-dual hybrid gradient (Chambolle-Pock) method for
+//! `min_x f(x) + sum_i g_i(K_i x)`.
 
+use operators::algebra::VStack;
 use operators::analysis::{opnorm, OpNormParams};
-use operators::{LinearOperator, RealScalar, Scalar};
-use priors::Prox;
+use operators::{axpy, norm_f64, LinearOperator, RealScalar, Scalar};
+use priors::{Prox, SeparableSum};
 
+use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
-use crate::monitor::{Monitor, SolveSummary, StopReason};
-use crate::vector::{axpy, check_finite, extrapolate, norm, relative_change};
+use crate::monitor::{Monitor, SolveSummary};
+use crate::split_terms::SplitTerms;
+use crate::vector::{check_finite, extrapolate, relative_change, value_or_nan};
 use crate::SolverError;
 
 /// Settings of [`pdhg`].
@@ -56,6 +60,12 @@ pub struct PdhgInfo {
     pub operator_norm: Option<f64>,
 }
 
+/// The fraction of the stability bound `tau sigma ||K||^2 < 1` the derived steps use.
+const STEP_SAFETY: f64 = 0.99;
+
+/// Inflation of the power-iteration estimate of `||K||` (a lower bound) before it sets the steps.
+const NORM_INFLATION: f64 = 1.01;
+
 /// Minimises `f(x) + g(K x)` by PDHG (Chambolle and Pock 2011), in PyProximal's order:
 ///
 /// ```text
@@ -64,28 +74,24 @@ pub struct PdhgInfo {
 /// y_{k+1} = prox_{sigma g*}(y_k + sigma K xbar)
 /// ```
 ///
-/// converging for `tau sigma ||K||^2 < 1`. `f = None` means `f = 0`. `x` holds the warm start on
-/// entry and the solution on return; `dual`, when given, holds the dual warm start `y_0` (zeros
-/// otherwise) and receives the final `y`, so a sweep of related problems can warm-start both.
-/// Several terms `g_i(K_i x)` stack into one: `K` a [`VStack`](operators::algebra::VStack) and `g`
-/// a [`SeparableSum`](crate::SeparableSum).
+/// converging for `tau sigma ||K||^2 < 1`. `f = None` means `f = 0`. `g(K x)` is
+/// `sum_i g_i(K_i x)` given as [`SplitTerms`] (one term or several: `K` is their stack). `x` holds
+/// the warm start on entry and the solution on return; `dual`, when given, holds the dual warm
+/// start `y_0` (zeros otherwise) and receives the final `y`, so a sweep of related problems can
+/// warm-start both.
 ///
 /// # Errors
 /// Mismatched lengths, bad settings, non-finite input, a failing prox, or a non-finite iterate
 /// (`x` then holds the last finite primal iterate).
-pub fn pdhg<T, K>(
+pub fn pdhg<T: Scalar>(
     f: Option<&dyn Prox<T>>,
-    g: &dyn Prox<T>,
-    k_op: &K,
+    terms: &SplitTerms<'_, T>,
     x: &mut [T],
     dual: Option<&mut [T]>,
     params: &PdhgParams,
     monitor: &mut Monitor<'_, T>,
-) -> Result<PdhgInfo, SolverError>
-where
-    T: Scalar,
-    K: LinearOperator<T> + ?Sized,
-{
+) -> Result<PdhgInfo, SolverError> {
+    let k_op = terms.operator();
     let n = k_op.domain().len();
     let m = k_op.range().len();
     check_len("pdhg: solution vs K domain", x.len(), n)?;
@@ -102,7 +108,7 @@ where
     check_finite("pdhg: warm start", x)?;
     let mut operator_norm = None;
     let mut norm_k = || -> Result<f64, SolverError> {
-        let est = opnorm(k_op, &OpNormParams::default()).norm * 1.01;
+        let est = opnorm(k_op, &OpNormParams::default()).norm * NORM_INFLATION;
         operator_norm = Some(est);
         check_positive("||K|| (operator norm)", est)
     };
@@ -111,16 +117,19 @@ where
         (Some(t), None) => {
             let l = norm_k()?;
             let t = check_positive("tau", t)?;
-            (t, 0.99 / (l * l * t))
+            (t, STEP_SAFETY / (l * l * t))
         }
         (None, Some(s)) => {
             let l = norm_k()?;
             let s = check_positive("sigma", s)?;
-            (0.99 / (l * l * s), s)
+            (STEP_SAFETY / (l * l * s), s)
         }
         (None, None) => {
             let l = norm_k()?;
-            (0.99 * params.ratio / l, 0.99 / (params.ratio * l))
+            (
+                STEP_SAFETY * params.ratio / l,
+                STEP_SAFETY / (params.ratio * l),
+            )
         }
     };
     let mut y = vec![T::zero(); m];
@@ -129,82 +138,107 @@ where
         check_finite("pdhg: dual warm start", d)?;
         y.copy_from_slice(d);
     }
-    monitor.begin(n)?;
-
-    let mut scratch = vec![T::zero(); k_op.scratch_len()];
-    let mut kty = vec![T::zero(); n];
-    if y.iter().any(|v| *v != T::zero()) {
-        k_op.apply_adjoint(&mut kty, &y, &mut scratch);
-    }
-    let mut x_prev = x.to_vec();
-    let mut xbar = vec![T::zero(); n];
-    let mut v = vec![T::zero(); n];
-    let mut w = vec![T::zero(); m];
-    let mut y_prev = y.clone();
-    let mut kx = vec![T::zero(); m];
-    let tau_r = T::Real::from_f64_lossy(tau);
-    let sigma_r = T::Real::from_f64_lossy(sigma);
-    let objective = |x: &[T], kx: &mut [T], scratch: &mut [T]| {
-        k_op.apply(kx, x, scratch);
-        f.map_or(0.0, |f| f.value(x)) + g.value(kx)
+    let mut state = PdhgIteration {
+        f,
+        g: terms.function(),
+        k_op,
+        tau,
+        sigma,
+        theta: params.theta,
+        tol: params.tol,
+        scratch: vec![T::zero(); k_op.scratch_len()],
+        kty: vec![T::zero(); n],
+        xbar: vec![T::zero(); n],
+        v: vec![T::zero(); n],
+        w: vec![T::zero(); m],
+        y_prev: y.clone(),
+        kx: vec![T::zero(); m],
+        y,
     };
-    let mut rel_x = f64::NAN;
-    let mut stop = StopReason::IterationCap;
-    let mut it = 0;
-    while it < params.max_iter {
-        it += 1;
-        x_prev.copy_from_slice(x);
-        y_prev.copy_from_slice(&y);
-        v.copy_from_slice(x);
-        axpy(&mut v, -tau, &kty);
-        match f {
-            Some(f) => f.prox(x, &v, tau_r)?,
-            None => x.copy_from_slice(&v),
-        }
-        extrapolate(&mut xbar, x, &x_prev, params.theta);
-        k_op.apply(&mut w, &xbar, &mut scratch);
-        for (wi, &yi) in w.iter_mut().zip(&y) {
-            *wi = wi.scale_add(sigma_r, yi);
-        }
-        g.prox_conjugate(&mut y, &w, sigma_r)?;
-        k_op.apply_adjoint(&mut kty, &y, &mut scratch);
-        let x_norm = norm(x);
-        let y_norm = norm(&y);
-        if !(x_norm.is_finite() && y_norm.is_finite()) {
-            x.copy_from_slice(&x_prev);
-            return Err(SolverError::Diverged {
-                iteration: it,
-                quantity: if x_norm.is_finite() { "||y||" } else { "||x||" },
-                value: if x_norm.is_finite() { y_norm } else { x_norm },
-            });
-        }
-        rel_x = relative_change(x, &x_prev, x_norm);
-        let rel_y = relative_change(&y, &y_prev, y_norm);
-        let flow = monitor.observe(
-            it,
-            x,
-            || Ok(objective(x, &mut kx, &mut scratch)),
-            rel_x,
-            rel_y,
-        )?;
-        if flow.is_break() {
-            stop = StopReason::Observer;
-            break;
-        }
-        if params.tol > 0.0 && rel_x <= params.tol && rel_y <= params.tol {
-            stop = StopReason::Converged;
-            break;
-        }
-    }
+    let mut x_prev = vec![T::zero(); n];
+    let summary = run(&mut state, x, &mut x_prev, params.max_iter, monitor)?;
     if let Some(d) = dual {
-        d.copy_from_slice(&y);
+        d.copy_from_slice(&state.y);
     }
-    let obj = objective(x, &mut kx, &mut scratch);
-    let summary = monitor.finish(it, stop, rel_x, obj);
     Ok(PdhgInfo {
         summary,
         tau,
         sigma,
         operator_norm,
     })
+}
+
+/// PDHG's state between iterations.
+struct PdhgIteration<'a, T: Scalar> {
+    f: Option<&'a dyn Prox<T>>,
+    g: &'a SeparableSum<'a, T>,
+    k_op: &'a VStack<T>,
+    tau: f64,
+    sigma: f64,
+    theta: f64,
+    tol: f64,
+    scratch: Vec<T>,
+    /// `K^H y`.
+    kty: Vec<T>,
+    xbar: Vec<T>,
+    v: Vec<T>,
+    w: Vec<T>,
+    y: Vec<T>,
+    y_prev: Vec<T>,
+    kx: Vec<T>,
+}
+
+impl<T: Scalar> Iteration<T> for PdhgIteration<'_, T> {
+    fn start(&mut self, _x: &mut [T]) -> Result<Progress, SolverError> {
+        if self.y.iter().any(|v| *v != T::zero()) {
+            self.k_op
+                .apply_adjoint(&mut self.kty, &self.y, &mut self.scratch);
+        }
+        Ok(Progress::running())
+    }
+
+    fn step(&mut self, k: usize, x: &mut [T], x_prev: &[T]) -> Result<Progress, SolverError> {
+        self.y_prev.copy_from_slice(&self.y);
+        self.v.copy_from_slice(x);
+        axpy(&mut self.v, -self.tau, &self.kty);
+        match self.f {
+            Some(f) => f.prox(x, &self.v, T::Real::from_f64_lossy(self.tau))?,
+            None => x.copy_from_slice(&self.v),
+        }
+        extrapolate(&mut self.xbar, x, x_prev, self.theta);
+        self.k_op.apply(&mut self.w, &self.xbar, &mut self.scratch);
+        let sigma_r = T::Real::from_f64_lossy(self.sigma);
+        for (wi, &yi) in self.w.iter_mut().zip(&self.y) {
+            *wi = wi.scale_add(sigma_r, yi);
+        }
+        self.g.prox_conjugate(&mut self.y, &self.w, sigma_r)?;
+        self.k_op
+            .apply_adjoint(&mut self.kty, &self.y, &mut self.scratch);
+        let x_norm = norm_f64(x);
+        let y_norm = norm_f64(&self.y);
+        if x_norm.is_finite() && !y_norm.is_finite() {
+            return Err(SolverError::Diverged {
+                iteration: k,
+                quantity: "||y||",
+                value: y_norm,
+            });
+        }
+        let rel_x = relative_change(x, x_prev, x_norm);
+        let rel_y = relative_change(&self.y, &self.y_prev, y_norm);
+        Ok(Progress {
+            primal_residual: rel_x,
+            dual_residual: rel_y,
+            converged: self.tol > 0.0 && rel_x <= self.tol && rel_y <= self.tol,
+            x_norm: Some(x_norm),
+        })
+    }
+
+    fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
+        self.k_op.apply(&mut self.kx, x, &mut self.scratch);
+        let fx = match self.f {
+            Some(f) => value_or_nan(f, x)?,
+            None => 0.0,
+        };
+        Ok(fx + value_or_nan(self.g, &self.kx)?)
+    }
 }

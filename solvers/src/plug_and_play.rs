@@ -12,8 +12,9 @@ use priors::{Denoiser, PriorError, Prox};
 ///
 /// so [`fista`](crate::fista) becomes PnP-ISTA/FISTA and [`admm`](crate::admm) with
 /// `K = Identity` becomes PnP-ADMM. There is no objective behind a general denoiser:
-/// [`value`](Prox::value) is NaN, so the histories of plug-and-play runs record only residuals
-/// (and the reference error), and convergence follows from the denoiser's own properties.
+/// [`value`](Prox::value) is [`PriorError::NoObjective`], which the solvers record as NaN, so
+/// the histories of plug-and-play runs hold only residuals (and the reference error), and
+/// convergence follows from the denoiser's own properties.
 #[derive(Debug, Clone)]
 pub struct PlugAndPlay<D> {
     denoiser: D,
@@ -43,8 +44,8 @@ impl<D> PlugAndPlay<D> {
 }
 
 impl<T: Scalar, D: Denoiser<T>> Prox<T> for PlugAndPlay<D> {
-    fn value(&self, _x: &[T]) -> f64 {
-        f64::NAN
+    fn value(&self, _x: &[T]) -> Result<f64, PriorError> {
+        Err(PriorError::NoObjective("PlugAndPlay"))
     }
     fn prox(&self, out: &mut [T], x: &[T], _tau: T::Real) -> Result<(), PriorError> {
         self.denoiser

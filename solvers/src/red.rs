@@ -2,16 +2,15 @@
 
 use operators::algebra::Identity;
 use operators::analysis::{opnorm, OpNormParams};
-use operators::{LinearOperator, RealScalar, Scalar};
+use operators::{axpy, norm_f64, norm_sq_f64, real_inner_f64, LinearOperator, RealScalar, Scalar};
 use priors::Denoiser;
 
-use crate::cg::{cg, CgParams};
+use crate::cg::{cg_in, CgParams, CgWorkspace};
+use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
-use crate::monitor::{Monitor, SolveSummary, StopReason};
+use crate::monitor::{Monitor, SolveSummary};
 use crate::normal_system::NormalSystem;
-use crate::vector::{
-    axpy, check_finite, dot_re, finite_norm_or_restore, norm, norm_sq, relative_change,
-};
+use crate::vector::{check_finite, relative_change};
 use crate::SolverError;
 
 /// The RED iteration.
@@ -80,6 +79,7 @@ pub struct RedInfo {
 /// stationary points satisfy `A^H (A x - y) + lambda (x - D_sigma(x)) = 0` (the gradient rule
 /// holds for denoisers with a symmetric Jacobian that are locally homogeneous; for others, such as
 /// BM3D, the same fixed-point equation defines the solution). `x` holds the warm start on entry.
+/// The fixed-point variant's inner CG runs in a workspace sized once.
 ///
 /// # Errors
 /// Mismatched lengths, bad settings, non-finite data, a denoiser error, a failing inner CG, or a
@@ -117,83 +117,122 @@ where
         }
         RedVariant::FixedPoint { .. } => 0.0,
     };
-    monitor.begin(n)?;
     let identity = Identity::new(a.domain().clone());
     let system = NormalSystem::new(
         Some((a as &dyn LinearOperator<T>, 1.0)),
         vec![&identity],
         lambda,
     )?;
-
     let mut scratch = vec![T::zero(); a.scratch_len()];
     let mut aty = vec![T::zero(); n];
     a.apply_adjoint(&mut aty, y, &mut scratch);
-    let scale = norm(&aty).max(f64::MIN_POSITIVE);
-    let mut r = vec![T::zero(); y.len()];
-    let mut d = vec![T::zero(); n];
-    let mut grad = vec![T::zero(); n];
-    let mut rhs = vec![T::zero(); n];
-    let mut x_prev = x.to_vec();
-    // grad = A^H (A x - y) + lambda (x - d), with d = D(x) given; returns the data term.
-    let gradient = |grad: &mut [T], x: &[T], d: &[T], r: &mut [T], scratch: &mut [T]| -> f64 {
-        a.apply(r, x, scratch);
-        for (ri, &yi) in r.iter_mut().zip(y) {
+    let scale = norm_f64(&aty).max(f64::MIN_POSITIVE);
+    let inner = match params.variant {
+        RedVariant::FixedPoint { .. } => Some(CgWorkspace::for_system(&system, None)),
+        RedVariant::SteepestDescent { .. } => None,
+    };
+    let mut state = RedIteration {
+        a,
+        y,
+        denoiser,
+        system: &system,
+        lambda,
+        sigma,
+        step,
+        variant: params.variant,
+        tol: params.tol,
+        inner,
+        scratch,
+        aty,
+        r: vec![T::zero(); y.len()],
+        d: vec![T::zero(); n],
+        grad: vec![T::zero(); n],
+        rhs: vec![T::zero(); n],
+    };
+    let mut x_prev = vec![T::zero(); n];
+    let summary = run(&mut state, x, &mut x_prev, params.max_iter, monitor)?;
+    // The final objective evaluation left the stationarity gradient at the returned x in grad.
+    let stationarity = norm_f64(&state.grad) / scale;
+    Ok(RedInfo {
+        summary,
+        stationarity,
+    })
+}
+
+/// RED's state between iterations.
+struct RedIteration<'a, T: Scalar, A> {
+    a: &'a A,
+    y: &'a [T],
+    denoiser: &'a dyn Denoiser<T>,
+    system: &'a NormalSystem<'a, T>,
+    lambda: f64,
+    sigma: T::Real,
+    step: f64,
+    variant: RedVariant,
+    tol: f64,
+    /// The fixed point's inner CG workspace.
+    inner: Option<CgWorkspace<T>>,
+    scratch: Vec<T>,
+    /// `A^H y`.
+    aty: Vec<T>,
+    r: Vec<T>,
+    /// `D(x)`.
+    d: Vec<T>,
+    grad: Vec<T>,
+    rhs: Vec<T>,
+}
+
+impl<T: Scalar, A: LinearOperator<T>> RedIteration<'_, T, A> {
+    /// `grad = A^H (A x - y) + lambda (x - d)` with `d = D(x)` given; returns the data term.
+    fn gradient(&mut self, x: &[T]) -> f64 {
+        self.a.apply(&mut self.r, x, &mut self.scratch);
+        for (ri, &yi) in self.r.iter_mut().zip(self.y) {
             *ri -= yi;
         }
-        a.apply_adjoint(grad, r, scratch);
-        let l = T::Real::from_f64_lossy(lambda);
-        for ((g, &xi), &di) in grad.iter_mut().zip(x).zip(d) {
+        self.a
+            .apply_adjoint(&mut self.grad, &self.r, &mut self.scratch);
+        let l = T::Real::from_f64_lossy(self.lambda);
+        for ((g, &xi), &di) in self.grad.iter_mut().zip(x).zip(&self.d) {
             *g = (xi - di).scale_add(l, *g);
         }
-        0.5 * norm_sq(r)
-    };
-    // The RED energy at x; leaves D(x) in d and the stationarity gradient in grad.
-    let energy = |x: &[T], d: &mut [T], grad: &mut [T], r: &mut [T], scratch: &mut [T]| {
-        denoiser.denoise(d, x, sigma)?;
-        let data = gradient(grad, x, d, r, scratch);
-        Ok::<f64, SolverError>(data + 0.5 * lambda * (dot_re(x, x) - dot_re(x, d)))
-    };
-    let mut rel = f64::NAN;
-    let mut stop = StopReason::IterationCap;
-    let mut it = 0;
-    while it < params.max_iter {
-        it += 1;
-        x_prev.copy_from_slice(x);
-        denoiser.denoise(&mut d, x, sigma)?;
-        match params.variant {
+        0.5 * norm_sq_f64(&self.r)
+    }
+}
+
+impl<T: Scalar, A: LinearOperator<T>> Iteration<T> for RedIteration<'_, T, A> {
+    fn step(&mut self, _k: usize, x: &mut [T], x_prev: &[T]) -> Result<Progress, SolverError> {
+        self.denoiser.denoise(&mut self.d, x, self.sigma)?;
+        match self.variant {
             RedVariant::FixedPoint { inner } => {
-                rhs.copy_from_slice(&aty);
-                axpy(&mut rhs, lambda, &d);
-                cg(
-                    &system,
-                    &rhs,
+                self.rhs.copy_from_slice(&self.aty);
+                axpy(&mut self.rhs, self.lambda, &self.d);
+                let workspace = self.inner.as_mut().ok_or_else(|| {
+                    SolverError::invalid("variant", "FixedPoint", "no inner workspace")
+                })?;
+                cg_in(
+                    self.system,
+                    &self.rhs,
                     x,
                     None,
                     &inner,
-                    &mut Monitor::new().objective_every(0),
+                    &mut Monitor::silent(),
+                    workspace,
                 )?;
             }
             RedVariant::SteepestDescent { .. } => {
-                gradient(&mut grad, x, &d, &mut r, &mut scratch);
-                axpy(x, -step, &grad);
+                self.gradient(x);
+                axpy(x, -self.step, &self.grad);
             }
         }
-        let x_norm = finite_norm_or_restore(x, &x_prev, it)?;
-        rel = relative_change(x, &x_prev, x_norm);
-        let objective = || energy(x, &mut d, &mut grad, &mut r, &mut scratch);
-        if monitor.observe(it, x, objective, rel, f64::NAN)?.is_break() {
-            stop = StopReason::Observer;
-            break;
-        }
-        if params.tol > 0.0 && rel <= params.tol {
-            stop = StopReason::Converged;
-            break;
-        }
+        let x_norm = norm_f64(x);
+        let rel = relative_change(x, x_prev, x_norm);
+        Ok(Progress::primal(rel, self.tol, Some(x_norm)))
     }
-    let objective = energy(x, &mut d, &mut grad, &mut r, &mut scratch)?;
-    let stationarity = norm(&grad) / scale;
-    Ok(RedInfo {
-        summary: monitor.finish(it, stop, rel, objective),
-        stationarity,
-    })
+
+    /// The RED energy at `x`; leaves `D(x)` in `d` and the stationarity gradient in `grad`.
+    fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
+        self.denoiser.denoise(&mut self.d, x, self.sigma)?;
+        let data = self.gradient(x);
+        Ok(data + 0.5 * self.lambda * (real_inner_f64(x, x) - real_inner_f64(x, &self.d)))
+    }
 }

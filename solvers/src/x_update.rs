@@ -9,14 +9,13 @@ use faer::traits::ComplexField;
 use faer::{Mat, MatMut, Side};
 use num_traits::Zero;
 use operators::analysis::to_dense;
-use operators::testing::{random_vector, seeded_rng};
+use operators::random::Xoshiro256PlusPlus;
 use operators::transforms::Fft;
-use operators::{Complex, LinearOperator, RealScalar, Scalar};
+use operators::{distance_f64, norm_f64, Complex, LinearOperator, RealScalar, Scalar};
 
-use crate::cg::{cg, CgParams};
+use crate::cg::{cg_in, CgParams, CgWorkspace};
 use crate::monitor::Monitor;
 use crate::normal_system::NormalSystem;
-use crate::vector::{distance, norm};
 use crate::SolverError;
 
 /// How ADMM solves its x-update system `M x = rhs`.
@@ -40,19 +39,23 @@ pub trait XUpdate<T: Scalar>: Send + std::fmt::Debug {
 }
 
 /// Matrix-free CG on `M`, warm-started from the previous x-update: works for any operators;
-/// inexact (a few inner iterations are usually enough, as the outer loop corrects).
+/// inexact (a few inner iterations are usually enough, as the outer loop corrects). Its
+/// [`CgWorkspace`] is sized once in [`prepare`](XUpdate::prepare), so the outer iterations
+/// allocate nothing.
 #[derive(Debug, Clone)]
-pub struct CgXUpdate {
+pub struct CgXUpdate<T: Scalar> {
     params: CgParams,
     inner_iterations: usize,
+    workspace: Option<CgWorkspace<T>>,
 }
 
-impl CgXUpdate {
+impl<T: Scalar> CgXUpdate<T> {
     /// Inner CG with these settings (for example `tol = 1e-4`, `max_iter = 20`).
     pub fn new(params: CgParams) -> Self {
         CgXUpdate {
             params,
             inner_iterations: 0,
+            workspace: None,
         }
     }
 
@@ -62,7 +65,7 @@ impl CgXUpdate {
     }
 }
 
-impl Default for CgXUpdate {
+impl<T: Scalar> Default for CgXUpdate<T> {
     /// `tol = 1e-6` relative, at most 50 inner iterations.
     fn default() -> Self {
         CgXUpdate::new(CgParams {
@@ -72,8 +75,9 @@ impl Default for CgXUpdate {
     }
 }
 
-impl<T: Scalar> XUpdate<T> for CgXUpdate {
-    fn prepare(&mut self, _system: &NormalSystem<'_, T>) -> Result<(), SolverError> {
+impl<T: Scalar> XUpdate<T> for CgXUpdate<T> {
+    fn prepare(&mut self, system: &NormalSystem<'_, T>) -> Result<(), SolverError> {
+        self.workspace = Some(CgWorkspace::for_system(system, None));
         Ok(())
     }
     fn solve(
@@ -82,13 +86,18 @@ impl<T: Scalar> XUpdate<T> for CgXUpdate {
         x: &mut [T],
         rhs: &[T],
     ) -> Result<(), SolverError> {
-        let info = cg(
+        let workspace = self
+            .workspace
+            .as_mut()
+            .ok_or_else(|| SolverError::invalid("x-update", "CgXUpdate", "not prepared"))?;
+        let info = cg_in(
             system,
             rhs,
             x,
             None,
             &self.params,
-            &mut Monitor::new().objective_every(0),
+            &mut Monitor::silent(),
+            workspace,
         )?;
         self.inner_iterations += info.summary.iterations;
         Ok(())
@@ -184,13 +193,12 @@ impl<T: Scalar> XUpdate<T> for FftXUpdate<T::Real> {
         self.inverse_eigenvalues = inv;
         self.fft = Some(Arc::new(fft));
         // Check that M is diagonalised: M v == F^-1 (m . F v) on a random v.
-        let mut rng = seeded_rng(0xff7);
-        let v: Vec<T> = random_vector(n, &mut rng);
+        let v: Vec<T> = Xoshiro256PlusPlus::seed_from_u64(0xff7).uniform_vector(n);
         let mut mv = vec![T::zero(); n];
         system.apply(&mut mv, &v, &mut scratch);
         let mut pred = vec![T::zero(); n];
         self.diagonal_solve(&mut pred, &v, true);
-        let err = distance(&pred, &mv) / norm(&mv).max(f64::MIN_POSITIVE);
+        let err = distance_f64(&pred, &mv) / norm_f64(&mv).max(f64::MIN_POSITIVE);
         let tol = if std::mem::size_of::<T::Real>() == 4 {
             1e-4
         } else {

@@ -35,7 +35,13 @@ impl<T: Scalar> LinearOperator<T> for Adjoint<T> {
     fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         self.op.apply_adjoint_batch(out, x, batch, scratch)
     }
-    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+    fn apply_adjoint_batch_unchecked(
+        &self,
+        out: &mut [T],
+        y: &[T],
+        batch: usize,
+        scratch: &mut [T],
+    ) {
         self.op.apply_batch(out, y, batch, scratch)
     }
     fn name(&self) -> String {

@@ -56,7 +56,13 @@ impl<T: Scalar> LinearOperator<T> for BlockDiag<T> {
     fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         apply_parts_in_parallel(&self.blocks, out, x, true, scratch, false, batch);
     }
-    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+    fn apply_adjoint_batch_unchecked(
+        &self,
+        out: &mut [T],
+        y: &[T],
+        batch: usize,
+        scratch: &mut [T],
+    ) {
         apply_parts_in_parallel(&self.blocks, out, y, true, scratch, true, batch);
     }
     fn name(&self) -> String {

@@ -63,7 +63,13 @@ impl<T: Scalar> LinearOperator<T> for Compose<T> {
         self.inner.apply_batch(mid, x, batch, rest);
         self.outer.apply_batch(out, mid, batch, rest);
     }
-    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+    fn apply_adjoint_batch_unchecked(
+        &self,
+        out: &mut [T],
+        y: &[T],
+        batch: usize,
+        scratch: &mut [T],
+    ) {
         let (mid, rest) = scratch.split_at_mut(self.inner.range().len() * batch);
         self.outer.apply_adjoint_batch(mid, y, batch, rest);
         self.inner.apply_adjoint_batch(out, mid, batch, rest);

@@ -42,7 +42,13 @@ impl<T: Scalar> LinearOperator<T> for Scaled<T> {
         self.op.apply_batch(out, x, batch, scratch);
         out.iter_mut().for_each(|o| *o *= self.alpha);
     }
-    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+    fn apply_adjoint_batch_unchecked(
+        &self,
+        out: &mut [T],
+        y: &[T],
+        batch: usize,
+        scratch: &mut [T],
+    ) {
         self.op.apply_adjoint_batch(out, y, batch, scratch);
         let a = self.alpha.conj();
         out.iter_mut().for_each(|o| *o *= a);

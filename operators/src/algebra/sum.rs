@@ -59,7 +59,13 @@ impl<T: Scalar> LinearOperator<T> for Sum<T> {
     fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         accumulate_parts(&self.parts, out, x, false, scratch, false, batch);
     }
-    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+    fn apply_adjoint_batch_unchecked(
+        &self,
+        out: &mut [T],
+        y: &[T],
+        batch: usize,
+        scratch: &mut [T],
+    ) {
         accumulate_parts(&self.parts, out, y, false, scratch, true, batch);
     }
     fn name(&self) -> String {

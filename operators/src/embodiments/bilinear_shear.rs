@@ -131,7 +131,13 @@ impl<T: Scalar> LinearOperator<T> for BilinearShear<T> {
     fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, _scratch: &mut [T]) {
         self.run(out, x, batch, false);
     }
-    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, _scratch: &mut [T]) {
+    fn apply_adjoint_batch_unchecked(
+        &self,
+        out: &mut [T],
+        y: &[T],
+        batch: usize,
+        _scratch: &mut [T],
+    ) {
         self.run(out, y, batch, true);
     }
     fn name(&self) -> String {

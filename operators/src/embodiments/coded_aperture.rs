@@ -102,7 +102,11 @@ impl<T: Scalar> LinearOperator<T> for CodedAperture<T> {
     }
     forward_kernels!(s => s.op);
     fn name(&self) -> String {
-        format!("CodedAperture[{} open -> {}]", self.open_cells, self.range())
+        format!(
+            "CodedAperture[{} open -> {}]",
+            self.open_cells,
+            self.range()
+        )
     }
 }
 

@@ -102,13 +102,7 @@ impl<T: Scalar> LensletArray<T> {
         fov: FieldOfView,
     ) -> Result<Self, OperatorError> {
         let radians: Vec<f64> = thetas_deg.iter().map(|t| t.to_radians()).collect();
-        let table = SplatTable::new(
-            image[0],
-            image[1],
-            n_det,
-            &radians,
-            fov,
-        )?;
+        let table = SplatTable::new(image[0], image[1], n_det, &radians, fov)?;
         Ok(LensletArray {
             table,
             thetas_deg: thetas_deg.to_vec(),
@@ -155,10 +149,18 @@ impl<T: Scalar> LinearOperator<T> for LensletArray<T> {
         self.table.scratch_len(batch)
     }
     fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
-        self.table.forward(KernelPath::detect(), out, x, batch, scratch);
+        self.table
+            .forward(KernelPath::detect(), out, x, batch, scratch);
     }
-    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
-        self.table.adjoint(KernelPath::detect(), out, y, batch, scratch);
+    fn apply_adjoint_batch_unchecked(
+        &self,
+        out: &mut [T],
+        y: &[T],
+        batch: usize,
+        scratch: &mut [T],
+    ) {
+        self.table
+            .adjoint(KernelPath::detect(), out, y, batch, scratch);
     }
     fn name(&self) -> String {
         format!("LensletArray[{}]", self.thetas_deg.len())

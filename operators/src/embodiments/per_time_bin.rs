@@ -71,7 +71,13 @@ impl<T: Scalar> LinearOperator<T> for PerTimeBin<T> {
     fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
         self.op.apply_batch(out, x, self.bins * batch, scratch);
     }
-    fn apply_adjoint_batch_unchecked(&self, out: &mut [T], y: &[T], batch: usize, scratch: &mut [T]) {
+    fn apply_adjoint_batch_unchecked(
+        &self,
+        out: &mut [T],
+        y: &[T],
+        batch: usize,
+        scratch: &mut [T],
+    ) {
         self.op
             .apply_adjoint_batch(out, y, self.bins * batch, scratch);
     }

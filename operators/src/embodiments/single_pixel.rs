@@ -143,7 +143,8 @@ impl<T: Scalar> SinglePixel<T> {
                 "needs at least one code",
             ));
         }
-        let view_key = SplitMix64::mix(seed ^ SplitMix64::mix(view.wrapping_add(0x9e37_79b9_7f4a_7c15)));
+        let view_key =
+            SplitMix64::mix(seed ^ SplitMix64::mix(view.wrapping_add(0x9e37_79b9_7f4a_7c15)));
         let keys = (0..codes as u64)
             .map(|r| SplitMix64::mix(view_key ^ r.wrapping_mul(0xd1b5_4a32_d192_ed03)))
             .collect();
@@ -433,7 +434,10 @@ impl<T: Scalar> SinglePixel<T> {
                 let lit = if o.len() == 2 {
                     dispatch!(path, self.lit_sum_pair / lit_sum_pair_wide(r, x))
                 } else {
-                    [dispatch!(path, self.lit_sum / lit_sum_wide(r, x)), T::zero()]
+                    [
+                        dispatch!(path, self.lit_sum / lit_sum_wide(r, x)),
+                        T::zero(),
+                    ]
                 };
                 for (o, l) in o.iter_mut().zip(lit) {
                     *o = if self.signed() {

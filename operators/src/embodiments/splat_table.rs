@@ -356,7 +356,10 @@ impl<R: RealScalar> SplatTable<R> {
         acc.par_chunks_mut(rows * CHUNK)
             .enumerate()
             .for_each(|(c, block)| {
-                dispatch!(path, self.forward_chunk / forward_chunk_wide(block, x, batch, c * CHUNK))
+                dispatch!(
+                    path,
+                    self.forward_chunk / forward_chunk_wide(block, x, batch, c * CHUNK)
+                )
             });
         // Gather the chunks into out, dropping the guard bins.
         let acc = &*acc;

@@ -1,8 +1,8 @@
 use std::fmt;
 
+use crate::analysis::{opnorm, to_dense_row_major, OpNorm, OpNormParams};
 use crate::scalar::norm_f64;
 use crate::testing::dot::normalising_norm;
-use crate::analysis::{opnorm, to_dense_row_major, OpNorm, OpNormParams};
 use crate::testing::{
     dot_test_tolerance, dot_test_with_norm, random_scalar, random_vector, seeded_rng, TestRng,
 };

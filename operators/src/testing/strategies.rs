@@ -27,7 +27,6 @@ use crate::transforms::{
 };
 use crate::{LinearOperator, RealScalar, Scalar, Shape, SharedOperator};
 
-
 /// Shapes with 1 to `max_ndim` axes of 1 to `max_dim` elements each.
 pub fn shape_strategy(max_ndim: usize, max_dim: usize) -> impl Strategy<Value = Shape> {
     prop::collection::vec(1..=max_dim.max(1), 1..=max_ndim.max(1)).prop_map(Shape::new)
@@ -249,11 +248,10 @@ fn build_leaf<T: Scalar>(leaf: &LeafSpec, domain: &Shape) -> SharedOperator<T> {
         LeafSpec::Dense { range_len, seed } => bridge(domain, &Shape::vector(range_len), seed ^ 1),
         LeafSpec::Mask { seed } => {
             let mut rng = seeded_rng(seed);
-            arc(Mask::new(
-                (0..n).map(|_| rng.bernoulli(0.6)).collect(),
-                domain.clone(),
+            arc(
+                Mask::new((0..n).map(|_| rng.bernoulli(0.6)).collect(), domain.clone())
+                    .expect("lengths"),
             )
-            .expect("lengths"))
         }
         LeafSpec::Restriction { count, seed } => {
             let mut rng = seeded_rng(seed);

@@ -229,10 +229,20 @@ where
     fn scratch_len(&self) -> usize {
         self.complex_scratch_len()
     }
-    fn apply_unchecked(&self, out: &mut [Complex<R>], x: &[Complex<R>], scratch: &mut [Complex<R>]) {
+    fn apply_unchecked(
+        &self,
+        out: &mut [Complex<R>],
+        x: &[Complex<R>],
+        scratch: &mut [Complex<R>],
+    ) {
         self.run(out, x, scratch, false);
     }
-    fn apply_adjoint_unchecked(&self, out: &mut [Complex<R>], y: &[Complex<R>], scratch: &mut [Complex<R>]) {
+    fn apply_adjoint_unchecked(
+        &self,
+        out: &mut [Complex<R>],
+        y: &[Complex<R>],
+        scratch: &mut [Complex<R>],
+    ) {
         self.run(out, y, scratch, true);
     }
     fn name(&self) -> String {

@@ -1,0 +1,98 @@
+//! Work buffers are sized once: a counting global allocator sees the same allocations for ADMM
+//! with a CG x-update run for 5 and for 40 outer iterations (the inner CG runs in a workspace
+//! sized in `prepare`), and none at all for a CG solve in a caller's workspace.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+use operators::algebra::Identity;
+use operators::testing::{random_vector, seeded_rng};
+use operators::transforms::{Boundary, Gradient};
+use priors::GroupL21;
+use solvers::*;
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call unchanged to the system allocator; the counter has no effect on memory.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn solvers_allocate_nothing_per_iteration() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let shape = [12, 10];
+        let b: Vec<f64> = random_vector(120, &mut seeded_rng(1));
+        let id = Identity::new(shape);
+        let l21 = GroupL21::new(0.1, 2).unwrap();
+        let terms = SplitTerms::single(
+            &l21,
+            Arc::new(Gradient::new(shape, Boundary::Neumann).unwrap()),
+        )
+        .unwrap();
+        let allocations = |iterations: usize| {
+            let mut x = vec![0.0; 120];
+            let mut x_update = CgXUpdate::new(CgParams {
+                tol: 0.0,
+                max_iter: 5,
+            });
+            let before = ALLOCS.load(Ordering::SeqCst);
+            admm(
+                Some((&id, &b, 1.0)),
+                &terms,
+                &mut x_update,
+                &mut x,
+                None,
+                &AdmmParams {
+                    rho: 1.0,
+                    tol: 0.0,
+                    max_iter: iterations,
+                },
+                &mut Monitor::new().objective_every(0),
+            )
+            .unwrap();
+            ALLOCS.load(Ordering::SeqCst) - before
+        };
+        allocations(2); // warm-up (rayon, planners)
+        let (few, many) = (allocations(5), allocations(40));
+        assert_eq!(few, many, "ADMM allocated per outer iteration");
+
+        let m = NormalSystem::new(Some((&id as _, 1.0)), vec![&id as _], 0.5).unwrap();
+        let mut workspace = CgWorkspace::for_system(&m, None);
+        let mut x = vec![0.0; 120];
+        let before = ALLOCS.load(Ordering::SeqCst);
+        cg_in(
+            &m,
+            &b,
+            &mut x,
+            None,
+            &CgParams {
+                tol: 0.0,
+                max_iter: 20,
+            },
+            &mut Monitor::silent(),
+            &mut workspace,
+        )
+        .unwrap();
+        assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0, "cg_in allocated");
+    });
+}

@@ -7,7 +7,7 @@ use std::hint::black_box;
 use std::sync::Arc;
 use std::time::Duration;
 
-use clip::demo_command::{demo_camera, simulate};
+use clip::imaging::clip_camera::ClipCamera;
 use clip::imaging::noise::SensorNoise;
 use clip::imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
 use clip::imaging::scene::LayeredScene;
@@ -19,8 +19,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 fn refocus(c: &mut Criterion) {
     let n = 128;
     let scene = LayeredScene::two_depths(n).unwrap().flattened(0.8).unwrap();
-    let camera = demo_camera(n).unwrap();
-    let f = simulate(&camera, &scene, &SensorNoise::new(50.0, 5.0).unwrap(), 11).unwrap();
+    let camera = ClipCamera::<f64>::demo_lenslets(n).unwrap();
+    let f = camera
+        .simulate(&scene, &SensorNoise::new(50.0, 5.0).unwrap(), 11)
+        .unwrap();
     let rec = Reconstructor::new(camera.model(0.8).unwrap(), [n, n], None).unwrap();
     let mut g = c.benchmark_group(format!("refocus/f64/{n}x{n}"));
     g.sample_size(10).measurement_time(Duration::from_secs(5));

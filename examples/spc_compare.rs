@@ -18,14 +18,12 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use imaging::io::read_npy;
-use operators::algebra::{Adjoint, Compose, Dense, Reshape, Scaled, VStack};
+use operators::algebra::{Adjoint, Compose, Dense, Reshape, Scaled};
 use operators::embodiments::{CodeKind, SinglePixel};
 use operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
 use operators::{LinearOperator, RealScalar, Scalar, SharedOperator};
-use priors::{GroupL21, L1Norm};
-use solvers::{
-    fista, pdhg, FistaParams, L2Data, LeastSquares, Monitor, PdhgParams, Restart, SeparableSum,
-};
+use priors::{GroupL21, L1Norm, L2Data, LeastSquares, Prox};
+use solvers::{fista, pdhg, FistaParams, Monitor, PdhgParams, Restart, SplitTerms};
 
 fn psnr(x: &[f64], truth: &[f64]) -> f64 {
     let mse = x
@@ -115,17 +113,14 @@ fn tv_pdhg<T: Scalar>(a: SharedOperator<T>, p: &Problem, n: usize) -> Result<Vec
     let iters = number(&p.meta, &["params", "iters"])? as usize;
     let sc = (la / 8.0).sqrt();
     let grad: SharedOperator<T> = Arc::new(Gradient::new([n, n], Boundary::Neumann)?);
-    let k = VStack::new(vec![
-        Arc::new(Scaled::new(
-            T::from_real(T::Real::from_f64_lossy(1.0 / sc)),
-            a,
-        )),
-        grad,
-    ])?;
+    let data: SharedOperator<T> = Arc::new(Scaled::new(
+        T::from_real(T::Real::from_f64_lossy(1.0 / sc)),
+        a,
+    ));
     let y_sc: Vec<T> = cast(&p.y.iter().map(|v| v / sc).collect::<Vec<_>>());
     let l2 = L2Data::new(y_sc, sc * sc)?;
     let l21 = GroupL21::new(lam, 2)?;
-    let g = SeparableSum::new(vec![(p.rows, &l2), (2 * n * n, &l21)])?;
+    let terms = SplitTerms::new(vec![(&l2 as &dyn Prox<T>, data), (&l21, grad)])?;
     let mut x = vec![T::zero(); n * n];
     let params = PdhgParams {
         tau: Some(tau),
@@ -137,8 +132,7 @@ fn tv_pdhg<T: Scalar>(a: SharedOperator<T>, p: &Problem, n: usize) -> Result<Vec
     };
     pdhg(
         None,
-        &g,
-        &k,
+        &terms,
         &mut x,
         None,
         &params,

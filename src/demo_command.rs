@@ -3,169 +3,110 @@
 //! depth sweep (warm-started) and an all-in-focus image, and write PNGs and a JSON report.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use imaging::focal_stack::{flatten_layers, ClipCamera, FocalStack};
+use clip::imaging;
+use imaging::clip_camera::ClipCamera;
+use imaging::focal_stack::{flatten_layers, FocalStack};
 use imaging::io::{write_png, ArrayData, ElementType};
 use imaging::metrics::{masked, psnr, relative_error};
 use imaging::noise::SensorNoise;
 use imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
 use imaging::scene::LayeredScene;
-use operators::embodiments::{
-    measured_thetas_deg, FieldOfView, LensletProjection, ShearKind, ViewGeometry,
-};
-use operators::{LinearOperator, RealScalar, SharedOperator};
 use serde::Serialize;
 
 /// Options of `clip demo`.
 #[derive(Debug, Clone, Args)]
-pub struct DemoArgs {
+pub(crate) struct DemoArgs {
     /// Output folder (created if missing).
     #[arg(long, default_value = "clip-demo")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Image size n (n x n reference image, n detector bins per lenslet).
     #[arg(long, default_value_t = 128)]
-    pub size: usize,
+    pub(crate) size: usize,
     /// TV weight lambda of the refocused images.
     #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
-    pub weight: f64,
+    pub(crate) weight: f64,
     /// Iteration cap per depth.
     #[arg(long, default_value_t = 1000)]
-    pub iters: usize,
+    pub(crate) iters: usize,
     /// Relative-change tolerance per depth (primal and dual).
     #[arg(long, default_value_t = 1e-3)]
-    pub tol: f64,
+    pub(crate) tol: f64,
     /// Photons per unit radiance (brightness; noise falls as its square root).
     #[arg(long, default_value_t = 50.0, allow_hyphen_values = true)]
-    pub photons: f64,
+    pub(crate) photons: f64,
     /// Read noise, photons.
     #[arg(long, default_value_t = 5.0)]
-    pub read_noise: f64,
+    pub(crate) read_noise: f64,
     /// Noise seed.
     #[arg(long, default_value_t = 7)]
-    pub seed: u64,
+    pub(crate) seed: u64,
     /// TV weight of the layered all-in-focus solve.
     #[arg(long, default_value_t = 0.2, allow_hyphen_values = true)]
-    pub layer_weight: f64,
+    pub(crate) layer_weight: f64,
     /// Iterations of the layered all-in-focus solve.
     #[arg(long, default_value_t = 300)]
-    pub layer_iters: usize,
+    pub(crate) layer_iters: usize,
     /// Also run the sweep from cold starts, to measure what warm starts save.
     #[arg(long)]
-    pub compare_cold: bool,
+    pub(crate) compare_cold: bool,
     /// No progress bar.
     #[arg(long)]
-    pub quiet: bool,
+    pub(crate) quiet: bool,
 }
 
 /// One depth of the sweep in the report.
 #[derive(Debug, Clone, Serialize)]
-pub struct DepthRecord {
+pub(crate) struct DepthRecord {
     /// Depth, metres.
-    pub depth_m: f64,
+    pub(crate) depth_m: f64,
     /// Iterations of the warm-started solve.
-    pub iterations: usize,
+    pub(crate) iterations: usize,
     /// Iterations of the cold solve (with `--compare-cold`).
-    pub iterations_cold: Option<usize>,
+    pub(crate) iterations_cold: Option<usize>,
     /// Seconds of the warm-started solve.
-    pub seconds: f64,
+    pub(crate) seconds: f64,
     /// PSNR of `h(d)` against the truth inside the near objects (at the near depth they are in focus).
-    pub psnr_near_objects_db: f64,
+    pub(crate) psnr_near_objects_db: f64,
     /// PSNR of `h(d)` against the truth on the background.
-    pub psnr_background_db: f64,
+    pub(crate) psnr_background_db: f64,
 }
 
 /// `report.json`.
 #[derive(Debug, Clone, Serialize)]
-pub struct DemoReport {
+pub(crate) struct DemoReport {
     /// PSNR of the all-in-focus image (the sum of the layered reconstruction) against the
     /// reference view, inside the lenslets' field of view, dB.
-    pub psnr_db: f64,
+    pub(crate) psnr_db: f64,
     /// `||h - h_true|| / ||h_true||` of the all-in-focus image, inside the field of view.
-    pub relative_error: f64,
+    pub(crate) relative_error: f64,
     /// PSNR of the adjoint approximation at the near depth (same region), dB.
-    pub adjoint_psnr_db: f64,
+    pub(crate) adjoint_psnr_db: f64,
     /// Wall-clock seconds of the whole demo (simulation, sweep, fusion, files).
-    pub seconds: f64,
+    pub(crate) seconds: f64,
     /// Pixels per measurement `N / M`.
-    pub compression: f64,
+    pub(crate) compression: f64,
     /// Image side n.
-    pub size: usize,
+    pub(crate) size: usize,
     /// Views (lenslets).
-    pub views: usize,
+    pub(crate) views: usize,
     /// Measurements M.
-    pub measurements: usize,
+    pub(crate) measurements: usize,
     /// The solver, prior and weight.
-    pub method: String,
+    pub(crate) method: String,
     /// True depths of the scene's layers, metres.
-    pub scene_depths_m: Vec<f64>,
+    pub(crate) scene_depths_m: Vec<f64>,
     /// The sweep.
-    pub sweep: Vec<DepthRecord>,
+    pub(crate) sweep: Vec<DepthRecord>,
     /// Total iterations warm / cold (cold only with `--compare-cold`).
-    pub iterations_warm: usize,
+    pub(crate) iterations_warm: usize,
     /// Total iterations of the cold sweep.
-    pub iterations_cold: Option<usize>,
+    pub(crate) iterations_cold: Option<usize>,
     /// Files written.
-    pub files: Vec<String>,
-}
-
-/// The 7 measured lenslets over an `n x n` image, `n` bins each, inscribed-circle field of view.
-pub fn lenslet_views<T: RealScalar>(n: usize) -> Result<Vec<SharedOperator<T>>> {
-    measured_thetas_deg()
-        .into_iter()
-        .map(|t| -> Result<SharedOperator<T>> {
-            Ok(Arc::new(LensletProjection::new(
-                [n, n],
-                t,
-                n,
-                FieldOfView::InscribedCircle,
-            )?))
-        })
-        .collect()
-}
-
-/// The demo camera: the 7 measured lenslet angles, a 15 mm row of views, f = 25 mm, 20 um pixels
-/// (at n = 128; the pitch scales so the parallax in pixels scales with n), focused at infinity.
-pub fn demo_camera(n: usize) -> Result<ClipCamera<f64>> {
-    let views = lenslet_views::<f64>(n)?;
-    let geometry = ViewGeometry::linear(7, 2.5e-3, 25e-3, 20e-6 * 128.0 / n as f64, f64::INFINITY)?;
-    Ok(ClipCamera {
-        views,
-        geometry,
-        image: [n, n],
-        shear: ShearKind::Bilinear,
-    })
-}
-
-/// The pixels inside the inscribed circle (what the lenslets see).
-pub fn field_of_view(n: usize) -> Vec<bool> {
-    let c = (n as f64 - 1.0) / 2.0;
-    (0..n * n)
-        .map(|p| {
-            let (r, q) = ((p / n) as f64 - c, (p % n) as f64 - c);
-            (r * r + q * q).sqrt() <= n as f64 / 2.0
-        })
-        .collect()
-}
-
-/// Measurements of `scene` through `camera`: `f_k = A_k P_k` per view, plus sensor noise.
-pub fn simulate(
-    camera: &ClipCamera<f64>,
-    scene: &LayeredScene,
-    noise: &SensorNoise,
-    seed: u64,
-) -> Result<Vec<f64>> {
-    let lf = scene.light_field(&camera.geometry)?;
-    let n = camera.image[0] * camera.image[1];
-    let mut f = Vec::new();
-    for (k, a) in camera.views.iter().enumerate() {
-        f.extend(a.apply_alloc(&lf[k * n..(k + 1) * n]));
-    }
-    noise.apply(&mut f, seed);
-    Ok(f)
+    pub(crate) files: Vec<String>,
 }
 
 fn png(
@@ -182,7 +123,7 @@ fn png(
 }
 
 /// Runs the demo into `args.out`; returns the report (also written as `report.json`).
-pub fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
+pub(crate) fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
     let start = Instant::now();
     let n = args.size;
     anyhow::ensure!(
@@ -208,11 +149,11 @@ pub fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let scene = LayeredScene::two_depths(n)?;
-    let camera = demo_camera(n)?;
+    let camera = ClipCamera::<f64>::demo_lenslets(n)?;
     let noise = SensorNoise::new(args.photons, args.read_noise)?;
-    let f = simulate(&camera, &scene, &noise, args.seed)?;
+    let f = camera.simulate(&scene, &noise, args.seed)?;
     let truth = scene.reference_image();
-    let fov = field_of_view(n);
+    let fov = camera.field_of_view_mask();
     let near: Vec<bool> = scene
         .nearest_alpha()
         .iter()
@@ -269,7 +210,7 @@ pub fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
         &f,
         &layer_params,
         None,
-        &mut solvers::Monitor::new().objective_every(0),
+        &mut clip::solvers::Monitor::new().objective_every(0),
     )?;
     bar.inc(1);
     let (fused, depth_index) = flatten_layers(&layers.image, n * n)?;

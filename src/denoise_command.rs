@@ -6,16 +6,16 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 
-use crate::imaging::io::{read_array, write_array, ArrayData, ElementType, FileFormat};
-use crate::operators::transforms::Wavelet;
-use crate::priors::{
+use clip::imaging::io::{read_array, write_array, ArrayData, ElementType, FileFormat};
+use clip::operators::transforms::Wavelet;
+use clip::priors::{
     Bm3d, Bm3dParams, Bm3dStages, ThresholdKind, TotalVariation, TvNorm, TvParams, TvSolver,
     WaveletShrinkage,
 };
 
 /// The prior whose denoiser runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum DenoisePrior {
+pub(crate) enum DenoisePrior {
     /// Total variation (ROF), Chambolle's projection as scikit-image.
     Tv,
     /// Wavelet shrinkage with the VisuShrink threshold `sigma sqrt(2 ln N)`.
@@ -26,56 +26,56 @@ pub enum DenoisePrior {
 
 /// The options of `clip denoise`.
 #[derive(Debug, Clone, Args)]
-pub struct DenoiseArgs {
+pub(crate) struct DenoiseArgs {
     /// Which denoiser.
     #[arg(long, value_enum)]
-    pub prior: DenoisePrior,
+    pub(crate) prior: DenoisePrior,
     /// Noise standard deviation in the units of the data (0.1 for an image in [0, 1]; PNG
     /// samples are read as v / 255 or v / 65535).
     #[arg(long, allow_hyphen_values = true)]
-    pub sigma: f64,
+    pub(crate) sigma: f64,
     /// Input: `.npy` (float32/float64/integers, C or Fortran order) or grayscale 8/16-bit `.png`.
     #[arg(long)]
-    pub input: PathBuf,
+    pub(crate) input: PathBuf,
     /// Output: `.npy` (the input's float type, float64 otherwise) or `.png` (the input's bit
     /// depth, 8-bit otherwise; values clipped to [0, 1]). Written only on success.
     #[arg(long)]
-    pub output: PathBuf,
+    pub(crate) output: PathBuf,
     /// TV: the weight `lambda` of `min_u 1/2 ||u - f||^2 + lambda TV(u)` (default: sigma).
     #[arg(long, allow_hyphen_values = true)]
-    pub weight: Option<f64>,
+    pub(crate) weight: Option<f64>,
     /// TV: iteration cap (200).
     #[arg(long, default_value_t = 200)]
-    pub iters: usize,
+    pub(crate) iters: usize,
     /// TV: relative energy change that stops the iteration (scikit-image's eps; 0 runs every
     /// iteration).
     #[arg(long, default_value_t = 2e-4)]
-    pub eps: f64,
+    pub(crate) eps: f64,
     /// TV: anisotropic instead of isotropic.
     #[arg(long)]
-    pub anisotropic: bool,
+    pub(crate) anisotropic: bool,
     /// Wavelet: haar, db2, db4, db8 or sym4.
     #[arg(long, default_value = "db4")]
-    pub wavelet: String,
+    pub(crate) wavelet: String,
     /// Wavelet: decomposition levels (default: up to 4, as many as every axis allows).
     #[arg(long)]
-    pub levels: Option<usize>,
+    pub(crate) levels: Option<usize>,
     /// Wavelet: hard instead of soft thresholding.
     #[arg(long)]
-    pub hard: bool,
+    pub(crate) hard: bool,
     /// Wavelet: cycle spins per axis (1 = none).
     #[arg(long, default_value_t = 1)]
-    pub cycle_spins: usize,
+    pub(crate) cycle_spins: usize,
     /// BM3D: run the hard-thresholding stage only.
     #[arg(long)]
-    pub basic_only: bool,
+    pub(crate) basic_only: bool,
     /// BM3D: the data range its matching thresholds refer to (1 for [0, 1], 255 for 8-bit values).
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-    pub data_range: f64,
+    pub(crate) data_range: f64,
 }
 
 /// Runs `clip denoise`; returns a one-line summary.
-pub fn run_denoise(args: &DenoiseArgs) -> Result<String> {
+pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
     // Check the output's format before any work, so a typo costs nothing.
     let out_format = FileFormat::from_path(&args.output)?;
     if !(args.sigma.is_finite() && args.sigma > 0.0) {

@@ -1,15 +1,17 @@
 //! # clip
 //!
 //! A toolkit for compact light-field photography (CLIP) and matrix-free inverse problems in
-//! computational imaging. This facade re-exports the member crates:
+//! computational imaging. This facade re-exports the member crates, in their dependency order:
 //!
-//! - [`operators`]: the `LinearOperator` trait, lazy algebra, transforms and adjoint verification;
-//! - [`priors`], [`solvers`], [`imaging`]: regularisers, reconstruction algorithms and pipelines;
-//! - [`verify`]: the operator verification table behind `clip verify`;
-//! - [`demo_command`]: `clip demo`, the end-to-end CLIP job on the built-in two-depth scene;
-//! - [`tradeoff_command`]: `clip bench tradeoff`, time against quality of solver x prior x
-//!   iterations x precision;
-//! - [`denoise_command`]: `clip denoise` on `.npy` and PNG files.
+//! - [`operators`]: the `LinearOperator` trait, lazy algebra, transforms, the CLIP embodiments,
+//!   operator analysis, the catalogue of built-in operators and (feature `testing`, on here) the
+//!   verification kit;
+//! - [`priors`]: regularisers and data terms, as proximal operators, smooth functions and
+//!   denoisers;
+//! - [`solvers`]: CG, CGLS, FISTA, PDHG, ADMM, RED and plug-and-play on one driver;
+//! - [`imaging`]: cameras, scenes, noise, reconstruction, focal stacks, I/O, metrics and figures.
+//!
+//! The `clip` command-line tool (`src/main.rs`) parses flags, calls these libraries and prints.
 //!
 //! ```
 //! use clip::operators::{testing::check_operator, transforms::{Wavelet, WaveletTransform}};
@@ -22,8 +24,3 @@ pub use imaging;
 pub use operators;
 pub use priors;
 pub use solvers;
-
-pub mod demo_command;
-pub mod denoise_command;
-pub mod tradeoff_command;
-pub mod verify;

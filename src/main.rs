@@ -2,10 +2,16 @@
 
 use std::process::ExitCode;
 
+mod demo_command;
+mod denoise_command;
+mod tradeoff_command;
+
 use clap::{Parser, Subcommand};
-use clip::demo_command::{run_demo, DemoArgs};
-use clip::denoise_command::{run_denoise, DenoiseArgs};
-use clip::tradeoff_command::{run_tradeoff, TradeoffArgs};
+use clip::operators::catalogue::CatalogueSizes;
+use clip::operators::testing::{format_table, verify_builtin};
+use demo_command::{run_demo, DemoArgs};
+use denoise_command::{run_denoise, DenoiseArgs};
+use tradeoff_command::{run_tradeoff, TradeoffArgs};
 
 #[derive(Parser)]
 #[command(
@@ -108,21 +114,33 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Verify { small } => match clip::verify::verify_builtin(small) {
-            Ok(rows) => {
-                print!("{}", clip::verify::format_table(&rows));
-                let failed = rows.iter().filter(|r| !r.passed()).count();
-                println!("{} operators checked, {} failed", rows.len(), failed);
-                if failed == 0 {
-                    ExitCode::SUCCESS
-                } else {
-                    ExitCode::FAILURE
-                }
+        Command::Verify { small } => {
+            let sizes = if small {
+                CatalogueSizes::small()
+            } else {
+                CatalogueSizes::representative()
+            };
+            verify(&sizes)
+        }
+    }
+}
+
+/// `clip verify`: the table of the whole catalogue; non-zero exit when any operator fails.
+fn verify(sizes: &CatalogueSizes) -> ExitCode {
+    match verify_builtin(sizes) {
+        Ok(rows) => {
+            print!("{}", format_table(&rows));
+            let failed = rows.iter().filter(|r| !r.passed()).count();
+            println!("{} operators checked, {} failed", rows.len(), failed);
+            if failed == 0 {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
             }
-            Err(e) => {
-                eprintln!("error: could not build the operator catalogue: {e}");
-                ExitCode::from(2)
-            }
-        },
+        }
+        Err(e) => {
+            eprintln!("error: could not build the operator catalogue: {e}");
+            ExitCode::from(2)
+        }
     }
 }

@@ -11,53 +11,54 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
+use clip::{imaging, operators, solvers};
+use imaging::clip_camera::ClipCamera;
 use imaging::io::write_atomically;
 use imaging::metrics::{cast, masked, psnr, relative_error};
-use imaging::noise::{SensorNoise, SplitMix64};
+use imaging::noise::SensorNoise;
 use imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
 use imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
 use imaging::scene::LayeredScene;
 use operators::embodiments::{CodeKind, SinglePixel};
+use operators::random::SplitMix64;
 use operators::{LinearOperator, RealScalar, SharedOperator};
 use solvers::Monitor;
 
-use crate::demo_command::{demo_camera, field_of_view, simulate};
-
 /// Options of `clip bench tradeoff`.
 #[derive(Debug, Clone, Args)]
-pub struct TradeoffArgs {
+pub(crate) struct TradeoffArgs {
     /// Output folder (created if missing).
     #[arg(long, default_value = "clip-tradeoff")]
-    pub out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Small problems and two iteration budgets (seconds instead of minutes; what the tests run).
     #[arg(long)]
-    pub quick: bool,
+    pub(crate) quick: bool,
     /// Timed runs per configuration (the median is reported).
     #[arg(long, default_value_t = 3)]
-    pub repeats: usize,
+    pub(crate) repeats: usize,
 }
 
 /// One configuration's outcome (a row of `tradeoff.csv`).
 #[derive(Debug, Clone, PartialEq)]
-pub struct TradeoffRow {
+pub(crate) struct TradeoffRow {
     /// `clip-refocus` or `single-pixel`.
-    pub problem: String,
+    pub(crate) problem: String,
     /// `FISTA`, `PDHG`, `ADMM` or `adjoint`.
-    pub solver: String,
+    pub(crate) solver: String,
     /// `TV`, `wavelet` or `-` (adjoint).
-    pub prior: String,
+    pub(crate) prior: String,
     /// `f32` or `f64`.
-    pub precision: String,
+    pub(crate) precision: String,
     /// Iteration budget (0 for the adjoint).
-    pub iterations: usize,
+    pub(crate) iterations: usize,
     /// Median seconds.
-    pub seconds: f64,
+    pub(crate) seconds: f64,
     /// PSNR against the truth, dB (inside the field of view).
-    pub psnr_db: f64,
+    pub(crate) psnr_db: f64,
     /// Relative error against the truth (same region).
-    pub relative_error: f64,
+    pub(crate) relative_error: f64,
     /// On the problem's Pareto front (no other row is both faster and better).
-    pub pareto: bool,
+    pub(crate) pareto: bool,
 }
 
 /// A fixed inverse problem of the sweep.
@@ -76,15 +77,10 @@ struct Problem {
 fn refocus_problem(n: usize) -> Result<Problem> {
     let depth = 0.8;
     let scene = LayeredScene::two_depths(n)?.flattened(depth)?;
-    let camera = demo_camera(n)?;
-    let f = simulate(&camera, &scene, &SensorNoise::new(50.0, 5.0)?, 11)?;
+    let camera = ClipCamera::<f64>::demo_lenslets(n)?;
+    let f = camera.simulate(&scene, &SensorNoise::new(50.0, 5.0)?, 11)?;
     let op64 = camera.model(depth)?;
-    let cam32 = imaging::focal_stack::ClipCamera::<f32> {
-        views: crate::demo_command::lenslet_views::<f32>(n)?,
-        geometry: camera.geometry.clone(),
-        image: camera.image,
-        shear: camera.shear,
-    };
+    let cam32 = ClipCamera::<f32>::demo_lenslets(n)?;
     Ok(Problem {
         name: "clip-refocus",
         op64,
@@ -92,7 +88,7 @@ fn refocus_problem(n: usize) -> Result<Problem> {
         f,
         truth: scene.reference_image(),
         image: [n, n],
-        region: field_of_view(n),
+        region: camera.field_of_view_mask(),
         tv_weight: 0.5,
         wavelet_weight: 1.0,
     })
@@ -220,7 +216,7 @@ fn sweep<T: RealScalar>(
 }
 
 /// Runs the sweep and writes `tradeoff.csv` and `tradeoff.png` into `args.out`.
-pub fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
+pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
     anyhow::ensure!(args.repeats >= 1, "--repeats must be at least 1");
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
@@ -299,7 +295,9 @@ pub fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
     let panels: Vec<ScatterPanel> = problems
         .iter()
         .map(|p| ScatterPanel {
-            title: format!("{} {}X{}", p.name, p.image[0], p.image[1]),
+            title: format!("{} {} x {}", p.name, p.image[0], p.image[1]),
+            x_label: "time per solve (s, log scale)".to_string(),
+            y_label: "PSNR against the truth (dB)".to_string(),
             points: rows
                 .iter()
                 .filter(|r| r.problem == p.name)
@@ -321,8 +319,8 @@ pub fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
     let fig = scatter_figure(
         &panels,
         &legend,
-        "DISC TV  SQUARE WAVELET/ADJOINT  FILLED F64  OUTLINE F32  RING + LINE: PARETO FRONT",
-    );
+        "markers: disc TV, square wavelet or adjoint; filled f64, outline f32; ringed and joined: the Pareto front",
+    )?;
     fig.write_png(&args.out.join("tradeoff.png"))?;
     Ok(rows)
 }

@@ -2,8 +2,11 @@
 //! non-positive steps and weights, zero iteration counts and mismatched lengths each give a typed
 //! error that names the problem, before any iteration; nothing panics and no NaN comes back.
 
+use std::sync::Arc;
+
 use clip::operators::algebra::{Diagonal, Identity};
-use clip::priors::{L1Norm, Prox};
+use clip::operators::ParameterError;
+use clip::priors::{L1Data, L1Norm, L2Data, LeastSquares, PriorError, Prox, SeparableSum};
 use clip::solvers::*;
 
 fn diag(n: usize) -> Diagonal<f64> {
@@ -20,12 +23,18 @@ fn assert_invalid<T>(r: Result<T, SolverError>, name: &str) {
     }
 }
 
+/// A non-finite value at `index`, refused by a solver or by a prior (data terms live in
+/// `priors`, so their refusals arrive wrapped).
 fn assert_non_finite<T>(r: Result<T, SolverError>, index: usize) {
     match r {
         Err(SolverError::NonFinite {
             index: got,
             context,
-        }) => {
+        })
+        | Err(SolverError::Prior(PriorError::NonFinite {
+            index: got,
+            context,
+        })) => {
             assert_eq!(got, index, "{context}");
             assert!(!context.is_empty());
         }
@@ -36,7 +45,11 @@ fn assert_non_finite<T>(r: Result<T, SolverError>, index: usize) {
 
 fn assert_length<T>(r: Result<T, SolverError>) {
     assert!(
-        matches!(r, Err(SolverError::LengthMismatch { .. })),
+        matches!(
+            r,
+            Err(SolverError::LengthMismatch { .. })
+                | Err(SolverError::Prior(PriorError::LengthMismatch { .. }))
+        ),
         "expected a length mismatch"
     );
 }
@@ -183,10 +196,11 @@ fn fista_pdhg_admm_red() {
     let mut x = vec![0.0; 4];
     let f = LeastSquares::new(&a, &y).unwrap();
     assert_non_finite(
-        LeastSquares::new(&a, &[1.0, f64::NEG_INFINITY, 0.0, 0.0]),
+        LeastSquares::new(&a, &[1.0, f64::NEG_INFINITY, 0.0, 0.0]).map_err(SolverError::from),
         1,
     );
-    assert_length(LeastSquares::new(&a, &[1.0; 3]));
+    assert_length(LeastSquares::new(&a, &[1.0; 3]).map_err(SolverError::from));
+    let single = SplitTerms::single(&l1, Arc::new(a.clone())).unwrap();
     for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         assert_invalid(
             fista(
@@ -204,8 +218,7 @@ fn fista_pdhg_admm_red() {
         assert_invalid(
             pdhg(
                 None,
-                &l1,
-                &a,
+                &single,
                 &mut x,
                 None,
                 &PdhgParams {
@@ -220,8 +233,7 @@ fn fista_pdhg_admm_red() {
         assert_invalid(
             pdhg(
                 None,
-                &l1,
-                &a,
+                &single,
                 &mut x,
                 None,
                 &PdhgParams {
@@ -233,14 +245,14 @@ fn fista_pdhg_admm_red() {
             ),
             "sigma",
         );
-        let id = Identity::new([4]);
-        let terms = [AdmmTerm { g: &l1, k: &id }];
+        let terms = SplitTerms::single(&l1, Arc::new(Identity::new([4]))).unwrap();
         assert_invalid(
             admm(
                 Some((&a, &y, 1.0)),
                 &terms,
                 &mut CgXUpdate::default(),
                 &mut x,
+                None,
                 &AdmmParams {
                     rho: bad,
                     ..Default::default()
@@ -297,8 +309,7 @@ fn fista_pdhg_admm_red() {
     assert_invalid(
         pdhg(
             None,
-            &l1,
-            &a,
+            &single,
             &mut x,
             None,
             &PdhgParams {
@@ -318,8 +329,7 @@ fn fista_pdhg_admm_red() {
     ));
     assert_length(pdhg(
         None,
-        &l1,
-        &a,
+        &single,
         &mut x,
         Some(&mut [0.0; 2]),
         &PdhgParams::default(),
@@ -328,8 +338,7 @@ fn fista_pdhg_admm_red() {
     assert_non_finite(
         pdhg(
             None,
-            &l1,
-            &a,
+            &single,
             &mut x,
             Some(&mut [0.0, 0.0, 0.0, f64::NAN]),
             &PdhgParams::default(),
@@ -347,17 +356,8 @@ fn fista_pdhg_admm_red() {
         ),
         0,
     );
-    assert_invalid(
-        admm::<f64>(
-            None,
-            &[],
-            &mut CgXUpdate::default(),
-            &mut x,
-            &AdmmParams::default(),
-            &mut Monitor::new(),
-        ),
-        "terms",
-    );
+    // ADMM and PDHG take their terms as SplitTerms, which refuses an empty list.
+    assert_invalid(SplitTerms::<f64>::new(vec![]), "terms");
     assert!(L2Data::new(vec![f64::NAN], 1.0).is_err());
     // Proxes refuse bad steps as typed prior errors, surfaced by the solvers.
     let l2 = L2Data::new(y.to_vec(), 1.0).unwrap();

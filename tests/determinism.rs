@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use clip::demo_command::{demo_camera, simulate};
+use clip::imaging::clip_camera::ClipCamera;
 use clip::imaging::noise::SensorNoise;
 use clip::imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
 use clip::imaging::scene::LayeredScene;
@@ -24,8 +24,10 @@ fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
 fn runs() -> Vec<Vec<f64>> {
     let n = 32;
     let scene = LayeredScene::two_depths(n).unwrap().flattened(0.8).unwrap();
-    let cam = demo_camera(n).unwrap();
-    let f = simulate(&cam, &scene, &SensorNoise::new(100.0, 3.0).unwrap(), 42).unwrap();
+    let cam = ClipCamera::<f64>::demo_lenslets(n).unwrap();
+    let f = cam
+        .simulate(&scene, &SensorNoise::new(100.0, 3.0).unwrap(), 42)
+        .unwrap();
     let refocus = Reconstructor::new(cam.model(0.8).unwrap(), [n, n], None).unwrap();
     let spc: SharedOperator<f64> =
         Arc::new(SinglePixel::new([n, n], 256, CodeKind::PlusMinusOne, 9, 0).unwrap());

@@ -5,16 +5,13 @@
 
 use std::sync::Arc;
 
-use clip::demo_command::{demo_camera, field_of_view, lenslet_views, simulate};
-use clip::imaging::focal_stack::ClipCamera;
+use clip::imaging::clip_camera::ClipCamera;
 use clip::imaging::metrics::{cast, masked, psnr, relative_error};
 use clip::imaging::noise::SensorNoise;
 use clip::imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
 use clip::imaging::scene::LayeredScene;
 use clip::operators::algebra::Diagonal;
-use clip::operators::embodiments::{
-    CodeKind, FieldOfView, LensletArray, ShearKind, SinglePixel, ViewGeometry,
-};
+use clip::operators::embodiments::{CodeKind, FieldOfView, LensletArray, SinglePixel};
 use clip::operators::{LinearOperator, RealScalar, SharedOperator};
 use clip::solvers::{cg, cgls, CgParams, CglsParams, Monitor, SolverError, StopReason};
 
@@ -27,8 +24,10 @@ fn all_finite<T: RealScalar>(x: &[T]) -> bool {
 /// A small refocus problem (32 x 32, 7 lenslets) with its truth.
 fn refocus(n: usize) -> (ClipCamera<f64>, Vec<f64>, Vec<f64>) {
     let scene = LayeredScene::two_depths(n).unwrap().flattened(0.8).unwrap();
-    let cam = demo_camera(n).unwrap();
-    let f = simulate(&cam, &scene, &SensorNoise::new(200.0, 2.0).unwrap(), 1).unwrap();
+    let cam = ClipCamera::<f64>::demo_lenslets(n).unwrap();
+    let f = cam
+        .simulate(&scene, &SensorNoise::new(200.0, 2.0).unwrap(), 1)
+        .unwrap();
     (cam, f, scene.reference_image())
 }
 
@@ -59,13 +58,8 @@ fn solve<T: RealScalar>(
 fn check_scale<T: RealScalar>(scale: f64, tol: f64) {
     let n = 32;
     let (cam, f, _) = refocus(n);
-    let views = lenslet_views::<T>(n).unwrap();
-    let cam_t = ClipCamera::<T> {
-        views,
-        geometry: cam.geometry.clone(),
-        image: [n, n],
-        shear: ShearKind::Bilinear,
-    };
+    let cam_t = ClipCamera::<T>::demo_lenslets(n).unwrap();
+    assert_eq!(cam_t.geometry, cam.geometry);
     let op = cam_t.model(0.8).unwrap();
     let f1: Vec<T> = cast(&f);
     let fs: Vec<T> = cast(&f.iter().map(|v| v * scale).collect::<Vec<_>>());
@@ -102,7 +96,7 @@ fn results_scale_linearly_with_the_data_at_1e30_and_1e_minus_30() {
 #[test]
 fn all_zero_measurements_give_the_zero_image() {
     let n = 32;
-    let cam = demo_camera(n).unwrap();
+    let cam = ClipCamera::<f64>::demo_lenslets(n).unwrap();
     let op = cam.model(0.8).unwrap();
     let f = vec![0.0; op.range().len()];
     for solver in SOLVERS {
@@ -132,7 +126,9 @@ fn one_view_and_49_views() {
             Arc::new(LensletArray::new([n, n], &thetas, n, FieldOfView::InscribedCircle).unwrap());
         let f = op.apply_alloc(&scene);
         let h = solve(op, [n, n], &f, SolverKind::Pdhg, PriorKind::Tv, 0.05, 300).unwrap();
-        let fov = field_of_view(n);
+        let fov = ClipCamera::<f64>::demo_lenslets(n)
+            .unwrap()
+            .field_of_view_mask();
         let db = psnr(&masked(&h, &fov), &masked(&scene, &fov), 1.0);
         assert!(
             db.is_finite() && db > last,
@@ -173,7 +169,7 @@ fn compression_from_1_to_100_percent() {
 #[test]
 fn shears_far_beyond_the_image_and_the_ends_of_the_depth_range() {
     let n = 32;
-    let cam = demo_camera(n).unwrap();
+    let cam = ClipCamera::<f64>::demo_lenslets(n).unwrap();
     // At 1 mm the shears are thousands of pixels: every view but the reference one (zero baseline)
     // sees nothing, so F(1 mm) h = [0; 0; 0; A_3 h; 0; 0; 0] exactly.
     let (_, f, truth) = refocus(n);
@@ -243,8 +239,10 @@ fn sub_photon_counts_stay_finite_and_beat_the_adjoint() {
     // Mean below one photon per detector bin at gain 0.02 (bins hold about 20 units).
     let n = 32;
     let scene = LayeredScene::two_depths(n).unwrap().flattened(0.8).unwrap();
-    let cam = demo_camera(n).unwrap();
-    let f = simulate(&cam, &scene, &SensorNoise::new(0.02, 0.0).unwrap(), 3).unwrap();
+    let cam = ClipCamera::<f64>::demo_lenslets(n).unwrap();
+    let f = cam
+        .simulate(&scene, &SensorNoise::new(0.02, 0.0).unwrap(), 3)
+        .unwrap();
     let mean_photons = f.iter().sum::<f64>() * 0.02 / f.len() as f64;
     assert!(mean_photons < 1.0, "mean {mean_photons} photons");
     let op = cam.model(0.8).unwrap();
@@ -305,7 +303,12 @@ fn condition_numbers_up_to_1e12_converge_or_say_so() {
                     "cond {cond:e}: residual {r:e}"
                 );
             }
-            StopReason::IterationCap => assert_eq!(info.summary.iterations, 400),
+            // A capped run says so truthfully: its residual is still above the tolerance.
+            StopReason::IterationCap => assert!(
+                info.summary.primal_residual > 1e-10,
+                "cond {cond:e}: capped with residual {:e}",
+                info.summary.primal_residual
+            ),
             StopReason::Observer => unreachable!(),
         }
         let mut y = vec![0.0; n];
@@ -355,14 +358,11 @@ fn f32_against_f64_on_the_same_problem() {
     // The accuracy gap: PSNR of f32 and f64 reconstructions of the same data within 0.05 dB.
     let n = 32;
     let (cam, f, truth) = refocus(n);
-    let fov = field_of_view(n);
+    let fov = ClipCamera::<f64>::demo_lenslets(n)
+        .unwrap()
+        .field_of_view_mask();
     let op64 = cam.model(0.8).unwrap();
-    let cam32 = ClipCamera::<f32> {
-        views: lenslet_views::<f32>(n).unwrap(),
-        geometry: cam.geometry.clone(),
-        image: [n, n],
-        shear: ShearKind::Bilinear,
-    };
+    let cam32 = ClipCamera::<f32>::demo_lenslets(n).unwrap();
     let op32 = cam32.model(0.8).unwrap();
     let f32s: Vec<f32> = cast(&f);
     for solver in SOLVERS {
@@ -383,5 +383,4 @@ fn f32_against_f64_on_the_same_problem() {
             relative_error(&h32, &h64)
         );
     }
-    let _ = ViewGeometry::linear(1, 0.0, 1.0, 1.0, 1.0).unwrap();
 }

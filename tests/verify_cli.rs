@@ -4,7 +4,8 @@ use std::process::Command;
 
 #[test]
 fn every_builtin_operator_passes_verification() {
-    let rows = clip::verify::verify_builtin(true).expect("catalogue builds");
+    let sizes = clip::operators::catalogue::CatalogueSizes::small();
+    let rows = clip::operators::testing::verify_builtin(&sizes).expect("catalogue builds");
     assert!(
         rows.len() >= 100,
         "expected the full catalogue in five precisions, got {}",

@@ -1,6 +1,6 @@
 //! [`ImagingError`]: what a simulation or reconstruction pipeline can fail on.
 
-use operators::OperatorError;
+use operators::{OperatorError, ParameterError};
 use priors::PriorError;
 use solvers::SolverError;
 
@@ -11,15 +11,8 @@ use crate::io::IoError;
 #[derive(Debug, thiserror::Error)]
 pub enum ImagingError {
     /// A pipeline parameter is outside its valid range.
-    #[error("invalid parameter {name} = {value}: {reason}")]
-    InvalidParameter {
-        /// The parameter's name.
-        name: &'static str,
-        /// Its value, as text.
-        value: String,
-        /// Why it is invalid.
-        reason: String,
-    },
+    #[error(transparent)]
+    InvalidParameter(#[from] ParameterError),
     /// Building an operator failed.
     #[error(transparent)]
     Operator(#[from] OperatorError),
@@ -37,10 +30,6 @@ pub enum ImagingError {
 impl ImagingError {
     /// Shorthand for [`ImagingError::InvalidParameter`].
     pub fn invalid(name: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
-        ImagingError::InvalidParameter {
-            name,
-            value: value.to_string(),
-            reason: reason.into(),
-        }
+        ParameterError::new(name, value, reason).into()
     }
 }

@@ -4,27 +4,12 @@
 
 use std::time::Instant;
 
-use operators::algebra::HStack;
-use operators::embodiments::{refocus_model, ShearKind, ViewGeometry};
-use operators::{RealScalar, SharedOperator};
+use operators::RealScalar;
 use solvers::Monitor;
 
+use crate::clip_camera::ClipCamera;
 use crate::reconstruction::{ReconstructionParams, Reconstructor, WarmStart};
 use crate::ImagingError;
-
-/// A CLIP camera: one measurement operator per view over the reference image, and the view
-/// geometry that maps depth to per-view shears.
-#[derive(Debug, Clone)]
-pub struct ClipCamera<T: RealScalar> {
-    /// `A_k`, each over the `[rows, cols]` image.
-    pub views: Vec<SharedOperator<T>>,
-    /// Baselines, focal length, pixel pitch, focus distance.
-    pub geometry: ViewGeometry,
-    /// Reference image shape.
-    pub image: [usize; 2],
-    /// How the shears interpolate.
-    pub shear: ShearKind,
-}
 
 /// The refocused images of a sweep, with what each solve took.
 #[derive(Debug, Clone)]
@@ -40,41 +25,6 @@ pub struct FocalStack<T> {
 }
 
 impl<T: RealScalar> ClipCamera<T> {
-    /// The refocus model `F(d)` at `depth`.
-    ///
-    /// # Errors
-    /// From [`refocus_model`].
-    pub fn model(&self, depth: f64) -> Result<SharedOperator<T>, ImagingError> {
-        Ok(std::sync::Arc::new(refocus_model(
-            self.views.clone(),
-            &self.geometry,
-            self.image,
-            depth,
-            self.shear,
-        )?))
-    }
-
-    /// The layered model `f = sum_j F(d_j) h_j` over a `[layers, rows, cols]` stack: the scene as
-    /// fronto-parallel layers at `depths` (an [`HStack`] of refocus models). Its all-in-focus
-    /// image is the sum of the layers.
-    ///
-    /// # Errors
-    /// No depths, or a depth the geometry refuses.
-    pub fn layered_model(&self, depths: &[f64]) -> Result<SharedOperator<T>, ImagingError> {
-        if depths.is_empty() {
-            return Err(ImagingError::invalid(
-                "depths",
-                0,
-                "the layered model needs at least one depth",
-            ));
-        }
-        let parts = depths
-            .iter()
-            .map(|&d| self.model(d))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(std::sync::Arc::new(HStack::new(parts)?))
-    }
-
     /// Reconstructs `h(d)` at every depth from the same measurements `f`. With `warm_start`,
     /// depth `i` starts from depth `i - 1`'s image (and dual): neighbouring depths have similar
     /// solutions, so the tolerance is met in fewer iterations. `progress(i)` is called after

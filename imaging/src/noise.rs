@@ -1,61 +1,9 @@
 //! [`SensorNoise`]: photon (Poisson) and read (Gaussian) noise on simulated measurements, from a
-//! seeded counter-based generator (reproducible on every platform and thread count).
+//! seeded [`SplitMix64`] (reproducible on every platform and thread count).
+
+use operators::random::SplitMix64;
 
 use crate::ImagingError;
-
-/// A small seeded generator: splitmix64 (Steele, Lea and Flood 2014), uniform and normal draws.
-#[derive(Debug, Clone)]
-pub struct SplitMix64 {
-    state: u64,
-}
-
-impl SplitMix64 {
-    /// The generator started at `seed`.
-    pub fn new(seed: u64) -> Self {
-        SplitMix64 { state: seed }
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `(0, 1)` (never exactly 0 or 1).
-    pub fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    /// Standard normal (Box-Muller).
-    pub fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-
-    /// Poisson with mean `mean >= 0`: Knuth's product of uniforms below 30, the normal
-    /// approximation `round(mean + sqrt(mean) z)` (clamped at 0) above, where its error in the
-    /// variance is below 2 %.
-    pub fn poisson(&mut self, mean: f64) -> f64 {
-        if mean <= 0.0 {
-            return 0.0;
-        }
-        if mean < 30.0 {
-            let limit = (-mean).exp();
-            let mut k = 0.0;
-            let mut p = self.uniform();
-            while p > limit {
-                k += 1.0;
-                p *= self.uniform();
-            }
-            k
-        } else {
-            (mean + mean.sqrt() * self.normal()).round().max(0.0)
-        }
-    }
-}
 
 /// Photon and read noise of a detector: a clean value `v` (in scene units) becomes
 ///

@@ -3,16 +3,17 @@
 
 use std::sync::Arc;
 
-use operators::algebra::{Scaled, VStack};
+use operators::algebra::Scaled;
 use operators::analysis::{opnorm, OpNormParams};
 use operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
 use operators::{LinearOperator, RealScalar, Shape, SharedOperator};
 use priors::{
-    soft_threshold, GroupL21, L1Norm, PriorError, Prox, TotalVariation, TvNorm, TvParams, TvSolver,
+    ApproximationBand, GroupL21, L1Norm, L2Data, LeastSquares, Prox, TotalVariation, TvNorm,
+    TvParams, WaveletL1,
 };
 use solvers::{
-    admm, fista, pdhg, AdmmParams, AdmmTerm, CgParams, CgXUpdate, FistaParams, L2Data,
-    LeastSquares, Monitor, PdhgParams, Restart, SeparableSum, SolveSummary,
+    admm, fista, pdhg, AdmmParams, CgParams, CgXUpdate, FistaParams, Monitor, PdhgParams, Restart,
+    SolveSummary, SplitTerms,
 };
 
 use crate::ImagingError;
@@ -20,11 +21,13 @@ use crate::ImagingError;
 /// The iterative method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum SolverKind {
-    /// FISTA with the prior's prox (TV: 20 inner FGP iterations; wavelets: exact shrinkage).
+    /// FISTA with the prior's prox (TV: [`FISTA_TV_INNER_ITERATIONS`] FGP iterations to a
+    /// relative duality gap of [`FISTA_TV_GAP_TOL`]; wavelets: exact shrinkage).
     Fista,
     /// PDHG on `[F / s; K] h` with the data block scaled to the prior operator's norm.
     Pdhg,
-    /// ADMM splitting the prior's operator, CG x-update (10 warm-started inner iterations).
+    /// ADMM splitting the prior's operator, CG x-update ([`ADMM_INNER_CG_ITERATIONS`]
+    /// warm-started inner iterations).
     Admm,
 }
 
@@ -96,6 +99,60 @@ impl<T> From<Reconstruction<T>> for WarmStart<T> {
     }
 }
 
+/// The wavelet of [`PriorKind::Wavelet`].
+pub const WAVELET: Wavelet = Wavelet::Db4;
+
+/// Most levels of the wavelet prior.
+pub const MAX_WAVELET_LEVELS: usize = 3;
+
+/// Smallest side of the coarsest wavelet band.
+const MIN_COARSE_SIDE: usize = 4;
+
+/// `||grad||_2` bound of the 2-D Neumann gradient (`sqrt(8)`: 4 per axis for the squared
+/// forward difference, two axes), which scales the TV prior's analysis operator.
+const GRADIENT_NORM_2D: f64 = 2.0 * std::f64::consts::SQRT_2;
+
+/// Inner FGP iterations of the TV prox inside FISTA.
+pub const FISTA_TV_INNER_ITERATIONS: usize = 20;
+
+/// Relative duality gap at which the TV prox inside FISTA stops early.
+pub const FISTA_TV_GAP_TOL: f64 = 1e-4;
+
+/// The fraction of the PDHG stability bound `tau sigma ||K||^2 < 1` the steps use.
+const PDHG_STEP_SAFETY: f64 = 0.99;
+
+/// PDHG's step ratio `sqrt(tau / sigma)` on the stacked `[F / s; K]`: `tau = 0.99 r / ||K||`,
+/// `sigma = 0.99 / (r ||K||)`.
+const PDHG_STEP_RATIO: f64 = 0.5;
+
+/// ADMM's penalty as a fraction of `||F||^2 / ||K||^2` (balances the data and prior blocks of the
+/// x-update system).
+const ADMM_PENALTY_SCALE: f64 = 0.1;
+
+/// Inner CG iterations of ADMM's x-update (warm-started; the outer loop corrects).
+pub const ADMM_INNER_CG_ITERATIONS: usize = 10;
+
+/// Relative residual at which ADMM's inner CG stops early.
+const ADMM_INNER_CG_TOL: f64 = 1e-6;
+
+/// Tolerance of the power iteration that estimates `||F||`.
+const OPNORM_TOL: f64 = 1e-4;
+
+/// Inflation of that estimate (a lower bound) before it sets steps.
+const OPNORM_INFLATION: f64 = 1.01;
+
+/// Levels of the wavelet prior: up to [`MAX_WAVELET_LEVELS`], as many as the image sizes allow.
+fn wavelet_levels(image: [usize; 2]) -> usize {
+    (0..=MAX_WAVELET_LEVELS)
+        .rev()
+        .find(|&l| {
+            image
+                .iter()
+                .all(|&d| d % (1 << l) == 0 && d >> l >= MIN_COARSE_SIDE)
+        })
+        .unwrap_or(0)
+}
+
 /// Solves `min_h 1/2 ||F h - f||^2 + lambda R(h)` for a forward model `F` over a `[rows, cols]`
 /// image or a `[layers, rows, cols]` stack of layers (real `f32` or `f64`), or returns the adjoint
 /// approximation. On a stack, TV acts within each layer (the gradient over the last two axes);
@@ -106,14 +163,6 @@ pub struct Reconstructor<T: RealScalar> {
     shape: Shape,
     image: [usize; 2],
     norm: f64,
-}
-
-/// Levels of the wavelet prior: up to 3, as many as the image sizes allow.
-fn wavelet_levels(image: [usize; 2]) -> usize {
-    (0..=3)
-        .rev()
-        .find(|&l| image.iter().all(|&d| d % (1 << l) == 0 && d >> l >= 4))
-        .unwrap_or(0)
 }
 
 impl<T: RealScalar> Reconstructor<T> {
@@ -148,15 +197,11 @@ impl<T: RealScalar> Reconstructor<T> {
         let norm = match norm {
             Some(n) => n,
             None => {
-                opnorm(
-                    op.as_ref(),
-                    &OpNormParams {
-                        tol: 1e-4,
-                        ..Default::default()
-                    },
-                )
-                .norm
-                    * 1.01
+                let params = OpNormParams {
+                    tol: OPNORM_TOL,
+                    ..Default::default()
+                };
+                opnorm(op.as_ref(), &params).norm * OPNORM_INFLATION
             }
         };
         if !(norm.is_finite() && norm > 0.0) {
@@ -194,35 +239,6 @@ impl<T: RealScalar> Reconstructor<T> {
         back.iter()
             .map(|&v| T::from_f64_lossy(v.to_f64_lossy() * c))
             .collect()
-    }
-
-    /// The prior as `g(K h)` for PDHG and ADMM: the analysis operator `K` (the gradient within
-    /// each layer, or the wavelet transform), its norm, and `g` (group L2,1 or L1).
-    fn analysis_prior(
-        &self,
-        params: &ReconstructionParams,
-    ) -> Result<AnalysisPrior<T>, ImagingError> {
-        let (op, norm, g): (SharedOperator<T>, f64, Box<dyn Prox<T>>) = match params.prior {
-            PriorKind::Tv => {
-                let nd = self.shape.ndim();
-                let grad =
-                    Gradient::with_axes(self.shape.clone(), &[nd - 2, nd - 1], Boundary::Neumann)?;
-                (
-                    Arc::new(grad),
-                    8f64.sqrt(),
-                    Box::new(GroupL21::new(params.weight, 2)?),
-                )
-            }
-            PriorKind::Wavelet => {
-                let levels = wavelet_levels(self.image);
-                (
-                    Arc::new(WaveletTransform::new(self.image, Wavelet::Db4, levels)?),
-                    1.0,
-                    Box::new(L1Norm::new(params.weight)?),
-                )
-            }
-        };
-        Ok(AnalysisPrior { op, norm, g })
     }
 
     /// Regularised reconstruction from the measurements `f`, from `warm` (zeros when `None`).
@@ -270,115 +286,161 @@ impl<T: RealScalar> Reconstructor<T> {
             }
             None => (vec![T::zero(); n], None),
         };
-        match params.solver {
-            SolverKind::Fista => {
-                let ls = LeastSquares::new(self.op.as_ref(), f)?
-                    .with_operator_norm_sq(self.norm * self.norm)?;
-                let h: Box<dyn Prox<T>> = match params.prior {
-                    PriorKind::Tv => Box::new(
-                        TotalVariation::new(self.image, params.weight, TvNorm::Isotropic)?
-                            .with_params(TvParams {
-                                solver: TvSolver::Fgp { gap_tol: 1e-4 },
-                                max_iter: 20,
-                            }),
-                    ),
-                    PriorKind::Wavelet => Box::new(OrthogonalL1 {
-                        transform: WaveletTransform::new(
-                            self.image,
-                            Wavelet::Db4,
-                            wavelet_levels(self.image),
-                        )?,
-                        weight: params.weight,
-                    }),
-                };
-                let p = FistaParams {
-                    step: None,
-                    backtracking: false,
-                    restart: Restart::Gradient,
-                    tol: params.tol,
-                    max_iter: params.max_iter,
-                };
-                let info = fista(&ls, h.as_ref(), &mut x, &p, monitor)?;
-                Ok(Reconstruction {
-                    image: x,
-                    dual: None,
-                    summary: info.summary,
-                })
-            }
+        let (summary, dual) = match params.solver {
+            SolverKind::Fista => (self.solve_fista(f, params, &mut x, monitor)?, None),
             SolverKind::Pdhg => {
-                let AnalysisPrior {
-                    op: k_op,
-                    norm: k_norm,
-                    g: k_prior,
-                } = self.analysis_prior(params)?;
-                let sc = self.norm / k_norm;
-                let data_op: SharedOperator<T> =
-                    Arc::new(Scaled::new(T::from_f64_lossy(1.0 / sc), self.op.clone()));
-                let k = VStack::new(vec![data_op, k_op.clone()])?;
-                let y_sc: Vec<T> = f
-                    .iter()
-                    .map(|&v| T::from_f64_lossy(v.to_f64_lossy() / sc))
-                    .collect();
-                let l2 = L2Data::new(y_sc, sc * sc)?;
-                let g = SeparableSum::new(vec![
-                    (f.len(), &l2 as &dyn Prox<T>),
-                    (k_op.range().len(), k_prior.as_ref()),
-                ])?;
-                let k_norm_total = 2f64.sqrt() * k_norm;
-                let p = PdhgParams {
-                    tau: Some(0.99 * 0.5 / k_norm_total),
-                    sigma: Some(0.99 * 2.0 / k_norm_total),
-                    theta: 1.0,
-                    tol: params.tol,
-                    max_iter: params.max_iter,
-                    ..Default::default()
-                };
-                let mut y = match dual {
-                    Some(d) if d.len() == k.range().len() => d,
-                    _ => vec![T::zero(); k.range().len()],
-                };
-                let info = pdhg(None, &g, &k, &mut x, Some(&mut y), &p, monitor)?;
-                Ok(Reconstruction {
-                    image: x,
-                    dual: Some(y),
-                    summary: info.summary,
-                })
+                let (summary, y) = self.solve_pdhg(f, params, &mut x, dual, monitor)?;
+                (summary, Some(y))
             }
-            SolverKind::Admm => {
-                let AnalysisPrior {
-                    op: k_op,
-                    norm: k_norm,
-                    g: k_prior,
-                } = self.analysis_prior(params)?;
-                let terms = [AdmmTerm {
-                    g: k_prior.as_ref(),
-                    k: k_op.as_ref(),
-                }];
-                let rho = 0.1 * self.norm * self.norm / (k_norm * k_norm);
-                let mut xu = CgXUpdate::new(CgParams {
-                    tol: 1e-6,
-                    max_iter: 10,
-                });
-                let p = AdmmParams {
-                    rho,
-                    tol: params.tol,
-                    max_iter: params.max_iter,
-                };
-                let info = admm(
-                    Some((self.op.as_ref(), f, 1.0)),
-                    &terms,
-                    &mut xu,
-                    &mut x,
-                    &p,
-                    monitor,
-                )?;
-                Ok(Reconstruction {
-                    image: x,
-                    dual: None,
-                    summary: info.summary,
-                })
+            SolverKind::Admm => (self.solve_admm(f, params, &mut x, monitor)?, None),
+        };
+        Ok(Reconstruction {
+            image: x,
+            dual,
+            summary,
+        })
+    }
+
+    /// The prior as the prox of FISTA: the TV prox by FGP, or the wavelet L1 (every coefficient).
+    fn fista_prior(&self, params: &ReconstructionParams) -> Result<Box<dyn Prox<T>>, ImagingError> {
+        Ok(match params.prior {
+            PriorKind::Tv => Box::new(
+                TotalVariation::new(self.image, params.weight, TvNorm::Isotropic)?.with_params(
+                    TvParams::duality_gap(FISTA_TV_GAP_TOL, FISTA_TV_INNER_ITERATIONS),
+                ),
+            ),
+            PriorKind::Wavelet => Box::new(WaveletL1::new(
+                self.image,
+                WAVELET,
+                wavelet_levels(self.image),
+                params.weight,
+                ApproximationBand::Penalised,
+            )?),
+        })
+    }
+
+    /// FISTA on `1/2 ||F h - f||^2 + lambda R(h)` with step `1 / ||F||^2`.
+    fn solve_fista(
+        &self,
+        f: &[T],
+        params: &ReconstructionParams,
+        x: &mut [T],
+        monitor: &mut Monitor<'_, T>,
+    ) -> Result<SolveSummary, ImagingError> {
+        let data =
+            LeastSquares::new(self.op.as_ref(), f)?.with_operator_norm_sq(self.norm * self.norm)?;
+        let prior = self.fista_prior(params)?;
+        let p = FistaParams {
+            step: None,
+            backtracking: false,
+            restart: Restart::Gradient,
+            tol: params.tol,
+            max_iter: params.max_iter,
+        };
+        Ok(fista(&data, prior.as_ref(), x, &p, monitor)?.summary)
+    }
+
+    /// The prior as `g(K h)` for PDHG and ADMM: the analysis operator `K` (the gradient within
+    /// each layer, or the wavelet transform), its norm, and `g` (group L2,1 or L1).
+    fn analysis_prior(
+        &self,
+        params: &ReconstructionParams,
+    ) -> Result<AnalysisPrior<T>, ImagingError> {
+        let (op, norm, g): (SharedOperator<T>, f64, Box<dyn Prox<T>>) = match params.prior {
+            PriorKind::Tv => {
+                let nd = self.shape.ndim();
+                let grad =
+                    Gradient::with_axes(self.shape.clone(), &[nd - 2, nd - 1], Boundary::Neumann)?;
+                (
+                    Arc::new(grad),
+                    GRADIENT_NORM_2D,
+                    Box::new(GroupL21::new(params.weight, 2)?),
+                )
             }
-        }
+            PriorKind::Wavelet => {
+                let levels = wavelet_levels(self.image);
+                (
+                    Arc::new(WaveletTransform::new(self.image, WAVELET, levels)?),
+                    1.0,
+                    Box::new(L1Norm::new(params.weight)?),
+                )
+            }
+        };
+        Ok(AnalysisPrior { op, norm, g })
+    }
+
+    /// PDHG on `[F / s; K] h` with `s = ||F|| / ||K||` (both blocks of norm `||K||`), the data term
+    /// `s^2 / 2 ||z - f / s||^2`, steps of ratio [`PDHG_STEP_RATIO`] on `||[F / s; K]|| <=
+    /// sqrt(2) ||K||`; `dual` warm-starts the stacked dual when its length fits.
+    fn solve_pdhg(
+        &self,
+        f: &[T],
+        params: &ReconstructionParams,
+        x: &mut [T],
+        dual: Option<Vec<T>>,
+        monitor: &mut Monitor<'_, T>,
+    ) -> Result<(SolveSummary, Vec<T>), ImagingError> {
+        let prior = self.analysis_prior(params)?;
+        let sc = self.norm / prior.norm;
+        let data_op: SharedOperator<T> =
+            Arc::new(Scaled::new(T::from_f64_lossy(1.0 / sc), self.op.clone()));
+        let y_sc: Vec<T> = f
+            .iter()
+            .map(|&v| T::from_f64_lossy(v.to_f64_lossy() / sc))
+            .collect();
+        let l2 = L2Data::new(y_sc, sc * sc)?;
+        let terms = SplitTerms::new(vec![
+            (&l2 as &dyn Prox<T>, data_op),
+            (prior.g.as_ref(), prior.op.clone()),
+        ])?;
+        let k_norm = std::f64::consts::SQRT_2 * prior.norm;
+        let p = PdhgParams {
+            tau: Some(PDHG_STEP_SAFETY * PDHG_STEP_RATIO / k_norm),
+            sigma: Some(PDHG_STEP_SAFETY / (PDHG_STEP_RATIO * k_norm)),
+            theta: 1.0,
+            tol: params.tol,
+            max_iter: params.max_iter,
+            ..Default::default()
+        };
+        let mut y = match dual {
+            Some(d) if d.len() == terms.range_len() => d,
+            _ => vec![T::zero(); terms.range_len()],
+        };
+        let info = pdhg(None, &terms, x, Some(&mut y), &p, monitor)?;
+        Ok((info.summary, y))
+    }
+
+    /// ADMM splitting `z = K h`, penalty `rho = `[`ADMM_PENALTY_SCALE`]` ||F||^2 / ||K||^2`, CG
+    /// x-update.
+    fn solve_admm(
+        &self,
+        f: &[T],
+        params: &ReconstructionParams,
+        x: &mut [T],
+        monitor: &mut Monitor<'_, T>,
+    ) -> Result<SolveSummary, ImagingError> {
+        let prior = self.analysis_prior(params)?;
+        let terms = SplitTerms::single(prior.g.as_ref(), prior.op.clone())?;
+        let rho = ADMM_PENALTY_SCALE * self.norm * self.norm / (prior.norm * prior.norm);
+        let mut x_update = CgXUpdate::new(CgParams {
+            tol: ADMM_INNER_CG_TOL,
+            max_iter: ADMM_INNER_CG_ITERATIONS,
+        });
+        let p = AdmmParams {
+            rho,
+            tol: params.tol,
+            max_iter: params.max_iter,
+        };
+        let info = admm(
+            Some((self.op.as_ref(), f, 1.0)),
+            &terms,
+            &mut x_update,
+            x,
+            None,
+            &p,
+            monitor,
+        )?;
+        Ok(info.summary)
     }
 }
 
@@ -387,32 +449,4 @@ struct AnalysisPrior<T: RealScalar> {
     op: SharedOperator<T>,
     norm: f64,
     g: Box<dyn Prox<T>>,
-}
-
-/// `f(h) = lambda ||W h||_1` for an orthogonal `W`: `prox_{tau f}(h) = W^T soft(W h, tau lambda)`.
-#[derive(Debug)]
-struct OrthogonalL1<T: RealScalar> {
-    transform: WaveletTransform<T>,
-    weight: f64,
-}
-
-impl<T: RealScalar> Prox<T> for OrthogonalL1<T> {
-    fn value(&self, x: &[T]) -> f64 {
-        let c = self.transform.apply_alloc(x);
-        self.weight * c.iter().map(|v| v.to_f64_lossy().abs()).sum::<f64>()
-    }
-    fn prox(&self, out: &mut [T], x: &[T], tau: T) -> Result<(), PriorError> {
-        let t = tau.to_f64_lossy();
-        if !(t.is_finite() && t > 0.0) {
-            return Err(PriorError::invalid("tau", t, "must be positive and finite"));
-        }
-        let mut c = self.transform.apply_alloc(x);
-        let thr = T::from_f64_lossy(t * self.weight);
-        for v in c.iter_mut() {
-            *v = soft_threshold(*v, thr);
-        }
-        let mut scratch = vec![T::zero(); self.transform.scratch_len()];
-        self.transform.apply_adjoint(out, &c, &mut scratch);
-        Ok(())
-    }
 }

@@ -3,10 +3,11 @@
 
 use std::sync::Arc;
 
-use imaging::focal_stack::{flatten_layers, ClipCamera};
+use imaging::clip_camera::ClipCamera;
+use imaging::focal_stack::flatten_layers;
 use imaging::metrics::{psnr, relative_error};
-use imaging::noise::{SensorNoise, SplitMix64};
-use imaging::plot::{pareto_front, scatter_figure, Canvas, Point, ScatterPanel};
+use imaging::noise::SensorNoise;
+use imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
 use imaging::reconstruction::{
     PriorKind, ReconstructionParams, Reconstructor, SolverKind, WarmStart,
 };
@@ -14,6 +15,7 @@ use imaging::scene::{Layer, LayeredScene};
 use operators::embodiments::{
     measured_thetas_deg, FieldOfView, LensletProjection, ShearKind, ViewGeometry,
 };
+use operators::random::SplitMix64;
 use operators::{LinearOperator, SharedOperator};
 use solvers::Monitor;
 
@@ -36,6 +38,7 @@ fn camera_with_pitch(n: usize, pitch: f64) -> ClipCamera<f64> {
         geometry,
         image: [n, n],
         shear: ShearKind::Bilinear,
+        field_of_view: FieldOfView::InscribedCircle,
     }
 }
 
@@ -147,6 +150,38 @@ fn metrics_match_their_definitions() {
     assert!(psnr(&truth, &truth, 1.0).is_infinite());
 }
 
+/// The library's simulation is the light-field model `blockdiag(A_k)` applied to the scene's light
+/// field, plus the sensor noise: the same numbers as applying each view to its own slice by hand.
+#[test]
+fn the_camera_simulates_through_the_light_field_model() {
+    let n = 24;
+    let cam = ClipCamera::<f64>::demo_lenslets(n).unwrap();
+    assert_eq!(
+        cam.geometry,
+        camera_with_pitch(n, 20e-6 * 128.0 / n as f64).geometry
+    );
+    let scene = LayeredScene::two_depths(n).unwrap();
+    let noise = SensorNoise::new(80.0, 2.0).unwrap();
+    let got = cam.simulate(&scene, &noise, 9).unwrap();
+    let mut want = measure(&cam, &scene);
+    noise.apply(&mut want, 9);
+    assert_eq!(got, want);
+    // The field of view is the lenslets' inscribed circle.
+    let mask = cam.field_of_view_mask();
+    let c = (n as f64 - 1.0) / 2.0;
+    for (p, &inside) in mask.iter().enumerate() {
+        let (r, q) = ((p / n) as f64 - c, (p % n) as f64 - c);
+        assert_eq!(
+            inside,
+            (r * r + q * q).sqrt() <= n as f64 / 2.0,
+            "pixel {p}"
+        );
+    }
+    // A scene of another size is refused.
+    let small = LayeredScene::two_depths(16).unwrap();
+    assert!(cam.simulate(&small, &noise, 9).is_err());
+}
+
 #[test]
 fn pareto_front_and_figure() {
     // (time, quality): 0 and 2 and 3 are optimal; 1 is dominated by 0, 4 by 3.
@@ -154,6 +189,8 @@ fn pareto_front_and_figure() {
     assert_eq!(pareto_front(&pts), vec![0, 2, 3]);
     let panel = ScatterPanel {
         title: "TEST".into(),
+        x_label: "time (s)".into(),
+        y_label: "PSNR (dB)".into(),
         points: pts
             .iter()
             .enumerate()
@@ -167,7 +204,7 @@ fn pareto_front_and_figure() {
             })
             .collect(),
     };
-    let fig = scatter_figure(&[panel], &[("A".into(), [255, 0, 0])], "NOTE");
+    let fig = scatter_figure(&[panel], &[("A".into(), [255, 0, 0])], "NOTE").unwrap();
     // Some pixels are red markers and some black text or lines.
     assert!(fig.pixels().chunks(3).any(|c| c == [255, 0, 0]));
     assert!(fig.pixels().chunks(3).any(|c| c == [0, 0, 0]));
@@ -178,12 +215,14 @@ fn pareto_front_and_figure() {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
     let reader = decoder.read_info().unwrap();
     assert_eq!(reader.info().color_type, png::ColorType::Rgb);
-    let mut c = Canvas::new(4, 4);
-    c.set(-1, 2, [0, 0, 0]); // outside: ignored, no panic
-    c.line((0, 0), (3, 3), [1, 2, 3], 1);
+    let (w, h) = fig.size();
     assert_eq!(
-        &c.pixels()[(3 * 4 + 3) * 3..(3 * 4 + 3) * 3 + 3],
-        &[1, 2, 3]
+        (
+            reader.info().width,
+            reader.info().height,
+            fig.pixels().len()
+        ),
+        (w, h, (w * h * 3) as usize)
     );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -7,9 +7,11 @@ use faer::Mat;
 use num_complex::Complex;
 use operators::algebra::*;
 use operators::analysis::to_dense;
-use operators::testing::{check_operator, random_vector, seeded_rng};
+use operators::testing::{
+    check_operator, random_vector, seeded_rng, try_check_operator, CheckOptions,
+};
 use operators::transforms::{Boundary, FiniteDifference, Gradient};
-use operators::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
+use operators::{LinearOperator, OperatorError, Scalar, SharedOperator};
 
 fn dense_op<T: Scalar + faer::traits::ComplexField>(
     rows: usize,
@@ -201,7 +203,6 @@ fn mismatched_shapes_are_errors_naming_both_shapes() {
     assert!(Restriction::new([2, 3], vec![6]).is_err());
     assert!(BlockDiag::<f64>::new(vec![]).is_err());
     assert!(Dense::<f64>::from_row_major(2, 3, &[1.0; 5]).is_err());
-    let _ = Shape::new([1]);
 }
 
 /// Found by the composition-tree property: `D R` with `R` repeating one sample is the zero map, but
@@ -236,4 +237,52 @@ fn crop_extracts_the_window_and_pads_it_back() {
     assert_eq!(kept, expect.iter().sum::<f64>());
     assert!(Crop::<f64>::new([3, 4], &[2, 0], [2, 4]).is_err());
     assert!(Crop::<f64>::new([3, 4], &[0, 0], [2]).is_err());
+}
+
+/// Found by the composition-tree property: the adjoint of `M D [R; I]` on a one-element domain
+/// (`R` repeats the sample, `D` a periodic difference, `M` a dense bridge) is zero in exact
+/// arithmetic but leaves `1e-16` rounding residues, and its norm estimate is a residue too; the
+/// kit's norm floor keeps that from reading as an `O(1)` error, while the wrong adjoint of an
+/// operator of norm `1e-6` still fails.
+#[test]
+fn a_composite_at_rounding_level_passes_and_a_tiny_wrong_adjoint_fails() {
+    use operators::testing::strategies::{build_tree, LeafSpec, TreeSpec};
+    use operators::transforms::Boundary;
+    let spec = TreeSpec::Adjoint(Box::new(TreeSpec::Compose(
+        Box::new(TreeSpec::Leaf(LeafSpec::Difference {
+            axis: 0,
+            boundary: Boundary::Periodic,
+        })),
+        Box::new(TreeSpec::VStack(
+            Box::new(TreeSpec::Leaf(LeafSpec::Restriction { count: 5, seed: 0 })),
+            Box::new(TreeSpec::Leaf(LeafSpec::Identity)),
+        )),
+    )));
+    let op = build_tree::<f64>(&spec, &operators::Shape::new([1]));
+    let report = check_operator(&*op);
+    assert!(report.opnorm.norm < 1e-12, "{}", report.opnorm.norm);
+    // A tiny operator with a wrong adjoint: A = 1e-6 [[0, 1], [0, 0]], "A^H" = A.
+    let e = try_check_operator(&LyingTiny, &CheckOptions::default()).unwrap_err();
+    assert!(e.failures.iter().any(|f| f.contains("dot test")), "{e}");
+}
+
+/// `A = 1e-6 [[0, 1], [0, 0]]` whose "adjoint" applies `A` again.
+#[derive(Debug)]
+struct LyingTiny;
+
+impl LinearOperator<f64> for LyingTiny {
+    fn domain(&self) -> &operators::Shape {
+        static S: std::sync::OnceLock<operators::Shape> = std::sync::OnceLock::new();
+        S.get_or_init(|| operators::Shape::new([2]))
+    }
+    fn range(&self) -> &operators::Shape {
+        LinearOperator::<f64>::domain(self)
+    }
+    fn apply_unchecked(&self, out: &mut [f64], x: &[f64], _s: &mut [f64]) {
+        out[0] = 1e-6 * x[1];
+        out[1] = 0.0;
+    }
+    fn apply_adjoint_unchecked(&self, out: &mut [f64], y: &[f64], s: &mut [f64]) {
+        self.apply_unchecked(out, y, s)
+    }
 }

@@ -236,7 +236,7 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
 ) -> Result<CheckReport, CheckFailure> {
     let rtol = options.rtol.unwrap_or_else(dot_test_tolerance::<T>);
     let norm = opnorm(op, &options.opnorm);
-    let scale_norm = normalising_norm(norm.norm);
+    let scale_norm = normalising_norm::<T>(norm.norm);
     let mut rng = seeded_rng(options.seed);
     let (n, m) = (op.domain().len(), op.range().len());
     let mut failures = Vec::new();

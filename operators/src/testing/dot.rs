@@ -19,7 +19,7 @@ pub fn dot_test_tolerance<T: Scalar>() -> f64 {
 ///
 /// Inner products `<u, v> = sum conj(u_i) v_i` are accumulated in double precision so that the figure
 /// measures the operator, not the test. Returns 0 when both sides vanish; an operator whose norm
-/// estimate is exactly zero is normalised as if `||A|| = 1`.
+/// estimate is at rounding level is normalised by a floor (see `normalising_norm`).
 pub fn dot_test<T, L>(op: &L, rng: &mut TestRng) -> f64
 where
     T: Scalar,
@@ -29,17 +29,19 @@ where
     dot_test_with_norm(op, norm, rng)
 }
 
-/// The norm used to normalise errors: the estimate, or 1 when it is exactly zero.
+/// The norm used to normalise errors: the estimate, floored at `8 eps / rtol` of the precision
+/// (about `1.8e-3` in f64 and `0.095` in f32).
 ///
-/// A composite can cancel to the zero map (a gradient of a constant-valued restriction, say) while
-/// its parts have norm `O(1)`: rounding then leaves `O(eps)` residues that must not read as an
-/// infinite relative error.
-pub(crate) fn normalising_norm(norm: f64) -> f64 {
-    if norm > 0.0 {
-        norm
-    } else {
-        1.0
-    }
+/// A composite can cancel to the zero map in exact arithmetic (a periodic difference of a
+/// constant-valued stack, say) while its parts have norm `O(1)`: rounding then leaves residues of
+/// about `eps` in both `<A x, y>` and `<x, A^H y>`, and the power iteration converges to a norm of
+/// the same size, so dividing by it would read rounding as an `O(1)` relative error. Below the
+/// floor a residue of `eps` stays below the tolerance, while a wrong adjoint of an operator of
+/// norm `||A||` still gives an error of `||A|| / floor`: it is caught for `||A||` above about
+/// `2e-15` in f64 and `1e-6` in f32.
+pub(crate) fn normalising_norm<T: Scalar>(norm: f64) -> f64 {
+    let floor = 8.0 * T::Real::EPS / dot_test_tolerance::<T>();
+    norm.max(floor)
 }
 
 /// [`dot_test`] with a known (or estimated) operator norm.
@@ -58,7 +60,7 @@ where
     let lhs = inner_c64(&y, &ax); // <A x, y> = y^H A x
     let rhs = inner_c64(&ahy, &x); // <x, A^H y> = (A^H y)^H x
     let diff = (lhs - rhs).norm();
-    let scale = normalising_norm(norm) * norm_f64(&x) * norm_f64(&y);
+    let scale = normalising_norm::<T>(norm) * norm_f64(&x) * norm_f64(&y);
     if diff == 0.0 {
         0.0
     } else if scale > 0.0 {

@@ -1,5 +1,5 @@
-//! Verification kit for operators (feature `testing`): dot tests, full operator checks and
-//! random vectors; with the feature `proptest`, also proptest strategies for random shapes and
+//! Verification kit for operators (feature `testing`): dot tests, full operator checks, random
+//! vectors and the verification table of the whole catalogue; with the feature `proptest`, also proptest strategies for random shapes and
 //! random composition trees.
 //!
 //! Every built-in operator is checked with these tools, and so can any user's new embodiment:
@@ -16,9 +16,11 @@ mod dot;
 mod random;
 #[cfg(feature = "proptest")]
 pub mod strategies;
+mod verification;
 
 pub use check::{
     check_operator, try_check_operator, CheckFailure, CheckOptions, CheckReport, BATCH_CHECK_SIZE,
 };
 pub use dot::{dot_test, dot_test_tolerance, dot_test_with_norm};
 pub use random::{random_scalar, random_vector, seeded_rng, TestRng};
+pub use verification::{format_table, verify_all, verify_builtin, VerifyRow};

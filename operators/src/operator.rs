@@ -239,10 +239,7 @@ pub(crate) fn short_type_name(full: &str) -> String {
 }
 
 /// `(input, output)` shapes of `op` in the given direction.
-fn directed<'a, T: Scalar, L: LinearOperator<T> + ?Sized>(
-    op: &'a L,
-    adjoint: bool,
-) -> (&'a Shape, &'a Shape) {
+fn directed<T: Scalar, L: LinearOperator<T> + ?Sized>(op: &L, adjoint: bool) -> (&Shape, &Shape) {
     if adjoint {
         (op.range(), op.domain())
     } else {

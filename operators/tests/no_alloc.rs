@@ -4,31 +4,11 @@
 
 use num_complex::Complex;
 use operators::catalogue::{builtin, builtin_complex, CatalogueSizes};
-use operators::testing::{random_vector, seeded_rng};
+use operators::testing::{random_vector, seeded_rng, CountingAllocator};
 use operators::LinearOperator;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards every call unchanged to the system allocator; the counter has no effect on memory.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        System.realloc(ptr, layout, new_size)
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static ALLOCATOR: CountingAllocator = CountingAllocator::new();
 
 fn allocations_of(op: &dyn LinearOperator<Complex<f64>>) -> usize {
     let x: Vec<Complex<f64>> = random_vector(op.domain().len(), &mut seeded_rng(1));
@@ -38,10 +18,10 @@ fn allocations_of(op: &dyn LinearOperator<Complex<f64>>) -> usize {
     let mut scratch = vec![Complex::new(0.0, 0.0); op.scratch_len()];
     op.apply(&mut out, &x, &mut scratch); // warm-up (rayon, planners)
     op.apply_adjoint(&mut back, &y, &mut scratch);
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = ALLOCATOR.count();
     op.apply(&mut out, &x, &mut scratch);
     op.apply_adjoint(&mut back, &y, &mut scratch);
-    ALLOCS.load(Ordering::SeqCst) - before
+    ALLOCATOR.count() - before
 }
 
 #[test]

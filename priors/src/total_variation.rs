@@ -440,7 +440,7 @@ impl TotalVariation {
                     pa.par_iter_mut()
                         .zip(scale.par_iter())
                         .with_min_len(4096)
-                        .for_each(|(v, &s)| *v = *v * R::from_f64_lossy(s));
+                        .for_each(|(v, &s)| *v *= R::from_f64_lossy(s));
                 }
             }
         }

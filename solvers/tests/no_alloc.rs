@@ -2,36 +2,16 @@
 //! with a CG x-update run for 5 and for 40 outer iterations (the inner CG runs in a workspace
 //! sized in `prepare`), and none at all for a CG solve in a caller's workspace.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use operators::algebra::Identity;
-use operators::testing::{random_vector, seeded_rng};
+use operators::testing::{random_vector, seeded_rng, CountingAllocator};
 use operators::transforms::{Boundary, Gradient};
 use priors::GroupL21;
 use solvers::*;
 
-struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards every call unchanged to the system allocator; the counter has no effect on memory.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
-        System.realloc(ptr, layout, new_size)
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static ALLOCATOR: CountingAllocator = CountingAllocator::new();
 
 #[test]
 fn solvers_allocate_nothing_per_iteration() {
@@ -55,7 +35,7 @@ fn solvers_allocate_nothing_per_iteration() {
                 tol: 0.0,
                 max_iter: 5,
             });
-            let before = ALLOCS.load(Ordering::SeqCst);
+            let before = ALLOCATOR.count();
             admm(
                 Some((&id, &b, 1.0)),
                 &terms,
@@ -70,7 +50,7 @@ fn solvers_allocate_nothing_per_iteration() {
                 &mut Monitor::new().objective_every(0),
             )
             .unwrap();
-            ALLOCS.load(Ordering::SeqCst) - before
+            ALLOCATOR.count() - before
         };
         allocations(2); // warm-up (rayon, planners)
         let (few, many) = (allocations(5), allocations(40));
@@ -79,7 +59,7 @@ fn solvers_allocate_nothing_per_iteration() {
         let m = NormalSystem::new(Some((&id as _, 1.0)), vec![&id as _], 0.5).unwrap();
         let mut workspace = CgWorkspace::for_system(&m, None);
         let mut x = vec![0.0; 120];
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = ALLOCATOR.count();
         cg_in(
             &m,
             &b,
@@ -93,6 +73,6 @@ fn solvers_allocate_nothing_per_iteration() {
             &mut workspace,
         )
         .unwrap();
-        assert_eq!(ALLOCS.load(Ordering::SeqCst) - before, 0, "cg_in allocated");
+        assert_eq!(ALLOCATOR.count() - before, 0, "cg_in allocated");
     });
 }

@@ -12,6 +12,7 @@
 //! ```
 
 mod check;
+mod counting_allocator;
 mod dot;
 mod random;
 #[cfg(feature = "proptest")]
@@ -21,6 +22,7 @@ mod verification;
 pub use check::{
     check_operator, try_check_operator, CheckFailure, CheckOptions, CheckReport, BATCH_CHECK_SIZE,
 };
+pub use counting_allocator::CountingAllocator;
 pub use dot::{dot_test, dot_test_tolerance, dot_test_with_norm};
 pub use random::{random_scalar, random_vector, seeded_rng, TestRng};
 pub use verification::{format_table, verify_all, verify_builtin, VerifyRow};

@@ -108,3 +108,56 @@ fn every_transform_at_1x1_non_square_odd_and_prime_sizes() {
     assert!(BilinearShear::<f64>::new([3, 0], [0.0, 0.0]).is_err());
     assert!(TotalVariation::new([0, 3], 0.5, TvNorm::Isotropic).is_err());
 }
+
+/// Every entry of the operator catalogue at 1 x 1, non-square, odd and prime sizes (and 1 to 3
+/// time bins): it passes the full operator check, or it refuses the sizes with a typed error;
+/// never a panic. The wavelets (every axis divisible by 2^levels) and the windows that need a few
+/// pixels are the expected refusals; everything else must build.
+#[test]
+fn every_catalogue_entry_at_odd_and_prime_sizes_passes_or_refuses() {
+    use clip::operators::catalogue::{builtin, builtin_complex, CatalogueSizes};
+    use clip::operators::testing::{try_check_operator, CheckOptions};
+    let options = CheckOptions {
+        trials: 2,
+        dense_limit: 1 << 12,
+        ..CheckOptions::default()
+    };
+    let mut built = 0;
+    for (k, s) in SHAPES.iter().enumerate() {
+        let sizes = CatalogueSizes {
+            image: *s,
+            bins: 1 + k % 3,
+        };
+        let outcome = |kind, label, op: Result<(), OperatorError>| (kind, label, op);
+        let entries: Vec<_> = builtin::<f64>(&sizes, k as u64)
+            .into_iter()
+            .map(|e| outcome(e.kind, e.label, e.operator.map(|_| ())))
+            .chain(
+                builtin::<Complex<f32>>(&sizes, k as u64)
+                    .into_iter()
+                    .map(|e| outcome(e.kind, e.label, e.operator.map(|_| ()))),
+            )
+            .collect();
+        for (kind, label, result) in entries {
+            match result {
+                Ok(()) => built += 1,
+                Err(e) => assert!(
+                    matches!(kind, "WaveletTransform" | "FiniteDifference"),
+                    "{s:?}: {label} refused: {e}"
+                ),
+            }
+        }
+        for e in builtin::<f64>(&sizes, k as u64) {
+            if let Ok(op) = e.operator {
+                try_check_operator(&*op, &options)
+                    .unwrap_or_else(|f| panic!("{s:?}, {}: {f}", e.label));
+            }
+        }
+        for e in builtin_complex::<f32>(&sizes) {
+            let op = e.operator.unwrap_or_else(|err| panic!("{s:?}: {err}"));
+            try_check_operator(&*op, &options)
+                .unwrap_or_else(|f| panic!("{s:?}, {}: {f}", e.label));
+        }
+    }
+    assert!(built > 400, "only {built} entries built");
+}

@@ -128,14 +128,35 @@ pub(crate) fn difference<T: Scalar>(
     };
     let zero = T::zero();
     if inner == 1 {
+        // Along the contiguous axis: the interior samples are one vectorisable difference of
+        // shifted slices (`x[i + 1] - x[i]` forward, `x[i - 1] - x[i]` adjoint); the rule above
+        // gives the one or two end samples.
+        let value = |line: &[T], i: usize| {
+            let (p, m) = rule(i);
+            p.map_or(zero, |j| line[j]) - m.map_or(zero, |j| line[j])
+        };
         out.par_chunks_mut(n_out)
             .zip(x.par_chunks(n_in))
             .with_min_len((1 << 13) / n_out.max(1) + 1)
             .for_each(|(o, line)| {
-                for (i, oi) in o.iter_mut().enumerate() {
-                    let (p, m) = rule(i);
-                    let v = p.map_or(zero, |j| line[j]) - m.map_or(zero, |j| line[j]);
-                    store(oi, v);
+                let interior = if adjoint {
+                    1..n_out.saturating_sub(1).max(1)
+                } else {
+                    0..n.saturating_sub(1)
+                };
+                let (lo, hi) = (interior.start.min(n_out), interior.end.min(n_out));
+                for i in (0..lo).chain(hi.max(lo)..n_out) {
+                    store(&mut o[i], value(line, i));
+                }
+                if lo < hi {
+                    let (plus, minus) = if adjoint {
+                        (&line[lo - 1..hi - 1], &line[lo..hi])
+                    } else {
+                        (&line[lo + 1..hi + 1], &line[lo..hi])
+                    };
+                    for ((oi, &a), &b) in o[lo..hi].iter_mut().zip(plus).zip(minus) {
+                        store(oi, a - b);
+                    }
                 }
             });
     } else {

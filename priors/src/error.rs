@@ -81,3 +81,17 @@ pub(crate) fn check_lengths(
     }
     Ok(())
 }
+
+/// The real parts of `x`; an error when any imaginary part is non-zero (for priors of real
+/// images: TV, wavelet shrinkage).
+pub(crate) fn real_parts<T: operators::Scalar>(x: &[T]) -> Result<Vec<T::Real>, PriorError> {
+    use operators::RealScalar;
+    if T::IS_COMPLEX && x.iter().any(|v| v.im().to_f64_lossy() != 0.0) {
+        return Err(PriorError::invalid(
+            "input",
+            "complex",
+            "acts on real images only",
+        ));
+    }
+    Ok(x.iter().map(|v| v.re()).collect())
+}

@@ -5,7 +5,7 @@ use operators::transforms::{Boundary, Gradient};
 use operators::{LinearOperator, RealScalar, Scalar, Shape};
 use rayon::prelude::*;
 
-use crate::error::{check_lengths, check_step, check_weight};
+use crate::error::{check_lengths, check_step, check_weight, real_parts};
 use crate::{PriorError, Prox};
 
 /// How the gradient components combine at each pixel.
@@ -508,7 +508,7 @@ impl TotalVariation {
 
 impl<T: Scalar> Prox<T> for TotalVariation {
     fn value(&self, x: &[T]) -> Result<f64, PriorError> {
-        let re = real_image(x)?;
+        let re = real_parts(x)?;
         check_lengths(
             "TotalVariation::value",
             re.len(),
@@ -528,7 +528,7 @@ impl<T: Scalar> Prox<T> for TotalVariation {
             x.len(),
             Some(self.shape.len()),
         )?;
-        let f = real_image(x)?;
+        let f = real_parts(x)?;
         let mut u = vec![<T::Real as num_traits::Zero>::zero(); f.len()];
         self.solve(&mut u, &f, tau.to_f64_lossy() * self.lambda, &self.params)?;
         for (o, v) in out.iter_mut().zip(u) {
@@ -536,16 +536,4 @@ impl<T: Scalar> Prox<T> for TotalVariation {
         }
         Ok(())
     }
-}
-
-/// The real parts of `x`; an error when any imaginary part is non-zero (TV acts on real images).
-fn real_image<T: Scalar>(x: &[T]) -> Result<Vec<T::Real>, PriorError> {
-    if T::IS_COMPLEX && x.iter().any(|v| v.im().to_f64_lossy() != 0.0) {
-        return Err(PriorError::invalid(
-            "input",
-            "complex",
-            "TV acts on real images",
-        ));
-    }
-    Ok(x.iter().map(|v| v.re()).collect())
 }

@@ -4,7 +4,7 @@
 use operators::transforms::Wavelet;
 use operators::{LinearOperator, RealScalar, Scalar, Shape};
 
-use crate::error::{check_lengths, check_step, check_weight};
+use crate::error::{check_lengths, check_step, check_weight, real_parts};
 use crate::{ApproximationBand, Denoiser, PriorError, Prox, ThresholdKind, WaveletL1};
 
 /// Wavelet shrinkage `x -> W^T S_T(W x)`: the orthogonal periodized transform `W` of
@@ -150,7 +150,7 @@ fn roll(out: &mut [f64], x: &[f64], dims: &[usize], shift: &[usize], back: bool)
 
 impl<T: Scalar> Prox<T> for WaveletShrinkage {
     fn value(&self, x: &[T]) -> Result<f64, PriorError> {
-        self.l1.value(&real_parts(x)?)
+        self.l1.value(&real_parts_f64(x)?)
     }
     /// Soft shrinkage at `tau lambda` (the exact prox for orthogonal `W`). Real data only; an
     /// error for hard thresholding or cycle spinning, which are not proximal maps of this `f`.
@@ -163,7 +163,7 @@ impl<T: Scalar> Prox<T> for WaveletShrinkage {
                 "only soft shrinkage without cycle spinning is a prox",
             ));
         }
-        let f = real_parts(x)?;
+        let f = real_parts_f64(x)?;
         check_lengths(
             "WaveletShrinkage::prox",
             out.len(),
@@ -179,18 +179,18 @@ impl<T: Scalar> Prox<T> for WaveletShrinkage {
     }
 }
 
-/// The real parts of `x` in f64; an error when any imaginary part is non-zero.
-fn real_parts<T: Scalar>(x: &[T]) -> Result<Vec<f64>, PriorError> {
-    if T::IS_COMPLEX && x.iter().any(|v| v.im().to_f64_lossy() != 0.0) {
-        return Err(PriorError::invalid("input", "complex", "acts on real data"));
-    }
-    Ok(x.iter().map(|v| v.re().to_f64_lossy()).collect())
-}
-
 impl Denoiser<f64> for WaveletShrinkage {
     /// VisuShrink: shrinkage at `sigma sqrt(2 ln N)`.
     fn denoise(&self, out: &mut [f64], x: &[f64], sigma: f64) -> Result<(), PriorError> {
         check_step("sigma", sigma)?;
         self.shrink(out, x, self.visushrink_threshold(sigma))
     }
+}
+
+/// The real parts of `x` in f64 (the precision of the shrinkage).
+fn real_parts_f64<T: Scalar>(x: &[T]) -> Result<Vec<f64>, PriorError> {
+    Ok(real_parts(x)?
+        .into_iter()
+        .map(|v| v.to_f64_lossy())
+        .collect())
 }

@@ -126,9 +126,7 @@ fn one_view_and_49_views() {
             Arc::new(LensletArray::new([n, n], &thetas, n, FieldOfView::InscribedCircle).unwrap());
         let f = op.apply_alloc(&scene);
         let h = solve(op, [n, n], &f, SolverKind::Pdhg, PriorKind::Tv, 0.05, 300).unwrap();
-        let fov = ClipCamera::<f64>::demo_lenslets(n)
-            .unwrap()
-            .field_of_view_mask();
+        let fov = FieldOfView::InscribedCircle.mask([n, n]);
         let db = psnr(&masked(&h, &fov), &masked(&scene, &fov), 1.0);
         assert!(
             db.is_finite() && db > last,
@@ -358,9 +356,7 @@ fn f32_against_f64_on_the_same_problem() {
     // The accuracy gap: PSNR of f32 and f64 reconstructions of the same data within 0.05 dB.
     let n = 32;
     let (cam, f, truth) = refocus(n);
-    let fov = ClipCamera::<f64>::demo_lenslets(n)
-        .unwrap()
-        .field_of_view_mask();
+    let fov = cam.field_of_view_mask();
     let op64 = cam.model(0.8).unwrap();
     let cam32 = ClipCamera::<f32>::demo_lenslets(n).unwrap();
     let op32 = cam32.model(0.8).unwrap();

@@ -118,12 +118,7 @@ impl<T: Scalar> Builder<T> {
         family: Family,
         op: Result<L, OperatorError>,
     ) {
-        self.entries.push(Entry {
-            kind,
-            label: label.to_string(),
-            family,
-            operator: op.map(shared),
-        });
+        self.add_shared(kind, label, family, op.map(shared));
     }
 
     fn add_shared(

@@ -262,21 +262,25 @@ fn a_composite_at_rounding_level_passes_and_a_tiny_wrong_adjoint_fails() {
     let report = check_operator(&*op);
     assert!(report.opnorm.norm < 1e-12, "{}", report.opnorm.norm);
     // A tiny operator with a wrong adjoint: A = 1e-6 [[0, 1], [0, 0]], "A^H" = A.
-    let e = try_check_operator(&LyingTiny, &CheckOptions::default()).unwrap_err();
+    let lying = LyingTiny {
+        shape: operators::Shape::new([2]),
+    };
+    let e = try_check_operator(&lying, &CheckOptions::default()).unwrap_err();
     assert!(e.failures.iter().any(|f| f.contains("dot test")), "{e}");
 }
 
 /// `A = 1e-6 [[0, 1], [0, 0]]` whose "adjoint" applies `A` again.
 #[derive(Debug)]
-struct LyingTiny;
+struct LyingTiny {
+    shape: operators::Shape,
+}
 
 impl LinearOperator<f64> for LyingTiny {
     fn domain(&self) -> &operators::Shape {
-        static S: std::sync::OnceLock<operators::Shape> = std::sync::OnceLock::new();
-        S.get_or_init(|| operators::Shape::new([2]))
+        &self.shape
     }
     fn range(&self) -> &operators::Shape {
-        LinearOperator::<f64>::domain(self)
+        &self.shape
     }
     fn apply_unchecked(&self, out: &mut [f64], x: &[f64], _s: &mut [f64]) {
         out[0] = 1e-6 * x[1];

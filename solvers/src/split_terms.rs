@@ -15,7 +15,6 @@ use crate::SolverError;
 /// model ([`L2Data`](priors::L2Data), [`L1Data`](priors::L1Data) on `F`).
 #[derive(Debug)]
 pub struct SplitTerms<'a, T: Scalar> {
-    parts: Vec<SharedOperator<T>>,
     stack: VStack<T>,
     function: SeparableSum<'a, T>,
 }
@@ -35,13 +34,8 @@ impl<'a, T: Scalar> SplitTerms<'a, T> {
         }
         let function =
             SeparableSum::new(terms.iter().map(|(g, k)| (k.range().len(), *g)).collect())?;
-        let parts: Vec<SharedOperator<T>> = terms.into_iter().map(|(_, k)| k).collect();
-        let stack = VStack::new(parts.clone())?;
-        Ok(SplitTerms {
-            parts,
-            stack,
-            function,
-        })
+        let stack = VStack::new(terms.into_iter().map(|(_, k)| k).collect())?;
+        Ok(SplitTerms { stack, function })
     }
 
     /// One term `g(K x)`.
@@ -64,7 +58,7 @@ impl<'a, T: Scalar> SplitTerms<'a, T> {
 
     /// The operators `K_i`, in order.
     pub fn parts(&self) -> &[SharedOperator<T>] {
-        &self.parts
+        self.stack.parts()
     }
 
     /// Length of the unknown `x`.

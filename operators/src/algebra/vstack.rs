@@ -30,6 +30,11 @@ impl<T: Scalar> VStack<T> {
         let range = stacked_shape(parts.iter().map(|p| p.range()));
         Ok(VStack { parts, range })
     }
+
+    /// The stacked operators, in order.
+    pub fn parts(&self) -> &[SharedOperator<T>] {
+        &self.parts
+    }
 }
 
 impl<T: Scalar> LinearOperator<T> for VStack<T> {

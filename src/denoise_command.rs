@@ -6,6 +6,7 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 
+use crate::cli_values::{at_least_one, non_negative, positive, show};
 use clip::imaging::io::{read_array, write_array, ArrayData, ElementType, FileFormat};
 use clip::operators::transforms::Wavelet;
 use clip::priors::{
@@ -32,7 +33,7 @@ pub(crate) struct DenoiseArgs {
     pub(crate) prior: DenoisePrior,
     /// Noise standard deviation in the units of the data (0.1 for an image in [0, 1]; PNG
     /// samples are read as v / 255 or v / 65535).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = positive)]
     pub(crate) sigma: f64,
     /// Input: `.npy` (float32/float64/integers, C or Fortran order) or grayscale 8/16-bit `.png`.
     #[arg(long)]
@@ -42,14 +43,14 @@ pub(crate) struct DenoiseArgs {
     #[arg(long)]
     pub(crate) output: PathBuf,
     /// TV: the weight `lambda` of `min_u 1/2 ||u - f||^2 + lambda TV(u)` (default: sigma).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = non_negative)]
     pub(crate) weight: Option<f64>,
     /// TV: iteration cap (200).
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 200, allow_negative_numbers = true, value_parser = at_least_one)]
     pub(crate) iters: usize,
     /// TV: relative energy change that stops the iteration (scikit-image's eps; 0 runs every
     /// iteration).
-    #[arg(long, default_value_t = 2e-4)]
+    #[arg(long, default_value_t = 2e-4, allow_negative_numbers = true, value_parser = non_negative)]
     pub(crate) eps: f64,
     /// TV: anisotropic instead of isotropic.
     #[arg(long)]
@@ -58,32 +59,39 @@ pub(crate) struct DenoiseArgs {
     #[arg(long, default_value = "db4")]
     pub(crate) wavelet: String,
     /// Wavelet: decomposition levels (default: up to 4, as many as every axis allows).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = at_least_one)]
     pub(crate) levels: Option<usize>,
     /// Wavelet: hard instead of soft thresholding.
     #[arg(long)]
     pub(crate) hard: bool,
-    /// Wavelet: cycle spins per axis (1 = none).
-    #[arg(long, default_value_t = 1)]
+    /// Wavelet: cycle spins per axis (1 = none; at most 2^levels, the distinct shifts of the
+    /// transform: more repeat them).
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = at_least_one)]
     pub(crate) cycle_spins: usize,
     /// BM3D: run the hard-thresholding stage only.
     #[arg(long)]
     pub(crate) basic_only: bool,
     /// BM3D: the data range its matching thresholds refer to (1 for [0, 1], 255 for 8-bit values).
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true, value_parser = positive)]
     pub(crate) data_range: f64,
+    /// No progress bar.
+    #[arg(long)]
+    pub(crate) quiet: bool,
 }
 
 /// Runs `clip denoise`; returns a one-line summary.
 pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
     // Check the output's format before any work, so a typo costs nothing.
     let out_format = FileFormat::from_path(&args.output)?;
-    if !(args.sigma.is_finite() && args.sigma > 0.0) {
-        bail!("--sigma must be positive and finite, got {}", args.sigma);
-    }
     let input = read_array(&args.input)?;
     if input.data.is_empty() {
         bail!("{}: the array is empty", args.input.display());
+    }
+    if input.shape.ndim() == 0 {
+        bail!(
+            "{}: a 0-d array (one number) has no neighbours to denoise against; give an array with at least one axis",
+            args.input.display()
+        );
     }
     if let Some(i) = input.first_non_finite() {
         bail!(
@@ -94,20 +102,25 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
     let shape = input.shape.clone();
     let mut out = vec![0.0; input.data.len()];
     let start = Instant::now();
+    let spinner = if args.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new_spinner()
+    };
+    spinner.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    spinner.set_message(format!("denoising {shape} with {:?}", args.prior));
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
     let detail = match args.prior {
         DenoisePrior::Tv => {
             let weight = args.weight.unwrap_or(args.sigma);
-            if !(weight.is_finite() && weight >= 0.0) {
-                bail!("--weight must be non-negative and finite, got {weight}");
-            }
             let norm = if args.anisotropic {
                 TvNorm::Anisotropic
             } else {
                 TvNorm::Isotropic
             };
-            if args.iters == 0 {
-                bail!("--iters must be at least 1");
-            }
             let tv = TotalVariation::new(shape.clone(), weight, norm)?;
             let params = TvParams {
                 solver: TvSolver::Chambolle { eps: args.eps },
@@ -115,8 +128,10 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
             };
             let info = tv.solve(&mut out, &input.data, weight, &params)?;
             format!(
-                "weight {weight}, {} iterations, duality gap {:.3e}",
-                info.iterations, info.duality_gap
+                "weight {}, {} iterations, duality gap {:.3e}",
+                show(weight),
+                info.iterations,
+                info.duality_gap
             )
         }
         DenoisePrior::Wavelet => {
@@ -137,7 +152,17 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
                     .unwrap_or(0),
             };
             if levels == 0 {
-                bail!("wavelet shrinkage needs at least one level: every axis of {shape} must be even");
+                bail!("{shape}: wavelet shrinkage needs at least one level, so every axis must be even");
+            }
+            // Circular shifts by 2^levels leave the periodized transform's bands shifted whole,
+            // so spins beyond that repeat earlier shifts; cost grows as spins^ndim.
+            let distinct = 1usize << levels.min(usize::BITS as usize - 2);
+            if args.cycle_spins > distinct {
+                bail!(
+                    "--cycle-spins {}: {levels} levels have only {distinct} distinct shifts per axis (more repeat them and cost spins^{} transforms); use at most {distinct}",
+                    args.cycle_spins,
+                    shape.ndim()
+                );
             }
             let kind = if args.hard {
                 ThresholdKind::Hard
@@ -171,6 +196,7 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
             )
         }
     };
+    spinner.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     if let Some(i) = out.iter().position(|v| !v.is_finite()) {
         bail!("internal error: the denoised array has a non-finite value at {i}; nothing written");

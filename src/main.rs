@@ -2,6 +2,7 @@
 
 use std::process::ExitCode;
 
+mod cli_values;
 mod demo_command;
 mod denoise_command;
 mod tradeoff_command;
@@ -50,7 +51,20 @@ enum BenchCommand {
     Tradeoff(TradeoffArgs),
 }
 
+/// Exit status after SIGINT or SIGTERM (128 + SIGINT, as shells report an interrupted job).
+const INTERRUPTED: i32 = 130;
+
+/// Exit statuses: 0 success; 1 a failure at run time (a bad or unwritable file, an operator
+/// that fails verification, a size whose memory cannot be had); 2 a usage error (an unknown flag
+/// or a flag value outside its range: clap reports these before anything runs); 130 interrupted.
 fn main() -> ExitCode {
+    // On SIGINT/SIGTERM, remove the temporary files and folders of writes in progress, then exit.
+    if let Err(e) = ctrlc::set_handler(|| {
+        clip::imaging::io::remove_pending_temporaries();
+        std::process::exit(INTERRUPTED);
+    }) {
+        eprintln!("warning: no clean-up on interruption: {e}");
+    }
     let cli = Cli::parse();
     match cli.command {
         Command::Bench(BenchCommand::Tradeoff(args)) => match run_tradeoff(&args) {
@@ -80,28 +94,17 @@ fn main() -> ExitCode {
             }
             Err(e) => {
                 eprintln!("error: {e:#}");
-                ExitCode::from(2)
+                ExitCode::FAILURE
             }
         },
         Command::Demo(args) => match run_demo(&args) {
             Ok(r) => {
-                println!(
-                    "all-in-focus PSNR {:.2} dB (relative error {:.4}), adjoint {:.2} dB, compression {:.1}x, {} + {} iterations over {} depths, {:.1} s; wrote {}",
-                    r.psnr_db,
-                    r.relative_error,
-                    r.adjoint_psnr_db,
-                    r.compression,
-                    r.iterations_warm,
-                    r.iterations_cold.map_or(String::from("-"), |c| format!("{c} cold")),
-                    r.sweep.len(),
-                    r.seconds,
-                    args.out.join("report.json").display()
-                );
+                println!("{}", demo_command::summary(&r, &args.out));
                 ExitCode::SUCCESS
             }
             Err(e) => {
                 eprintln!("error: {e:#}");
-                ExitCode::from(2)
+                ExitCode::FAILURE
             }
         },
         Command::Denoise(args) => match run_denoise(&args) {
@@ -111,7 +114,7 @@ fn main() -> ExitCode {
             }
             Err(e) => {
                 eprintln!("error: {e:#}");
-                ExitCode::from(2)
+                ExitCode::FAILURE
             }
         },
         Command::Verify { small } => {
@@ -127,7 +130,16 @@ fn main() -> ExitCode {
 
 /// `clip verify`: the table of the whole catalogue; non-zero exit when any operator fails.
 fn verify(sizes: &CatalogueSizes) -> ExitCode {
-    match verify_builtin(sizes) {
+    let spinner = indicatif::ProgressBar::new_spinner();
+    spinner.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    spinner.set_message("dot-testing the catalogue in four precisions");
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let result = verify_builtin(sizes);
+    spinner.finish_and_clear();
+    match result {
         Ok(rows) => {
             print!("{}", format_table(&rows));
             let failed = rows.iter().filter(|r| !r.passed()).count();
@@ -140,7 +152,7 @@ fn verify(sizes: &CatalogueSizes) -> ExitCode {
         }
         Err(e) => {
             eprintln!("error: could not build the operator catalogue: {e}");
-            ExitCode::from(2)
+            ExitCode::FAILURE
         }
     }
 }

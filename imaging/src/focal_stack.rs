@@ -104,3 +104,67 @@ pub fn flatten_layers<T: RealScalar>(
     }
     Ok((sum, index))
 }
+
+/// The focus measure of an object in a refocused image: the mean of `h(d)` over the object's
+/// pixels `mask`,
+///
+/// ```text
+/// m(d) = (1 / |S|) sum_{p in S} h_p(d)
+/// ```
+///
+/// Refocused at its own depth, an object's light lands on its own pixels; at any other depth the
+/// views' shears disagree about where it is, and the solution spreads its flux into ghosts along
+/// the lenslets' line directions, outside `S`. So `m(d)` peaks at the object's depth. Measures of
+/// texture (gradient energy, local variance) have nothing to measure on the texture-less objects
+/// CLIP images and do not peak reliably there. `NaN` for an empty mask.
+///
+/// # Panics
+/// Never; a mask shorter or longer than the image is read up to the shorter of the two.
+pub fn support_mean<T: RealScalar>(image: &[T], mask: &[bool]) -> f64 {
+    let (sum, count) = image
+        .iter()
+        .zip(mask)
+        .filter(|(_, &m)| m)
+        .fold((0.0, 0usize), |(s, c), (v, _)| {
+            (s + v.to_f64_lossy(), c + 1)
+        });
+    sum / count as f64
+}
+
+impl<T: RealScalar> FocalStack<T> {
+    /// [`support_mean`] of the object `mask` at every depth of the sweep (its focus curve).
+    pub fn focus_curve(&self, mask: &[bool]) -> Vec<f64> {
+        self.images.iter().map(|h| support_mean(h, mask)).collect()
+    }
+}
+
+/// The index of the sweep depth nearest to `depth` in dioptres (`1/d`, the unit in which the
+/// views' shears change linearly).
+///
+/// # Errors
+/// An empty sweep or a depth that is not positive.
+pub fn nearest_depth_index(sweep: &[f64], depth: f64) -> Result<usize, ImagingError> {
+    if depth.is_nan() || depth <= 0.0 {
+        return Err(ImagingError::invalid("depth", depth, "must be positive"));
+    }
+    (0..sweep.len())
+        .min_by(|&a, &b| {
+            (1.0 / sweep[a] - 1.0 / depth)
+                .abs()
+                .total_cmp(&(1.0 / sweep[b] - 1.0 / depth).abs())
+        })
+        .ok_or_else(|| ImagingError::invalid("sweep", 0, "has no depths"))
+}
+
+/// The fraction of the pixels of `mask` whose depth index in `index` lies within `tolerance`
+/// sweep steps of `truth` (`tolerance = 0`: exactly right). `NaN` for an empty mask.
+pub fn depth_map_accuracy(index: &[usize], mask: &[bool], truth: usize, tolerance: usize) -> f64 {
+    let (hits, count) = index
+        .iter()
+        .zip(mask)
+        .filter(|(_, &m)| m)
+        .fold((0usize, 0usize), |(h, c), (&i, _)| {
+            (h + usize::from(i.abs_diff(truth) <= tolerance), c + 1)
+        });
+    hits as f64 / count as f64
+}

@@ -36,6 +36,9 @@ fn rect(r: f64, c: f64, r0: f64, r1: f64, c0: f64, c1: f64) -> f64 {
     inside(r, r0, r1) * inside(c, c0, c1)
 }
 
+/// Depth (metres) and radiance of the objects of [`LayeredScene::three_objects`], far to near.
+const THREE_OBJECTS: [(f64, f64); 3] = [(2.0, 0.8), (1.0, 0.6), (0.5, 0.95)];
+
 impl LayeredScene {
     /// Layers over `shape`, far to near.
     ///
@@ -140,6 +143,81 @@ impl LayeredScene {
                 },
             ],
         )
+    }
+
+    /// The scene of `clip demo` on `n x n` (`n >= 16`): three texture-less objects of constant
+    /// radiance on a black background, each at its own depth, all inside the inscribed circle
+    /// that the lenslets see (anti-aliased edges):
+    ///
+    /// | object | depth | radiance | where |
+    /// |---|---|---|---|
+    /// | the letter T | 2 m | 0.8 | upper right |
+    /// | a square | 1 m | 0.6 | lower right |
+    /// | a disc | 0.5 m | 0.95 | left |
+    ///
+    /// The depths are 0.5, 1 and 2 dioptres, so with the demo camera the outermost views see the
+    /// objects 4.7, 9.4 and 18.8 pixels apart at `n = 128` (the parallax scales with `n`). The
+    /// objects do not overlap in the reference view; [`visible_masks`](Self::visible_masks) gives
+    /// each one's pixels.
+    ///
+    /// # Errors
+    /// `n < 16`.
+    pub fn three_objects(n: usize) -> Result<Self, ImagingError> {
+        if n < 16 {
+            return Err(ImagingError::invalid(
+                "n",
+                n,
+                "the demo scene needs n >= 16",
+            ));
+        }
+        let s = n as f64 / 128.0;
+        let object = |k: usize| -> Vec<f64> {
+            (0..n * n)
+                .map(|p| {
+                    let (r, c) = ((p / n) as f64, (p % n) as f64);
+                    match k {
+                        // T: a bar and a stem.
+                        0 => rect(r, c, 30.0 * s, 38.0 * s, 70.0 * s, 100.0 * s).max(rect(
+                            r,
+                            c,
+                            38.0 * s,
+                            70.0 * s,
+                            81.0 * s,
+                            89.0 * s,
+                        )),
+                        1 => rect(r, c, 78.0 * s, 102.0 * s, 68.0 * s, 92.0 * s),
+                        _ => disc(r, c, 60.0 * s, 38.0 * s, 14.0 * s),
+                    }
+                })
+                .collect()
+        };
+        let layers = THREE_OBJECTS
+            .iter()
+            .enumerate()
+            .map(|(k, &(depth, radiance))| Layer {
+                radiance: vec![radiance; n * n],
+                alpha: object(k),
+                depth,
+            })
+            .collect();
+        LayeredScene::new([n, n], layers)
+    }
+
+    /// For every layer (far to near), the pixels where it is what the reference view sees: its
+    /// opacity is above 1/2 and no nearer layer's is. For [`three_objects`](Self::three_objects),
+    /// each object's pixels.
+    pub fn visible_masks(&self) -> Vec<Vec<bool>> {
+        let n = self.shape[0] * self.shape[1];
+        (0..self.layers.len())
+            .map(|k| {
+                (0..n)
+                    .map(|p| {
+                        self.layers[k].alpha[p] > 0.5
+                            && self.layers[k + 1..].iter().all(|l| l.alpha[p] <= 0.5)
+                    })
+                    .collect()
+            })
+            .collect()
     }
 
     /// A single plane at `depth` with the radiance of this scene's reference view (for problems

@@ -35,6 +35,7 @@ fn camera_with_pitch(n: usize, pitch: f64) -> ClipCamera<f64> {
     let geometry = ViewGeometry::linear(7, 2.5e-3, 25e-3, pitch, f64::INFINITY).unwrap();
     ClipCamera {
         views,
+        thetas_deg: measured_thetas_deg(),
         geometry,
         image: [n, n],
         shear: ShearKind::Bilinear,
@@ -50,6 +51,23 @@ fn measure(cam: &ClipCamera<f64>, scene: &LayeredScene) -> Vec<f64> {
         .enumerate()
         .flat_map(|(k, a)| a.apply_alloc(&lf[k * n..(k + 1) * n]))
         .collect()
+}
+
+/// In the listed order the measured angles fall steadily along the row, and 99.08 % of the
+/// projection shifts a depth change causes are those of an image translation (an independent
+/// least-squares fit in Python over the 7 angles gives 0.99082); the demo camera's order leaves
+/// none of it to a translation. The figure is independent of the pitch (it scales `u` only).
+#[test]
+fn the_demo_order_of_the_lenslets_keeps_depth_observable() {
+    let listed = camera(32).depth_translation_ambiguity();
+    assert!((listed - 0.99082).abs() < 1e-4, "{listed}");
+    assert!((camera_with_pitch(32, 7e-6).depth_translation_ambiguity() - listed).abs() < 1e-12);
+    let demo = ClipCamera::<f64>::demo_lenslets(32).unwrap();
+    assert!(demo.depth_translation_ambiguity() < 1e-3);
+    // The same angles in every view: each view's shift is b_k cos(theta), which no common
+    // translation (the same shift in every view) explains, as the views are centred.
+    let same = ClipCamera::<f64>::lenslet_row(32, &[10.0; 7]).unwrap();
+    assert!(same.depth_translation_ambiguity() < 1e-12);
 }
 
 #[test]

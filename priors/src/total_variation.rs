@@ -117,6 +117,13 @@ impl TotalVariation {
         if shape.is_empty() {
             return Err(PriorError::invalid("shape", &shape, "has no elements"));
         }
+        if shape.ndim() == 0 {
+            return Err(PriorError::invalid(
+                "shape",
+                &shape,
+                "a 0-d array (one number) has no axis to take differences along",
+            ));
+        }
         if shape.ndim() > 4 {
             return Err(PriorError::invalid("shape", &shape, "at most 4 axes"));
         }

@@ -189,6 +189,9 @@ fn bad_input_is_an_error() {
     assert!(tv.prox(&mut out, &f, 0.0).is_err());
     assert!(TotalVariation::new([4, 4], -0.5, TvNorm::Isotropic).is_err());
     assert!(TotalVariation::new([0, 4], 0.5, TvNorm::Isotropic).is_err());
+    // A 0-d array (a scalar .npy) is refused, not indexed out of bounds.
+    let e = TotalVariation::new([0usize; 0], 0.5, TvNorm::Isotropic).unwrap_err();
+    assert!(e.to_string().contains("0-d"), "{e}");
 }
 
 /// A noisy piecewise-constant 64 x 64 image (squares and a bar, noise 0.1 from the test kit).

@@ -3,11 +3,15 @@
 use std::io::Write;
 use std::path::Path;
 
+use super::temporaries::{register, release, remove_stale_temporaries, temporary_beside};
 use super::IoError;
 
 /// Writes the bytes produced by `fill` to `path` atomically: into a temporary file in the same
-/// folder, flushed and synced, then renamed over `path`. On any error the temporary file is
-/// removed and `path` is untouched.
+/// folder (`.NAME.clip-tmp-PID`), flushed and synced, then renamed over `path`. On any error the
+/// temporary file is removed and `path` is untouched. The temporary is registered while it exists,
+/// so [`remove_pending_temporaries`](super::remove_pending_temporaries) (the `clip` tool's
+/// SIGINT/SIGTERM handler) removes it; temporaries of processes that no longer run (killed by
+/// SIGKILL) are removed from the folder first.
 pub fn write_atomically(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
@@ -16,14 +20,18 @@ pub fn write_atomically(
         path: path.to_path_buf(),
         cause,
     };
-    let name = path.file_name().ok_or_else(|| IoError::InvalidData {
+    let tmp = temporary_beside(path).ok_or_else(|| IoError::InvalidData {
         path: path.to_path_buf(),
         reason: "no file name".into(),
     })?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp-{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
+    if let Some(dir) = path.parent() {
+        remove_stale_temporaries(if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        });
+    }
+    register(&tmp);
     let result = (|| {
         let file = std::fs::File::create(&tmp)?;
         let mut writer = std::io::BufWriter::new(file);
@@ -35,5 +43,6 @@ pub fn write_atomically(
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
+    release(&tmp);
     result.map_err(os)
 }

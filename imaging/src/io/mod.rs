@@ -1,18 +1,24 @@
 //! Data I/O: `.npy` arrays and grayscale PNG images, read into and written from [`ArrayData`],
 //! with typed errors (never a panic on a bad file) and atomic writes (a temporary file renamed
-//! into place, so a failed write leaves no half-written output).
+//! into place, so a failed write leaves no half-written output; [`OutputFolder`] does the same
+//! for a folder of results; temporaries are removed on SIGINT/SIGTERM by the tool's handler and,
+//! after a SIGKILL, by the next write into the folder).
 
 mod array_data;
 mod atomic_write;
 mod error;
 mod npy;
+mod output_folder;
 mod png_image;
+mod temporaries;
 
 pub use array_data::{ArrayData, ElementType};
 pub use atomic_write::write_atomically;
 pub use error::IoError;
 pub use npy::{read_npy, read_npy_bytes, write_npy};
+pub use output_folder::OutputFolder;
 pub use png_image::{read_png, read_png_bytes, write_png};
+pub use temporaries::{remove_pending_temporaries, remove_stale_temporaries};
 
 use std::path::Path;
 

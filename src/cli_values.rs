@@ -1,0 +1,95 @@
+//! Parsers of the tool's numeric flags. Every range check of a flag's value happens here, so every
+//! flag reports a bad value the same way: a usage error (exit status 2) that names the flag, the
+//! value and the rule. Negative numbers reach these parsers (the flags allow them) instead of
+//! being taken for unknown options.
+
+/// The message of a value outside its range (clap prints the flag and the value before it).
+fn out_of_range(_value: &str, rule: &str) -> String {
+    rule.to_string()
+}
+
+fn parse_f64(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .map_err(|_| out_of_range(s, "not a number"))
+}
+
+/// A real number `> 0`, finite.
+pub(crate) fn positive(s: &str) -> Result<f64, String> {
+    let v = parse_f64(s)?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(out_of_range(s, "must be positive and finite"))
+    }
+}
+
+/// A real number `>= 0`, finite.
+pub(crate) fn non_negative(s: &str) -> Result<f64, String> {
+    let v = parse_f64(s)?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(out_of_range(s, "must be non-negative and finite"))
+    }
+}
+
+fn parse_whole(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    if t.starts_with('-') && t[1..].chars().all(|c| c.is_ascii_digit()) && t.len() > 1 {
+        return Err(out_of_range(s, "must be a whole number, not negative"));
+    }
+    t.parse::<u64>()
+        .map_err(|_| out_of_range(s, "must be a whole number (0, 1, 2, ...)"))
+}
+
+/// A whole number `>= 1`.
+pub(crate) fn at_least_one(s: &str) -> Result<usize, String> {
+    let v = parse_whole(s)?;
+    if v == 0 {
+        return Err(out_of_range(s, "must be at least 1"));
+    }
+    usize::try_from(v).map_err(|_| out_of_range(s, "is too large"))
+}
+
+/// A seed: any whole number `0 ..= 2^64 - 1`.
+pub(crate) fn seed(s: &str) -> Result<u64, String> {
+    parse_whole(s)
+}
+
+/// A number for messages and summaries: plain for moderate magnitudes, scientific otherwise
+/// (`1e308` prints as `1e308`, not as its 309 digits).
+pub(crate) fn show(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || (1e-4..1e6).contains(&a) || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_rule_names_the_value() {
+        assert_eq!(positive("0.5"), Ok(0.5));
+        assert!(positive("-1").unwrap_err().contains("positive"));
+        assert!(positive("0").is_err());
+        assert!(positive("inf").is_err());
+        assert!(positive("nan").is_err());
+        assert!(positive("x").unwrap_err().contains("not a number"));
+        assert_eq!(non_negative("0"), Ok(0.0));
+        assert!(non_negative("-1e-9").is_err());
+        assert_eq!(at_least_one("3"), Ok(3));
+        assert!(at_least_one("0").unwrap_err().contains("at least 1"));
+        assert!(at_least_one("-1").unwrap_err().contains("not negative"));
+        assert!(at_least_one("1.5").unwrap_err().contains("whole number"));
+        assert_eq!(seed("18446744073709551615"), Ok(u64::MAX));
+        assert!(seed("-7").unwrap_err().contains("not negative"));
+        assert_eq!(show(1e308), "1e308");
+        assert_eq!(show(0.25), "0.25");
+        assert_eq!(show(2e-7), "2e-7");
+    }
+}

@@ -8,12 +8,12 @@ use std::hint::black_box;
 use std::sync::Arc;
 use std::time::Duration;
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use operators::embodiments::{
+use clip_operators::embodiments::{
     covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, PerTimeBin,
 };
-use operators::testing::{random_vector, seeded_rng};
-use operators::{LinearOperator, Scalar};
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::{LinearOperator, Scalar};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rayon::prelude::*;
 
 const N: usize = 125;

@@ -10,8 +10,8 @@ use clip::operators::transforms::Wavelet;
 use clip::priors::{
     Bm3d, Denoiser, ThresholdKind, TotalVariation, TvNorm, TvParams, TvSolver, WaveletShrinkage,
 };
+use clip_operators::testing::{random_vector, seeded_rng};
 use criterion::{criterion_group, criterion_main, Criterion};
-use operators::testing::{random_vector, seeded_rng};
 
 fn tv(c: &mut Criterion) {
     let n = 512;

@@ -8,11 +8,11 @@ use std::hint::black_box;
 use std::sync::Arc;
 use std::time::Duration;
 
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::transforms::*;
+use clip_operators::{LinearOperator, RealScalar, Scalar};
 use criterion::{criterion_group, criterion_main, Criterion};
 use num_complex::Complex;
-use operators::testing::{random_vector, seeded_rng};
-use operators::transforms::*;
-use operators::{LinearOperator, RealScalar, Scalar};
 use rustfft::FftPlanner;
 
 fn fwd_adj<T: Scalar>(op: &dyn LinearOperator<T>) -> impl FnMut() + '_ {

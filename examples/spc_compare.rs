@@ -17,13 +17,13 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use imaging::io::read_npy;
-use operators::algebra::{Adjoint, Compose, Dense, Reshape, Scaled};
-use operators::embodiments::{CodeKind, SinglePixel};
-use operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
-use operators::{LinearOperator, RealScalar, Scalar, SharedOperator};
-use priors::{GroupL21, L1Norm, L2Data, LeastSquares, Prox};
-use solvers::{fista, pdhg, FistaParams, Monitor, PdhgParams, Restart, SplitTerms};
+use clip_imaging::io::read_npy;
+use clip_operators::algebra::{Adjoint, Compose, Dense, Reshape, Scaled};
+use clip_operators::embodiments::{CodeKind, SinglePixel};
+use clip_operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
+use clip_operators::{LinearOperator, RealScalar, Scalar, SharedOperator};
+use clip_priors::{GroupL21, L1Norm, L2Data, LeastSquares, Prox};
+use clip_solvers::{fista, pdhg, FistaParams, Monitor, PdhgParams, Restart, SplitTerms};
 
 fn psnr(x: &[f64], truth: &[f64]) -> f64 {
     let mse = x

@@ -9,14 +9,15 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use clip::imaging;
-use imaging::clip_camera::ClipCamera;
-use imaging::focal_stack::{depth_map_accuracy, flatten_layers, nearest_depth_index, FocalStack};
-use imaging::io::{write_npy, write_png, ArrayData, ElementType, OutputFolder};
-use imaging::metrics::{masked, psnr, relative_error};
-use imaging::noise::SensorNoise;
-use imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
-use imaging::scene::LayeredScene;
+use clip_imaging::clip_camera::ClipCamera;
+use clip_imaging::focal_stack::{
+    depth_map_accuracy, flatten_layers, nearest_depth_index, FocalStack,
+};
+use clip_imaging::io::{write_npy, write_png, ArrayData, ElementType, OutputFolder};
+use clip_imaging::metrics::{masked, psnr, relative_error};
+use clip_imaging::noise::SensorNoise;
+use clip_imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
+use clip_imaging::scene::LayeredScene;
 use serde::Serialize;
 
 use crate::cli_values::{at_least_one, non_negative, positive, seed, show};
@@ -487,7 +488,7 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
         files,
     };
     let json = serde_json::to_string_pretty(&report)?;
-    imaging::io::write_atomically(&dir.join("report.json"), |w| {
+    clip_imaging::io::write_atomically(&dir.join("report.json"), |w| {
         std::io::Write::write_all(w, json.as_bytes())
     })?;
     out.commit()?;

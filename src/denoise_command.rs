@@ -10,8 +10,8 @@ use crate::cli_values::{at_least_one, non_negative, positive, show};
 use clip::imaging::io::{read_array, write_array, ArrayData, ElementType, FileFormat};
 use clip::operators::transforms::Wavelet;
 use clip::priors::{
-    Bm3d, Bm3dParams, Bm3dStages, ThresholdKind, TotalVariation, TvNorm, TvParams, TvSolver,
-    WaveletShrinkage,
+    Bm3d, Bm3dParams, Bm3dStages, ThresholdKind, ThresholdMethod, TotalVariation, TvNorm, TvParams,
+    TvSolver, WaveletBoundary, WaveletDenoise, WaveletShrinkage,
 };
 
 /// The prior whose denoiser runs.
@@ -19,10 +19,28 @@ use clip::priors::{
 pub(crate) enum DenoisePrior {
     /// Total variation (ROF), Chambolle's projection as scikit-image.
     Tv,
-    /// Wavelet shrinkage with the VisuShrink threshold `sigma sqrt(2 ln N)`.
+    /// Wavelet shrinkage as scikit-image's denoise_wavelet (BayesShrink, symmetric extension).
     Wavelet,
     /// BM3D, both stages, 'np' profile.
     Bm3d,
+}
+
+/// `--method` of the wavelet denoiser.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum MethodArg {
+    /// BayesShrink: a threshold per detail band from its variance.
+    Bayes,
+    /// VisuShrink: the universal threshold sigma sqrt(2 ln N).
+    Visu,
+}
+
+/// `--boundary` of the wavelet transform.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum BoundaryArg {
+    /// Half-sample symmetric extension.
+    Symmetric,
+    /// Periodization (orthogonal).
+    Periodic,
 }
 
 /// The options of `clip denoise`.
@@ -32,9 +50,10 @@ pub(crate) struct DenoiseArgs {
     #[arg(long, value_enum)]
     pub(crate) prior: DenoisePrior,
     /// Noise standard deviation in the units of the data (0.1 for an image in [0, 1]; PNG
-    /// samples are read as v / 255 or v / 65535).
+    /// samples are read as v / 255 or v / 65535). Needed by tv and bm3d; wavelet estimates it
+    /// from the finest diagonal band (median absolute value / 0.6745) when it is left out.
     #[arg(long, allow_negative_numbers = true, value_parser = positive)]
-    pub(crate) sigma: f64,
+    pub(crate) sigma: Option<f64>,
     /// Input: `.npy` (float32/float64/integers, C or Fortran order) or grayscale 8/16-bit `.png`.
     #[arg(long)]
     pub(crate) input: PathBuf,
@@ -58,9 +77,16 @@ pub(crate) struct DenoiseArgs {
     /// Wavelet: haar, db2, db4, db8 or sym4.
     #[arg(long, default_value = "db4")]
     pub(crate) wavelet: String,
-    /// Wavelet: decomposition levels (default: up to 4, as many as every axis allows).
+    /// Wavelet: decomposition levels (default: scikit-image's, max(dwt_max_level - 3, 1)).
     #[arg(long, allow_negative_numbers = true, value_parser = at_least_one)]
     pub(crate) levels: Option<usize>,
+    /// Wavelet: threshold rule, BayesShrink per band (scikit-image's default) or VisuShrink.
+    #[arg(long, value_enum, default_value = "bayes")]
+    pub(crate) method: MethodArg,
+    /// Wavelet: boundary extension, symmetric (any sizes; scikit-image's) or periodic (every
+    /// axis divisible by 2^levels).
+    #[arg(long, value_enum, default_value = "symmetric")]
+    pub(crate) boundary: BoundaryArg,
     /// Wavelet: hard instead of soft thresholding.
     #[arg(long)]
     pub(crate) hard: bool,
@@ -115,7 +141,10 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
     spinner.enable_steady_tick(std::time::Duration::from_millis(200));
     let detail = match args.prior {
         DenoisePrior::Tv => {
-            let weight = args.weight.unwrap_or(args.sigma);
+            let sigma = args
+                .sigma
+                .ok_or_else(|| anyhow::anyhow!("--prior tv needs --sigma"))?;
+            let weight = args.weight.unwrap_or(sigma);
             let norm = if args.anisotropic {
                 TvNorm::Anisotropic
             } else {
@@ -139,41 +168,71 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
                 .wavelet
                 .parse()
                 .map_err(|e| anyhow::anyhow!("--wavelet {}: {e}", args.wavelet))?;
-            let levels = match args.levels {
-                Some(l) => l,
-                None => (0..=4)
-                    .rev()
-                    .find(|&l| {
-                        shape
-                            .dims()
-                            .iter()
-                            .all(|&d| d % (1 << l) == 0 && d >> l > 0)
-                    })
-                    .unwrap_or(0),
-            };
-            if levels == 0 {
-                bail!("{shape}: wavelet shrinkage needs at least one level, so every axis must be even");
-            }
-            // Circular shifts by 2^levels leave the periodized transform's bands shifted whole,
-            // so spins beyond that repeat earlier shifts; cost grows as spins^ndim.
-            let distinct = 1usize << levels.min(usize::BITS as usize - 2);
-            if args.cycle_spins > distinct {
-                bail!(
-                    "--cycle-spins {}: {levels} levels have only {distinct} distinct shifts per axis (more repeat them and cost spins^{} transforms); use at most {distinct}",
-                    args.cycle_spins,
-                    shape.ndim()
-                );
-            }
             let kind = if args.hard {
                 ThresholdKind::Hard
             } else {
                 ThresholdKind::Soft
             };
-            let shrink = WaveletShrinkage::new(shape.clone(), wavelet, levels, kind, 1.0)?
-                .with_cycle_spins(args.cycle_spins)?;
-            let t = shrink.visushrink_threshold(args.sigma);
-            shrink.shrink(&mut out, &input.data, t)?;
-            format!("{wavelet} level {levels}, threshold {t:.4e}")
+            if args.cycle_spins > 1 {
+                // Cycle spinning: VisuShrink on the periodized transform, averaged over shifts.
+                if args.boundary != BoundaryArg::Periodic || args.method != MethodArg::Visu {
+                    bail!(
+                        "--cycle-spins {} needs --boundary periodic --method visu",
+                        args.cycle_spins
+                    );
+                }
+                let sigma = args
+                    .sigma
+                    .ok_or_else(|| anyhow::anyhow!("--cycle-spins needs --sigma"))?;
+                let levels = args
+                    .levels
+                    .unwrap_or_else(|| WaveletDenoise::default_levels(&shape, wavelet));
+                // Circular shifts by 2^levels leave the periodized transform's bands shifted whole,
+                // so spins beyond that repeat earlier shifts; cost grows as spins^ndim.
+                let distinct = 1usize << levels.min(usize::BITS as usize - 2);
+                if args.cycle_spins > distinct {
+                    bail!(
+                        "--cycle-spins {}: {levels} levels have only {distinct} distinct shifts per axis (more repeat them and cost spins^{} transforms); use at most {distinct}",
+                        args.cycle_spins,
+                        shape.ndim()
+                    );
+                }
+                let shrink = WaveletShrinkage::new(shape.clone(), wavelet, levels, kind, 1.0)?
+                    .with_cycle_spins(args.cycle_spins)?;
+                let t = shrink.visushrink_threshold(sigma);
+                shrink.shrink(&mut out, &input.data, t)?;
+                format!("{wavelet} level {levels}, VisuShrink threshold {t:.4e}, {} cycle spins per axis", args.cycle_spins)
+            } else {
+                let boundary = match args.boundary {
+                    BoundaryArg::Symmetric => WaveletBoundary::Symmetric,
+                    BoundaryArg::Periodic => WaveletBoundary::Periodization,
+                };
+                let method = match args.method {
+                    MethodArg::Bayes => ThresholdMethod::BayesShrink,
+                    MethodArg::Visu => ThresholdMethod::VisuShrink,
+                };
+                let d = WaveletDenoise::new(
+                    shape.clone(),
+                    wavelet,
+                    args.levels,
+                    boundary,
+                    method,
+                    kind,
+                )?;
+                let info = d.denoise(&mut out, &input.data, args.sigma)?;
+                format!(
+                    "{wavelet} level {}, {:?}, {:?} boundary, sigma {}{}",
+                    info.levels,
+                    method,
+                    boundary,
+                    show(info.sigma),
+                    if info.sigma_estimated {
+                        " (estimated from the finest diagonal band)"
+                    } else {
+                        ""
+                    }
+                )
+            }
         }
         DenoisePrior::Bm3d => {
             let params = Bm3dParams {
@@ -186,7 +245,10 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
             } else {
                 Bm3dStages::All
             };
-            let info = bm3d.denoise_stages(&mut out, &input.data, args.sigma, stages)?;
+            let sigma = args
+                .sigma
+                .ok_or_else(|| anyhow::anyhow!("--prior bm3d needs --sigma"))?;
+            let info = bm3d.denoise_stages(&mut out, &input.data, sigma, stages)?;
             format!(
                 "{} + {} reference blocks, mean group sizes {:.1} / {:.1}",
                 info.reference_blocks[0],

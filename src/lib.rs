@@ -20,7 +20,7 @@
 //! assert!(report.dot_error < 1e-12);
 //! ```
 
-pub use imaging;
-pub use operators;
-pub use priors;
-pub use solvers;
+pub use clip_imaging as imaging;
+pub use clip_operators as operators;
+pub use clip_priors as priors;
+pub use clip_solvers as solvers;

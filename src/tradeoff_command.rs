@@ -11,18 +11,17 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use clip::{imaging, operators, solvers};
-use imaging::clip_camera::ClipCamera;
-use imaging::io::write_atomically;
-use imaging::metrics::{cast, masked, psnr, relative_error};
-use imaging::noise::SensorNoise;
-use imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
-use imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
-use imaging::scene::LayeredScene;
-use operators::embodiments::{CodeKind, SinglePixel};
-use operators::random::SplitMix64;
-use operators::{LinearOperator, RealScalar, SharedOperator};
-use solvers::Monitor;
+use clip_imaging::clip_camera::ClipCamera;
+use clip_imaging::io::write_atomically;
+use clip_imaging::metrics::{cast, masked, psnr, relative_error};
+use clip_imaging::noise::SensorNoise;
+use clip_imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
+use clip_imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
+use clip_imaging::scene::LayeredScene;
+use clip_operators::embodiments::{CodeKind, SinglePixel};
+use clip_operators::random::SplitMix64;
+use clip_operators::{LinearOperator, RealScalar, SharedOperator};
+use clip_solvers::Monitor;
 
 /// Options of `clip bench tradeoff`.
 #[derive(Debug, Clone, Args)]

@@ -6,7 +6,10 @@ use std::process::Command;
 
 use clip::imaging::io::{read_array, write_npy, write_png, ArrayData, ElementType};
 use clip::operators::transforms::Wavelet;
-use clip::priors::{Bm3d, Denoiser, ThresholdKind, WaveletShrinkage};
+use clip::priors::{
+    Bm3d, Denoiser, ThresholdKind, ThresholdMethod, WaveletBoundary, WaveletDenoise,
+    WaveletShrinkage,
+};
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("clip-cli-{name}-{}", std::process::id()));
@@ -55,7 +58,7 @@ fn each_prior_matches_the_library_on_npy_files() {
         &ArrayData::new([32, 32], x.clone(), ElementType::F64).unwrap(),
     )
     .unwrap();
-    // Wavelet: VisuShrink db4 at the largest level that divides 32 (4).
+    // Wavelet: the defaults are scikit-image's (BayesShrink, symmetric extension, its levels).
     let out = d.join("wavelet.npy");
     let (ok, msg) = clip(&[
         "denoise",
@@ -69,11 +72,47 @@ fn each_prior_matches_the_library_on_npy_files() {
         p(&out),
     ]);
     assert!(ok, "{msg}");
+    let wavelet = WaveletDenoise::new(
+        [32, 32],
+        Wavelet::Db4,
+        None,
+        WaveletBoundary::Symmetric,
+        ThresholdMethod::BayesShrink,
+        ThresholdKind::Soft,
+    )
+    .unwrap();
+    let mut want = vec![0.0; x.len()];
+    wavelet.denoise(&mut want, &x, Some(0.05)).unwrap();
+    assert_eq!(read_array(&out).unwrap().data, want);
+    // VisuShrink on the periodized transform with 4 levels is the old shrinkage.
+    let (ok, msg) = clip(&[
+        "denoise",
+        "--prior",
+        "wavelet",
+        "--sigma",
+        "0.05",
+        "--method",
+        "visu",
+        "--boundary",
+        "periodic",
+        "--levels",
+        "4",
+        "--input",
+        p(&input),
+        "--output",
+        p(&out),
+    ]);
+    assert!(ok, "{msg}");
     let shrink =
         WaveletShrinkage::new([32, 32], Wavelet::Db4, 4, ThresholdKind::Soft, 1.0).unwrap();
-    let mut want = vec![0.0; x.len()];
     shrink.denoise(&mut want, &x, 0.05).unwrap();
-    assert_eq!(read_array(&out).unwrap().data, want);
+    let got = read_array(&out).unwrap().data;
+    let worst = got
+        .iter()
+        .zip(&want)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "{worst:e}");
     // BM3D.
     let out = d.join("bm3d.npy");
     let (ok, msg) = clip(&[

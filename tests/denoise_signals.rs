@@ -33,7 +33,7 @@ fn p(path: &Path) -> &str {
 /// The bytes `np.save` writes for `np.float64(3)`: a version 1.0 header with `shape: ()`.
 fn scalar_npy() -> Vec<u8> {
     let mut header = b"{'descr': '<f8', 'fortran_order': False, 'shape': (), }".to_vec();
-    while (10 + header.len() + 1) % 64 != 0 {
+    while !(10 + header.len() + 1).is_multiple_of(64) {
         header.push(b' ');
     }
     header.push(b'\n');
@@ -180,6 +180,10 @@ fn cycle_spins_beyond_the_distinct_shifts_are_refused() {
         "0.1",
         "--levels",
         "2",
+        "--method",
+        "visu",
+        "--boundary",
+        "periodic",
         "--cycle-spins",
         "1000",
         "--input",

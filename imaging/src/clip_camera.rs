@@ -4,12 +4,12 @@
 
 use std::sync::Arc;
 
-use operators::algebra::HStack;
-use operators::embodiments::{
+use clip_operators::algebra::HStack;
+use clip_operators::embodiments::{
     light_field_model, measured_thetas_deg, refocus_model, FieldOfView, LensletProjection,
     ShearKind, ViewGeometry,
 };
-use operators::{LinearOperator, RealScalar, SharedOperator};
+use clip_operators::{LinearOperator, RealScalar, SharedOperator};
 
 use crate::noise::SensorNoise;
 use crate::scene::LayeredScene;

@@ -1,8 +1,8 @@
 //! [`ImagingError`]: what a simulation or reconstruction pipeline can fail on.
 
-use operators::{OperatorError, ParameterError};
-use priors::PriorError;
-use solvers::SolverError;
+use clip_operators::{OperatorError, ParameterError};
+use clip_priors::PriorError;
+use clip_solvers::SolverError;
 
 use crate::io::IoError;
 

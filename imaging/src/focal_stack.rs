@@ -4,8 +4,8 @@
 
 use std::time::Instant;
 
-use operators::RealScalar;
-use solvers::Monitor;
+use clip_operators::RealScalar;
+use clip_solvers::Monitor;
 
 use crate::clip_camera::ClipCamera;
 use crate::reconstruction::{ReconstructionParams, Reconstructor, WarmStart};
@@ -81,7 +81,7 @@ pub fn flatten_layers<T: RealScalar>(
     stack: &[T],
     pixels: usize,
 ) -> Result<(Vec<f64>, Vec<usize>), ImagingError> {
-    if pixels == 0 || stack.is_empty() || stack.len() % pixels != 0 {
+    if pixels == 0 || stack.is_empty() || !stack.len().is_multiple_of(pixels) {
         return Err(ImagingError::invalid(
             "layer stack",
             stack.len(),

@@ -22,6 +22,6 @@ pub mod scene;
 
 pub use error::ImagingError;
 
-pub use operators;
-pub use priors;
-pub use solvers;
+pub use clip_operators;
+pub use clip_priors;
+pub use clip_solvers;

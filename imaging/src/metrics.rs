@@ -1,6 +1,6 @@
 //! Image quality figures: PSNR and relative error.
 
-use operators::{RealScalar, Scalar};
+use clip_operators::{RealScalar, Scalar};
 
 /// Peak signal-to-noise ratio `10 log10(peak^2 / MSE)` in dB of `x` against `truth`, with the
 /// given peak (data range; 1 for images in `[0, 1]`). Infinite for identical images.
@@ -8,7 +8,7 @@ use operators::{RealScalar, Scalar};
 /// ```
 /// let truth = [0.0, 0.5, 1.0, 0.5];
 /// let x = [0.1, 0.5, 0.9, 0.5];
-/// let db = imaging::metrics::psnr(&x, &truth, 1.0);
+/// let db = clip_imaging::metrics::psnr(&x, &truth, 1.0);
 /// assert!((db - 10.0 * (1.0f64 / 0.005).log10()).abs() < 1e-12);
 /// ```
 pub fn psnr<T: Scalar>(x: &[T], truth: &[T], peak: f64) -> f64 {

@@ -1,7 +1,7 @@
 //! [`SensorNoise`]: photon (Poisson) and read (Gaussian) noise on simulated measurements, from a
 //! seeded [`SplitMix64`] (reproducible on every platform and thread count).
 
-use operators::random::SplitMix64;
+use clip_operators::random::SplitMix64;
 
 use crate::ImagingError;
 

@@ -3,15 +3,15 @@
 
 use std::sync::Arc;
 
-use operators::algebra::Scaled;
-use operators::analysis::{opnorm, OpNormParams};
-use operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
-use operators::{LinearOperator, RealScalar, Shape, SharedOperator};
-use priors::{
+use clip_operators::algebra::Scaled;
+use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
+use clip_operators::{LinearOperator, RealScalar, Shape, SharedOperator};
+use clip_priors::{
     ApproximationBand, GroupL21, L1Norm, L2Data, LeastSquares, Prox, TotalVariation, TvNorm,
     TvParams, WaveletL1,
 };
-use solvers::{
+use clip_solvers::{
     admm, fista, pdhg, AdmmParams, CgParams, CgXUpdate, FistaParams, Monitor, PdhgParams, Restart,
     SolveSummary, SplitTerms,
 };

@@ -1,8 +1,8 @@
 //! Built-in scenes: [`LayeredScene`], fronto-parallel layers at known depths with occlusion, and
 //! its light field as the views of a [`ViewGeometry`] see it.
 
-use operators::embodiments::{BilinearShear, ViewGeometry};
-use operators::LinearOperator;
+use clip_operators::embodiments::{BilinearShear, ViewGeometry};
+use clip_operators::LinearOperator;
 
 use crate::ImagingError;
 

@@ -3,21 +3,21 @@
 
 use std::sync::Arc;
 
-use imaging::clip_camera::ClipCamera;
-use imaging::focal_stack::flatten_layers;
-use imaging::metrics::{psnr, relative_error};
-use imaging::noise::SensorNoise;
-use imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
-use imaging::reconstruction::{
+use clip_imaging::clip_camera::ClipCamera;
+use clip_imaging::focal_stack::flatten_layers;
+use clip_imaging::metrics::{psnr, relative_error};
+use clip_imaging::noise::SensorNoise;
+use clip_imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
+use clip_imaging::reconstruction::{
     PriorKind, ReconstructionParams, Reconstructor, SolverKind, WarmStart,
 };
-use imaging::scene::{Layer, LayeredScene};
-use operators::embodiments::{
+use clip_imaging::scene::{Layer, LayeredScene};
+use clip_operators::embodiments::{
     measured_thetas_deg, FieldOfView, LensletProjection, ShearKind, ViewGeometry,
 };
-use operators::random::SplitMix64;
-use operators::{LinearOperator, SharedOperator};
-use solvers::Monitor;
+use clip_operators::random::SplitMix64;
+use clip_operators::{LinearOperator, SharedOperator};
+use clip_solvers::Monitor;
 
 fn camera(n: usize) -> ClipCamera<f64> {
     camera_with_pitch(n, 20e-6)

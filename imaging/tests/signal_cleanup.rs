@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use imaging::io::OutputFolder;
+use clip_imaging::io::OutputFolder;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("clip-signal-{name}-{}", std::process::id()));
@@ -21,7 +21,7 @@ fn pending_staging_folders_and_files_are_removed_for_a_signal_handler() {
     let file = root.join("big.npy");
     std::thread::scope(|s| {
         let writer = s.spawn(|| {
-            imaging::io::write_atomically(&file, |w| {
+            clip_imaging::io::write_atomically(&file, |w| {
                 w.write_all(b"partial")?;
                 w.flush()?;
                 started.wait();
@@ -31,7 +31,7 @@ fn pending_staging_folders_and_files_are_removed_for_a_signal_handler() {
         });
         started.wait();
         assert!(f.path().exists());
-        imaging::io::remove_pending_temporaries();
+        clip_imaging::io::remove_pending_temporaries();
         assert!(!f.path().exists(), "the staging folder is removed");
         wait.wait();
         // The write in progress loses its temporary and fails; nothing is left.

@@ -5,7 +5,7 @@
 //! fails when a type that implements [`LinearOperator`] has no entry.
 //!
 //! ```
-//! use operators::catalogue::{builtin, CatalogueSizes};
+//! use clip_operators::catalogue::{builtin, CatalogueSizes};
 //! let entries = builtin::<f64>(&CatalogueSizes::small(), 1);
 //! assert!(entries.iter().any(|e| e.kind == "CodedAperture"));
 //! for e in &entries {
@@ -30,8 +30,8 @@ use crate::embodiments::{
 };
 use crate::random::Xoshiro256PlusPlus;
 use crate::transforms::{
-    Boundary, ConvMode, Convolution, Divergence, Fft, FftNorm, FiniteDifference, Gradient, Wavelet,
-    WaveletTransform,
+    Boundary, ConvMode, Convolution, Divergence, Fft, FftNorm, FiniteDifference, Gradient,
+    SymmetricWaveletTransform, Wavelet, WaveletTransform,
 };
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, SharedOperator};
 
@@ -79,11 +79,11 @@ impl CatalogueSizes {
 /// The family an entry belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Family {
-    /// The lazy algebra (`operators::algebra`).
+    /// The lazy algebra (`clip_operators::algebra`).
     Algebra,
-    /// The transforms (`operators::transforms`).
+    /// The transforms (`clip_operators::transforms`).
     Transform,
-    /// The CLIP cameras and time-of-flight operators (`operators::embodiments`).
+    /// The CLIP cameras and time-of-flight operators (`clip_operators::embodiments`).
     Embodiment,
 }
 
@@ -331,6 +331,20 @@ fn transforms<T: Scalar + ComplexField>(
         "WaveletTransform sym4, 2 levels",
         X,
         WaveletTransform::<T>::new(img, Wavelet::Sym4, 2),
+    );
+    // Symmetric extension takes any lengths: odd ones here, so the extension's folds are tested.
+    let odd = [img[0] | 1, (img[1] + 2) | 1];
+    b.add(
+        "SymmetricWaveletTransform",
+        "SymmetricWaveletTransform db4 odd sizes, 2 levels",
+        X,
+        SymmetricWaveletTransform::<T>::new(odd, Wavelet::Db4, 2),
+    );
+    b.add(
+        "SymmetricWaveletTransform",
+        "SymmetricWaveletTransform haar cube, 2 levels",
+        X,
+        SymmetricWaveletTransform::<T>::new(cube, Wavelet::Haar, 2),
     );
 }
 

@@ -16,7 +16,7 @@
 //!
 //! ```
 //! use std::sync::Arc;
-//! use operators::{algebra::{Compose, Diagonal}, transforms::{Boundary, Gradient}, LinearOperator};
+//! use clip_operators::{algebra::{Compose, Diagonal}, transforms::{Boundary, Gradient}, LinearOperator};
 //! // TV-style analysis operator of a weighted 8 x 8 image: grad(w .* x)
 //! let w = Diagonal::new(vec![2.0f64; 64], [8, 8]).unwrap();
 //! let g = Gradient::new([8, 8], Boundary::Neumann).unwrap();

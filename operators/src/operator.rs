@@ -20,7 +20,7 @@ use crate::{Scalar, Shape};
 /// and [`range`](Self::range). `apply` computes `out = A x` and `apply_adjoint` computes
 /// `out = A^H y`, where the adjoint is exact for the discretisation:
 /// `<A x, y> = <x, A^H y>` with `<u, v> = sum_i conj(u_i) v_i` up to rounding
-/// (check it with `operators::testing::check_operator`, feature `testing`).
+/// (check it with `clip_operators::testing::check_operator`, feature `testing`).
 ///
 /// Both write every element of `out` (it may hold garbage on entry) and may use `scratch`, a caller
 /// buffer of at least [`scratch_len`](Self::scratch_len) elements whose contents on entry are

@@ -3,15 +3,15 @@
 
 use std::sync::Arc;
 
-use faer::Mat;
-use num_complex::Complex;
-use operators::algebra::*;
-use operators::analysis::to_dense;
-use operators::testing::{
+use clip_operators::algebra::*;
+use clip_operators::analysis::to_dense;
+use clip_operators::testing::{
     check_operator, random_vector, seeded_rng, try_check_operator, CheckOptions,
 };
-use operators::transforms::{Boundary, FiniteDifference, Gradient};
-use operators::{LinearOperator, OperatorError, Scalar, SharedOperator};
+use clip_operators::transforms::{Boundary, FiniteDifference, Gradient};
+use clip_operators::{LinearOperator, OperatorError, Scalar, SharedOperator};
+use faer::Mat;
+use num_complex::Complex;
 
 fn dense_op<T: Scalar + faer::traits::ComplexField>(
     rows: usize,
@@ -150,11 +150,17 @@ fn composites_equal_the_algebra_of_their_dense_matrices() {
 fn stacked_shapes_keep_structure_when_parts_agree() {
     let g: SharedOperator<f64> = Arc::new(Identity::new([4, 5]));
     let bd = BlockDiag::new(vec![g.clone(), g.clone(), g.clone()]).unwrap();
-    assert_eq!(operators::LinearOperator::domain(&bd).dims(), &[3, 4, 5]);
+    assert_eq!(
+        clip_operators::LinearOperator::domain(&bd).dims(),
+        &[3, 4, 5]
+    );
     let vs = VStack::new(vec![g.clone(), g.clone()]).unwrap();
-    assert_eq!(operators::LinearOperator::range(&vs).dims(), &[2, 4, 5]);
+    assert_eq!(
+        clip_operators::LinearOperator::range(&vs).dims(),
+        &[2, 4, 5]
+    );
     let mixed = BlockDiag::new(vec![g, Arc::new(Identity::new([3]))]).unwrap();
-    assert_eq!(operators::LinearOperator::domain(&mixed).dims(), &[23]);
+    assert_eq!(clip_operators::LinearOperator::domain(&mixed).dims(), &[23]);
 }
 
 fn assert_names_both(err: OperatorError, a: &str, b: &str) {
@@ -246,8 +252,8 @@ fn crop_extracts_the_window_and_pads_it_back() {
 /// operator of norm `1e-6` still fails.
 #[test]
 fn a_composite_at_rounding_level_passes_and_a_tiny_wrong_adjoint_fails() {
-    use operators::testing::strategies::{build_tree, LeafSpec, TreeSpec};
-    use operators::transforms::Boundary;
+    use clip_operators::testing::strategies::{build_tree, LeafSpec, TreeSpec};
+    use clip_operators::transforms::Boundary;
     let spec = TreeSpec::Adjoint(Box::new(TreeSpec::Compose(
         Box::new(TreeSpec::Leaf(LeafSpec::Difference {
             axis: 0,
@@ -258,12 +264,12 @@ fn a_composite_at_rounding_level_passes_and_a_tiny_wrong_adjoint_fails() {
             Box::new(TreeSpec::Leaf(LeafSpec::Identity)),
         )),
     )));
-    let op = build_tree::<f64>(&spec, &operators::Shape::new([1]));
+    let op = build_tree::<f64>(&spec, &clip_operators::Shape::new([1]));
     let report = check_operator(&*op);
     assert!(report.opnorm.norm < 1e-12, "{}", report.opnorm.norm);
     // A tiny operator with a wrong adjoint: A = 1e-6 [[0, 1], [0, 0]], "A^H" = A.
     let lying = LyingTiny {
-        shape: operators::Shape::new([2]),
+        shape: clip_operators::Shape::new([2]),
     };
     let e = try_check_operator(&lying, &CheckOptions::default()).unwrap_err();
     assert!(e.failures.iter().any(|f| f.contains("dot test")), "{e}");
@@ -272,14 +278,14 @@ fn a_composite_at_rounding_level_passes_and_a_tiny_wrong_adjoint_fails() {
 /// `A = 1e-6 [[0, 1], [0, 0]]` whose "adjoint" applies `A` again.
 #[derive(Debug)]
 struct LyingTiny {
-    shape: operators::Shape,
+    shape: clip_operators::Shape,
 }
 
 impl LinearOperator<f64> for LyingTiny {
-    fn domain(&self) -> &operators::Shape {
+    fn domain(&self) -> &clip_operators::Shape {
         &self.shape
     }
-    fn range(&self) -> &operators::Shape {
+    fn range(&self) -> &clip_operators::Shape {
         &self.shape
     }
     fn apply_unchecked(&self, out: &mut [f64], x: &[f64], _s: &mut [f64]) {

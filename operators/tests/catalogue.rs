@@ -5,10 +5,10 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
+use clip_operators::catalogue::{builtin, builtin_complex, CatalogueSizes, Entry};
+use clip_operators::testing::{try_check_operator, CheckOptions};
+use clip_operators::Scalar;
 use num_complex::Complex;
-use operators::catalogue::{builtin, builtin_complex, CatalogueSizes, Entry};
-use operators::testing::{try_check_operator, CheckOptions};
-use operators::Scalar;
 use proptest::prelude::*;
 
 /// Type names `X` of every `impl .. LinearOperator<..> for X` in the crate's sources, except the

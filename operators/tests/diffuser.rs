@@ -2,12 +2,12 @@
 
 use std::sync::Arc;
 
-use operators::analysis::to_dense;
-use operators::embodiments::{
+use clip_operators::analysis::to_dense;
+use clip_operators::embodiments::{
     caustic_psf, ArrayCamera, CameraArray, CausticParams, CodeKind, Diffuser, SinglePixel,
 };
-use operators::testing::{check_operator, random_vector, seeded_rng};
-use operators::{LinearOperator, SharedOperator};
+use clip_operators::testing::{check_operator, random_vector, seeded_rng};
+use clip_operators::{LinearOperator, SharedOperator};
 
 /// `crop(sum_z h_z * x_z)` by direct loops, the kernel centred at `k/2`, zero outside.
 fn direct_diffuser(

@@ -5,9 +5,9 @@
 
 use std::sync::Arc;
 
-use operators::embodiments::*;
-use operators::testing::{random_vector, seeded_rng, try_check_operator, CheckOptions};
-use operators::{LinearOperator, Scalar, SharedOperator};
+use clip_operators::embodiments::*;
+use clip_operators::testing::{random_vector, seeded_rng, try_check_operator, CheckOptions};
+use clip_operators::{LinearOperator, Scalar, SharedOperator};
 use proptest::prelude::*;
 
 fn config() -> ProptestConfig {

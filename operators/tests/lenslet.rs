@@ -3,14 +3,14 @@
 
 use std::sync::Arc;
 
-use operators::algebra::VStack;
-use operators::analysis::to_dense;
-use operators::embodiments::{
+use clip_operators::algebra::VStack;
+use clip_operators::analysis::to_dense;
+use clip_operators::embodiments::{
     covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, LensletProjection,
     PerTimeBin,
 };
-use operators::testing::{check_operator, random_vector, seeded_rng};
-use operators::{LinearOperator, SharedOperator};
+use clip_operators::testing::{check_operator, random_vector, seeded_rng};
+use clip_operators::{LinearOperator, SharedOperator};
 
 #[test]
 fn lenslets_pass_the_operator_check_in_f32_and_f64() {

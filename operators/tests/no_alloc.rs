@@ -2,10 +2,10 @@
 //! embodiments) allocate nothing once scratch is sized: a counting global allocator observes a
 //! second application on a one-thread rayon pool.
 
+use clip_operators::catalogue::{builtin, builtin_complex, CatalogueSizes};
+use clip_operators::testing::{random_vector, seeded_rng, CountingAllocator};
+use clip_operators::LinearOperator;
 use num_complex::Complex;
-use operators::catalogue::{builtin, builtin_complex, CatalogueSizes};
-use operators::testing::{random_vector, seeded_rng, CountingAllocator};
-use operators::LinearOperator;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator::new();

@@ -2,11 +2,11 @@
 //! operators and transforms, and the transforms over random shapes and parameters, all pass the
 //! dot test. 256 cases per property and precision.
 
+use clip_operators::testing::strategies::{build_tree, shape_strategy, tree_spec};
+use clip_operators::testing::{dot_test, dot_test_tolerance, seeded_rng};
+use clip_operators::transforms::*;
+use clip_operators::Scalar;
 use num_complex::Complex;
-use operators::testing::strategies::{build_tree, shape_strategy, tree_spec};
-use operators::testing::{dot_test, dot_test_tolerance, seeded_rng};
-use operators::transforms::*;
-use operators::Scalar;
 use proptest::prelude::*;
 
 fn config() -> ProptestConfig {
@@ -17,8 +17,8 @@ fn config() -> ProptestConfig {
 }
 
 fn tree_passes<T: Scalar>(
-    shape: &operators::Shape,
-    spec: &operators::testing::strategies::TreeSpec,
+    shape: &clip_operators::Shape,
+    spec: &clip_operators::testing::strategies::TreeSpec,
     seed: u64,
 ) -> Result<(), TestCaseError> {
     let op = build_tree::<T>(spec, shape);
@@ -58,7 +58,7 @@ proptest! {
     #[test]
     fn convolution_passes_the_dot_test(dims in prop::collection::vec(1usize..12, 1..4), ks in prop::collection::vec(1usize..8, 3), circular in any::<bool>(), seed in any::<u64>()) {
         let kd: Vec<usize> = ks[..dims.len()].to_vec();
-        let kernel: Vec<f32> = operators::testing::random_vector(kd.iter().product(), &mut seeded_rng(seed));
+        let kernel: Vec<f32> = clip_operators::testing::random_vector(kd.iter().product(), &mut seeded_rng(seed));
         let mode = if circular { ConvMode::Circular } else { ConvMode::Same };
         let c = Convolution::new(dims, &kernel, kd, mode).unwrap();
         prop_assert!(dot_test(&c, &mut seeded_rng(seed ^ 1)) < 1e-5);

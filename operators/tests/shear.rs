@@ -3,14 +3,14 @@
 
 use std::sync::Arc;
 
-use num_complex::Complex;
-use operators::analysis::to_dense;
-use operators::embodiments::{
+use clip_operators::analysis::to_dense;
+use clip_operators::embodiments::{
     light_field_model, refocus_model, shear_stack, BilinearShear, FieldOfView, FourierShear,
     LensletProjection, ShearKind, ViewGeometry,
 };
-use operators::testing::{check_operator, random_vector, seeded_rng};
-use operators::{LinearOperator, SharedOperator};
+use clip_operators::testing::{check_operator, random_vector, seeded_rng};
+use clip_operators::{LinearOperator, SharedOperator};
+use num_complex::Complex;
 
 #[test]
 fn shears_pass_the_operator_check() {

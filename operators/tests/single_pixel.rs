@@ -2,11 +2,11 @@
 //! statistics, the measured coverage of the "7 codes per view" claim, and Hadamard patterns against
 //! the closed-form Sylvester matrix.
 
+use clip_operators::analysis::to_dense;
+use clip_operators::embodiments::{fwht, CodeKind, HadamardPatterns, SinglePixel};
+use clip_operators::testing::{check_operator, random_vector, seeded_rng};
+use clip_operators::LinearOperator;
 use num_complex::Complex;
-use operators::analysis::to_dense;
-use operators::embodiments::{fwht, CodeKind, HadamardPatterns, SinglePixel};
-use operators::testing::{check_operator, random_vector, seeded_rng};
-use operators::LinearOperator;
 
 #[test]
 fn single_pixel_codes_pass_the_operator_check() {

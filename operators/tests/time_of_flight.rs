@@ -4,14 +4,14 @@
 
 use std::sync::Arc;
 
-use num_complex::Complex;
-use operators::algebra::Compose;
-use operators::embodiments::{
+use clip_operators::algebra::Compose;
+use clip_operators::embodiments::{
     BilinearShear, LensletArray, PerTimeBin, TemporalResponse, TimeGain, TimeGate, SPEED_OF_LIGHT,
 };
-use operators::testing::{check_operator, random_vector, seeded_rng};
-use operators::transforms::{ConvMode, Convolution};
-use operators::{LinearOperator, SharedOperator};
+use clip_operators::testing::{check_operator, random_vector, seeded_rng};
+use clip_operators::transforms::{ConvMode, Convolution};
+use clip_operators::{LinearOperator, SharedOperator};
+use num_complex::Complex;
 
 /// `op` applied to every bin of `cube` (`[.., nt]`) one slice at a time.
 fn bin_by_bin(op: &dyn LinearOperator<f64>, cube: &[f64], nt: usize, adjoint: bool) -> Vec<f64> {

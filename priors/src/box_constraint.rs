@@ -1,7 +1,7 @@
 //! [`BoxConstraint`]: bounds `lo <= x <= hi`, non-negativity included.
 
+use clip_operators::{RealScalar, Scalar};
 use num_traits::Zero;
-use operators::{RealScalar, Scalar};
 
 use crate::error::{check_lengths, check_step};
 use crate::{PriorError, Prox};

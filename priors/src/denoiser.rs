@@ -3,7 +3,7 @@
 
 use std::fmt::Debug;
 
-use operators::{RealScalar, Scalar};
+use clip_operators::{RealScalar, Scalar};
 
 use crate::{PriorError, Prox};
 

@@ -1,6 +1,6 @@
 //! Errors of the priors layer.
 
-use operators::ParameterError;
+use clip_operators::ParameterError;
 
 /// What went wrong in a proximal or denoising call; every variant says which value was wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -52,7 +52,7 @@ pub(crate) fn check_weight(name: &'static str, w: f64) -> Result<(), PriorError>
 }
 
 /// `Err(NonFinite)` naming `context` when `x` holds a NaN or an infinity.
-pub(crate) fn check_finite<T: operators::Scalar>(
+pub(crate) fn check_finite<T: clip_operators::Scalar>(
     context: &'static str,
     x: &[T],
 ) -> Result<(), PriorError> {
@@ -84,8 +84,8 @@ pub(crate) fn check_lengths(
 
 /// The real parts of `x`; an error when any imaginary part is non-zero (for priors of real
 /// images: TV, wavelet shrinkage).
-pub(crate) fn real_parts<T: operators::Scalar>(x: &[T]) -> Result<Vec<T::Real>, PriorError> {
-    use operators::RealScalar;
+pub(crate) fn real_parts<T: clip_operators::Scalar>(x: &[T]) -> Result<Vec<T::Real>, PriorError> {
+    use clip_operators::RealScalar;
     if T::IS_COMPLEX && x.iter().any(|v| v.im().to_f64_lossy() != 0.0) {
         return Err(PriorError::invalid(
             "input",

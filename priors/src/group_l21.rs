@@ -1,7 +1,7 @@
 //! [`GroupL21`]: the mixed `l2,1` norm of grouped components (isotropic TV of a gradient field,
 //! joint sparsity across views or time bins).
 
-use operators::{RealScalar, Scalar};
+use clip_operators::{RealScalar, Scalar};
 
 use crate::error::{check_lengths, check_step, check_weight};
 use crate::{PriorError, Prox};
@@ -31,7 +31,7 @@ impl GroupL21 {
     }
 
     fn groups(&self, len: usize) -> Result<usize, PriorError> {
-        if len % self.components != 0 {
+        if !len.is_multiple_of(self.components) {
             return Err(PriorError::invalid(
                 "length",
                 len,

@@ -1,6 +1,6 @@
 //! [`L1Norm`]: the sparsity prior `lambda ||x||_1`.
 
-use operators::{RealScalar, Scalar};
+use clip_operators::{RealScalar, Scalar};
 
 use crate::error::{check_lengths, check_step, check_weight};
 use crate::{PriorError, Prox};

@@ -1,6 +1,6 @@
 //! [`L1Data`]: the robust data term `w ||z - y||_1` as a proximal operator.
 
-use operators::{ParameterError, RealScalar, Scalar};
+use clip_operators::{ParameterError, RealScalar, Scalar};
 
 use crate::error::{check_finite, check_lengths, check_step};
 use crate::{soft_threshold, PriorError, Prox};

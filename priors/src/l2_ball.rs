@@ -1,6 +1,6 @@
 //! [`L2Ball`]: the constraint `||x|| <= r` (a data-fidelity bound for known noise energy).
 
-use operators::{norm_f64, RealScalar, Scalar};
+use clip_operators::{norm_f64, RealScalar, Scalar};
 
 use crate::error::{check_lengths, check_step, check_weight};
 use crate::{PriorError, Prox};

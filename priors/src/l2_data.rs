@@ -1,6 +1,6 @@
 //! [`L2Data`]: the least-squares data term `w/2 ||z - y||^2` as a proximal operator.
 
-use operators::{ParameterError, RealScalar, Scalar};
+use clip_operators::{ParameterError, RealScalar, Scalar};
 
 use crate::error::{check_finite, check_lengths, check_step};
 use crate::{PriorError, Prox};

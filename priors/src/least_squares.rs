@@ -2,8 +2,8 @@
 
 use std::sync::OnceLock;
 
-use operators::analysis::{opnorm, OpNormParams};
-use operators::{norm_sq_f64, LinearOperator, ParameterError, RealScalar, Scalar};
+use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::{norm_sq_f64, LinearOperator, ParameterError, RealScalar, Scalar};
 
 use crate::error::check_finite;
 use crate::{PriorError, Smooth};

@@ -10,7 +10,7 @@
 //! `x = prox_{tau f}(x) + tau prox_{f*/tau}(x / tau)`); a step `tau <= 0` is an error, never a NaN.
 //!
 //! ```
-//! use priors::{L1Norm, Prox};
+//! use clip_priors::{L1Norm, Prox};
 //! let l1 = L1Norm::new(0.5).unwrap();
 //! let mut out = [0.0f64; 3];
 //! l1.prox(&mut out, &[2.0, -0.3, -1.0], 1.0).unwrap();
@@ -35,6 +35,7 @@ mod separable_sum;
 mod smooth;
 mod squared_l2;
 mod total_variation;
+mod wavelet_denoise;
 mod wavelet_l1;
 mod wavelet_shrinkage;
 
@@ -42,6 +43,7 @@ pub use bm3d::{
     BlockTransformKind, Bm3d, Bm3dInfo, Bm3dParams, Bm3dStageParams, Bm3dStages, MatchingPrefilter,
 };
 pub use box_constraint::BoxConstraint;
+pub use clip_operators;
 pub use denoiser::{Denoiser, ProxDenoiser};
 pub use error::PriorError;
 pub use group_l21::GroupL21;
@@ -50,11 +52,11 @@ pub use l1_data::L1Data;
 pub use l2_ball::L2Ball;
 pub use l2_data::L2Data;
 pub use least_squares::LeastSquares;
-pub use operators;
 pub use prox::Prox;
 pub use separable_sum::SeparableSum;
 pub use smooth::Smooth;
 pub use squared_l2::SquaredL2;
 pub use total_variation::{TotalVariation, TvInfo, TvNorm, TvParams, TvSolver};
+pub use wavelet_denoise::{ThresholdMethod, WaveletBoundary, WaveletDenoise, WaveletDenoiseInfo};
 pub use wavelet_l1::{ApproximationBand, ThresholdKind, WaveletL1};
 pub use wavelet_shrinkage::WaveletShrinkage;

@@ -2,8 +2,8 @@
 
 use std::fmt::Debug;
 
+use clip_operators::{RealScalar, Scalar};
 use num_traits::One;
-use operators::{RealScalar, Scalar};
 
 use crate::error::{check_lengths, check_step};
 use crate::PriorError;

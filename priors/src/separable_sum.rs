@@ -1,7 +1,7 @@
 //! [`SeparableSum`]: `g(z_1, .., z_n) = sum_i g_i(z_i)` over a stacked vector, the function that
-//! meets a [`VStack`](operators::algebra::VStack) of operators.
+//! meets a [`VStack`](clip_operators::algebra::VStack) of operators.
 
-use operators::Scalar;
+use clip_operators::Scalar;
 
 use crate::{PriorError, Prox};
 

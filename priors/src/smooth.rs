@@ -1,6 +1,6 @@
 //! [`Smooth`]: a convex function with a Lipschitz gradient, the `f` of FISTA and RED.
 
-use operators::Scalar;
+use clip_operators::Scalar;
 
 /// A convex function with an `L`-Lipschitz gradient.
 pub trait Smooth<T: Scalar>: Send + Sync + std::fmt::Debug {

@@ -1,7 +1,7 @@
 //! [`SquaredL2`]: the Tikhonov prior `(lambda / 2) ||x||^2`.
 
+use clip_operators::{RealScalar, Scalar};
 use num_traits::One;
-use operators::{RealScalar, Scalar};
 
 use crate::error::{check_lengths, check_step, check_weight};
 use crate::{PriorError, Prox};

@@ -1,8 +1,8 @@
 //! [`TotalVariation`]: the ROF prior `lambda TV(u)` on 2-D images and 3-D `(x, y, t)` cubes, with
 //! its proximal operator by Chambolle's projection or by FGP (Beck-Teboulle), in f32 or f64.
 
-use operators::transforms::{Boundary, Gradient};
-use operators::{LinearOperator, RealScalar, Scalar, Shape};
+use clip_operators::transforms::{Boundary, Gradient};
+use clip_operators::{LinearOperator, RealScalar, Scalar, Shape};
 use rayon::prelude::*;
 
 use crate::error::{check_lengths, check_step, check_weight, real_parts};

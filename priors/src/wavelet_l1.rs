@@ -1,8 +1,8 @@
 //! [`WaveletL1`]: the sparsity prior `lambda ||W x||_1` of an orthogonal wavelet transform, with
 //! or without the approximation band.
 
-use operators::transforms::{Wavelet, WaveletTransform};
-use operators::{LinearOperator, RealScalar, Scalar, Shape};
+use clip_operators::transforms::{Wavelet, WaveletTransform};
+use clip_operators::{LinearOperator, RealScalar, Scalar, Shape};
 
 use crate::error::{check_lengths, check_step, check_weight};
 use crate::{soft_threshold, PriorError, Prox};
@@ -28,7 +28,7 @@ pub enum ThresholdKind {
 }
 
 /// `f(x) = lambda sum_{i in P} |(W x)_i|` for the orthogonal periodized transform `W` of
-/// `operators::transforms` (PyWavelets' `wavedecn(mode='periodization')` coefficients), where `P`
+/// `clip_operators::transforms` (PyWavelets' `wavedecn(mode='periodization')` coefficients), where `P`
 /// is every coefficient or only the detail bands ([`ApproximationBand`]). Because `W` is
 /// orthogonal the prox is exact:
 ///

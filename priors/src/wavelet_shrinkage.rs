@@ -1,14 +1,14 @@
 //! [`WaveletShrinkage`]: thresholding of the detail coefficients of an orthogonal wavelet
 //! transform (VisuShrink and friends), optionally cycle-spun.
 
-use operators::transforms::Wavelet;
-use operators::{LinearOperator, RealScalar, Scalar, Shape};
+use clip_operators::transforms::Wavelet;
+use clip_operators::{LinearOperator, RealScalar, Scalar, Shape};
 
 use crate::error::{check_lengths, check_step, check_weight, real_parts};
 use crate::{ApproximationBand, Denoiser, PriorError, Prox, ThresholdKind, WaveletL1};
 
 /// Wavelet shrinkage `x -> W^T S_T(W x)`: the orthogonal periodized transform `W` of
-/// `operators::transforms` (PyWavelets' `wavedecn(mode='periodization')` coefficients), the
+/// `clip_operators::transforms` (PyWavelets' `wavedecn(mode='periodization')` coefficients), the
 /// threshold `S_T` on every detail band, the approximation band kept.
 ///
 /// With `cycle_spins = k > 1` the result is averaged over the `k^ndim` circular shifts

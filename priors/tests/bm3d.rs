@@ -5,12 +5,12 @@
 //! produced `data/bm3d_reference.txt` (the package's PSNRs): regenerate with
 //! `$PY benches/bm3d_reference.py synthetic > priors/tests/data/bm3d_reference.txt`.
 
-use operators::ParameterError;
-use priors::{Bm3d, Bm3dParams, Bm3dStages, Denoiser, PriorError};
+use clip_operators::ParameterError;
+use clip_priors::{Bm3d, Bm3dParams, Bm3dStages, Denoiser, PriorError};
 
 /// splitmix64 of `z` (the reference script's hash): one step of the generator started at `z`.
 fn splitmix64(z: u64) -> u64 {
-    operators::random::SplitMix64::new(z).next_u64()
+    clip_operators::random::SplitMix64::new(z).next_u64()
 }
 
 /// The Irwin-Hall normal of the reference script: 12 hashed uniforms minus 6 (bit-identical to
@@ -216,7 +216,7 @@ fn the_strong_noise_matching_prefilter_denoises() {
     let sigma = 60.0 / 255.0;
     let z = noisy(&clean, sigma, 4);
     let mut p = Bm3dParams::default();
-    p.hard.prefilter = Some(priors::MatchingPrefilter {
+    p.hard.prefilter = Some(clip_priors::MatchingPrefilter {
         prefilter_above: 40.0,
         prefilter_lambda: 2.0,
     });
@@ -337,7 +337,7 @@ fn bad_input_gives_typed_errors() {
     p.hard.block_size = 4; // bior1.5 is tabulated for 8 x 8 only
     assert!(Bm3d::new([n, n]).unwrap().with_params(p).is_err());
     let mut p = Bm3dParams::default();
-    p.hard.prefilter = Some(priors::MatchingPrefilter {
+    p.hard.prefilter = Some(clip_priors::MatchingPrefilter {
         prefilter_above: 0.0,
         prefilter_lambda: f64::NAN,
     });

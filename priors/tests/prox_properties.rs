@@ -2,10 +2,10 @@
 //! Moreau's identity against the closed-form conjugate proxes, the trait's default conjugate,
 //! non-expansiveness, optimality of the prox point, and errors for bad steps and lengths.
 
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::{norm_f64, RealScalar, Scalar};
+use clip_priors::*;
 use num_complex::Complex;
-use operators::testing::{random_vector, seeded_rng};
-use operators::{norm_f64, RealScalar, Scalar};
-use priors::*;
 use proptest::prelude::*;
 
 /// A prior that exposes only `value` and `prox`, so `prox_conjugate` is the trait's default.

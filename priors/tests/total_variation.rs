@@ -2,8 +2,8 @@
 //! 3-D), Chambolle and FGP agreeing on the ROF minimiser, duality gaps, the prox properties, and
 //! errors for bad input.
 
-use operators::testing::{random_vector, seeded_rng};
-use priors::{Prox, TotalVariation, TvNorm, TvParams, TvSolver};
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_priors::{Prox, TotalVariation, TvNorm, TvParams, TvSolver};
 
 struct Case {
     name: String,
@@ -277,8 +277,8 @@ fn f32_tv_agrees_with_f64() {
 /// `Gradient` (D) and its adjoint: `u = f + D^T p`, `p <- (p - tau D u) / (1 + tau |D u| / w)`.
 #[test]
 fn the_fused_chambolle_iteration_is_the_gradient_operator_iteration() {
-    use operators::transforms::{Boundary, Gradient};
-    use operators::LinearOperator;
+    use clip_operators::transforms::{Boundary, Gradient};
+    use clip_operators::LinearOperator;
     for shape in [vec![9, 13], vec![5, 4, 6]] {
         let n: usize = shape.iter().product();
         let nd = shape.len();

@@ -1,9 +1,9 @@
 //! Wavelet shrinkage against stored PyWavelets outputs (soft and hard, 2-D and 3-D), the VisuShrink
 //! denoiser, cycle spinning, and the prox properties of soft shrinkage.
 
-use operators::testing::{random_vector, seeded_rng};
-use operators::transforms::Wavelet;
-use priors::{Denoiser, Prox, ThresholdKind, WaveletShrinkage};
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::transforms::Wavelet;
+use clip_priors::{Denoiser, Prox, ThresholdKind, WaveletShrinkage};
 
 #[test]
 fn shrinkage_matches_pywavelets() {

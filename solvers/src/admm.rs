@@ -1,9 +1,9 @@
 //! [`admm`]: the alternating direction method of multipliers for
 //! `min_x w/2 ||A x - y||^2 + sum_i g_i(K_i x)`.
 
-use operators::algebra::VStack;
-use operators::{norm_f64, norm_sq_f64, LinearOperator, RealScalar, Scalar};
-use priors::{Prox, SeparableSum};
+use clip_operators::algebra::VStack;
+use clip_operators::{norm_f64, norm_sq_f64, LinearOperator, RealScalar, Scalar};
+use clip_priors::{Prox, SeparableSum};
 
 use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};

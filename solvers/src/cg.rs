@@ -1,6 +1,8 @@
 //! [`cg`]: preconditioned conjugate gradients for Hermitian positive-definite systems.
 
-use operators::{axpy, norm_f64, norm_sq_f64, real_inner_f64, LinearOperator, RealScalar, Scalar};
+use clip_operators::{
+    axpy, norm_f64, norm_sq_f64, real_inner_f64, LinearOperator, RealScalar, Scalar,
+};
 
 use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative};
@@ -100,8 +102,8 @@ impl<T: Scalar> CgWorkspace<T> {
 /// iterate ([`SolverError::Diverged`]). On error `x` holds the last finite iterate.
 ///
 /// ```
-/// use operators::algebra::Diagonal;
-/// use solvers::{cg, CgParams, Monitor};
+/// use clip_operators::algebra::Diagonal;
+/// use clip_solvers::{cg, CgParams, Monitor};
 /// let m = Diagonal::new(vec![1.0f64, 2.0, 4.0], [3]).unwrap();
 /// let mut x = vec![0.0; 3];
 /// let info = cg(&m, &[1.0, 1.0, 1.0], &mut x, None, &CgParams::default(), &mut Monitor::new()).unwrap();

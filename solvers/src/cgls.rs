@@ -1,6 +1,6 @@
 //! [`cgls`]: conjugate gradients on the normal equations for (damped) least squares.
 
-use operators::{axpy, norm_f64, norm_sq_f64, LinearOperator, RealScalar, Scalar};
+use clip_operators::{axpy, norm_f64, norm_sq_f64, LinearOperator, RealScalar, Scalar};
 
 use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative};

@@ -2,7 +2,7 @@
 //! loop, the [`Monitor`], the stopping rules and the divergence guard (argmin's `Solver` and
 //! `Executor` split).
 
-use operators::{norm_f64, Scalar};
+use clip_operators::{norm_f64, Scalar};
 
 use crate::monitor::{Monitor, SolveSummary, StopReason};
 use crate::SolverError;

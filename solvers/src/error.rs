@@ -1,8 +1,8 @@
 //! [`SolverError`]: everything a solver can refuse or run into, each variant naming where. It is
 //! the one error type of every solver of the crate.
 
-use operators::{OperatorError, ParameterError};
-use priors::PriorError;
+use clip_operators::{OperatorError, ParameterError};
+use clip_priors::PriorError;
 
 /// Why a solve failed. A solver never returns a NaN image: non-finite input is refused before the
 /// first iteration, and an iterate that turns non-finite or grows without bound stops the run with

@@ -1,7 +1,7 @@
 //! [`fista`]: accelerated proximal gradient for `min_x f(x) + h(x)`.
 
-use operators::{distance_f64, norm_f64, RealScalar, Scalar};
-use priors::{Prox, Smooth};
+use clip_operators::{distance_f64, norm_f64, RealScalar, Scalar};
+use clip_priors::{Prox, Smooth};
 
 use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
@@ -78,7 +78,7 @@ const MIN_BACKTRACKING_STEP: f64 = 1e-30;
 /// ```
 ///
 /// with `z_0 = x_0`, `t_0 = 1`. Constraints enter through `h` (for example a
-/// [`BoxConstraint`](priors::BoxConstraint)). Backtracking tests the sufficient decrease as
+/// [`BoxConstraint`](clip_priors::BoxConstraint)). Backtracking tests the sufficient decrease as
 /// `D_f(x+, z) <= ||x+ - z||^2 / (2 s)` with the Bregman distance `D_f` of
 /// [`Smooth::bregman_distance`]: for least squares it is `w/2 ||A (x+ - z)||^2`, exact near the
 /// solution, where `f(x+) - f(z)` would be rounding noise and would shrink the step for nothing.

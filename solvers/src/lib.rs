@@ -8,7 +8,7 @@
 //! |---|---|
 //! | [`cg`] | `M x = b`, `M` Hermitian positive definite (optional preconditioner) |
 //! | [`cgls`] | `min ||A x - y||^2 + lambda ||x||^2` |
-//! | [`fista`] | `min f(x) + h(x)`, `f` [`Smooth`](priors::Smooth) (least squares), `h` with a prox |
+//! | [`fista`] | `min f(x) + h(x)`, `f` [`Smooth`](clip_priors::Smooth) (least squares), `h` with a prox |
 //! | [`pdhg`] | `min f(x) + sum_i g_i(K_i x)` (Chambolle-Pock) |
 //! | [`admm`] | `min w/2 ||A x - y||^2 + sum_i g_i(K_i x)` with a pluggable [`XUpdate`] |
 //! | [`red`] | regularisation by denoising, fixed-point or steepest descent |
@@ -25,9 +25,9 @@
 //! in [`priors`].
 //!
 //! ```
-//! use operators::algebra::Diagonal;
-//! use priors::{L1Norm, LeastSquares};
-//! use solvers::{fista, FistaParams, Monitor};
+//! use clip_operators::algebra::Diagonal;
+//! use clip_priors::{L1Norm, LeastSquares};
+//! use clip_solvers::{fista, FistaParams, Monitor};
 //! // LASSO with A = I: the solution is the soft threshold of y.
 //! let a = Diagonal::new(vec![1.0f64; 4], [4]).unwrap();
 //! let y = [3.0, -0.2, 0.5, -2.0];
@@ -60,15 +60,15 @@ mod x_update;
 pub use admm::{admm, AdmmInfo, AdmmParams};
 pub use cg::{cg, cg_in, CgInfo, CgParams, CgWorkspace};
 pub use cgls::{cgls, CglsInfo, CglsParams};
+pub use clip_operators;
+pub use clip_priors;
 pub use driver::{run, Iteration, Progress};
 pub use error::SolverError;
 pub use fista::{fista, FistaInfo, FistaParams, Restart};
 pub use monitor::{IterationRecord, Monitor, Observer, SolveSummary, StopReason};
 pub use normal_system::NormalSystem;
-pub use operators;
 pub use pdhg::{pdhg, PdhgInfo, PdhgParams};
 pub use plug_and_play::PlugAndPlay;
-pub use priors;
 pub use red::{red, RedInfo, RedParams, RedVariant};
 pub use split_terms::SplitTerms;
 pub use x_update::{CgXUpdate, DenseXUpdate, FftXUpdate, XUpdate};

@@ -4,9 +4,9 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-use operators::Scalar;
+use clip_operators::Scalar;
 
-use operators::{distance_f64, norm_f64};
+use clip_operators::{distance_f64, norm_f64};
 
 use crate::vector::check_finite;
 use crate::SolverError;
@@ -75,8 +75,8 @@ impl SolveSummary {
 ///
 /// ```
 /// use std::ops::ControlFlow;
-/// use operators::algebra::Diagonal;
-/// use solvers::{cg, CgParams, Monitor, StopReason};
+/// use clip_operators::algebra::Diagonal;
+/// use clip_solvers::{cg, CgParams, Monitor, StopReason};
 /// let m = Diagonal::new((1..=50).map(f64::from).collect(), [50]).unwrap();
 /// let truth: Vec<f64> = (0..50).map(|i| 1.0 / (i as f64 + 1.0)).collect();
 /// let b = vec![1.0; 50]; // M truth = b
@@ -169,7 +169,7 @@ impl<'a, T: Scalar> Monitor<'a, T> {
 
     /// Whether the objective is wanted after iteration `k`.
     fn wants_objective(&self, k: usize) -> bool {
-        self.objective_every != 0 && k % self.objective_every == 0
+        self.objective_every != 0 && k.is_multiple_of(self.objective_every)
     }
 
     /// Records iteration `k` at iterate `x`, evaluating `objective` only on the iterations

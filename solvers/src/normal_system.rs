@@ -1,7 +1,7 @@
 //! [`NormalSystem`]: the Hermitian positive-(semi)definite operator of ADMM's x-update,
 //! `M = w A^H A + rho sum_i K_i^H K_i`, applied lazily.
 
-use operators::{LinearOperator, RealScalar, Scalar, Shape};
+use clip_operators::{LinearOperator, RealScalar, Scalar, Shape};
 
 use crate::SolverError;
 

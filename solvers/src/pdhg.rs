@@ -1,10 +1,10 @@
 //! [`pdhg`]: the primal-dual hybrid gradient (Chambolle-Pock) method for
 //! `min_x f(x) + sum_i g_i(K_i x)`.
 
-use operators::algebra::VStack;
-use operators::analysis::{opnorm, OpNormParams};
-use operators::{axpy, norm_f64, LinearOperator, RealScalar, Scalar};
-use priors::{Prox, SeparableSum};
+use clip_operators::algebra::VStack;
+use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::{axpy, norm_f64, LinearOperator, RealScalar, Scalar};
+use clip_priors::{Prox, SeparableSum};
 
 use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};

@@ -1,7 +1,7 @@
 //! [`PlugAndPlay`]: a denoiser in the place of a proximal operator (plug-and-play FISTA and ADMM).
 
-use operators::{RealScalar, Scalar};
-use priors::{Denoiser, PriorError, Prox};
+use clip_operators::{RealScalar, Scalar};
+use clip_priors::{Denoiser, PriorError, Prox};
 
 /// Plug-and-play prior (Venkatakrishnan, Bouman and Wohlberg 2013): the prox step of FISTA or
 /// ADMM is replaced by a denoiser at a fixed noise level,

@@ -1,9 +1,11 @@
 //! [`red`]: regularisation by denoising (Romano, Elad and Milanfar 2017).
 
-use operators::algebra::Identity;
-use operators::analysis::{opnorm, OpNormParams};
-use operators::{axpy, norm_f64, norm_sq_f64, real_inner_f64, LinearOperator, RealScalar, Scalar};
-use priors::Denoiser;
+use clip_operators::algebra::Identity;
+use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::{
+    axpy, norm_f64, norm_sq_f64, real_inner_f64, LinearOperator, RealScalar, Scalar,
+};
+use clip_priors::Denoiser;
 
 use crate::cg::{cg_in, CgParams, CgWorkspace};
 use crate::driver::{run, Iteration, Progress};

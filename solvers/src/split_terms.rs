@@ -1,9 +1,9 @@
 //! [`SplitTerms`]: a sum `sum_i g_i(K_i x)` of functions of linear maps, the one way to give
 //! several terms to [`pdhg`](crate::pdhg) and [`admm`](crate::admm).
 
-use operators::algebra::VStack;
-use operators::{LinearOperator, Scalar, SharedOperator};
-use priors::{Prox, SeparableSum};
+use clip_operators::algebra::VStack;
+use clip_operators::{LinearOperator, Scalar, SharedOperator};
+use clip_priors::{Prox, SeparableSum};
 
 use crate::SolverError;
 
@@ -12,7 +12,7 @@ use crate::SolverError;
 /// `g(z_1, .., z_n) = sum_i g_i(z_i)` (a [`SeparableSum`]). PDHG uses the stack as it is; ADMM
 /// splits `z_i = K_i x` term by term. A term can be a prior on an analysis operator
 /// (TV: `GroupL21` on a `Gradient`), a constraint on the identity, or a data fit on the forward
-/// model ([`L2Data`](priors::L2Data), [`L1Data`](priors::L1Data) on `F`).
+/// model ([`L2Data`](clip_priors::L2Data), [`L1Data`](clip_priors::L1Data) on `F`).
 #[derive(Debug)]
 pub struct SplitTerms<'a, T: Scalar> {
     stack: VStack<T>,

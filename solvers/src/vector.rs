@@ -1,8 +1,8 @@
 //! Small vector kernels of the solvers that the operator crate's reductions
-//! ([`operators::norm_f64`], [`operators::axpy`] and friends) do not cover.
+//! ([`clip_operators::norm_f64`], [`clip_operators::axpy`] and friends) do not cover.
 
-use operators::{distance_f64, RealScalar, Scalar};
-use priors::{PriorError, Prox};
+use clip_operators::{distance_f64, RealScalar, Scalar};
+use clip_priors::{PriorError, Prox};
 
 use crate::SolverError;
 

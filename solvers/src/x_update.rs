@@ -4,14 +4,14 @@
 
 use std::sync::Arc;
 
+use clip_operators::analysis::to_dense;
+use clip_operators::random::Xoshiro256PlusPlus;
+use clip_operators::transforms::Fft;
+use clip_operators::{distance_f64, norm_f64, Complex, LinearOperator, RealScalar, Scalar};
 use faer::linalg::solvers::Solve;
 use faer::traits::ComplexField;
 use faer::{Mat, MatMut, Side};
 use num_traits::Zero;
-use operators::analysis::to_dense;
-use operators::random::Xoshiro256PlusPlus;
-use operators::transforms::Fft;
-use operators::{distance_f64, norm_f64, Complex, LinearOperator, RealScalar, Scalar};
 
 use crate::cg::{cg_in, CgParams, CgWorkspace};
 use crate::monitor::Monitor;
@@ -158,7 +158,7 @@ impl<T: Scalar> XUpdate<T> for FftXUpdate<T::Real> {
         let fft = Fft::new(
             shape.clone(),
             &axes,
-            operators::transforms::FftNorm::Unnormalised,
+            clip_operators::transforms::FftNorm::Unnormalised,
         )?;
         let n = shape.len();
         self.buffer = vec![Complex::new(T::Real::zero(), T::Real::zero()); n];

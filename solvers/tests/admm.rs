@@ -5,12 +5,12 @@ mod common;
 
 use std::sync::Arc;
 
-use operators::algebra::Identity;
-use operators::testing::{random_vector, seeded_rng};
-use operators::transforms::{Boundary, ConvMode, Convolution, Gradient};
-use operators::{LinearOperator, SharedOperator};
-use priors::{GroupL21, Prox};
-use solvers::*;
+use clip_operators::algebra::Identity;
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::transforms::{Boundary, ConvMode, Convolution, Gradient};
+use clip_operators::{LinearOperator, SharedOperator};
+use clip_priors::{GroupL21, Prox};
+use clip_solvers::*;
 
 use common::*;
 

@@ -5,14 +5,14 @@ mod common;
 
 use std::sync::Arc;
 
-use operators::algebra::{Adjoint, Identity, Scaled};
-use operators::testing::{random_vector, seeded_rng};
-use operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
-use operators::{LinearOperator, SharedOperator};
-use priors::{
+use clip_operators::algebra::{Adjoint, Identity, Scaled};
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
+use clip_operators::{LinearOperator, SharedOperator};
+use clip_priors::{
     GroupL21, L1Norm, L2Data, LeastSquares, Prox, TotalVariation, TvNorm, TvParams, TvSolver,
 };
-use solvers::*;
+use clip_solvers::*;
 
 use common::*;
 
@@ -26,7 +26,7 @@ fn lasso_with_orthogonal_operator_is_the_soft_threshold_for_fista_admm_and_pdhg(
     let aty = a.apply_adjoint_alloc(&y);
     let want: Vec<f64> = aty
         .iter()
-        .map(|&v| priors::soft_threshold(v, lambda))
+        .map(|&v| clip_priors::soft_threshold(v, lambda))
         .collect();
     let l1 = L1Norm::new(lambda).unwrap();
     let f = LeastSquares::new(&a, &y).unwrap();
@@ -215,7 +215,7 @@ fn f32_solves_agree_with_f64_to_single_precision() {
     let aty = Adjoint::new(Arc::new(orthogonal())).apply_adjoint_alloc(&y64);
     let want: Vec<f64> = aty
         .iter()
-        .map(|&v| priors::soft_threshold(v, 0.3))
+        .map(|&v| clip_priors::soft_threshold(v, 0.3))
         .collect();
     let f = LeastSquares::new(&a32, &y32).unwrap();
     let mut x = vec![0.0f32; 256];

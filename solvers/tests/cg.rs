@@ -3,11 +3,11 @@
 
 mod common;
 
+use clip_operators::algebra::{Dense, Diagonal};
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::{Complex, LinearOperator, ParameterError};
+use clip_solvers::*;
 use faer::Mat;
-use operators::algebra::{Dense, Diagonal};
-use operators::testing::{random_vector, seeded_rng};
-use operators::{Complex, LinearOperator, ParameterError};
-use solvers::*;
 
 use common::*;
 

@@ -2,11 +2,11 @@
 
 mod common;
 
+use clip_operators::algebra::Dense;
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::Complex;
+use clip_solvers::*;
 use faer::Mat;
-use operators::algebra::Dense;
-use operators::testing::{random_vector, seeded_rng};
-use operators::Complex;
-use solvers::*;
 
 use common::*;
 

@@ -4,11 +4,11 @@ mod common;
 
 use std::ops::ControlFlow;
 
-use operators::algebra::Dense;
-use operators::testing::{random_vector, seeded_rng};
-use operators::LinearOperator;
-use priors::{L1Norm, LeastSquares, PriorError, Smooth};
-use solvers::*;
+use clip_operators::algebra::Dense;
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::LinearOperator;
+use clip_priors::{L1Norm, LeastSquares, PriorError, Smooth};
+use clip_solvers::*;
 
 use common::*;
 
@@ -79,7 +79,7 @@ fn monitor_records_history_reference_error_and_observer_stops() {
     let x_true: Vec<f64> = random_vector(20, &mut seeded_rng(22));
     let y = a.apply_alloc(&x_true);
     let f = LeastSquares::new(&a, &y).unwrap();
-    let zero = priors::BoxConstraint::new(-10.0, 10.0).unwrap();
+    let zero = clip_priors::BoxConstraint::new(-10.0, 10.0).unwrap();
     let mut x = vec![0.0; 20];
     let mut calls = 0;
     let mut mon = Monitor::new().with_reference(&x_true).with_observer(|rec| {

@@ -4,11 +4,11 @@
 
 use std::sync::Arc;
 
-use operators::algebra::Identity;
-use operators::testing::{random_vector, seeded_rng, CountingAllocator};
-use operators::transforms::{Boundary, Gradient};
-use priors::GroupL21;
-use solvers::*;
+use clip_operators::algebra::Identity;
+use clip_operators::testing::{random_vector, seeded_rng, CountingAllocator};
+use clip_operators::transforms::{Boundary, Gradient};
+use clip_priors::GroupL21;
+use clip_solvers::*;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator::new();

@@ -4,11 +4,11 @@ mod common;
 
 use std::sync::Arc;
 
-use operators::algebra::{Dense, Identity};
-use operators::testing::{random_vector, seeded_rng};
-use operators::{LinearOperator, SharedOperator};
-use priors::{L1Data, Prox, SquaredL2};
-use solvers::*;
+use clip_operators::algebra::{Dense, Identity};
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::{LinearOperator, SharedOperator};
+use clip_priors::{L1Data, Prox, SquaredL2};
+use clip_solvers::*;
 
 use common::*;
 

@@ -4,11 +4,11 @@ mod common;
 
 use std::sync::Arc;
 
-use operators::algebra::Identity;
-use operators::transforms::{ConvMode, Convolution};
-use operators::{LinearOperator, SharedOperator};
-use priors::{L1Norm, LeastSquares, Prox, ProxDenoiser, Smooth, TotalVariation, TvNorm};
-use solvers::*;
+use clip_operators::algebra::Identity;
+use clip_operators::transforms::{ConvMode, Convolution};
+use clip_operators::{LinearOperator, SharedOperator};
+use clip_priors::{L1Norm, LeastSquares, Prox, ProxDenoiser, Smooth, TotalVariation, TvNorm};
+use clip_solvers::*;
 
 use common::*;
 

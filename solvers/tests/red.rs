@@ -2,12 +2,12 @@
 
 mod common;
 
+use clip_operators::algebra::Dense;
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::LinearOperator;
+use clip_priors::{ProxDenoiser, SquaredL2, TotalVariation, TvNorm, TvParams, TvSolver};
+use clip_solvers::*;
 use faer::Mat;
-use operators::algebra::Dense;
-use operators::testing::{random_vector, seeded_rng};
-use operators::LinearOperator;
-use priors::{ProxDenoiser, SquaredL2, TotalVariation, TvNorm, TvParams, TvSolver};
-use solvers::*;
 
 use common::*;
 

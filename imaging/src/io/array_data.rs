@@ -1,7 +1,7 @@
 //! [`ArrayData`]: an n-d array of samples in C (row-major) order, with the element type it was
 //! stored in.
 
-use operators::Shape;
+use clip_operators::Shape;
 
 /// The element type an array was read from, or should be written as.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

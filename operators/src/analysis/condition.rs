@@ -31,8 +31,8 @@ where
 /// rank-deficient operator, 1 for an empty one).
 ///
 /// ```
-/// use operators::algebra::Diagonal;
-/// use operators::analysis::condition_number;
+/// use clip_operators::algebra::Diagonal;
+/// use clip_operators::analysis::condition_number;
 /// let d = Diagonal::new(vec![1.0f64, 10.0, 1e6], [3]).unwrap();
 /// assert!((condition_number(&d).unwrap() - 1e6).abs() < 1e-3);
 /// ```

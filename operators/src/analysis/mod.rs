@@ -1,7 +1,7 @@
 //! Analysis of operators, for users and solvers alike: the operator norm by power iteration
 //! (step sizes), the dense matrix of a small operator, and its condition number (ODL's
 //! `oputils`, PyLops' `eigs`). The verification kit (dot tests, full checks, random vectors,
-//! proptest strategies) is `operators::testing`, behind the `testing` feature.
+//! proptest strategies) is `clip_operators::testing`, behind the `testing` feature.
 
 mod condition;
 mod dense;

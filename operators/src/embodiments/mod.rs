@@ -19,9 +19,9 @@
 //!
 //! ```
 //! use std::sync::Arc;
-//! use operators::embodiments::*;
-//! use operators::testing::check_operator;
-//! use operators::{LinearOperator, SharedOperator};
+//! use clip_operators::embodiments::*;
+//! use clip_operators::testing::check_operator;
+//! use clip_operators::{LinearOperator, SharedOperator};
 //!
 //! // ToF-CLIP: the 7 measured lenslets over a 32 x 32 scene, every one of 50 time bins.
 //! let camera = PerTimeBin::new(Arc::new(LensletArray::<f32>::measured(32)?), 50)?;
@@ -37,7 +37,7 @@
 //! let f_d = refocus_model(views, &geometry, [24, 24], 0.8, ShearKind::Bilinear)?;
 //! assert_eq!(f_d.range().dims(), &[7, 7]); // 49 measurements of a 576-pixel image
 //! check_operator(&f_d);
-//! # Ok::<(), operators::OperatorError>(())
+//! # Ok::<(), clip_operators::OperatorError>(())
 //! ```
 
 mod bilinear_shear;

@@ -190,7 +190,7 @@ impl<T: Scalar> SinglePixel<T> {
                 "needs at least one pixel",
             ));
         }
-        if bits.is_empty() || bits.len() % n != 0 {
+        if bits.is_empty() || !bits.len().is_multiple_of(n) {
             return Err(OperatorError::invalid(
                 "codes",
                 bits.len(),

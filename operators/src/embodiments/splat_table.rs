@@ -112,9 +112,10 @@ fn pair_runs<R: RealScalar>(
     while pi < pixels.len() {
         let p = pixels[pi] as usize;
         let ep = &entries[pi * lenslets..(pi + 1) * lenslets];
-        let partner =
-            (pi + 1 < pixels.len() && pixels[pi + 1] as usize == p + 1 && (p + 1) % nx != 0)
-                .then(|| &entries[(pi + 1) * lenslets..(pi + 2) * lenslets]);
+        let partner = (pi + 1 < pixels.len()
+            && pixels[pi + 1] as usize == p + 1
+            && !(p + 1).is_multiple_of(nx))
+        .then(|| &entries[(pi + 1) * lenslets..(pi + 2) * lenslets]);
         // Entries with no weight may sit on any row: move them onto the partner's.
         let pairable = partner.map(|eq| {
             ep.iter().zip(eq).all(|(a, b)| {

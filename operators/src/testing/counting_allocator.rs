@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// binary and read [`count`](Self::count) around the code that must not allocate:
 ///
 /// ```ignore
-/// use operators::testing::CountingAllocator;
+/// use clip_operators::testing::CountingAllocator;
 /// #[global_allocator]
 /// static ALLOCATOR: CountingAllocator = CountingAllocator::new();
 /// let before = ALLOCATOR.count();

@@ -5,7 +5,7 @@
 //! Every built-in operator is checked with these tools, and so can any user's new embodiment:
 //!
 //! ```
-//! use operators::{testing::check_operator, transforms::FiniteDifference, transforms::Boundary};
+//! use clip_operators::{testing::check_operator, transforms::FiniteDifference, transforms::Boundary};
 //! let d = FiniteDifference::new([16, 12], 1, Boundary::Neumann).unwrap();
 //! let report = check_operator::<f64, _>(&d);
 //! assert!(report.dot_error < 1e-12);

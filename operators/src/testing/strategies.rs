@@ -5,7 +5,7 @@
 //! spec builds into a valid operator. The property every built-in operator and composite must satisfy:
 //!
 //! ```
-//! use operators::testing::{dot_test, seeded_rng, strategies::{build_tree, tree_spec, shape_strategy}};
+//! use clip_operators::testing::{dot_test, seeded_rng, strategies::{build_tree, tree_spec, shape_strategy}};
 //! use proptest::prelude::*;
 //! proptest!(ProptestConfig::with_cases(8), |(shape in shape_strategy(2, 6), spec in tree_spec(3))| {
 //!     let op = build_tree::<f64>(&spec, &shape);
@@ -355,7 +355,7 @@ pub fn build_tree<T: Scalar>(spec: &TreeSpec, domain: &Shape) -> SharedOperator<
         },
         TreeSpec::Kronecker(a, b) => {
             let n = domain.len();
-            let p = (2..=n).find(|p| n % p == 0).unwrap_or(1);
+            let p = (2..=n).find(|p| n.is_multiple_of(*p)).unwrap_or(1);
             let k = Kronecker::new(
                 build_tree(a, &Shape::vector(p)),
                 build_tree(b, &Shape::vector(n / p)),

@@ -1,9 +1,11 @@
-//! Transforms as operators: FFTs, FFT convolution, finite differences and orthogonal wavelets.
+//! Transforms as operators: FFTs, FFT convolution, finite differences, orthogonal (periodized) wavelets and
+//! symmetric-extension wavelet frames.
 
 mod convolution;
 mod fft;
 mod finite_difference;
 mod gradient;
+mod symmetric_wavelet;
 mod wavelet;
 mod wavelet_filters;
 
@@ -11,5 +13,6 @@ pub use convolution::{ConvMode, Convolution};
 pub use fft::{fast_len, Fft, FftNorm};
 pub use finite_difference::{Boundary, FiniteDifference};
 pub use gradient::{Divergence, Gradient};
+pub use symmetric_wavelet::{dwt_max_level, SymmetricWaveletTransform, WaveletBand};
 pub use wavelet::WaveletTransform;
 pub use wavelet_filters::Wavelet;

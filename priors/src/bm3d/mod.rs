@@ -6,7 +6,7 @@ mod block_matching;
 mod block_transform;
 mod collaborative_filter;
 
-use operators::{RealScalar, Shape};
+use clip_operators::{RealScalar, Shape};
 use rayon::prelude::*;
 
 use crate::error::{check_lengths, check_step};
@@ -268,7 +268,7 @@ impl Bm3d {
         check_step("lambda_3d", p.lambda_3d)?;
         check_step("wiener_mu2", p.wiener_mu2)?;
         check_step("data_range", p.data_range)?;
-        if p.slice_search_window % 2 == 0 {
+        if p.slice_search_window.is_multiple_of(2) {
             return Err(PriorError::invalid(
                 "slice_search_window",
                 p.slice_search_window,

@@ -2,15 +2,15 @@
 //! reference solutions and the small problems several solvers are checked on.
 #![allow(dead_code)]
 
+use clip_operators::algebra::{Dense, Identity};
+use clip_operators::analysis::to_dense;
+use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::transforms::{Wavelet, WaveletTransform};
+use clip_operators::{LinearOperator, Scalar};
+use clip_priors::{GroupL21, PriorError, Prox, TotalVariation};
+use clip_solvers::*;
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
-use operators::algebra::{Dense, Identity};
-use operators::analysis::to_dense;
-use operators::testing::{random_vector, seeded_rng};
-use operators::transforms::{Wavelet, WaveletTransform};
-use operators::{LinearOperator, Scalar};
-use priors::{GroupL21, PriorError, Prox, TotalVariation};
-use solvers::*;
 
 pub fn dense_random<T: Scalar + faer::traits::ComplexField>(
     rows: usize,

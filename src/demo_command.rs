@@ -78,10 +78,11 @@ const OBJECT_NAMES: [&str; 3] = ["letter T", "square", "disc"];
 /// Smallest image side of the demo scene.
 const MIN_SIZE: usize = 16;
 
-/// Bytes of memory per image pixel the demo needs at most: the focal stack (9 images, 9 more
-/// with `--compare-cold`), the layered unknowns and PDHG's vectors over 9 layers, the scene's
-/// layers and light field, the lenslet tables. The peak resident size measured at n = 128, 256
-/// and 512 stays below it (README, "The demo").
+/// Bytes of memory per image pixel the demo is taken to need (an estimate from what it holds:
+/// the focal stack, 9 images, 9 more with `--compare-cold`; the layered unknowns and PDHG's
+/// vectors over 9 layers; the scene's layers and light field; the lenslet tables). It is only
+/// the threshold of the up-front refusal: at n = 128 the whole process peaks at 45 MB resident,
+/// binary and fixed costs included.
 const DEMO_BYTES_PER_PIXEL: u64 = 2048;
 
 /// One depth of the sweep in the report.
@@ -282,22 +283,6 @@ fn padded_box(mask: &[bool], n: usize, pad: usize) -> Vec<bool> {
         .collect()
 }
 
-/// What the progress bar shows: one step per solve.
-fn progress_bar(quiet: bool, solves: usize) -> indicatif::ProgressBar {
-    let bar = if quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(solves as u64)
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg:>24} [{bar:30}] {pos}/{len} solves ({elapsed})",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar
-}
-
 /// Runs the demo into `args.out`; returns the report (also written as `report.json`).
 pub(crate) fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
     let start = Instant::now();
@@ -320,9 +305,10 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<DemoReport> {
         max_iter: args.iters,
         tol: args.tol,
     };
-    let bar = progress_bar(
+    let bar = crate::progress::bar(
         args.quiet,
         depths.len() * if args.compare_cold { 2 } else { 1 } + 1,
+        "solves",
     );
     let label = |what: &str, i: usize| format!("{what} {:.2} m", depths[i.min(depths.len() - 1)]);
     bar.set_message(label("refocusing", 0));

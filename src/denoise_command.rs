@@ -128,17 +128,10 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
     let shape = input.shape.clone();
     let mut out = vec![0.0; input.data.len()];
     let start = Instant::now();
-    let spinner = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new_spinner()
-    };
-    spinner.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    let spinner = crate::progress::spinner(
+        args.quiet,
+        format!("denoising {shape} with {:?}", args.prior),
     );
-    spinner.set_message(format!("denoising {shape} with {:?}", args.prior));
-    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
     let detail = match args.prior {
         DenoisePrior::Tv => {
             let sigma = args
@@ -187,16 +180,6 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
                 let levels = args
                     .levels
                     .unwrap_or_else(|| WaveletDenoise::default_levels(&shape, wavelet));
-                // Circular shifts by 2^levels leave the periodized transform's bands shifted whole,
-                // so spins beyond that repeat earlier shifts; cost grows as spins^ndim.
-                let distinct = 1usize << levels.min(usize::BITS as usize - 2);
-                if args.cycle_spins > distinct {
-                    bail!(
-                        "--cycle-spins {}: {levels} levels have only {distinct} distinct shifts per axis (more repeat them and cost spins^{} transforms); use at most {distinct}",
-                        args.cycle_spins,
-                        shape.ndim()
-                    );
-                }
                 let shrink = WaveletShrinkage::new(shape.clone(), wavelet, levels, kind, 1.0)?
                     .with_cycle_spins(args.cycle_spins)?;
                 let t = shrink.visushrink_threshold(sigma);

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 mod cli_values;
 mod demo_command;
 mod denoise_command;
+mod progress;
 mod tradeoff_command;
 
 use clap::{Parser, Subcommand};
@@ -130,13 +131,7 @@ fn main() -> ExitCode {
 
 /// `clip verify`: the table of the whole catalogue; non-zero exit when any operator fails.
 fn verify(sizes: &CatalogueSizes) -> ExitCode {
-    let spinner = indicatif::ProgressBar::new_spinner();
-    spinner.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
-    );
-    spinner.set_message("dot-testing the catalogue in four precisions");
-    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let spinner = progress::spinner(false, "dot-testing the catalogue in four precisions".into());
     let result = verify_builtin(sizes);
     spinner.finish_and_clear();
     match result {

@@ -9,10 +9,12 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use clip_imaging::clip_camera::ClipCamera;
-use clip_imaging::io::write_atomically;
+use clip_imaging::io::{write_atomically, OutputFolder};
+
+use crate::cli_values::at_least_one;
 use clip_imaging::metrics::{cast, masked, psnr, relative_error};
 use clip_imaging::noise::SensorNoise;
 use clip_imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
@@ -26,14 +28,14 @@ use clip_solvers::Monitor;
 /// Options of `clip bench tradeoff`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct TradeoffArgs {
-    /// Output folder (created if missing).
+    /// Output folder (created if missing; appears only when the whole sweep succeeded).
     #[arg(long, default_value = "clip-tradeoff")]
     pub(crate) out: PathBuf,
     /// Small problems and two iteration budgets (seconds instead of minutes; what the tests run).
     #[arg(long)]
     pub(crate) quick: bool,
     /// Timed runs per configuration (the median is reported).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true, value_parser = at_least_one)]
     pub(crate) repeats: usize,
 }
 
@@ -216,9 +218,7 @@ fn sweep<T: RealScalar>(
 
 /// Runs the sweep and writes `tradeoff.csv` and `tradeoff.png` into `args.out`.
 pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
-    anyhow::ensure!(args.repeats >= 1, "--repeats must be at least 1");
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    let out = OutputFolder::new(&args.out)?;
     let (n_refocus, n_spc, budgets): (usize, usize, Vec<usize>) = if args.quick {
         (32, 32, vec![5, 20])
     } else {
@@ -226,7 +226,7 @@ pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
     };
     let problems = [refocus_problem(n_refocus)?, single_pixel_problem(n_spc)?];
     let per_precision = 1 + 6 * budgets.len();
-    let bar = indicatif::ProgressBar::new((problems.len() * 2 * per_precision) as u64);
+    let bar = crate::progress::bar(false, problems.len() * 2 * per_precision, "configurations");
     let mut rows = Vec::new();
     for p in &problems {
         let norm = Reconstructor::new(p.op64.clone(), p.image, None)?.operator_norm();
@@ -282,7 +282,7 @@ pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
             r.pareto
         );
     }
-    write_atomically(&args.out.join("tradeoff.csv"), |w| {
+    write_atomically(&out.path().join("tradeoff.csv"), |w| {
         w.write_all(csv.as_bytes())
     })?;
     let colour = |s: &str| match s {
@@ -320,6 +320,7 @@ pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
         &legend,
         "markers: disc TV, square wavelet or adjoint; filled f64, outline f32; ringed and joined: the Pareto front",
     )?;
-    fig.write_png(&args.out.join("tradeoff.png"))?;
+    fig.write_png(&out.path().join("tradeoff.png"))?;
+    out.commit()?;
     Ok(rows)
 }

@@ -3,28 +3,20 @@
 //! object's focus curve and the depth map, and bad options refused with status 2 before anything
 //! is written.
 
+mod common;
+
 use std::path::PathBuf;
-use std::process::Command;
 
 use clip::imaging::io::{read_npy, read_png};
 use clip::imaging::metrics::psnr;
 use clip::imaging::scene::LayeredScene;
 
+use common::run_clip as clip;
+
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("clip-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
-}
-
-fn clip(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_clip"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout),
-    )
 }
 
 #[test]

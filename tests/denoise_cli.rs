@@ -1,8 +1,9 @@
 //! `clip denoise` end to end: each prior on .npy and PNG files against the library called
 //! directly, and bad files or parameters giving an error and no output file.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use clip::imaging::io::{read_array, write_npy, write_png, ArrayData, ElementType};
 use clip::operators::transforms::Wavelet;
@@ -18,14 +19,8 @@ fn dir(name: &str) -> PathBuf {
 }
 
 fn clip(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_clip"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout),
-    )
+    let (code, text) = common::run_clip(args);
+    (code == 0, text)
 }
 
 /// A 32 x 32 test image in [0, 1] with deterministic pseudo-noise.

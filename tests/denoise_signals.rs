@@ -2,28 +2,21 @@
 //! values, the exit statuses (2 usage, 1 runtime failure, 130 interrupted), an unbounded number of
 //! cycle spins, and the temporary files of an interrupted or killed run.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use clip::imaging::io::{write_npy, ArrayData, ElementType};
 
+use common::run_clip as clip;
+
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("clip-sig-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn clip(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_clip"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout),
-    )
 }
 
 fn p(path: &Path) -> &str {

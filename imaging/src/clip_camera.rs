@@ -115,19 +115,18 @@ impl<T: RealScalar> ClipCamera<T> {
     /// ghosts, which the prior penalises. The measured angles in their listed order give 0.991;
     /// the demo camera's order 0.000. `0` when no view has a baseline.
     pub fn depth_translation_ambiguity(&self) -> f64 {
-        let mut u = Vec::with_capacity(self.views.len());
-        let mut normal = [[0.0f64; 2]; 2];
-        let mut rhs = [0.0f64; 2];
+        // The normal equations of min_v ||u - N v||^2: (N^T N) v = N^T u; the part of ||u||^2
+        // the fit explains is (N^T u) . v.
+        let (mut normal, mut rhs, mut total) = ([[0.0f64; 2]; 2], [0.0f64; 2], 0.0);
         for (k, &t) in self.thetas_deg.iter().enumerate() {
             let (s, c) = t.to_radians().sin_cos();
             // The shear per dioptre, (rows, cols); rows point down, y up: only the sign of the
             // fitted v_y depends on it.
             let d = self.geometry.shear(k, 1.0).unwrap_or([0.0, 0.0]);
             let d0 = self.geometry.shear(k, f64::INFINITY).unwrap_or([0.0, 0.0]);
-            let (dy, dx) = (-(d[0] - d0[0]), d[1] - d0[1]);
-            let uk = dx * c + dy * s;
-            u.push(uk);
+            let uk = (d[1] - d0[1]) * c - (d[0] - d0[0]) * s;
             let n = [c, s];
+            total += uk * uk;
             for a in 0..2 {
                 rhs[a] += n[a] * uk;
                 for b in 0..2 {
@@ -135,28 +134,15 @@ impl<T: RealScalar> ClipCamera<T> {
                 }
             }
         }
-        let total: f64 = u.iter().map(|v| v * v).sum();
-        if total == 0.0 {
-            return 0.0;
-        }
         let det = normal[0][0] * normal[1][1] - normal[0][1] * normal[1][0];
-        if det.abs() <= f64::EPSILON * (normal[0][0] + normal[1][1]).powi(2) {
+        if total == 0.0 || det.abs() <= f64::EPSILON * (normal[0][0] + normal[1][1]).powi(2) {
             return 0.0;
         }
         let v = [
             (normal[1][1] * rhs[0] - normal[0][1] * rhs[1]) / det,
             (normal[0][0] * rhs[1] - normal[1][0] * rhs[0]) / det,
         ];
-        let residual: f64 = self
-            .thetas_deg
-            .iter()
-            .zip(&u)
-            .map(|(&t, &uk)| {
-                let (s, c) = t.to_radians().sin_cos();
-                (uk - v[0] * c - v[1] * s).powi(2)
-            })
-            .sum();
-        (1.0 - residual / total).clamp(0.0, 1.0)
+        ((rhs[0] * v[0] + rhs[1] * v[1]) / total).clamp(0.0, 1.0)
     }
 
     /// The pixels inside the field of view, row-major (where quality figures are measured).

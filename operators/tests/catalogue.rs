@@ -120,8 +120,8 @@ fn every_entry_passes_the_operator_check_in_every_precision() {
         + check_all(builtin::<Complex<f64>>(&sizes, 7), &options).unwrap()
         + check_all(builtin_complex::<f32>(&sizes), &options).unwrap()
         + check_all(builtin_complex::<f64>(&sizes), &options).unwrap();
-    // 47 entries in each of the four precisions, and the 4 FFTs in two.
-    assert_eq!((real, complex), (94, 102));
+    // 49 entries in each of the four precisions, and the 4 FFTs in two.
+    assert_eq!((real, complex), (98, 106));
 }
 
 proptest! {

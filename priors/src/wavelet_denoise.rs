@@ -7,6 +7,7 @@ use clip_operators::transforms::{
 };
 use clip_operators::{LinearOperator, Shape};
 
+use crate::wavelet_l1::shrink_coefficient;
 use crate::{PriorError, ThresholdKind};
 
 /// How the transform treats the array's edges.
@@ -57,19 +58,20 @@ const MAD_TO_SIGMA: f64 = 0.674_489_750_196_081_7;
 /// - Thresholds: [`ThresholdMethod`]; soft or hard ([`ThresholdKind`]).
 #[derive(Debug, Clone)]
 pub struct WaveletDenoise {
-    shape: Shape,
-    wavelet: Wavelet,
     levels: usize,
-    boundary: WaveletBoundary,
     method: ThresholdMethod,
     kind: ThresholdKind,
+    transform: Transform,
+    /// The detail bands as coefficient index lists, coarsest level first (the finest diagonal
+    /// band `d..d` last).
+    bands: Vec<Vec<usize>>,
 }
 
 impl WaveletDenoise {
     /// Denoising of arrays of `shape` with `wavelet`; `levels = None` picks scikit-image's default.
     ///
     /// # Errors
-    /// An empty or 0-d shape, `levels = Some(0)`, or (periodization) an axis not divisible by
+    /// An empty or 0-d shape (refused by the transform), `levels = Some(0)`, or (periodization) an axis not divisible by
     /// `2^levels`.
     pub fn new(
         shape: impl Into<Shape>,
@@ -80,13 +82,6 @@ impl WaveletDenoise {
         kind: ThresholdKind,
     ) -> Result<Self, PriorError> {
         let shape = shape.into();
-        if shape.ndim() == 0 || shape.is_empty() {
-            return Err(PriorError::invalid(
-                "shape",
-                &shape,
-                "needs at least one non-empty axis",
-            ));
-        }
         let levels = match levels {
             Some(0) => {
                 return Err(PriorError::invalid("levels", 0, "must be at least 1"));
@@ -94,16 +89,14 @@ impl WaveletDenoise {
             Some(l) => l,
             None => Self::default_levels(&shape, wavelet),
         };
-        let d = WaveletDenoise {
-            shape,
-            wavelet,
+        let (transform, bands) = band_layout(&shape, wavelet, levels, boundary)?;
+        Ok(WaveletDenoise {
             levels,
-            boundary,
             method,
             kind,
-        };
-        d.bands()?;
-        Ok(d)
+            transform,
+            bands,
+        })
     }
 
     /// scikit-image's default levels: `max(min_axes dwt_max_level(n, F) - 3, 1)`.
@@ -122,68 +115,6 @@ impl WaveletDenoise {
         self.levels
     }
 
-    /// The detail bands as coefficient index lists, coarsest level first, and the index list of
-    /// the finest diagonal band; plus the transform.
-    fn bands(&self) -> Result<BandLayout, PriorError> {
-        let bad = |e: clip_operators::OperatorError| {
-            PriorError::invalid("wavelet", self.levels, e.to_string())
-        };
-        match self.boundary {
-            WaveletBoundary::Symmetric => {
-                let w = SymmetricWaveletTransform::<f64>::new(
-                    self.shape.clone(),
-                    self.wavelet,
-                    self.levels,
-                )
-                .map_err(bad)?;
-                let bands: Vec<Vec<usize>> = w
-                    .bands()
-                    .iter()
-                    .filter(|b| !b.is_approximation())
-                    .map(|b| (b.offset..b.offset + b.len()).collect())
-                    .collect();
-                let finest = bands.last().cloned().unwrap_or_default();
-                Ok((Transform::Symmetric(w), bands, finest))
-            }
-            WaveletBoundary::Periodization => {
-                let w = WaveletTransform::<f64>::new(self.shape.clone(), self.wavelet, self.levels)
-                    .map_err(bad)?;
-                let dims = self.shape.dims().to_vec();
-                let nd = dims.len();
-                let strides = self.shape.strides();
-                let mut bands = Vec::new();
-                for level in (1..=self.levels).rev() {
-                    for key in 1..(1usize << nd) {
-                        // Along axis a: the detail half [n >> l, n >> (l - 1)) or the low half.
-                        let ranges: Vec<(usize, usize)> = (0..nd)
-                            .map(|a| {
-                                let (lo, hi) = (dims[a] >> level, dims[a] >> (level - 1));
-                                if key >> (nd - 1 - a) & 1 == 1 {
-                                    (lo, hi)
-                                } else {
-                                    (0, lo)
-                                }
-                            })
-                            .collect();
-                        let mut idx = vec![0usize];
-                        for (a, &(lo, hi)) in ranges.iter().enumerate() {
-                            idx = idx
-                                .iter()
-                                .flat_map(|&base| {
-                                    let st = strides[a];
-                                    (lo..hi).map(move |i| base + i * st)
-                                })
-                                .collect();
-                        }
-                        bands.push(idx);
-                    }
-                }
-                let finest = bands.last().cloned().unwrap_or_default();
-                Ok((Transform::Periodized(w), bands, finest))
-            }
-        }
-    }
-
     /// Denoises `x` into `out`, with the noise level `sigma` or (None) its estimate.
     ///
     /// # Errors
@@ -198,7 +129,7 @@ impl WaveletDenoise {
             "WaveletDenoise::denoise",
             out.len(),
             x.len(),
-            Some(self.shape.len()),
+            Some(self.transform.len()),
         )?;
         if let Some(v) = x.iter().find(|v| !v.is_finite()) {
             return Err(PriorError::invalid("input", v, "must be finite"));
@@ -212,16 +143,16 @@ impl WaveletDenoise {
                 ));
             }
         }
-        let (transform, bands, finest) = self.bands()?;
-        let mut c = transform.analyse(x);
+        let mut c = self.transform.analyse(x);
+        let finest = self.bands.last().map_or(&[][..], |b| &b[..]);
         let (sigma, estimated) = match sigma {
             Some(s) => (s, false),
             None => (mad_sigma(finest.iter().map(|&i| c[i])), true),
         };
         let var = sigma * sigma;
         let universal = sigma * (2.0 * (x.len() as f64).ln()).sqrt();
-        let mut thresholds = Vec::with_capacity(bands.len());
-        for band in &bands {
+        let mut thresholds = Vec::with_capacity(self.bands.len());
+        for band in &self.bands {
             let t = match self.method {
                 ThresholdMethod::VisuShrink => universal,
                 ThresholdMethod::BayesShrink => {
@@ -231,11 +162,11 @@ impl WaveletDenoise {
                 }
             };
             for &i in band {
-                c[i] = threshold(c[i], t, self.kind);
+                c[i] = shrink_coefficient(c[i], t, self.kind);
             }
             thresholds.push(t);
         }
-        out.copy_from_slice(&transform.synthesise(&c)?);
+        out.copy_from_slice(&self.transform.synthesise(&c)?);
         Ok(WaveletDenoiseInfo {
             sigma,
             sigma_estimated: estimated,
@@ -245,16 +176,83 @@ impl WaveletDenoise {
     }
 }
 
-/// The transform, the detail bands (coarsest level first) and the finest diagonal band.
-type BandLayout = (Transform, Vec<Vec<usize>>, Vec<usize>);
+/// The transform and its detail bands (coarsest level first).
+type BandLayout = (Transform, Vec<Vec<usize>>);
+
+/// The transform of `levels` levels of `wavelet` on `shape` with `boundary`, and its detail
+/// bands as coefficient index lists, coarsest level first.
+fn band_layout(
+    shape: &Shape,
+    wavelet: Wavelet,
+    levels: usize,
+    boundary: WaveletBoundary,
+) -> Result<BandLayout, PriorError> {
+    let bad =
+        |e: clip_operators::OperatorError| PriorError::invalid("wavelet", levels, e.to_string());
+    match boundary {
+        WaveletBoundary::Symmetric => {
+            let w = SymmetricWaveletTransform::<f64>::new(shape.clone(), wavelet, levels)
+                .map_err(bad)?;
+            let bands: Vec<Vec<usize>> = w
+                .bands()
+                .iter()
+                .filter(|b| !b.is_approximation())
+                .map(|b| (b.offset..b.offset + b.len()).collect())
+                .collect();
+            Ok((Transform::Symmetric(w), bands))
+        }
+        WaveletBoundary::Periodization => {
+            let w = WaveletTransform::<f64>::new(shape.clone(), wavelet, levels).map_err(bad)?;
+            let dims = shape.dims().to_vec();
+            let nd = dims.len();
+            let strides = shape.strides();
+            let mut bands = Vec::new();
+            for level in (1..=levels).rev() {
+                for key in 1..(1usize << nd) {
+                    // Along axis a: the detail half [n >> l, n >> (l - 1)) or the low half.
+                    let ranges: Vec<(usize, usize)> = (0..nd)
+                        .map(|a| {
+                            let (lo, hi) = (dims[a] >> level, dims[a] >> (level - 1));
+                            if key >> (nd - 1 - a) & 1 == 1 {
+                                (lo, hi)
+                            } else {
+                                (0, lo)
+                            }
+                        })
+                        .collect();
+                    let mut idx = vec![0usize];
+                    for (a, &(lo, hi)) in ranges.iter().enumerate() {
+                        idx = idx
+                            .iter()
+                            .flat_map(|&base| {
+                                let st = strides[a];
+                                (lo..hi).map(move |i| base + i * st)
+                            })
+                            .collect();
+                    }
+                    bands.push(idx);
+                }
+            }
+            Ok((Transform::Periodized(w), bands))
+        }
+    }
+}
 
 /// The transform behind a [`WaveletDenoise`].
+#[derive(Debug, Clone)]
 enum Transform {
     Symmetric(SymmetricWaveletTransform<f64>),
     Periodized(WaveletTransform<f64>),
 }
 
 impl Transform {
+    /// Samples of the arrays it transforms.
+    fn len(&self) -> usize {
+        match self {
+            Transform::Symmetric(w) => w.domain().len(),
+            Transform::Periodized(w) => w.domain().len(),
+        }
+    }
     fn analyse(&self, x: &[f64]) -> Vec<f64> {
         match self {
             Transform::Symmetric(w) => w.apply_alloc(x),
@@ -268,27 +266,6 @@ impl Transform {
                 .map_err(|e| PriorError::invalid("coefficients", c.len(), e.to_string())),
             // Orthogonal: the adjoint is the inverse.
             Transform::Periodized(w) => Ok(w.apply_adjoint_alloc(c)),
-        }
-    }
-}
-
-/// PyWavelets' thresholds: soft `c (1 - T / |c|)_+`, hard `c [|c| >= T]`.
-fn threshold(c: f64, t: f64, kind: ThresholdKind) -> f64 {
-    match kind {
-        ThresholdKind::Soft => {
-            let m = c.abs();
-            if m > t {
-                c * (1.0 - t / m)
-            } else {
-                0.0
-            }
-        }
-        ThresholdKind::Hard => {
-            if c.abs() >= t {
-                c
-            } else {
-                0.0
-            }
         }
     }
 }

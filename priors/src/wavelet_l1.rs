@@ -27,6 +27,20 @@ pub enum ThresholdKind {
     Hard,
 }
 
+/// One coefficient through the threshold rule `kind` at `t`.
+pub(crate) fn shrink_coefficient<T: Scalar>(c: T, t: T::Real, kind: ThresholdKind) -> T {
+    match kind {
+        ThresholdKind::Soft => soft_threshold(c, t),
+        ThresholdKind::Hard => {
+            if c.modulus() > t {
+                c
+            } else {
+                T::zero()
+            }
+        }
+    }
+}
+
 /// `f(x) = lambda sum_{i in P} |(W x)_i|` for the orthogonal periodized transform `W` of
 /// `clip_operators::transforms` (PyWavelets' `wavedecn(mode='periodization')` coefficients), where `P`
 /// is every coefficient or only the detail bands ([`ApproximationBand`]). Because `W` is
@@ -99,16 +113,7 @@ impl<T: Scalar> WaveletL1<T> {
     pub(crate) fn threshold(&self, coeffs: &mut [T], t: T::Real, kind: ThresholdKind) {
         for (i, c) in coeffs.iter_mut().enumerate() {
             if self.penalised(i) {
-                *c = match kind {
-                    ThresholdKind::Soft => soft_threshold(*c, t),
-                    ThresholdKind::Hard => {
-                        if c.modulus() > t {
-                            *c
-                        } else {
-                            T::zero()
-                        }
-                    }
-                };
+                *c = shrink_coefficient(*c, t, kind);
             }
         }
     }

@@ -53,10 +53,24 @@ impl WaveletShrinkage {
         })
     }
 
-    /// Averages over `k^ndim` circular shifts (`k >= 1`; 1 = none).
+    /// Averages over `k^ndim` circular shifts (`1 <= k <= 2^levels`; 1 = none). A circular
+    /// shift by `2^levels` moves every band of the periodized transform by whole coefficients,
+    /// so spins beyond `2^levels` repeat earlier shifts at `k^ndim` cost and are refused.
     pub fn with_cycle_spins(mut self, k: usize) -> Result<Self, PriorError> {
         if k == 0 {
             return Err(PriorError::invalid("cycle spins", 0, "must be at least 1"));
+        }
+        let levels = self.l1.transform().levels();
+        let distinct = 1usize.checked_shl(levels as u32).unwrap_or(usize::MAX);
+        if k > distinct {
+            return Err(PriorError::invalid(
+                "cycle spins",
+                k,
+                format!(
+                    "{levels} levels have only {distinct} distinct shifts per axis (more repeat them at spins^{} cost); use at most {distinct}",
+                    self.shape.ndim()
+                ),
+            ));
         }
         self.cycle_spins = k;
         Ok(self)

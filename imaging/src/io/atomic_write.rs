@@ -3,7 +3,9 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::temporaries::{register, release, remove_stale_temporaries, temporary_beside};
+use super::temporaries::{
+    folder_of, register, release, remove_stale_temporaries, temporary_beside,
+};
 use super::IoError;
 
 /// Writes the bytes produced by `fill` to `path` atomically: into a temporary file in the same
@@ -24,13 +26,7 @@ pub fn write_atomically(
         path: path.to_path_buf(),
         reason: "no file name".into(),
     })?;
-    if let Some(dir) = path.parent() {
-        remove_stale_temporaries(if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        });
-    }
+    remove_stale_temporaries(&folder_of(path));
     register(&tmp);
     let result = (|| {
         let file = std::fs::File::create(&tmp)?;

@@ -2,7 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::temporaries::{register, release, remove_stale_temporaries, temporary_beside};
+use super::temporaries::{
+    folder_of, register, release, remove_stale_temporaries, temporary_beside,
+};
 use super::IoError;
 
 /// A folder of results written as one unit. Files go into a hidden staging folder beside the
@@ -44,10 +46,7 @@ impl OutputFolder {
                 reason: "exists and is not a folder".into(),
             });
         }
-        let parent = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
+        let parent = folder_of(target);
         let mut created_parents = Vec::new();
         let mut missing = parent.as_path();
         while !missing.exists() {

@@ -27,6 +27,14 @@ pub(super) fn temporary_beside(path: &Path) -> Option<PathBuf> {
     Some(path.with_file_name(tmp))
 }
 
+/// The folder that holds `path` (`.` for a bare file name).
+pub(super) fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
 /// Registers `tmp` as in use until [`release`] (so a signal handler can remove it).
 pub(super) fn register(tmp: &Path) {
     if let Ok(mut p) = PENDING.lock() {

@@ -2,6 +2,7 @@
 //! boundary extension (PyWavelets' default `mode='symmetric'`), its exact adjoint, and
 //! PyWavelets' reconstruction as a left inverse.
 
+use super::wavelet::check_wavelet_shape;
 use super::Wavelet;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
@@ -64,9 +65,95 @@ pub struct SymmetricWaveletTransform<T: Scalar> {
     levels: usize,
     lo: Vec<T::Real>,
     hi: Vec<T::Real>,
-    /// Shape of the approximation after `l` levels (`[0]` the input shape).
-    approx_shapes: Vec<Vec<usize>>,
     bands: Vec<WaveletBand>,
+    /// Per level (finest first), the geometry its kernels walk.
+    plan: Vec<LevelPlan>,
+    /// Length of each of the two working arrays in the scratch buffer.
+    work_len: usize,
+    /// Length of each of the two line buffers in the scratch buffer.
+    line_len: usize,
+}
+
+/// One 1-D pass over an array: `outer` blocks of `n` lines of `inner` interleaved samples each,
+/// written as lines of `out_len`.
+#[derive(Debug, Clone, Copy)]
+struct Pass {
+    outer: usize,
+    n: usize,
+    inner: usize,
+    out_len: usize,
+}
+
+/// The geometry of one level: its input is the compact approximation `a` (dims `n_i`); the
+/// analysis passes (axes in order) turn it into a block of dims `2 m_i` whose corner of each
+/// half per axis is one band (Mallat layout, `m_i` coefficients per half); the synthesis passes
+/// (axes in reverse) turn such a block back into dims `n_i`.
+#[derive(Debug, Clone)]
+struct LevelPlan {
+    analysis: Vec<Pass>,
+    synthesis: Vec<Pass>,
+    /// Per band key (`0` the approximation, bit `nd - 1 - a` set: detail along axis `a`): the
+    /// `(block offset, band offset)` of each run of `run` contiguous samples.
+    runs: Vec<Vec<(usize, usize)>>,
+    run: usize,
+}
+
+impl LevelPlan {
+    fn new(n: &[usize], m: &[usize]) -> Self {
+        let nd = n.len();
+        let product = |d: &[usize]| d.iter().product::<usize>();
+        let pass = |dims: &[usize], a: usize, out_len: usize| Pass {
+            outer: product(&dims[..a]),
+            n: dims[a],
+            inner: product(&dims[a + 1..]),
+            out_len,
+        };
+        let block: Vec<usize> = m.iter().map(|&v| 2 * v).collect();
+        let analysis = (0..nd)
+            .map(|a| {
+                let dims: Vec<usize> = (0..nd)
+                    .map(|i| if i < a { block[i] } else { n[i] })
+                    .collect();
+                pass(&dims, a, block[a])
+            })
+            .collect();
+        let synthesis = (0..nd)
+            .rev()
+            .map(|a| {
+                let dims: Vec<usize> = (0..nd)
+                    .map(|i| if i <= a { block[i] } else { n[i] })
+                    .collect();
+                pass(&dims, a, n[a])
+            })
+            .collect();
+        let run = m[nd - 1];
+        let rows = product(&m[..nd - 1]);
+        let runs = (0..1usize << nd)
+            .map(|key| {
+                (0..rows)
+                    .map(|r| {
+                        // Row r of the band: its multi-index over the leading axes.
+                        let (mut rem, mut at, mut stride) = (r, 0, block[nd - 1]);
+                        at += (key & 1) * m[nd - 1];
+                        for a in (0..nd - 1).rev() {
+                            let i = rem % m[a];
+                            rem /= m[a];
+                            let half = key >> (nd - 1 - a) & 1;
+                            at += (half * m[a] + i) * stride;
+                            stride *= block[a];
+                        }
+                        (at, r * run)
+                    })
+                    .collect()
+            })
+            .collect();
+        LevelPlan {
+            analysis,
+            synthesis,
+            runs,
+            run,
+        }
+    }
 }
 
 /// `floor((n + F - 1) / 2)`: coefficients per half after one level along an axis of length `n`.
@@ -100,27 +187,30 @@ fn reflect(i: isize, n: usize) -> usize {
     }
 }
 
-/// Applies `line(out_line, in_line)` along `axis` of the row-major array `src` (dims `dims`),
-/// writing `dst` (same dims except `out_len` along `axis`).
+/// Runs `line(in_line, out_line)` over every line of `pass` from `src` into `dst`, through the
+/// line buffers `xin` (`pass.n`) and `xout` (`pass.out_len`).
 fn along_axis<T: Scalar>(
     dst: &mut [T],
     src: &[T],
-    dims: &[usize],
-    axis: usize,
-    out_len: usize,
-    mut line: impl FnMut(&mut [T], &[T]),
+    pass: Pass,
+    xin: &mut [T],
+    xout: &mut [T],
+    mut line: impl FnMut(&[T], &mut [T]),
 ) {
-    let n = dims[axis];
-    let inner: usize = dims[axis + 1..].iter().product();
-    let outer: usize = dims[..axis].iter().product();
-    let (mut xin, mut xout) = (vec![T::zero(); n], vec![T::zero(); out_len]);
+    let Pass {
+        outer,
+        n,
+        inner,
+        out_len,
+    } = pass;
+    let (xin, xout) = (&mut xin[..n], &mut xout[..out_len]);
     for o in 0..outer {
         for i in 0..inner {
             let sbase = o * n * inner + i;
             for (k, v) in xin.iter_mut().enumerate() {
                 *v = src[sbase + k * inner];
             }
-            line(&mut xout, &xin);
+            line(xin, xout);
             let dbase = o * out_len * inner + i;
             for (k, v) in xout.iter().enumerate() {
                 dst[dbase + k * inner] = *v;
@@ -134,20 +224,14 @@ impl<T: Scalar> SymmetricWaveletTransform<T> {
     /// lengths).
     ///
     /// # Errors
-    /// An empty shape, or `levels = 0`.
+    /// An empty shape, or `levels` outside `1..=64`.
     pub fn new(
         shape: impl Into<Shape>,
         wavelet: Wavelet,
         levels: usize,
     ) -> Result<Self, OperatorError> {
         let shape = shape.into();
-        if shape.ndim() == 0 || shape.is_empty() {
-            return Err(OperatorError::invalid(
-                "shape",
-                &shape,
-                "needs at least one non-empty axis",
-            ));
-        }
+        check_wavelet_shape(&shape)?;
         if levels == 0 || levels > 64 {
             return Err(OperatorError::invalid("levels", levels, "must be 1 to 64"));
         }
@@ -182,6 +266,14 @@ impl<T: Scalar> SymmetricWaveletTransform<T> {
                 offset += s.iter().product::<usize>();
             }
         }
+        let plan: Vec<LevelPlan> = (0..levels)
+            .map(|l| LevelPlan::new(&approx_shapes[l], &approx_shapes[l + 1]))
+            .collect();
+        // Each level's block (2 m_i >= n_i per axis) is the largest array of its passes; levels
+        // grow when the filter is longer than the axis, so take the largest over all of them.
+        let blocks = || approx_shapes[1..].iter().map(|m| m.iter().map(|&v| 2 * v));
+        let work_len = blocks().map(|b| b.product()).max().unwrap_or(0);
+        let line_len = blocks().flatten().max().unwrap_or(0);
         let conv = |v: Vec<f64>| v.into_iter().map(T::Real::from_f64_lossy).collect();
         Ok(SymmetricWaveletTransform {
             range: Shape::new([offset]),
@@ -190,8 +282,10 @@ impl<T: Scalar> SymmetricWaveletTransform<T> {
             shape,
             wavelet,
             levels,
-            approx_shapes,
             bands,
+            plan,
+            work_len,
+            line_len,
         })
     }
 
@@ -208,99 +302,62 @@ impl<T: Scalar> SymmetricWaveletTransform<T> {
         &self.bands
     }
 
-    /// One level's split of `x` (dims `dims`) into its `2^nd` bands, in key order.
-    fn split(&self, x: &[T], dims: &[usize]) -> Vec<Vec<T>> {
-        let f = self.lo.len();
-        let mut parts = vec![(x.to_vec(), dims.to_vec())];
-        for axis in 0..dims.len() {
-            let mut next = Vec::with_capacity(parts.len() * 2);
-            for (p, pd) in parts {
-                let n = pd[axis];
-                let m = half_len(n, f);
-                let mut od = pd.clone();
-                od[axis] = m;
-                let len: usize = od.iter().product();
-                for filt in [&self.lo, &self.hi] {
-                    let mut out = vec![T::zero(); len];
-                    along_axis(&mut out, &p, &pd, axis, m, |o, line| {
-                        for (k, ok) in o.iter_mut().enumerate() {
-                            let mut acc = T::zero();
-                            for (j, &c) in filt.iter().enumerate() {
-                                let i = 2 * k as isize + 1 - j as isize;
-                                acc += line[reflect(i, n)].scale(c);
-                            }
-                            *ok = acc;
-                        }
-                    });
-                    next.push((out, od.clone()));
-                }
-            }
-            parts = next;
+    /// The band of `key` at `level` (1 the finest) in [`bands`](Self::bands).
+    fn band(&self, level: usize, key: usize) -> &WaveletBand {
+        let per_level = (1usize << self.shape.ndim()) - 1;
+        if key == 0 {
+            &self.bands[0]
+        } else {
+            &self.bands[1 + (self.levels - level) * per_level + key - 1]
         }
-        parts.into_iter().map(|(p, _)| p).collect()
     }
 
-    /// Merges `2^nd` bands (dims `band_dims`) into an array of dims `out_dims`: the adjoint of
-    /// [`split`](Self::split) (`adjoint`), or PyWavelets' synthesis cropped to `out_dims`.
-    fn merge(
-        &self,
-        mut parts: Vec<Vec<T>>,
-        band_dims: &[usize],
-        out_dims: &[usize],
-        adjoint: bool,
-    ) -> Vec<T> {
-        let nd = band_dims.len();
-        let mut dims = band_dims.to_vec();
-        for axis in (0..nd).rev() {
-            let (m, n) = (dims[axis], out_dims[axis]);
-            let mut od = dims.clone();
-            od[axis] = n;
-            let len: usize = od.iter().product();
-            let mut next = Vec::with_capacity(parts.len() / 2);
-            for pair in parts.chunks(2) {
-                let mut out = vec![T::zero(); len];
-                for (band, filt) in pair.iter().zip([&self.lo, &self.hi]) {
-                    let mut part = vec![T::zero(); len];
-                    along_axis(&mut part, band, &dims, axis, n, |o, c| {
-                        o.iter_mut().for_each(|v| *v = T::zero());
-                        for (k, &ck) in c.iter().enumerate().take(m) {
-                            for (j, &fj) in filt.iter().enumerate() {
-                                let i = 2 * k as isize + 1 - j as isize;
-                                if adjoint {
-                                    o[reflect(i, n)] += ck.scale(fj);
-                                } else if (0..n as isize).contains(&i) {
-                                    o[i as usize] += ck.scale(fj);
-                                }
-                            }
-                        }
-                    });
-                    for (a, b) in out.iter_mut().zip(&part) {
-                        *a += *b;
-                    }
-                }
-                next.push(out);
-            }
-            parts = next;
-            dims = od;
-        }
-        parts.pop().unwrap_or_default()
+    /// Splits the scratch buffer into the two working arrays and the two line buffers.
+    fn buffers<'s>(&self, scratch: &'s mut [T]) -> [&'s mut [T]; 4] {
+        let (a, rest) = scratch.split_at_mut(self.work_len);
+        let (b, rest) = rest.split_at_mut(self.work_len);
+        let (xin, rest) = rest.split_at_mut(self.line_len);
+        [a, b, xin, &mut rest[..self.line_len]]
     }
 
-    /// `W^T c` (`adjoint`) or PyWavelets' reconstruction of `c`.
-    fn synthesise(&self, c: &[T], adjoint: bool) -> Vec<T> {
-        let nd = self.shape.ndim();
-        let mut approx = c[..self.bands[0].len()].to_vec();
-        let mut next_band = 1;
+    /// `W^T c` (`adjoint`) or PyWavelets' reconstruction of `c`, into `out`.
+    fn synthesise(&self, out: &mut [T], c: &[T], adjoint: bool, scratch: &mut [T]) {
+        let [mut cur, mut nxt, xin, xout] = self.buffers(scratch);
+        let (lo, hi) = (&self.lo[..], &self.hi[..]);
+        let coarse = self.bands[0].len();
+        cur[..coarse].copy_from_slice(&c[..coarse]);
         for level in (1..=self.levels).rev() {
-            let band_dims = &self.approx_shapes[level];
-            let mut parts = vec![approx];
-            for band in &self.bands[next_band..next_band + (1 << nd) - 1] {
-                parts.push(c[band.offset..band.offset + band.len()].to_vec());
+            let plan = &self.plan[level - 1];
+            // The block: this level's approximation (compact in `cur`) and its details.
+            for (key, runs) in plan.runs.iter().enumerate() {
+                let band = self.band(level, key);
+                let src: &[T] = if key == 0 { cur } else { &c[band.offset..] };
+                for &(at, from) in runs {
+                    nxt[at..at + plan.run].copy_from_slice(&src[from..from + plan.run]);
+                }
             }
-            next_band += (1 << nd) - 1;
-            approx = self.merge(parts, band_dims, &self.approx_shapes[level - 1], adjoint);
+            std::mem::swap(&mut cur, &mut nxt);
+            for &pass in &plan.synthesis {
+                let (m, n) = (pass.n / 2, pass.out_len);
+                along_axis(nxt, cur, pass, xin, xout, |x, o| {
+                    o.iter_mut().for_each(|v| *v = T::zero());
+                    for k in 0..m {
+                        let (a, d) = (x[k], x[m + k]);
+                        for (j, (&l, &h)) in lo.iter().zip(hi).enumerate() {
+                            let i = 2 * k as isize + 1 - j as isize;
+                            let v = a.scale(l) + d.scale(h);
+                            if adjoint {
+                                o[reflect(i, n)] += v;
+                            } else if (0..n as isize).contains(&i) {
+                                o[i as usize] += v;
+                            }
+                        }
+                    }
+                });
+                std::mem::swap(&mut cur, &mut nxt);
+            }
         }
-        approx
+        out.copy_from_slice(&cur[..out.len()]);
     }
 
     /// PyWavelets' `waverecn(coeffs, wavelet)` cropped to the input shape (as scikit-image does):
@@ -321,7 +378,10 @@ impl<T: Scalar> SymmetricWaveletTransform<T> {
                 ),
             ));
         }
-        Ok(self.synthesise(coeffs, false))
+        let mut out = vec![T::zero(); self.shape.len()];
+        let mut scratch = vec![T::zero(); self.scratch_len()];
+        self.synthesise(&mut out, coeffs, false, &mut scratch);
+        Ok(out)
     }
 }
 
@@ -332,26 +392,50 @@ impl<T: Scalar> LinearOperator<T> for SymmetricWaveletTransform<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
-    fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
-        let nd = self.shape.ndim();
-        let mut approx = x.to_vec();
-        let mut next_band = self.bands.len();
-        for level in 1..=self.levels {
-            let parts = self.split(&approx, &self.approx_shapes[level - 1]);
-            // This level's details sit just before those of the finer levels.
-            next_band -= (1 << nd) - 1;
-            for (band, p) in self.bands[next_band..next_band + (1 << nd) - 1]
-                .iter()
-                .zip(&parts[1..])
-            {
-                out[band.offset..band.offset + band.len()].copy_from_slice(p);
-            }
-            approx = parts.into_iter().next().unwrap_or_default();
-        }
-        out[..self.bands[0].len()].copy_from_slice(&approx);
+    fn scratch_len(&self) -> usize {
+        2 * (self.work_len + self.line_len)
     }
-    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
-        out.copy_from_slice(&self.synthesise(y, true));
+    fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
+        let [mut cur, mut nxt, xin, xout] = self.buffers(scratch);
+        let (lo, hi) = (&self.lo[..], &self.hi[..]);
+        cur[..x.len()].copy_from_slice(x);
+        for level in 1..=self.levels {
+            let plan = &self.plan[level - 1];
+            for &pass in &plan.analysis {
+                let (n, m) = (pass.n, pass.out_len / 2);
+                along_axis(nxt, cur, pass, xin, xout, |x, o| {
+                    for k in 0..m {
+                        let (mut a, mut d) = (T::zero(), T::zero());
+                        for (j, (&l, &h)) in lo.iter().zip(hi).enumerate() {
+                            let v = x[reflect(2 * k as isize + 1 - j as isize, n)];
+                            a += v.scale(l);
+                            d += v.scale(h);
+                        }
+                        o[k] = a;
+                        o[m + k] = d;
+                    }
+                });
+                std::mem::swap(&mut cur, &mut nxt);
+            }
+            // The details go out; the approximation, compact, is the next level's input.
+            for (key, runs) in plan.runs.iter().enumerate() {
+                let band = self.band(level, key);
+                let dst: &mut [T] = if key == 0 {
+                    &mut *nxt
+                } else {
+                    &mut out[band.offset..]
+                };
+                for &(at, to) in runs {
+                    dst[to..to + plan.run].copy_from_slice(&cur[at..at + plan.run]);
+                }
+            }
+            std::mem::swap(&mut cur, &mut nxt);
+        }
+        let coarse = self.bands[0].len();
+        out[..coarse].copy_from_slice(&cur[..coarse]);
+    }
+    fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
+        self.synthesise(out, y, true, scratch);
     }
     fn name(&self) -> String {
         format!("SymmetricWavelet({}, {} levels)", self.wavelet, self.levels)

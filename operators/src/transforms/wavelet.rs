@@ -3,6 +3,18 @@ use rayon::prelude::*;
 use super::Wavelet;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
+/// Refuses a shape no wavelet transform can take: 0-d or with an empty axis.
+pub(super) fn check_wavelet_shape(shape: &Shape) -> Result<(), OperatorError> {
+    if shape.ndim() == 0 || shape.is_empty() {
+        return Err(OperatorError::invalid(
+            "shape",
+            shape,
+            "needs at least one non-empty axis",
+        ));
+    }
+    Ok(())
+}
+
 /// Multi-level orthogonal discrete wavelet transform with periodization, over every axis.
 ///
 /// One level along an axis of even length `n` maps `x` to `[a; d]` with
@@ -43,13 +55,7 @@ impl<T: Scalar> WaveletTransform<T> {
         levels: usize,
     ) -> Result<Self, OperatorError> {
         let shape = shape.into();
-        if shape.ndim() == 0 || shape.is_empty() {
-            return Err(OperatorError::invalid(
-                "shape",
-                &shape,
-                "needs at least one non-empty axis",
-            ));
-        }
+        check_wavelet_shape(&shape)?;
         let block = 1usize.checked_shl(levels as u32).unwrap_or(0);
         if let Some(&d) = shape.dims().iter().find(|&&d| block == 0 || d % block != 0) {
             return Err(OperatorError::invalid(

@@ -1,0 +1,16 @@
+//! What the command-line tests share: running the built `clip` binary.
+
+use std::process::Command;
+
+/// Runs `clip args..` to completion: its exit status (-1 when killed by a signal) and its stderr
+/// followed by its stdout.
+pub fn run_clip(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_clip"))
+        .args(args)
+        .output()
+        .expect("run the clip binary");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned() + &String::from_utf8_lossy(&out.stdout),
+    )
+}

@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use clip::imaging::io::read_npy;
 use clip::operators::embodiments::{
-    covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, PerTimeBin,
+    covering_detectors, FieldOfView, LensletArray, PerTimeBin, MEASURED_LENSLET_ANGLES_DEG,
 };
 use clip::operators::LinearOperator;
 
@@ -39,7 +39,10 @@ fn main() -> anyhow::Result<()> {
         oshape == [s, det, 7],
         "unexpected peer output shape {oshape:?}"
     );
-    let array = LensletArray::<f64>::new([ny, nx], &measured_thetas_deg(), det, FieldOfView::Full)?;
+    // scikit-image's `radon(theta = 90 - Angle)` is clip's projection at `theta = 90 - Angle` (the
+    // LIFT lenslets themselves are at `Angle - 90`: `theta_from_lenslet_angle`).
+    let skimage_thetas: Vec<f64> = MEASURED_LENSLET_ANGLES_DEG.iter().map(|a| 90.0 - a).collect();
+    let array = LensletArray::<f64>::new([ny, nx], &skimage_thetas, det, FieldOfView::Full)?;
 
     // Slice by slice, in the peer's [S, H, W] layout.
     let mut ours = vec![0.0; s * 7 * det];

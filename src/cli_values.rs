@@ -68,6 +68,26 @@ pub(crate) fn show(v: f64) -> String {
     }
 }
 
+/// `--bins`: `auto`, `all`, or `A..B` (0-based time bins, `B` exclusive, `A < B`).
+pub(crate) fn bins(s: &str) -> Result<clip::imaging::lift::BinSelection, String> {
+    use clip::imaging::lift::BinSelection;
+    match s.trim() {
+        "auto" => Ok(BinSelection::Auto),
+        "all" => Ok(BinSelection::All),
+        t => {
+            let (a, b) = t
+                .split_once("..")
+                .ok_or_else(|| out_of_range(s, "must be auto, all or A..B (0-based, B exclusive)"))?;
+            let first = usize::try_from(parse_whole(a)?).map_err(|_| out_of_range(s, "is too large"))?;
+            let end = usize::try_from(parse_whole(b)?).map_err(|_| out_of_range(s, "is too large"))?;
+            if first >= end {
+                return Err(out_of_range(s, "A..B needs A < B"));
+            }
+            Ok(BinSelection::Range { first, end })
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -91,5 +111,12 @@ mod tests {
         assert_eq!(show(1e308), "1e308");
         assert_eq!(show(0.25), "0.25");
         assert_eq!(show(2e-7), "2e-7");
+        use clip::imaging::lift::BinSelection;
+        assert_eq!(bins("auto"), Ok(BinSelection::Auto));
+        assert_eq!(bins("all"), Ok(BinSelection::All));
+        assert_eq!(bins("200..500"), Ok(BinSelection::Range { first: 200, end: 500 }));
+        assert!(bins("500..200").unwrap_err().contains("A < B"));
+        assert!(bins("-1..5").unwrap_err().contains("not negative"));
+        assert!(bins("some").unwrap_err().contains("auto, all"));
     }
 }

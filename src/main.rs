@@ -5,6 +5,7 @@ use std::process::ExitCode;
 mod cli_values;
 mod demo_command;
 mod denoise_command;
+mod lift_command;
 mod progress;
 mod tradeoff_command;
 
@@ -13,6 +14,7 @@ use clip::operators::catalogue::CatalogueSizes;
 use clip::operators::testing::{format_table, verify_builtin};
 use demo_command::{run_demo, DemoArgs};
 use denoise_command::{run_denoise, DenoiseArgs};
+use lift_command::{run_lift_command, LiftArgs};
 use tradeoff_command::{run_tradeoff, TradeoffArgs};
 
 #[derive(Parser)]
@@ -40,6 +42,9 @@ enum Command {
     /// Simulate the 7-lenslet CLIP camera on the built-in two-depth scene, reconstruct a focal
     /// stack and an all-in-focus image, and write PNGs and report.json into --out.
     Demo(DemoArgs),
+    /// Reconstruct a measured LIFT streak-camera snapshot: the NLOS wall cube (unwarped to wall
+    /// time) or the light-in-flight video, with a JSON sidecar, figures and report.json in --out.
+    Lift(LiftArgs),
     /// Benchmarks that write tables and figures.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -101,6 +106,16 @@ fn main() -> ExitCode {
         Command::Demo(args) => match run_demo(&args) {
             Ok(r) => {
                 println!("{}", demo_command::summary(&r, &args.out));
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::FAILURE
+            }
+        },
+        Command::Lift(args) => match run_lift_command(&args) {
+            Ok((run, report)) => {
+                println!("{}", lift_command::summary(&run, &report, &args));
                 ExitCode::SUCCESS
             }
             Err(e) => {

@@ -1,6 +1,8 @@
 //! # clip imaging
 //!
-//! The imaging layer of clip: data I/O ([`io`]: `.npy` and PNG, typed errors, atomic writes),
+//! The imaging layer of clip: data I/O ([`io`]: `.npy`, PNG and MAT-files, typed errors, atomic
+//! writes), real streak-camera data ([`lift`]: LIFT snapshots to wall cubes and light-in-flight
+//! video, with [`polyphase_resample`]),
 //! built-in [`scene`]s and their light fields, cameras ([`clip_camera`]: the built-in 7-lenslet
 //! camera, its models, field of view and simulation), sensor [`noise`], quality [`metrics`],
 //! regularised [`reconstruction`] by any solver and prior, refocus sweeps and layered
@@ -14,9 +16,11 @@ pub mod clip_camera;
 mod error;
 pub mod focal_stack;
 pub mod io;
+pub mod lift;
 pub mod metrics;
 pub mod noise;
 pub mod plot;
+pub mod polyphase_resample;
 pub mod reconstruction;
 pub mod scene;
 

@@ -9,14 +9,29 @@ use crate::operator::forward_kernels;
 use crate::{LinearOperator, OperatorError, Scalar, Shape};
 
 /// Orientations `Angle_k` (degrees) of the 7 lenslets of the measured ToF-CLIP / LIFT camera in
-/// `../shared/data`; the line-integral angle is `theta_k = 90 - Angle_k` (see [`measured_thetas_deg`]).
+/// `../shared/data`; clip's projection angle is `theta_k = Angle_k - 90`
+/// ([`theta_from_lenslet_angle`], [`measured_thetas_deg`]).
 pub const MEASURED_LENSLET_ANGLES_DEG: [f64; 7] = [45.9, 64.4, 77.5, 90.8, 111.8, 127.7, 138.0];
 
-/// The projection angles `theta_k = 90 - Angle_k` (degrees) of [`MEASURED_LENSLET_ANGLES_DEG`].
+/// clip's projection angle `theta = Angle - 90` (degrees) of a lenslet whose LIFT calibration
+/// orientation (`Calib_Res.Angle`) is `angle_deg`: the one mapping from a lenslet's `Angle` to
+/// [`LensletArray`].
+///
+/// LIFT's model rotates each frame `X(i, j)` by `phi = 90 - Angle` degrees with MATLAB's
+/// `imrotate` (counter-clockwise as displayed, rows down) and sums over the first index `i`, so
+/// the sample of pixel `(i, j)` lands at `x cos(phi) - y sin(phi)` with `x` to the right and `y`
+/// up: clip's `u = x cos(theta) + y sin(theta)` with `theta = -phi = Angle - 90`, on the same
+/// array indices (clip's row `i` is MATLAB's first index). The opposite sign (`theta = 90 - Angle`)
+/// gives LIFT's projection of the image flipped top to bottom.
+pub fn theta_from_lenslet_angle(angle_deg: f64) -> f64 {
+    angle_deg - 90.0
+}
+
+/// The projection angles `theta_k = Angle_k - 90` (degrees) of [`MEASURED_LENSLET_ANGLES_DEG`].
 pub fn measured_thetas_deg() -> Vec<f64> {
     MEASURED_LENSLET_ANGLES_DEG
         .iter()
-        .map(|a| 90.0 - a)
+        .map(|&a| theta_from_lenslet_angle(a))
         .collect()
 }
 

@@ -68,7 +68,7 @@ pub use fourier_shear::FourierShear;
 pub use hadamard::{fwht, HadamardPatterns};
 
 pub use lenslet::{
-    covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, LensletProjection,
+    covering_detectors, measured_thetas_deg, theta_from_lenslet_angle, FieldOfView, LensletArray, LensletProjection,
     MEASURED_LENSLET_ANGLES_DEG,
 };
 pub use per_time_bin::PerTimeBin;

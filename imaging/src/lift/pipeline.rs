@@ -1,0 +1,362 @@
+//! [`run_lift`]: a LIFT snapshot file to the reconstructed cube, stage by stage, with timings; and
+//! [`write_lift_outputs`]: the cube, its sidecar and figures into a folder that appears whole.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::io::OutputFolder;
+use crate::polyphase_resample::FilterDesign;
+
+use super::{
+    crop_and_normalise, crop_half_size, default_sidecar_path, measure, solve_wall_cube,
+    unwarp_to_wall_time, LiftError, LiftSnapshot, StreakSidecar, WallCubeFiles, WallCubeParams,
+    WallCubeSidecar,
+};
+
+/// The light-in-flight script's time rows (`image_t(100:3:720, :)`, 1-based) as
+/// `(first, step, last)`.
+pub const LIF_ROWS_1_BASED: (usize, usize, usize) = (100, 3, 720);
+
+/// The light-in-flight script's focal-depth column of `cntx_depth` (1-based).
+pub const LIF_DEPTH_COLUMN_1_BASED: usize = 3;
+
+/// The light-in-flight script's `lambda`.
+pub const LIF_LAMBDA: f64 = 0.5;
+
+/// What to reconstruct and how.
+#[derive(Debug, Clone)]
+pub struct LiftJob {
+    /// The MAT-file with `image_t` (and `Calib_Res` for the NLOS files).
+    pub input: PathBuf,
+    /// The MAT-file with `Calib_Res` when the input has none (light-in-flight scenes). `None`:
+    /// the input itself, or else `PREFIX_Calib_Res.mat` beside it (`DeSense_Ver_HelicalFiber.mat`
+    /// -> `DeSense_Ver_Calib_Res.mat`).
+    pub calibration: Option<PathBuf>,
+    /// The distortion sidecar. `None`: `NAME.streak_tform.json` beside the calibration file.
+    pub sidecar: Option<PathBuf>,
+    /// Solver settings. `lambda = None` takes the published value (0.1 NLOS, 0.5 light in flight).
+    pub params: WallCubeParams,
+    /// `lambda`; `None` for the published value.
+    pub lambda: Option<f64>,
+    /// The bin width in seconds; `None`: the sidecar's `dt_ps` (the light-in-flight data state none).
+    pub dt_s: Option<f64>,
+    /// The resampling filter (MATLAB's by default).
+    pub filter: FilterDesign,
+}
+
+impl LiftJob {
+    /// A job on `input` with the published settings.
+    pub fn new(input: impl Into<PathBuf>) -> Self {
+        LiftJob {
+            input: input.into(),
+            calibration: None,
+            sidecar: None,
+            params: WallCubeParams::default(),
+            lambda: None,
+            dt_s: None,
+            filter: FilterDesign::Matlab,
+        }
+    }
+}
+
+/// The kind of snapshot, from its calibration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SnapshotKind {
+    /// A relay-wall measurement (`grid_pos` present): the cube is unwarped to wall time.
+    Nlos,
+    /// A light-in-flight scene (no wall): the cube is the video.
+    LightInFlight,
+}
+
+/// The time of one stage.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StageTime {
+    /// The stage.
+    pub stage: &'static str,
+    /// Seconds.
+    pub seconds: f64,
+}
+
+/// Everything a run produced and measured.
+#[derive(Debug, Clone)]
+pub struct LiftRun {
+    /// The snapshot's name.
+    pub name: String,
+    /// NLOS or light in flight.
+    pub kind: SnapshotKind,
+    /// The cropped, normalised (and for NLOS unwarped) cube `[side, side, nt]`.
+    pub cube: Vec<f32>,
+    /// Its side.
+    pub side: usize,
+    /// Its bins.
+    pub nt: usize,
+    /// Its sidecar.
+    pub sidecar: WallCubeSidecar,
+    /// `N_img`.
+    pub n_img: usize,
+    /// The lambda used.
+    pub lambda: f64,
+    /// Stage times.
+    pub stages: Vec<StageTime>,
+    /// Iterations run.
+    pub iterations: usize,
+    /// The objective at the end.
+    pub objective: f64,
+    /// `||A||^2`.
+    pub lipschitz: f64,
+    /// Power iterations on one bin's operator.
+    pub power_iterations: usize,
+    /// The calibration and sidecar files used.
+    pub calibration_file: PathBuf,
+    /// The sidecar used.
+    pub sidecar_file: PathBuf,
+}
+
+/// The calibration file of `input`: itself when it has `Calib_Res`, else `PREFIX_Calib_Res.mat`.
+fn calibration_file_of(input: &Path) -> Result<Option<PathBuf>, LiftError> {
+    let mat = crate::io::MatFile::read(input)?;
+    if mat.get("Calib_Res").is_some() {
+        return Ok(None);
+    }
+    let stem = input.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+    let candidate = stem
+        .rfind('_')
+        .map(|i| input.with_file_name(format!("{}_Calib_Res.mat", &stem[..i])));
+    match candidate {
+        Some(c) if c.exists() => Ok(Some(c)),
+        _ => Err(LiftError::Field {
+            path: input.to_path_buf(),
+            field: "Calib_Res".into(),
+            reason: "is missing, and no PREFIX_Calib_Res.mat lies beside it: pass the calibration file".into(),
+        }),
+    }
+}
+
+/// Reads, rectifies, cuts, solves, crops, normalises and (NLOS) unwarps; `progress(stage,
+/// iteration)` is called as the work goes (iteration 0 on entering a stage).
+///
+/// # Errors
+/// Any [`LiftError`]: unreadable files, a sidecar that does not fit, bad parameters, a solver
+/// failure. Nothing is written.
+pub fn run_lift(
+    job: &LiftJob,
+    progress: &mut dyn FnMut(&'static str, usize),
+) -> Result<LiftRun, LiftError> {
+    let mut stages = Vec::new();
+    let mut clock = Instant::now();
+    let lap = |stages: &mut Vec<StageTime>, stage: &'static str, clock: &mut Instant| {
+        stages.push(StageTime {
+            stage,
+            seconds: clock.elapsed().as_secs_f64(),
+        });
+        *clock = Instant::now();
+    };
+    progress("read", 0);
+    let calibration = match &job.calibration {
+        Some(c) => Some(c.clone()),
+        None => calibration_file_of(&job.input)?,
+    };
+    let snapshot = LiftSnapshot::read(&job.input, calibration.as_deref())?;
+    let calibration_file = calibration.unwrap_or_else(|| job.input.clone());
+    let sidecar_file = job
+        .sidecar
+        .clone()
+        .unwrap_or_else(|| default_sidecar_path(&calibration_file));
+    let sidecar = StreakSidecar::read(&sidecar_file)?;
+    check_sidecar_fits(&sidecar, &snapshot, &calibration_file)?;
+    let transform = sidecar.transform("streak_tform")?;
+    lap(&mut stages, "read", &mut clock);
+
+    let kind = if snapshot.calibration.wall.is_some() {
+        SnapshotKind::Nlos
+    } else {
+        SnapshotKind::LightInFlight
+    };
+    let (rows, centres, lambda) = match kind {
+        SnapshotKind::Nlos => (None, None, job.lambda.unwrap_or(0.1)),
+        SnapshotKind::LightInFlight => {
+            let (a, s, b) = LIF_ROWS_1_BASED;
+            let rows: Vec<usize> = (a..=b.min(snapshot.rows))
+                .step_by(s)
+                .map(|r| r - 1)
+                .collect();
+            let centres = snapshot
+                .calibration
+                .centres_by_depth
+                .as_ref()
+                .and_then(|c| {
+                    c.iter()
+                        .map(|row| row.get(LIF_DEPTH_COLUMN_1_BASED - 1).copied())
+                        .collect::<Option<Vec<f64>>>()
+                });
+            (Some(rows), centres, job.lambda.unwrap_or(LIF_LAMBDA))
+        }
+    };
+    let time_rows = match &rows {
+        Some(r) => [r[0], LIF_ROWS_1_BASED.1, r.len()],
+        None => [0, 1, snapshot.rows],
+    };
+    progress("rectify and cut", 0);
+    let (measurement, _rectified) =
+        measure(&snapshot, transform, centres.as_deref(), rows, job.filter)?;
+    lap(&mut stages, "rectify_and_cut", &mut clock);
+
+    progress("solve", 0);
+    let params = WallCubeParams {
+        lambda,
+        ..job.params
+    };
+    let solution = solve_wall_cube(&measurement, &params, &mut |k| progress("solve", k))?;
+    stages.push(StageTime {
+        stage: "operator_norm",
+        seconds: solution.seconds_norm,
+    });
+    stages.push(StageTime {
+        stage: "fista",
+        seconds: solution.seconds_fista,
+    });
+    clock = Instant::now();
+
+    progress("crop and unwarp", 0);
+    let (mut cube, side) = crop_and_normalise(
+        &solution.cube,
+        solution.n_img,
+        solution.nt,
+        crop_half_size(solution.n_img),
+    )?;
+    let dt_s = job.dt_s.or(sidecar.dt_ps.map(|p| p * 1e-12));
+    let wall = snapshot.calibration.wall.as_ref();
+    let shifts = match (wall, dt_s) {
+        (Some(w), Some(dt)) => Some(unwarp_to_wall_time(&mut cube, side, solution.nt, w, dt)?),
+        (Some(_), None) => {
+            return Err(LiftError::parameter(
+                "dt",
+                "unknown",
+                "the sidecar states no bin width: give it (LIFT: 4.6 ps, Circle_Square 10 ps)",
+            ))
+        }
+        (None, _) => None,
+    };
+    lap(&mut stages, "crop_and_unwarp", &mut clock);
+    let sidecar_out = WallCubeSidecar::new(
+        &job.input,
+        side,
+        solution.nt,
+        dt_s,
+        time_rows,
+        solution.bins_solved.clone(),
+        wall.filter(|w| w.grid_shape == [side, side]),
+        shifts,
+    );
+    Ok(LiftRun {
+        name: snapshot.name.clone(),
+        kind,
+        cube,
+        side,
+        nt: solution.nt,
+        sidecar: sidecar_out,
+        n_img: solution.n_img,
+        lambda,
+        stages,
+        iterations: solution.iterations,
+        objective: solution.objective,
+        lipschitz: solution.lipschitz,
+        power_iterations: solution.power_iterations,
+        calibration_file,
+        sidecar_file,
+    })
+}
+
+/// A sidecar fits a snapshot when its image shape (if stated) is `image_t`'s and the last part
+/// of its `dataset` label names the snapshot (`LetterN`) or appears in the calibration file's
+/// name (`LIF/DeSense_Ver` for `DeSense_Ver_Calib_Res.mat`).
+fn check_sidecar_fits(
+    sidecar: &StreakSidecar,
+    snapshot: &LiftSnapshot,
+    calibration_file: &Path,
+) -> Result<(), LiftError> {
+    let bad = |reason: String| LiftError::Sidecar {
+        path: sidecar.path.clone(),
+        reason,
+    };
+    if let Some(shape) = sidecar.image_shape {
+        if shape != [snapshot.rows, snapshot.cols] {
+            return Err(bad(format!(
+                "is for a {} x {} image; image_t of {} is {} x {}",
+                shape[0],
+                shape[1],
+                snapshot.path.display(),
+                snapshot.rows,
+                snapshot.cols
+            )));
+        }
+    }
+    let label = sidecar.dataset.rsplit('/').next().unwrap_or("");
+    let calib_stem = calibration_file
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("");
+    if label.is_empty() || !(label == snapshot.name || calib_stem.contains(label)) {
+        return Err(bad(format!(
+            "describes dataset {:?}, not {} (calibration {})",
+            sidecar.dataset,
+            snapshot.name,
+            calibration_file.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The files [`write_lift_outputs`] writes.
+pub const LIFT_OUTPUT_FILES: [&str; 6] = [
+    "wall_cube.npy",
+    "wall_cube.json",
+    "mip.png",
+    "frames.png",
+    "animation.png",
+    "report.json",
+];
+
+/// Frames in the strip.
+const STRIP_FRAMES: usize = 8;
+/// Frames in the animation.
+const ANIMATION_FRAMES: usize = 48;
+
+/// Writes [`LIFT_OUTPUT_FILES`] into `out` (created, or files replaced; the folder appears whole
+/// or not at all); `report` is serialised as `report.json`.
+///
+/// # Errors
+/// A file cannot be written (nothing is left behind).
+pub fn write_lift_outputs(
+    run: &LiftRun,
+    out: &Path,
+    report: &impl Serialize,
+) -> Result<PathBuf, LiftError> {
+    let folder = OutputFolder::new(out)?;
+    let dir = folder.path().to_path_buf();
+    let files = WallCubeFiles {
+        cube: &run.cube,
+        side: run.side,
+        nt: run.nt,
+    };
+    files.write_cube(&dir.join("wall_cube.npy"))?;
+    WallCubeFiles::write_sidecar(&dir.join("wall_cube.json"), &run.sidecar)?;
+    files.write_mip(&dir.join("mip.png"))?;
+    files.write_strip(&dir.join("frames.png"), &files.frame_bins(STRIP_FRAMES))?;
+    files.write_animation(
+        &dir.join("animation.png"),
+        &files.frame_bins(ANIMATION_FRAMES),
+        80,
+    )?;
+    let text = serde_json::to_string_pretty(report).map_err(|e| {
+        LiftError::Io(crate::io::IoError::InvalidData {
+            path: dir.join("report.json"),
+            reason: e.to_string(),
+        })
+    })?;
+    crate::io::write_atomically(&dir.join("report.json"), |o| o.write_all(text.as_bytes()))?;
+    Ok(folder.commit()?)
+}

@@ -1,0 +1,353 @@
+//! The transient wall cube from a LIFT measurement: LIFT's objective solved with clip's FISTA on
+//! every time bin at once, through the batched per-time-bin lenslet model; then the crop to the
+//! wall grid, LIFT's normalisation and the unwarp to wall time.
+
+use std::ops::ControlFlow;
+use std::sync::Arc;
+use std::time::Instant;
+
+use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::embodiments::PerTimeBin;
+use clip_operators::{LinearOperator, RealScalar, SharedOperator};
+use clip_priors::{LeastSquares, NonNegativeL1};
+use clip_solvers::{fista, FistaParams, IterationRecord, Monitor, Restart};
+
+use super::model::lift_frame_model;
+use super::{LiftError, LiftMeasurement, WallGeometry};
+
+/// The speed of light LIFT's code uses, `3e8` m/s (the unwarp rounds path lengths with it).
+pub const LIFT_SPEED_OF_LIGHT: f64 = 3e8;
+
+/// The floating-point precision of the solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// `f32`: half the memory and bandwidth of `f64`; LIFT's GPU code runs in single precision.
+    #[default]
+    F32,
+    /// `f64`.
+    F64,
+}
+
+/// Which time bins are reconstructed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BinSelection {
+    /// The bins from the first to the last that hold any non-zero measurement. The model is
+    /// independent per bin, so from `x_0 = 0` a bin whose measurement is zero stays exactly zero:
+    /// gating them out changes nothing in the result and saves their share of the work.
+    #[default]
+    Auto,
+    /// Every bin (what LIFT's code does).
+    All,
+    /// Bins `first..end` (0-based, end exclusive); the rest are left at zero.
+    Range {
+        /// First bin, 0-based.
+        first: usize,
+        /// One past the last bin.
+        end: usize,
+    },
+}
+
+/// Settings of [`solve_wall_cube`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallCubeParams {
+    /// FISTA iterations (LIFT: exactly 30, from `x_0 = 0`).
+    pub iterations: usize,
+    /// The weight `lambda` of `lambda ||x||_1` (LIFT's NLOS script: 0.1).
+    pub lambda: f64,
+    /// Precision of the solve.
+    pub precision: Precision,
+    /// Which bins to solve.
+    pub bins: BinSelection,
+}
+
+impl Default for WallCubeParams {
+    /// LIFT's NLOS settings: 30 iterations, `lambda = 0.1`, in `f32`, bins gated from the data.
+    fn default() -> Self {
+        WallCubeParams {
+            iterations: 30,
+            lambda: 0.1,
+            precision: Precision::F32,
+            bins: BinSelection::Auto,
+        }
+    }
+}
+
+/// What [`solve_wall_cube`] produced.
+#[derive(Debug, Clone)]
+pub struct WallCubeSolution {
+    /// The solution `x[i, j, t]`, row-major `[n_img, n_img, nt]` (time innermost), all `nt` bins
+    /// (zero outside [`bins_solved`](Self::bins_solved)).
+    pub cube: Vec<f32>,
+    /// `N_img`.
+    pub n_img: usize,
+    /// Time bins of the measurement.
+    pub nt: usize,
+    /// The bins that were solved, `first..end`.
+    pub bins_solved: std::ops::Range<usize>,
+    /// `L = ||A||^2`, the Lipschitz constant of the data term's gradient (step `1 / L`).
+    pub lipschitz: f64,
+    /// Power iterations spent on `L` (on one bin's operator: `||A (x) I|| = ||A||`).
+    pub power_iterations: usize,
+    /// Iterations run.
+    pub iterations: usize,
+    /// The objective `1/2 ||A x - b||^2 + lambda ||x||_1` at the end.
+    pub objective: f64,
+    /// Seconds spent on `L` and in the FISTA loop.
+    pub seconds_norm: f64,
+    /// Seconds of the FISTA loop.
+    pub seconds_fista: f64,
+}
+
+/// The bins `first..end` that hold a non-zero sample of `b` (`[k, u, t]`, time innermost), or
+/// `0..0` when `b` is all zero.
+pub fn signal_bins(b: &[f64], nt: usize) -> std::ops::Range<usize> {
+    let mut first = nt;
+    let mut end = 0;
+    for line in b.chunks(nt.max(1)) {
+        if let Some(f) = line.iter().position(|&v| v != 0.0) {
+            first = first.min(f);
+        }
+        if let Some(l) = line.iter().rposition(|&v| v != 0.0) {
+            end = end.max(l + 1);
+        }
+    }
+    if first >= end {
+        0..0
+    } else {
+        first..end
+    }
+}
+
+/// Solves LIFT's objective on `measurement`:
+///
+/// ```text
+/// min_{x >= 0}  1/2 ||A x - b||^2 + lambda ||x||_1,     A = PerTimeBin(LensletArray(theta_k = Angle_k - 90))
+/// ```
+///
+/// by FISTA (Beck-Teboulle momentum, no restart) with step `1 / ||A||^2`, from `x_0 = 0`, for
+/// exactly `params.iterations` iterations, over the selected bins at once. `||A||` is computed
+/// by power iteration on one bin's `N_img^2`-pixel operator. `on_iteration` is called after each
+/// iteration with its number (for progress displays).
+///
+/// LIFT's `Solver_PlugPlay_FISTA.m` differs in its momentum rule
+/// (`t_k = (1/20 + sqrt(1/2 + 4 t^2)) / 2`, plus a term `(t_{k-1} / t_k)(z_k - x_k)` and a clip of
+/// the extrapolated point), and estimates `||A||^2` on the whole cube to a relative change of
+/// 1e-3. Both solve the same problem; the closing correlation with LIFT's cube measures the gap.
+///
+/// # Errors
+/// A bad parameter (`lambda` negative or not finite, zero iterations, a bin range outside the
+/// measurement or empty), or a solver failure.
+pub fn solve_wall_cube(
+    measurement: &LiftMeasurement,
+    params: &WallCubeParams,
+    on_iteration: &mut dyn FnMut(usize),
+) -> Result<WallCubeSolution, LiftError> {
+    if !(params.lambda.is_finite() && params.lambda >= 0.0) {
+        return Err(LiftError::parameter(
+            "lambda",
+            params.lambda,
+            "must be finite and non-negative",
+        ));
+    }
+    if params.iterations == 0 || params.iterations > 100_000 {
+        return Err(LiftError::parameter(
+            "iterations",
+            params.iterations,
+            "must be 1 ... 100000",
+        ));
+    }
+    let nt = measurement.nt;
+    let bins = match params.bins {
+        BinSelection::All => 0..nt,
+        BinSelection::Auto => signal_bins(&measurement.b, nt),
+        BinSelection::Range { first, end } => {
+            if !(first < end && end <= nt) {
+                return Err(LiftError::parameter(
+                    "bins",
+                    format!("{first}..{end}"),
+                    format!("must be a non-empty range within 0..{nt}"),
+                ));
+            }
+            first..end
+        }
+    };
+    match params.precision {
+        Precision::F32 => solve_typed::<f32>(measurement, params, bins, on_iteration),
+        Precision::F64 => solve_typed::<f64>(measurement, params, bins, on_iteration),
+    }
+}
+
+fn solve_typed<T: RealScalar>(
+    measurement: &LiftMeasurement,
+    params: &WallCubeParams,
+    bins: std::ops::Range<usize>,
+    on_iteration: &mut dyn FnMut(usize),
+) -> Result<WallCubeSolution, LiftError> {
+    let n = measurement.n_img;
+    let nt = measurement.nt;
+    let m = bins.len();
+    let t0 = Instant::now();
+    let frame: SharedOperator<T> = Arc::new(lift_frame_model::<T>(&measurement.angles_deg, n)?);
+    let norm = opnorm(
+        frame.as_ref(),
+        &OpNormParams {
+            tol: 1e-7,
+            max_iter: 2000,
+            ..Default::default()
+        },
+    );
+    let lipschitz = norm.norm * norm.norm;
+    let seconds_norm = t0.elapsed().as_secs_f64();
+    let mut cube = vec![0.0f32; n * n * nt];
+    if m == 0 {
+        return Ok(WallCubeSolution {
+            cube,
+            n_img: n,
+            nt,
+            bins_solved: bins,
+            lipschitz,
+            power_iterations: norm.iterations,
+            iterations: 0,
+            objective: 0.0,
+            seconds_norm,
+            seconds_fista: 0.0,
+        });
+    }
+    let op = PerTimeBin::new(frame, m)?;
+    // b restricted to the bins: [k, u, t] with t in bins.
+    let lines = measurement.b.len() / nt;
+    let mut b = Vec::with_capacity(lines * m);
+    for line in measurement.b.chunks(nt) {
+        b.extend(line[bins.clone()].iter().map(|&v| T::from_f64_lossy(v)));
+    }
+    let data = LeastSquares::new(&op, &b)?.with_lipschitz(lipschitz)?;
+    let prior = NonNegativeL1::new(params.lambda)?;
+    let mut x = vec![T::zero(); op.domain().len()];
+    let fista_params = FistaParams {
+        step: Some(1.0 / lipschitz),
+        backtracking: false,
+        restart: Restart::Never,
+        tol: 0.0,
+        max_iter: params.iterations,
+    };
+    let t1 = Instant::now();
+    let info = {
+        let mut monitor = Monitor::new()
+            .objective_every(0)
+            .with_observer(|r: &IterationRecord| {
+                on_iteration(r.iteration);
+                ControlFlow::Continue(())
+            });
+        fista(&data, &prior, &mut x, &fista_params, &mut monitor)?
+    };
+    let seconds_fista = t1.elapsed().as_secs_f64();
+    let objective = info.summary.objective;
+    for (pixel, line) in x.chunks(m).enumerate() {
+        let out = &mut cube[pixel * nt + bins.start..pixel * nt + bins.end];
+        for (o, v) in out.iter_mut().zip(line) {
+            *o = v.to_f64_lossy() as f32;
+        }
+    }
+    Ok(WallCubeSolution {
+        cube,
+        n_img: n,
+        nt,
+        bins_solved: bins,
+        lipschitz,
+        power_iterations: norm.iterations,
+        iterations: info.summary.iterations,
+        objective,
+        seconds_norm,
+        seconds_fista,
+    })
+}
+
+/// The centred `2 half + 1` square of an `[n, n, nt]` cube, LIFT's `imcrop_local` about
+/// `round((n + 1) / 2)` (1-based), normalised like LIFT's `norm1` over the whole cropped cube:
+/// `(x - min) / (max - min)`. For `n = 174`: rows and columns 26 ... 150 (1-based), 125 x 125.
+///
+/// # Errors
+/// [`LiftError::Parameter`] when the crop does not fit, or the cube is constant.
+pub fn crop_and_normalise(
+    cube: &[f32],
+    n: usize,
+    nt: usize,
+    half: usize,
+) -> Result<(Vec<f32>, usize), LiftError> {
+    let centre = (n + 1).div_ceil(2); // MATLAB round((n+1)/2), 1-based
+    if half + 1 > centre || centre + half > n {
+        return Err(LiftError::parameter(
+            "crop half-size",
+            half,
+            format!("does not fit a {n} x {n} image"),
+        ));
+    }
+    let side = 2 * half + 1;
+    let first = centre - half - 1; // 0-based
+    let mut out = Vec::with_capacity(side * side * nt);
+    for i in first..first + side {
+        for j in first..first + side {
+            let p = (i * n + j) * nt;
+            out.extend_from_slice(&cube[p..p + nt]);
+        }
+    }
+    let (lo, hi) = out
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    if !(hi > lo) {
+        return Err(LiftError::parameter(
+            "reconstruction",
+            format!("min {lo}, max {hi}"),
+            "is constant: the data hold no signal in the solved bins",
+        ));
+    }
+    let s = 1.0 / (hi as f64 - lo as f64);
+    for v in &mut out {
+        *v = ((*v as f64 - lo as f64) * s) as f32;
+    }
+    Ok((out, side))
+}
+
+/// LIFT's `nlos_unwarp`: each wall pixel's time series is shifted circularly **earlier** by
+/// `round(d / (c dt))` bins (`c` = [`LIFT_SPEED_OF_LIGHT`]), `d = |grid_pos - camera_pos| - |laser_pos - camera_pos|` (the extra
+/// camera-side path), so that time is referenced to the wall. Pixels with a NaN position are not
+/// shifted. Returns the shifts (bins, per pixel).
+///
+/// # Errors
+/// [`LiftError::Parameter`] when the cube's side differs from the wall grid, or `dt` is not a
+/// positive number.
+pub fn unwarp_to_wall_time(
+    cube: &mut [f32],
+    side: usize,
+    nt: usize,
+    wall: &WallGeometry,
+    dt_s: f64,
+) -> Result<Vec<i64>, LiftError> {
+    if wall.grid_shape != [side, side] {
+        return Err(LiftError::parameter(
+            "wall grid",
+            format!("{:?}", wall.grid_shape),
+            format!("the cube is {side} x {side}"),
+        ));
+    }
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(LiftError::parameter("dt", dt_s, "must be a positive number of seconds"));
+    }
+    let delta = LIFT_SPEED_OF_LIGHT * dt_s;
+    let dist = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    let laser_to_camera = dist(wall.laser_pos, wall.camera_pos);
+    let mut shifts = Vec::with_capacity(side * side);
+    for (p, series) in cube.chunks_mut(nt).enumerate() {
+        let d = dist(wall.grid_pos[p], wall.camera_pos) - laser_to_camera;
+        let shift = (d / delta).round();
+        let s = if shift.is_finite() { shift as i64 } else { 0 };
+        let r = s.rem_euclid(nt as i64) as usize;
+        series.rotate_left(r);
+        shifts.push(s);
+    }
+    Ok(shifts)
+}

@@ -1,0 +1,265 @@
+//! The LIFT chain on the measured data in `../shared/data` (override with `CLIP_DATA_DIR`), against
+//! DATA.md's published facts and fixtures made with LIFT's own code under GNU Octave
+//! (`tests/data/lift_octave/make_lift_octave_fixtures.m`). Each test skips, saying why, when the
+//! data folder is absent.
+
+use std::path::{Path, PathBuf};
+
+use clip_imaging::io::{IoError, MatFile, MatValue};
+use clip_imaging::lift::{
+    measure, rectify, BandLayout, LiftError, LiftSnapshot, StreakSidecar, CHECK_POINT_TOLERANCE_PX,
+};
+use clip_imaging::polyphase_resample::FilterDesign;
+
+fn data_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("CLIP_DATA_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
+    if dir.join("lift").is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "skipped: no measured data at {} (set CLIP_DATA_DIR)",
+            dir.display()
+        );
+        None
+    }
+}
+
+fn fixture(name: &str) -> Vec<Vec<f64>> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/lift_octave")
+        .join(name);
+    std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            l.split_whitespace()
+                .map(|v| v.parse::<f64>().unwrap())
+                .collect()
+        })
+        .collect()
+}
+
+fn letter_n(dir: &Path) -> (LiftSnapshot, StreakSidecar) {
+    let nlos = dir.join("lift/nlos");
+    let snap = LiftSnapshot::read(&nlos.join("raw_data_LetterN.mat"), None).unwrap();
+    let side = StreakSidecar::read(&nlos.join("raw_data_LetterN.streak_tform.json")).unwrap();
+    (snap, side)
+}
+
+#[test]
+fn every_sidecar_reproduces_its_worked_check_points() {
+    let Some(dir) = data_dir() else { return };
+    let files = [
+        "lift/nlos/raw_data_LetterN.streak_tform.json",
+        "lift/nlos/raw_data_Circle_Square.streak_tform.json",
+        "lift/lif/DeSense_Ver_Calib_Res.streak_tform.json",
+        "lift/lif/DOF_Ver_Calib_Res.streak_tform.json",
+    ];
+    let mut checked = 0;
+    for f in files {
+        let s = StreakSidecar::read(&dir.join(f)).unwrap();
+        for (name, (t, points)) in &s.transforms {
+            assert!(points.len() >= 4, "{f} {name}: {} check points", points.len());
+            for p in points {
+                let (u, v) = t.source_location(p.x, p.y);
+                let err = (u - p.u).abs().max((v - p.v).abs());
+                assert!(err <= CHECK_POINT_TOLERANCE_PX, "{f} {name}: {err:e}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 32, "{checked}");
+}
+
+#[test]
+fn snapshot_fields_are_read_in_their_matlab_class_and_layout() {
+    let Some(dir) = data_dir() else { return };
+    let (s, _) = letter_n(&dir);
+    assert_eq!((s.rows, s.cols), (1016, 1344));
+    let c = &s.calibration;
+    assert_eq!(c.angles_deg.len(), 7);
+    assert!((c.angles_deg[0] - 45.9).abs() < 1e-12 && (c.angles_deg[6] - 138.0).abs() < 1e-12);
+    // sub_img_cnt is class double stored as uint16 in LetterN (DATA.md 1.2).
+    assert_eq!(c.sub_image_centres[0], 170.0);
+    assert_eq!(c.region_size, 173);
+    assert!(c.resample);
+    let w = c.wall.as_ref().unwrap();
+    assert_eq!(w.grid_shape, [125, 125]);
+    assert_eq!(w.receive_delay_bins, 100.0);
+    assert_eq!(w.laser_pos, [0.0; 3]);
+    assert!((w.camera_pos[0] - 1.338).abs() < 1e-3 && (w.camera_pos[2] + 1.415).abs() < 1e-3);
+    // grid_pos(:, 1, 2) follows grid_pos(:, 1, 1) after K = 125 points in MATLAB's order: it is
+    // entry [0 * 125 + 1] here, and neighbours are 8-10 mm apart (DATA.md).
+    let d = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    let step_p = d(w.grid_pos[0], w.grid_pos[1]);
+    let step_k = d(w.grid_pos[0], w.grid_pos[125]);
+    assert!((0.006..0.012).contains(&step_p), "{step_p}");
+    assert!((0.006..0.012).contains(&step_k), "{step_k}");
+    // Zero border of image_t: rows 201-499 (1-based) hold the data.
+    let row_sum = |r: usize| s.image[r * s.cols..(r + 1) * s.cols].iter().sum::<f64>();
+    assert_eq!(row_sum(199), 0.0);
+    assert!(row_sum(200) > 0.0 && row_sum(498) > 0.0);
+    assert_eq!(row_sum(499), 0.0);
+}
+
+#[test]
+fn the_lct_files_are_served_by_the_same_reader() {
+    let Some(dir) = data_dir() else { return };
+    for (file, width, total) in [
+        ("lct/data_s_u.mat", 0.35, 53_190_216.0),
+        ("lct/data_exit_sign.mat", 0.40, 80_358_912.0),
+    ] {
+        let m = MatFile::read(&dir.join(file)).unwrap();
+        let Some(MatValue::Array(r)) = m.get("rect_data") else {
+            panic!("{file}: rect_data")
+        };
+        assert_eq!(r.dims(), &[64, 64, 2048]);
+        assert_eq!(r.class(), clip_imaging::io::MatClass::Double);
+        let sum: f64 = r.column_major().iter().sum();
+        assert_eq!(sum, total, "{file}: photon counts (DATA.md table)");
+        assert!(r.column_major().iter().all(|v| v.fract() == 0.0 && *v >= 0.0));
+        let Some(MatValue::Array(w)) = m.get("width") else {
+            panic!("{file}: width")
+        };
+        assert_eq!(w.column_major(), &[width]);
+    }
+}
+
+#[test]
+fn band_table_matches_data_md() {
+    let Some(dir) = data_dir() else { return };
+    let table: [(&str, [(i64, usize); 7]); 2] = [
+        (
+            "raw_data_LetterN.mat",
+            [(170, 120), (341, 96), (511, 88), (684, 86), (855, 94), (1029, 110), (1208, 130)],
+        ),
+        (
+            "raw_data_Circle_Square.mat",
+            [(164, 122), (338, 96), (509, 88), (683, 86), (854, 94), (1027, 106), (1204, 122)],
+        ),
+    ];
+    for (file, want) in table {
+        let s = LiftSnapshot::read(&dir.join("lift/nlos").join(file), None).unwrap();
+        let layout = BandLayout::new(&s.calibration, &s.calibration.sub_image_centres).unwrap();
+        assert_eq!(layout.n_img, 174, "{file}");
+        let got: Vec<(i64, usize)> = layout.bands.iter().map(|b| (b.centre, b.half)).collect();
+        assert_eq!(got, want, "{file}");
+    }
+}
+
+#[test]
+fn rectification_matches_the_octave_reference_rows() {
+    let Some(dir) = data_dir() else { return };
+    let (s, side) = letter_n(&dir);
+    let rect = rectify(&s.image, s.rows, s.cols, side.transform("streak_tform").unwrap());
+    let want = fixture("LetterN_rectified_rows_301_304.txt");
+    let scale = want.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    let mut worst = 0.0f64;
+    for (i, row) in want.iter().enumerate() {
+        assert_eq!(row.len(), s.cols);
+        for (j, &w) in row.iter().enumerate() {
+            worst = worst.max((rect[(300 + i) * s.cols + j] - w).abs());
+        }
+    }
+    // Same formula, same bilinear weights: only the rounding of the coordinates differs.
+    assert!(worst <= 1e-10 * scale, "worst {worst:e} of {scale}");
+}
+
+#[test]
+fn bands_match_octave_resample_with_its_filter_and_state_the_matlab_difference() {
+    let Some(dir) = data_dir() else { return };
+    let (s, side) = letter_n(&dir);
+    let t = side.transform("streak_tform").unwrap();
+    let (octave, _) = measure(&s, t, None, None, FilterDesign::Octave).unwrap();
+    let (matlab, _) = measure(&s, t, None, None, FilterDesign::Matlab).unwrap();
+    let (n, nt) = (octave.n_img, octave.nt);
+    for k in [1usize, 4, 7] {
+        let want = fixture(&format!("LetterN_band{k}_rows_301_304.txt"));
+        let (mut worst, mut diff_matlab, mut scale) = (0.0f64, 0.0f64, 0.0f64);
+        for (i, row) in want.iter().enumerate() {
+            assert_eq!(row.len(), n);
+            for (u, &w) in row.iter().enumerate() {
+                let at = (k - 1) * n * nt + u * nt + 300 + i;
+                worst = worst.max((octave.b[at] - w).abs());
+                diff_matlab = diff_matlab.max((matlab.b[at] - w).abs());
+                scale = scale.max(w.abs());
+            }
+        }
+        // Octave's 2899-tap filter summed in another order: rounding only.
+        assert!(worst <= 1e-9 * scale, "band {k}: {worst:e} of {scale}");
+        // MATLAB's shorter design differs measurably but slightly from Octave's.
+        eprintln!(
+            "band {k}: MATLAB-design vs Octave resample max |diff| {:.3e} ({:.2} % of the band's max)",
+            diff_matlab,
+            100.0 * diff_matlab / scale
+        );
+        assert!(diff_matlab < 0.05 * scale, "band {k}: {diff_matlab:e}");
+    }
+}
+
+#[test]
+fn truncated_and_incomplete_files_are_typed_errors() {
+    let Some(dir) = data_dir() else { return };
+    let tmp = std::env::temp_dir().join(format!("clip-lift-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    // A truncated copy.
+    let bytes = std::fs::read(dir.join("lift/nlos/raw_data_LetterN.mat")).unwrap();
+    let cut = tmp.join("cut.mat");
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    let e = LiftSnapshot::read(&cut, None).unwrap_err();
+    assert!(
+        matches!(e, LiftError::Io(IoError::Corrupt { .. })),
+        "truncated: {e}"
+    );
+    // An image with a NaN, no Calib_Res.
+    let nan = tmp.join("nan.mat");
+    let not_a_number = f64::NAN;
+    let mat = matrw::matfile!(image_t: matrw::matvar!([[1.0, 2.0], [not_a_number, 4.0]]));
+    matrw::save_matfile_v7(nan.to_str().unwrap(), mat, true).unwrap();
+    let e = LiftSnapshot::read(&nan, None).unwrap_err().to_string();
+    assert!(e.contains("image_t") && e.contains("not finite"), "{e}");
+    let ok = tmp.join("no_calib.mat");
+    let mat = matrw::matfile!(image_t: matrw::matvar!([[1.0, 2.0], [3.0, 4.0]]));
+    matrw::save_matfile_v7(ok.to_str().unwrap(), mat, true).unwrap();
+    let e = LiftSnapshot::read(&ok, None).unwrap_err().to_string();
+    assert!(e.contains("Calib_Res is missing"), "{e}");
+    // A struct without Angle.
+    let partial = tmp.join("partial.mat");
+    let mat = matrw::matfile!(
+        image_t: matrw::matvar!([[1.0, 2.0], [3.0, 4.0]]),
+        Calib_Res: matrw::matvar!({ Reg_Size: 173.0 })
+    );
+    matrw::save_matfile_v7(partial.to_str().unwrap(), mat, true).unwrap();
+    let e = LiftSnapshot::read(&partial, None).unwrap_err().to_string();
+    assert!(e.contains("Calib_Res.Angle is missing"), "{e}");
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn a_sidecar_of_another_schema_or_with_a_wrong_check_point_is_refused() {
+    let Some(dir) = data_dir() else { return };
+    let text =
+        std::fs::read_to_string(dir.join("lift/nlos/raw_data_LetterN.streak_tform.json")).unwrap();
+    let tmp = std::env::temp_dir().join(format!("clip-lift-sidecar-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let schema = tmp.join("schema.json");
+    std::fs::write(&schema, text.replace("lift-streak-tform/1", "lift-streak-tform/9")).unwrap();
+    let e = StreakSidecar::read(&schema).unwrap_err().to_string();
+    assert!(e.contains("schema"), "{e}");
+    let point = tmp.join("point.json");
+    std::fs::write(&point, text.replace("-28.74768783654781", "-28.7476878")).unwrap();
+    let e = StreakSidecar::read(&point).unwrap_err().to_string();
+    assert!(e.contains("check point"), "{e}");
+    let garbage = tmp.join("garbage.json");
+    std::fs::write(&garbage, "{ not json").unwrap();
+    assert!(matches!(
+        StreakSidecar::read(&garbage),
+        Err(LiftError::Sidecar { .. })
+    ));
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

@@ -1,0 +1,105 @@
+//! [`NonNegativeL1`]: sparsity with non-negativity, `lambda ||x||_1 + i_{x >= 0}`.
+
+use clip_operators::{RealScalar, Scalar};
+use num_traits::Zero;
+
+use crate::error::{check_lengths, check_step, check_weight};
+use crate::{PriorError, Prox};
+
+/// `f(x) = lambda sum_i x_i` on the real non-negative orthant (`+inf` elsewhere): the prior of
+/// LIFT's reconstructions (soft threshold, then negatives set to zero). Its conjugate is the
+/// indicator of `{v : Re v_i <= lambda}`:
+///
+/// ```text
+/// prox_{tau f}(x)_i    = max(Re x_i - tau lambda, 0)          (shrink, then clip at 0: one step)
+/// prox_{sigma f*}(v)_i = min(Re v_i, lambda) + i Im v_i        (projection onto Re v <= lambda)
+/// ```
+///
+/// The first line equals [`L1Norm`](crate::L1Norm)'s soft threshold followed by
+/// [`BoxConstraint::non_negative`](crate::BoxConstraint::non_negative), which is what
+/// `prox_l1_GPU` then `x(x < 0) = 0` do in LIFT's `Solver_PlugPlay_FISTA.m`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NonNegativeL1 {
+    lambda: f64,
+}
+
+impl NonNegativeL1 {
+    /// `lambda ||x||_1 + i_{x >= 0}` with `lambda >= 0`.
+    pub fn new(lambda: f64) -> Result<Self, PriorError> {
+        check_weight("lambda", lambda)?;
+        Ok(NonNegativeL1 { lambda })
+    }
+}
+
+impl<T: Scalar> Prox<T> for NonNegativeL1 {
+    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+        let mut sum = 0.0;
+        for v in x {
+            let r = v.re().to_f64_lossy();
+            if !(v.im().is_zero() && r >= 0.0) {
+                return Ok(f64::INFINITY);
+            }
+            sum += r;
+        }
+        Ok(self.lambda * sum)
+    }
+    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+        check_step("tau", tau.to_f64_lossy())?;
+        check_lengths("NonNegativeL1::prox", out.len(), x.len(), None)?;
+        let t = tau * T::Real::from_f64_lossy(self.lambda);
+        let zero = T::Real::zero();
+        for (o, &v) in out.iter_mut().zip(x) {
+            let r = v.re() - t;
+            *o = T::from_real(if r > zero { r } else { zero });
+        }
+        Ok(())
+    }
+    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
+        check_step("sigma", sigma.to_f64_lossy())?;
+        check_lengths("NonNegativeL1::prox_conjugate", out.len(), v.len(), None)?;
+        let lambda = T::Real::from_f64_lossy(self.lambda);
+        for (o, &z) in out.iter_mut().zip(v) {
+            let r = z.re();
+            let re = if r > lambda { lambda } else { r };
+            *o = T::from_real(re) + (z - T::from_real(z.re()));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{BoxConstraint, L1Norm};
+
+    #[test]
+    fn prox_is_the_soft_threshold_then_the_clip() {
+        let x = [3.0f64, -0.2, 0.5, -2.0, 0.05];
+        let mut a = [0.0; 5];
+        NonNegativeL1::new(0.5).unwrap().prox(&mut a, &x, 0.2).unwrap();
+        let mut s = [0.0; 5];
+        L1Norm::new(0.5).unwrap().prox(&mut s, &x, 0.2).unwrap();
+        let mut b = [0.0; 5];
+        BoxConstraint::non_negative().prox(&mut b, &s, 1.0).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a, [2.9, 0.0, 0.4, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn moreau_identity_holds() {
+        // x = prox_{tau f}(x) + tau prox_{f*/tau}(x / tau).
+        let f = NonNegativeL1::new(0.7).unwrap();
+        let x = [2.0f64, -1.0, 0.3, 0.0, 5.0];
+        let tau = 0.4;
+        let mut p = [0.0; 5];
+        f.prox(&mut p, &x, tau).unwrap();
+        let xs: Vec<f64> = x.iter().map(|v| v / tau).collect();
+        let mut q = [0.0; 5];
+        f.prox_conjugate(&mut q, &xs, 1.0 / tau).unwrap();
+        for i in 0..5 {
+            assert!((p[i] + tau * q[i] - x[i]).abs() < 1e-12, "{i}");
+        }
+        assert_eq!(f.value(&[1.0f64, 2.0]).unwrap(), 0.7 * 3.0);
+        assert_eq!(f.value(&[1.0f64, -2.0]).unwrap(), f64::INFINITY);
+    }
+}

@@ -1,0 +1,216 @@
+//! `clip lift`: a measured LIFT streak-camera snapshot to the wall cube (NLOS files) or the
+//! light-in-flight video, with its sidecar, figures and a report, in a folder that appears whole
+//! or not at all.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+
+use crate::cli_values::{at_least_one, bins, non_negative, positive};
+use crate::progress;
+use clip::imaging::lift::{
+    run_lift, write_lift_outputs, BinSelection, LiftJob, LiftRun, Precision, SnapshotKind,
+    StageTime, WallCubeParams, LIFT_OUTPUT_FILES,
+};
+use clip::imaging::polyphase_resample::FilterDesign;
+
+/// `--solver`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum LiftSolverArg {
+    /// FISTA on LIFT's objective `1/2 ||A x - b||^2 + lambda ||x||_1`, `x >= 0`.
+    Fista,
+}
+
+/// `--precision`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum PrecisionArg {
+    /// Single precision (as LIFT's GPU code).
+    F32,
+    /// Double precision.
+    F64,
+}
+
+/// `--resample-filter`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum FilterArg {
+    /// MATLAB's resample: 10 max(p, q) taps each side, Kaiser beta 5.
+    Matlab,
+    /// GNU Octave's resample: 60 dB Kaiser design.
+    Octave,
+}
+
+/// The options of `clip lift`.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct LiftArgs {
+    /// The LIFT MAT-file: an NLOS `raw_data_NAME.mat` (image_t and Calib_Res) or a
+    /// light-in-flight scene such as `DeSense_Ver_HelicalFiber.mat`.
+    #[arg(long)]
+    pub(crate) input: PathBuf,
+    /// The MAT-file holding `Calib_Res` when the input has none (default:
+    /// `PREFIX_Calib_Res.mat` beside the input).
+    #[arg(long)]
+    pub(crate) calibration: Option<PathBuf>,
+    /// The streak-distortion sidecar (schema lift-streak-tform/1; default:
+    /// `NAME.streak_tform.json` beside the calibration file).
+    #[arg(long)]
+    pub(crate) tform: Option<PathBuf>,
+    /// Output folder (created; files of the same name replaced).
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    /// The solver.
+    #[arg(long, value_enum, default_value_t = LiftSolverArg::Fista)]
+    pub(crate) solver: LiftSolverArg,
+    /// Iterations (LIFT: 30).
+    #[arg(long, default_value_t = 30, allow_negative_numbers = true, value_parser = at_least_one)]
+    pub(crate) iters: usize,
+    /// The L1 weight (default: the published 0.1 for NLOS, 0.5 for light in flight).
+    #[arg(long, allow_negative_numbers = true, value_parser = non_negative)]
+    pub(crate) lambda: Option<f64>,
+    /// Precision of the solve.
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    pub(crate) precision: PrecisionArg,
+    /// Time bins to solve: auto (from the first to the last bin with data), all, or A..B
+    /// (0-based, B exclusive).
+    #[arg(long, default_value = "auto", value_parser = bins)]
+    pub(crate) bins: BinSelection,
+    /// Bin width in picoseconds (default: the sidecar's dt_ps; LIFT NLOS 4.6, Circle_Square 10).
+    #[arg(long, allow_negative_numbers = true, value_parser = positive)]
+    pub(crate) dt_ps: Option<f64>,
+    /// The band resampling filter.
+    #[arg(long, value_enum, default_value_t = FilterArg::Matlab)]
+    pub(crate) resample_filter: FilterArg,
+    /// No progress display.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+}
+
+/// `report.json` of `clip lift`.
+#[derive(Debug, Clone, Serialize)]
+pub(crate) struct LiftReport {
+    tool: &'static str,
+    version: &'static str,
+    threads: usize,
+    input: String,
+    calibration: String,
+    sidecar: String,
+    kind: SnapshotKind,
+    solver: &'static str,
+    objective_definition: &'static str,
+    lambda: f64,
+    iterations: usize,
+    precision: &'static str,
+    resample_filter: &'static str,
+    n_img: usize,
+    cube_shape: [usize; 3],
+    bins_total: usize,
+    bins_solved: [usize; 2],
+    bins_solved_count: usize,
+    lipschitz: f64,
+    power_iterations: usize,
+    objective: f64,
+    dt_s: Option<f64>,
+    stages: Vec<StageTime>,
+    seconds_total: f64,
+    files: Vec<&'static str>,
+}
+
+/// Runs `clip lift`; returns the run and its report.
+pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)> {
+    let mut job = LiftJob::new(&args.input);
+    job.calibration = args.calibration.clone();
+    job.sidecar = args.tform.clone();
+    job.lambda = args.lambda;
+    job.dt_s = args.dt_ps.map(|p| p * 1e-12);
+    job.filter = match args.resample_filter {
+        FilterArg::Matlab => FilterDesign::Matlab,
+        FilterArg::Octave => FilterDesign::Octave,
+    };
+    job.params = WallCubeParams {
+        iterations: args.iters,
+        precision: match args.precision {
+            PrecisionArg::F32 => Precision::F32,
+            PrecisionArg::F64 => Precision::F64,
+        },
+        bins: args.bins,
+        ..WallCubeParams::default()
+    };
+    let bar = progress::bar(args.quiet, args.iters, "iterations");
+    let mut last_stage = "";
+    let run = run_lift(&job, &mut |stage, k| {
+        if stage != last_stage {
+            bar.set_message(stage);
+            last_stage = stage;
+        }
+        if stage == "solve" {
+            bar.set_position(k as u64);
+        }
+    });
+    bar.finish_and_clear();
+    let run = run?;
+    let total: f64 = run.stages.iter().map(|s| s.seconds).sum();
+    let report = LiftReport {
+        tool: "clip lift",
+        version: env!("CARGO_PKG_VERSION"),
+        threads: rayon::current_num_threads(),
+        input: args.input.display().to_string(),
+        calibration: run.calibration_file.display().to_string(),
+        sidecar: run.sidecar_file.display().to_string(),
+        kind: run.kind,
+        solver: "fista (Beck-Teboulle momentum, no restart, step 1/||A||^2, x0 = 0)",
+        objective_definition: "1/2 ||A x - b||^2 + lambda ||x||_1, x >= 0 (b: min/max-normalised bands)",
+        lambda: run.lambda,
+        iterations: run.iterations,
+        precision: match args.precision {
+            PrecisionArg::F32 => "f32",
+            PrecisionArg::F64 => "f64",
+        },
+        resample_filter: match args.resample_filter {
+            FilterArg::Matlab => "matlab",
+            FilterArg::Octave => "octave",
+        },
+        n_img: run.n_img,
+        cube_shape: [run.side, run.side, run.nt],
+        bins_total: run.nt,
+        bins_solved: run.sidecar.bins_solved,
+        bins_solved_count: run.sidecar.bins_solved[1] - run.sidecar.bins_solved[0],
+        lipschitz: run.lipschitz,
+        power_iterations: run.power_iterations,
+        objective: run.objective,
+        dt_s: run.sidecar.dt_s,
+        stages: run.stages.clone(),
+        seconds_total: total,
+        files: LIFT_OUTPUT_FILES.to_vec(),
+    };
+    let spinner = progress::spinner(args.quiet, "writing the cube and figures".into());
+    let written = write_lift_outputs(&run, &args.out, &report);
+    spinner.finish_and_clear();
+    written?;
+    Ok((run, report))
+}
+
+/// The lines `clip lift` prints.
+pub(crate) fn summary(run: &LiftRun, report: &LiftReport, args: &LiftArgs) -> String {
+    let mut s = format!(
+        "{}: {} cube {} x {} x {} ({} of {} bins solved), {} FISTA iterations, objective {:.6e}\n",
+        run.name,
+        match run.kind {
+            SnapshotKind::Nlos => "wall",
+            SnapshotKind::LightInFlight => "light-in-flight",
+        },
+        run.side,
+        run.side,
+        run.nt,
+        report.bins_solved_count,
+        run.nt,
+        run.iterations,
+        run.objective
+    );
+    for st in &run.stages {
+        s += &format!("  {:<16} {:>8.3} s\n", st.stage, st.seconds);
+    }
+    s += &format!("  {:<16} {:>8.3} s\n", "total", report.seconds_total);
+    s += &format!("wrote {}: {}", args.out.display(), LIFT_OUTPUT_FILES.join(", "));
+    s
+}

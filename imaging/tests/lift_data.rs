@@ -263,3 +263,142 @@ fn a_sidecar_of_another_schema_or_with_a_wrong_check_point_is_refused() {
     ));
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+/// The column (1-based) of the brightest sample in each lenslet's nominal region
+/// `round(sub_img_cnt) +- Reg_Size / 2`, minus `sub_img_cnt`: where the plume's apex sits
+/// relative to the calibrated centre; RMS over the 7 bands.
+fn apex_rms(image: &[f64], rows: usize, cols: usize, s: &LiftSnapshot) -> f64 {
+    let c = &s.calibration;
+    let h = (c.region_size / 2) as i64;
+    let mut sq = 0.0;
+    for &centre in &c.sub_image_centres {
+        let mid = centre.round() as i64;
+        let (mut best, mut at) = (f64::NEG_INFINITY, 0i64);
+        for col in (mid - h).max(1)..=(mid + h).min(cols as i64) {
+            for r in 0..rows {
+                let v = image[r * cols + col as usize - 1];
+                if v > best {
+                    best = v;
+                    at = col;
+                }
+            }
+        }
+        sq += (at as f64 - centre).powi(2);
+    }
+    (sq / c.sub_image_centres.len() as f64).sqrt()
+}
+
+/// `image` warped by an arbitrary output-to-input map, bilinear, zero fill.
+fn warp_with(
+    raw: &[f64],
+    rows: usize,
+    cols: usize,
+    map: impl Fn(f64, f64) -> (f64, f64),
+) -> Vec<f64> {
+    let mut out = vec![0.0; rows * cols];
+    for r in 0..rows {
+        for c in 0..cols {
+            let (u, v) = map(c as f64 + 1.0, r as f64 + 1.0);
+            out[r * cols + c] =
+                clip_imaging::lift::sample_bilinear_zero_fill(raw, rows, cols, v - 1.0, u - 1.0);
+        }
+    }
+    out
+}
+
+#[test]
+fn rectification_brings_the_plume_apexes_to_the_calibrated_centres_and_wrong_variants_do_not() {
+    use clip_imaging::lift::StreakTransform;
+    let Some(dir) = data_dir() else { return };
+    let (s, side) = letter_n(&dir);
+    let t = side.transform("streak_tform").unwrap();
+    let StreakTransform::Polynomial {
+        a, b, norm_xy, norm_uv, ..
+    } = t.clone()
+    else {
+        panic!("LetterN's streak_tform is polynomial")
+    };
+    let (rows, cols) = (s.rows, s.cols);
+    let raw = apex_rms(&s.image, rows, cols, &s);
+    let correct = apex_rms(&rectify(&s.image, rows, cols, t), rows, cols, &s);
+    // The three wrong readings of DATA.md section 6.
+    let swapped_norms = StreakTransform::polynomial(a, b, norm_uv, norm_xy).unwrap();
+    let xy_uv = apex_rms(&rectify(&s.image, rows, cols, &swapped_norms), rows, cols, &s);
+    let swapped_ab = StreakTransform::polynomial(b, a, norm_xy, norm_uv).unwrap();
+    let ab = apex_rms(&rectify(&s.image, rows, cols, &swapped_ab), rows, cols, &s);
+    // The polynomial taken as the forward (raw -> rectified) map: each output pixel samples the
+    // raw image where the polynomial's inverse sends it (Newton's method on P(q) = p).
+    let forward = warp_with(&s.image, rows, cols, |x, y| {
+        let (mut qx, mut qy) = (x, y);
+        for _ in 0..8 {
+            let (px, py) = t.source_location(qx, qy);
+            let e = 1e-3;
+            let (ax, ay) = t.source_location(qx + e, qy);
+            let (bx, by) = t.source_location(qx, qy + e);
+            let (j11, j21, j12, j22) = ((ax - px) / e, (ay - py) / e, (bx - px) / e, (by - py) / e);
+            let det = j11 * j22 - j12 * j21;
+            let (rx, ry) = (px - x, py - y);
+            qx -= (j22 * rx - j12 * ry) / det;
+            qy -= (-j21 * rx + j11 * ry) / det;
+        }
+        (qx, qy)
+    });
+    let fwd = apex_rms(&forward, rows, cols, &s);
+    eprintln!(
+        "apex RMS (px): raw {raw:.1}, correct {correct:.1}, forward-map {fwd:.1}, XY/UV swapped {xy_uv:.1}, A/B swapped {ab:.1}"
+    );
+    // DATA.md (an apex found by its own rule): raw 24.7, correct 8.5, forward 52.4, swapped 53.5.
+    assert!((20.0..32.0).contains(&raw), "raw {raw}");
+    assert!(correct < 12.0 && correct < 0.5 * raw, "correct {correct}");
+    for (name, v) in [("forward-map", fwd), ("XY/UV swapped", xy_uv), ("A/B swapped", ab)] {
+        assert!(v > raw, "{name} {v} should be worse than the raw {raw}");
+    }
+}
+
+#[test]
+fn clip_projection_equals_lift_rf_cylarray_to_the_interpolation_error() {
+    use clip_imaging::lift::lift_frame_model;
+    use clip_operators::embodiments::{FieldOfView, LensletArray};
+    use clip_operators::LinearOperator;
+    // No measured data needed: the fixture holds the frames and LIFT's projections of them.
+    let angles = [45.9, 64.4, 77.5, 90.8, 111.8, 127.7, 138.0];
+    let n = 64;
+    let model = lift_frame_model::<f64>(&angles, n).unwrap();
+    let flipped_thetas: Vec<f64> = angles.iter().map(|a| 90.0 - a).collect();
+    let flipped = LensletArray::<f64>::new([n, n], &flipped_thetas, n, FieldOfView::Full).unwrap();
+    for (frame_file, lines_file, bound) in [
+        ("model_frame_random_64.txt", "model_lines_random_64.txt", 0.02),
+        ("model_frame_blobs_64.txt", "model_lines_blobs_64.txt", 0.02),
+    ] {
+        let frame = fixture(frame_file);
+        let lines = fixture(lines_file);
+        // LIFT's CPU model zeroes ((j - n/2)/n)^2 + ((i - n/2)/n)^2 >= 1/4 (1-based i, j) first.
+        let mut x = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                let (xi, yi) = (
+                    (j as f64 + 1.0 - n as f64 / 2.0) / n as f64,
+                    (i as f64 + 1.0 - n as f64 / 2.0) / n as f64,
+                );
+                if xi * xi + yi * yi < 0.25 {
+                    x[i * n + j] = frame[i][j];
+                }
+            }
+        }
+        let y = model.apply_alloc(&x);
+        let yf = flipped.apply_alloc(&x);
+        let (mut num, mut num_f, mut den) = (0.0, 0.0, 0.0);
+        for k in 0..7 {
+            for u in 0..n {
+                let w = lines[u][k];
+                num += (y[k * n + u] - w).powi(2);
+                num_f += (yf[k * n + u] - w).powi(2);
+                den += w * w;
+            }
+        }
+        let (rel, rel_flipped) = ((num / den).sqrt(), (num_f / den).sqrt());
+        eprintln!("{frame_file}: relative difference {rel:.4} (theta = Angle - 90), {rel_flipped:.4} (theta = 90 - Angle)");
+        assert!(rel < bound, "{frame_file}: {rel}");
+        assert!(rel_flipped > 5.0 * rel, "{frame_file}: flipped {rel_flipped} vs {rel}");
+    }
+}

@@ -47,6 +47,7 @@ pub use error::{OperatorError, ParameterError};
 pub use num_complex::Complex;
 pub use operator::{LinearOperator, SharedOperator};
 pub use scalar::{
-    axpy, distance_f64, inner_c64, norm_f64, norm_sq_f64, real_inner_f64, RealScalar, Scalar,
+    axpy, copy_parallel, distance_f64, for_each_chunk_mut, inner_c64, norm_f64, norm_sq_f64,
+    real_inner_f64, reduce_blocks_f64, RealScalar, Scalar, PARALLEL_MIN_LEN,
 };
 pub use shape::Shape;

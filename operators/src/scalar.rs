@@ -248,14 +248,62 @@ macro_rules! real_scalar {
 real_scalar!(f32, "f32", "c32", 1e-5);
 real_scalar!(f64, "f64", "c64", 1e-12);
 
+/// Vectors shorter than this run the element-wise kernels and reductions below serially (and
+/// allocation-free); longer ones are split over the rayon pool.
+pub const PARALLEL_MIN_LEN: usize = 1 << 16;
+
+/// Element-wise chunk of the parallel kernels (a few L2-sized pages of f32 or f64).
+const PARALLEL_CHUNK: usize = 1 << 14;
+
+/// Number of partial sums of a parallel reduction: fixed, so that the rounding of a long sum does
+/// not depend on the number of threads or on how the pool splits the work.
+const REDUCTION_BLOCKS: usize = 64;
+
+/// `sum_b f(range_b)` over `REDUCTION_BLOCKS` fixed blocks of `0..n` (computed in parallel, added
+/// in block order), or `f(0..n)` when `n < PARALLEL_MIN_LEN`. Deterministic; no heap allocation.
+pub fn reduce_blocks_f64(n: usize, f: impl Fn(std::ops::Range<usize>) -> f64 + Sync) -> f64 {
+    use rayon::prelude::*;
+    if n < PARALLEL_MIN_LEN {
+        return f(0..n);
+    }
+    let block = n.div_ceil(REDUCTION_BLOCKS);
+    let mut partials = [0.0f64; REDUCTION_BLOCKS];
+    partials.par_iter_mut().enumerate().for_each(|(b, p)| {
+        let lo = (b * block).min(n);
+        let hi = ((b + 1) * block).min(n);
+        *p = f(lo..hi);
+    });
+    partials.iter().sum()
+}
+
+/// `kernel(out_chunk, offset)` over `out` in chunks, in parallel when `out.len() >=
+/// PARALLEL_MIN_LEN` (`offset` is the chunk's first index). No heap allocation.
+pub fn for_each_chunk_mut<T: Send>(out: &mut [T], kernel: impl Fn(&mut [T], usize) + Sync) {
+    use rayon::prelude::*;
+    if out.len() < PARALLEL_MIN_LEN {
+        kernel(out, 0);
+        return;
+    }
+    out.par_chunks_mut(PARALLEL_CHUNK)
+        .enumerate()
+        .for_each(|(c, chunk)| kernel(chunk, c * PARALLEL_CHUNK));
+}
+
+/// `out = x`, in parallel for long vectors.
+pub fn copy_parallel<T: Copy + Send + Sync>(out: &mut [T], x: &[T]) {
+    for_each_chunk_mut(out, |o, at| o.copy_from_slice(&x[at..at + o.len()]));
+}
+
 /// `out += alpha x` for a real `alpha` (the BLAS `axpy`), one multiply-add per element
-/// ([`Scalar::scale_add`]): the one `axpy` of the workspace.
+/// ([`Scalar::scale_add`]): the one `axpy` of the workspace. Parallel for long vectors.
 #[inline]
 pub fn axpy<T: Scalar>(out: &mut [T], alpha: f64, x: &[T]) {
     let a = T::Real::from_f64_lossy(alpha);
-    for (o, &v) in out.iter_mut().zip(x) {
-        *o = v.scale_add(a, *o);
-    }
+    for_each_chunk_mut(out, |o, at| {
+        for (o, &v) in o.iter_mut().zip(&x[at..]) {
+            *o = v.scale_add(a, *o);
+        }
+    });
 }
 
 /// Inner product `<u, v> = sum_i conj(u_i) v_i`, accumulated in double precision.
@@ -266,22 +314,27 @@ pub fn inner_c64<T: Scalar>(u: &[T], v: &[T]) -> Complex<f64> {
         .sum()
 }
 
-/// `Re <u, v>`, accumulated in double precision (the real inner product of the solvers).
+/// `Re <u, v>`, accumulated in double precision (the real inner product of the solvers);
+/// long real vectors are summed in fixed blocks ([`reduce_blocks_f64`]).
 pub fn real_inner_f64<T: Scalar>(u: &[T], v: &[T]) -> f64 {
     if T::IS_COMPLEX {
         inner_c64(u, v).re
     } else {
-        u.iter()
-            .zip(v)
-            .map(|(&a, &b)| a.re().to_f64_lossy() * b.re().to_f64_lossy())
-            .sum()
+        let n = u.len().min(v.len());
+        reduce_blocks_f64(n, |r| {
+            u[r.clone()]
+                .iter()
+                .zip(&v[r])
+                .map(|(&a, &b)| a.re().to_f64_lossy() * b.re().to_f64_lossy())
+                .sum()
+        })
     }
 }
 
 /// `||u||_2^2`, each term squared and accumulated in double precision ([`Scalar::abs_sqr_f64`]:
-/// no underflow or overflow for any f32 value).
+/// no underflow or overflow for any f32 value); long vectors in fixed blocks.
 pub fn norm_sq_f64<T: Scalar>(u: &[T]) -> f64 {
-    u.iter().map(|&a| a.abs_sqr_f64()).sum()
+    reduce_blocks_f64(u.len(), |r| u[r].iter().map(|&a| a.abs_sqr_f64()).sum())
 }
 
 /// Euclidean norm `||u||_2`, accumulated in double precision.
@@ -291,9 +344,13 @@ pub fn norm_f64<T: Scalar>(u: &[T]) -> f64 {
 
 /// `||u - v||_2`, accumulated in double precision.
 pub fn distance_f64<T: Scalar>(u: &[T], v: &[T]) -> f64 {
-    u.iter()
-        .zip(v)
-        .map(|(&a, &b)| (a - b).abs_sqr_f64())
-        .sum::<f64>()
-        .sqrt()
+    let n = u.len().min(v.len());
+    reduce_blocks_f64(n, |r| {
+        u[r.clone()]
+            .iter()
+            .zip(&v[r])
+            .map(|(&a, &b)| (a - b).abs_sqr_f64())
+            .sum::<f64>()
+    })
+    .sqrt()
 }

@@ -3,7 +3,9 @@
 use std::sync::OnceLock;
 
 use clip_operators::analysis::{opnorm, OpNormParams};
-use clip_operators::{norm_sq_f64, LinearOperator, ParameterError, RealScalar, Scalar};
+use clip_operators::{
+    for_each_chunk_mut, norm_sq_f64, LinearOperator, ParameterError, RealScalar, Scalar,
+};
 
 use crate::error::check_finite;
 use crate::{PriorError, Smooth};
@@ -92,9 +94,12 @@ impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
     fn residual<'s>(&self, x: &[T], scratch: &'s mut [T]) -> (&'s mut [T], &'s mut [T]) {
         let (r, rest) = scratch.split_at_mut(self.y.len());
         self.op.apply(r, x, &mut rest[..self.op.scratch_len()]);
-        for (v, &b) in r.iter_mut().zip(self.y) {
-            *v -= b;
-        }
+        let y = self.y;
+        for_each_chunk_mut(r, |r, at| {
+            for (v, &b) in r.iter_mut().zip(&y[at..]) {
+                *v -= b;
+            }
+        });
         (r, rest)
     }
 }

@@ -7,7 +7,7 @@ use crate::error::{check_lengths, check_step, check_weight};
 use crate::{PriorError, Prox};
 
 /// `f(x) = lambda sum_i x_i` on the real non-negative orthant (`+inf` elsewhere): the prior of
-/// LIFT's reconstructions (soft threshold, then negatives set to zero). Its conjugate is the
+/// LIFT's reconstructions (parallel for long vectors) (soft threshold, then negatives set to zero). Its conjugate is the
 /// indicator of `{v : Re v_i <= lambda}`:
 ///
 /// ```text
@@ -48,10 +48,12 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
         check_lengths("NonNegativeL1::prox", out.len(), x.len(), None)?;
         let t = tau * T::Real::from_f64_lossy(self.lambda);
         let zero = T::Real::zero();
-        for (o, &v) in out.iter_mut().zip(x) {
-            let r = v.re() - t;
-            *o = T::from_real(if r > zero { r } else { zero });
-        }
+        clip_operators::for_each_chunk_mut(out, |out, at| {
+            for (o, &v) in out.iter_mut().zip(&x[at..]) {
+                let r = v.re() - t;
+                *o = T::from_real(if r > zero { r } else { zero });
+            }
+        });
         Ok(())
     }
     fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {

@@ -117,7 +117,7 @@ pub fn run<T: Scalar, I: Iteration<T> + ?Sized>(
     let mut k = 0;
     while k < max_iter {
         k += 1;
-        x_prev.copy_from_slice(x);
+        clip_operators::copy_parallel(x_prev, x);
         let progress = match iteration.step(k, x, x_prev) {
             Ok(p) => p,
             Err(e) => {

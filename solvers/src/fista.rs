@@ -6,7 +6,9 @@ use clip_priors::{Prox, Smooth};
 use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
 use crate::monitor::{Monitor, SolveSummary};
-use crate::vector::{check_finite, extrapolate, re_conj_mul, value_or_nan};
+use crate::vector::{
+    check_finite, extrapolate, extrapolate_with_norms, re_conj_mul, value_or_nan,
+};
 use crate::SolverError;
 
 /// Momentum restart of [`fista`].
@@ -154,9 +156,12 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
             .value_and_gradient(&mut self.g, &self.z, &mut self.scratch);
         loop {
             let ms = T::Real::from_f64_lossy(-self.step);
-            for ((vi, &zi), &gi) in self.v.iter_mut().zip(&self.z).zip(&self.g) {
-                *vi = gi.scale_add(ms, zi);
-            }
+            let (z, g) = (&self.z, &self.g);
+            clip_operators::for_each_chunk_mut(&mut self.v, |v, at| {
+                for ((vi, &zi), &gi) in v.iter_mut().zip(&z[at..]).zip(&g[at..]) {
+                    *vi = gi.scale_add(ms, zi);
+                }
+            });
             self.h
                 .prox(x, &self.v, T::Real::from_f64_lossy(self.step))?;
             if !self.params.backtracking {
@@ -180,10 +185,10 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
                 });
             }
         }
-        let x_norm = norm_f64(x);
-        let rel = crate::vector::relative_change(x, x_prev, x_norm);
         let mut t_next = 0.5 * (1.0 + (1.0 + 4.0 * self.t * self.t).sqrt());
-        if self.params.restart == Restart::Gradient {
+        let (x_norm, rel) = if self.params.restart == Restart::Gradient {
+            let x_norm = norm_f64(x);
+            let rel = crate::vector::relative_change(x, x_prev, x_norm);
             // <z - x, x - x_prev> > 0: the momentum points uphill.
             let mut c = 0.0;
             for ((&zi, &xi), &pi) in self.z.iter().zip(x.iter()).zip(x_prev) {
@@ -194,8 +199,16 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
                 self.t = 1.0;
                 t_next = 1.0;
             }
-        }
-        extrapolate(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
+            extrapolate(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
+            (x_norm, rel)
+        } else {
+            // No restart test: the norms and the extrapolation share one pass over memory.
+            let (xx, dd) =
+                extrapolate_with_norms(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
+            let x_norm = xx.sqrt();
+            let dx = dd.sqrt();
+            (x_norm, if x_norm > 0.0 { dx / x_norm } else { dx })
+        };
         self.t = t_next;
         Ok(Progress::primal(rel, self.params.tol, Some(x_norm)))
     }

@@ -41,7 +41,10 @@ fn main() -> anyhow::Result<()> {
     );
     // scikit-image's `radon(theta = 90 - Angle)` is clip's projection at `theta = 90 - Angle` (the
     // LIFT lenslets themselves are at `Angle - 90`: `theta_from_lenslet_angle`).
-    let skimage_thetas: Vec<f64> = MEASURED_LENSLET_ANGLES_DEG.iter().map(|a| 90.0 - a).collect();
+    let skimage_thetas: Vec<f64> = MEASURED_LENSLET_ANGLES_DEG
+        .iter()
+        .map(|a| 90.0 - a)
+        .collect();
     let array = LensletArray::<f64>::new([ny, nx], &skimage_thetas, det, FieldOfView::Full)?;
 
     // Slice by slice, in the peer's [S, H, W] layout.

@@ -75,11 +75,13 @@ pub(crate) fn bins(s: &str) -> Result<clip::imaging::lift::BinSelection, String>
         "auto" => Ok(BinSelection::Auto),
         "all" => Ok(BinSelection::All),
         t => {
-            let (a, b) = t
-                .split_once("..")
-                .ok_or_else(|| out_of_range(s, "must be auto, all or A..B (0-based, B exclusive)"))?;
-            let first = usize::try_from(parse_whole(a)?).map_err(|_| out_of_range(s, "is too large"))?;
-            let end = usize::try_from(parse_whole(b)?).map_err(|_| out_of_range(s, "is too large"))?;
+            let (a, b) = t.split_once("..").ok_or_else(|| {
+                out_of_range(s, "must be auto, all or A..B (0-based, B exclusive)")
+            })?;
+            let first =
+                usize::try_from(parse_whole(a)?).map_err(|_| out_of_range(s, "is too large"))?;
+            let end =
+                usize::try_from(parse_whole(b)?).map_err(|_| out_of_range(s, "is too large"))?;
             if first >= end {
                 return Err(out_of_range(s, "A..B needs A < B"));
             }
@@ -114,7 +116,13 @@ mod tests {
         use clip::imaging::lift::BinSelection;
         assert_eq!(bins("auto"), Ok(BinSelection::Auto));
         assert_eq!(bins("all"), Ok(BinSelection::All));
-        assert_eq!(bins("200..500"), Ok(BinSelection::Range { first: 200, end: 500 }));
+        assert_eq!(
+            bins("200..500"),
+            Ok(BinSelection::Range {
+                first: 200,
+                end: 500
+            })
+        );
         assert!(bins("500..200").unwrap_err().contains("A < B"));
         assert!(bins("-1..5").unwrap_err().contains("not negative"));
         assert!(bins("some").unwrap_err().contains("auto, all"));

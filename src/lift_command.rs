@@ -159,7 +159,8 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
         sidecar: run.sidecar_file.display().to_string(),
         kind: run.kind,
         solver: "fista (Beck-Teboulle momentum, no restart, step 1/||A||^2, x0 = 0)",
-        objective_definition: "1/2 ||A x - b||^2 + lambda ||x||_1, x >= 0 (b: min/max-normalised bands)",
+        objective_definition:
+            "1/2 ||A x - b||^2 + lambda ||x||_1, x >= 0 (b: min/max-normalised bands)",
         lambda: run.lambda,
         iterations: run.iterations,
         precision: match args.precision {
@@ -211,6 +212,10 @@ pub(crate) fn summary(run: &LiftRun, report: &LiftReport, args: &LiftArgs) -> St
         s += &format!("  {:<16} {:>8.3} s\n", st.stage, st.seconds);
     }
     s += &format!("  {:<16} {:>8.3} s\n", "total", report.seconds_total);
-    s += &format!("wrote {}: {}", args.out.display(), LIFT_OUTPUT_FILES.join(", "));
+    s += &format!(
+        "wrote {}: {}",
+        args.out.display(),
+        LIFT_OUTPUT_FILES.join(", ")
+    );
     s
 }

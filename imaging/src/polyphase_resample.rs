@@ -143,7 +143,11 @@ impl PolyphaseResampler {
     /// # Panics
     /// When `out` has the wrong length (a programming error, not a data error).
     pub fn apply(&self, x: &[f64], out: &mut [f64]) {
-        assert_eq!(out.len(), self.output_len(x.len()), "resample output length");
+        assert_eq!(
+            out.len(),
+            self.output_len(x.len()),
+            "resample output length"
+        );
         let (p, q, half) = (self.p as i64, self.q as i64, self.half as i64);
         let last_tap = self.taps.len() as i64 - 1;
         let n_max = x.len() as i64 - 1;

@@ -62,7 +62,11 @@ fn every_sidecar_reproduces_its_worked_check_points() {
     for f in files {
         let s = StreakSidecar::read(&dir.join(f)).unwrap();
         for (name, (t, points)) in &s.transforms {
-            assert!(points.len() >= 4, "{f} {name}: {} check points", points.len());
+            assert!(
+                points.len() >= 4,
+                "{f} {name}: {} check points",
+                points.len()
+            );
             for p in points {
                 let (u, v) = t.source_location(p.x, p.y);
                 let err = (u - p.u).abs().max((v - p.v).abs());
@@ -122,7 +126,10 @@ fn the_lct_files_are_served_by_the_same_reader() {
         assert_eq!(r.class(), clip_imaging::io::MatClass::Double);
         let sum: f64 = r.column_major().iter().sum();
         assert_eq!(sum, total, "{file}: photon counts (DATA.md table)");
-        assert!(r.column_major().iter().all(|v| v.fract() == 0.0 && *v >= 0.0));
+        assert!(r
+            .column_major()
+            .iter()
+            .all(|v| v.fract() == 0.0 && *v >= 0.0));
         let Some(MatValue::Array(w)) = m.get("width") else {
             panic!("{file}: width")
         };
@@ -136,11 +143,27 @@ fn band_table_matches_data_md() {
     let table: [(&str, [(i64, usize); 7]); 2] = [
         (
             "raw_data_LetterN.mat",
-            [(170, 120), (341, 96), (511, 88), (684, 86), (855, 94), (1029, 110), (1208, 130)],
+            [
+                (170, 120),
+                (341, 96),
+                (511, 88),
+                (684, 86),
+                (855, 94),
+                (1029, 110),
+                (1208, 130),
+            ],
         ),
         (
             "raw_data_Circle_Square.mat",
-            [(164, 122), (338, 96), (509, 88), (683, 86), (854, 94), (1027, 106), (1204, 122)],
+            [
+                (164, 122),
+                (338, 96),
+                (509, 88),
+                (683, 86),
+                (854, 94),
+                (1027, 106),
+                (1204, 122),
+            ],
         ),
     ];
     for (file, want) in table {
@@ -156,7 +179,12 @@ fn band_table_matches_data_md() {
 fn rectification_matches_the_octave_reference_rows() {
     let Some(dir) = data_dir() else { return };
     let (s, side) = letter_n(&dir);
-    let rect = rectify(&s.image, s.rows, s.cols, side.transform("streak_tform").unwrap());
+    let rect = rectify(
+        &s.image,
+        s.rows,
+        s.cols,
+        side.transform("streak_tform").unwrap(),
+    );
     let want = fixture("LetterN_rectified_rows_301_304.txt");
     let scale = want.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
     let mut worst = 0.0f64;
@@ -248,7 +276,11 @@ fn a_sidecar_of_another_schema_or_with_a_wrong_check_point_is_refused() {
     let tmp = std::env::temp_dir().join(format!("clip-lift-sidecar-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     let schema = tmp.join("schema.json");
-    std::fs::write(&schema, text.replace("lift-streak-tform/1", "lift-streak-tform/9")).unwrap();
+    std::fs::write(
+        &schema,
+        text.replace("lift-streak-tform/1", "lift-streak-tform/9"),
+    )
+    .unwrap();
     let e = StreakSidecar::read(&schema).unwrap_err().to_string();
     assert!(e.contains("schema"), "{e}");
     let point = tmp.join("point.json");
@@ -313,7 +345,11 @@ fn rectification_brings_the_plume_apexes_to_the_calibrated_centres_and_wrong_var
     let (s, side) = letter_n(&dir);
     let t = side.transform("streak_tform").unwrap();
     let StreakTransform::Polynomial {
-        a, b, norm_xy, norm_uv, ..
+        a,
+        b,
+        norm_xy,
+        norm_uv,
+        ..
     } = t.clone()
     else {
         panic!("LetterN's streak_tform is polynomial")
@@ -323,7 +359,12 @@ fn rectification_brings_the_plume_apexes_to_the_calibrated_centres_and_wrong_var
     let correct = apex_rms(&rectify(&s.image, rows, cols, t), rows, cols, &s);
     // The three wrong readings of DATA.md section 6.
     let swapped_norms = StreakTransform::polynomial(a, b, norm_uv, norm_xy).unwrap();
-    let xy_uv = apex_rms(&rectify(&s.image, rows, cols, &swapped_norms), rows, cols, &s);
+    let xy_uv = apex_rms(
+        &rectify(&s.image, rows, cols, &swapped_norms),
+        rows,
+        cols,
+        &s,
+    );
     let swapped_ab = StreakTransform::polynomial(b, a, norm_xy, norm_uv).unwrap();
     let ab = apex_rms(&rectify(&s.image, rows, cols, &swapped_ab), rows, cols, &s);
     // The polynomial taken as the forward (raw -> rectified) map: each output pixel samples the
@@ -350,7 +391,11 @@ fn rectification_brings_the_plume_apexes_to_the_calibrated_centres_and_wrong_var
     // DATA.md (an apex found by its own rule): raw 24.7, correct 8.5, forward 52.4, swapped 53.5.
     assert!((20.0..32.0).contains(&raw), "raw {raw}");
     assert!(correct < 12.0 && correct < 0.5 * raw, "correct {correct}");
-    for (name, v) in [("forward-map", fwd), ("XY/UV swapped", xy_uv), ("A/B swapped", ab)] {
+    for (name, v) in [
+        ("forward-map", fwd),
+        ("XY/UV swapped", xy_uv),
+        ("A/B swapped", ab),
+    ] {
         assert!(v > raw, "{name} {v} should be worse than the raw {raw}");
     }
 }
@@ -367,7 +412,11 @@ fn clip_projection_equals_lift_rf_cylarray_to_the_interpolation_error() {
     let flipped_thetas: Vec<f64> = angles.iter().map(|a| 90.0 - a).collect();
     let flipped = LensletArray::<f64>::new([n, n], &flipped_thetas, n, FieldOfView::Full).unwrap();
     for (frame_file, lines_file, bound) in [
-        ("model_frame_random_64.txt", "model_lines_random_64.txt", 0.02),
+        (
+            "model_frame_random_64.txt",
+            "model_lines_random_64.txt",
+            0.02,
+        ),
         ("model_frame_blobs_64.txt", "model_lines_blobs_64.txt", 0.02),
     ] {
         let frame = fixture(frame_file);
@@ -399,6 +448,9 @@ fn clip_projection_equals_lift_rf_cylarray_to_the_interpolation_error() {
         let (rel, rel_flipped) = ((num / den).sqrt(), (num_f / den).sqrt());
         eprintln!("{frame_file}: relative difference {rel:.4} (theta = Angle - 90), {rel_flipped:.4} (theta = 90 - Angle)");
         assert!(rel < bound, "{frame_file}: {rel}");
-        assert!(rel_flipped > 5.0 * rel, "{frame_file}: flipped {rel_flipped} vs {rel}");
+        assert!(
+            rel_flipped > 5.0 * rel,
+            "{frame_file}: flipped {rel_flipped} vs {rel}"
+        );
     }
 }

@@ -78,7 +78,10 @@ mod tests {
     fn prox_is_the_soft_threshold_then_the_clip() {
         let x = [3.0f64, -0.2, 0.5, -2.0, 0.05];
         let mut a = [0.0; 5];
-        NonNegativeL1::new(0.5).unwrap().prox(&mut a, &x, 0.2).unwrap();
+        NonNegativeL1::new(0.5)
+            .unwrap()
+            .prox(&mut a, &x, 0.2)
+            .unwrap();
         let mut s = [0.0; 5];
         L1Norm::new(0.5).unwrap().prox(&mut s, &x, 0.2).unwrap();
         let mut b = [0.0; 5];

@@ -6,9 +6,7 @@ use clip_priors::{Prox, Smooth};
 use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
 use crate::monitor::{Monitor, SolveSummary};
-use crate::vector::{
-    check_finite, extrapolate, extrapolate_with_norms, re_conj_mul, value_or_nan,
-};
+use crate::vector::{check_finite, extrapolate, extrapolate_with_norms, re_conj_mul, value_or_nan};
 use crate::SolverError;
 
 /// Momentum restart of [`fista`].
@@ -203,8 +201,7 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
             (x_norm, rel)
         } else {
             // No restart test: the norms and the extrapolation share one pass over memory.
-            let (xx, dd) =
-                extrapolate_with_norms(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
+            let (xx, dd) = extrapolate_with_norms(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
             let x_norm = xx.sqrt();
             let dx = dd.sqrt();
             (x_norm, if x_norm > 0.0 { dx / x_norm } else { dx })

@@ -66,7 +66,11 @@ impl BandLayout {
         let mut bands = Vec::with_capacity(centres.len());
         for (&c, &angle) in centres.iter().zip(&calibration.angles_deg) {
             if !c.is_finite() {
-                return Err(LiftError::parameter("sub-image centre", c, "must be finite"));
+                return Err(LiftError::parameter(
+                    "sub-image centre",
+                    c,
+                    "must be finite",
+                ));
             }
             let theta = (90.0 - angle).to_radians();
             let mut half = (0.5 * reg / theta.cos()).floor() as usize;
@@ -119,26 +123,23 @@ impl BandLayout {
             };
             // [t][u] for this lenslet, then transposed into b[k][u][t].
             let mut lines = vec![0.0; nt * n];
-            lines
-                .par_chunks_mut(n)
-                .zip(rows.par_iter())
-                .for_each_init(
-                    || vec![0.0; width],
-                    |cut, (line, &r)| {
-                        for (i, v) in cut.iter_mut().enumerate() {
-                            let c = first + i as i64;
-                            *v = if c >= 0 && (c as usize) < cols {
-                                image[r * cols + c as usize]
-                            } else {
-                                0.0
-                            };
-                        }
-                        match &resampler {
-                            Some(rs) => rs.apply(cut, line),
-                            None => line.copy_from_slice(&cut[..n]),
-                        }
-                    },
-                );
+            lines.par_chunks_mut(n).zip(rows.par_iter()).for_each_init(
+                || vec![0.0; width],
+                |cut, (line, &r)| {
+                    for (i, v) in cut.iter_mut().enumerate() {
+                        let c = first + i as i64;
+                        *v = if c >= 0 && (c as usize) < cols {
+                            image[r * cols + c as usize]
+                        } else {
+                            0.0
+                        };
+                    }
+                    match &resampler {
+                        Some(rs) => rs.apply(cut, line),
+                        None => line.copy_from_slice(&cut[..n]),
+                    }
+                },
+            );
             let block = &mut b[k * n * nt..(k + 1) * n * nt];
             for (t, line) in lines.chunks(n).enumerate() {
                 for (u, &v) in line.iter().enumerate() {
@@ -164,7 +165,7 @@ pub fn normalise_like_lift(image: &mut [f64]) -> Result<(), LiftError> {
         lo = lo.min(*v);
         hi = hi.max(*v);
     }
-    if !(hi > lo) {
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return Err(LiftError::parameter(
             "streak image",
             format!("min {lo}, max {hi}"),

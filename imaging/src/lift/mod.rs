@@ -43,8 +43,8 @@ pub use streak_transform::{
     STREAK_TFORM_SCHEMA,
 };
 pub use wall_cube::{
-    crop_and_normalise, signal_bins, solve_wall_cube, unwarp_to_wall_time, BinSelection,
-    Precision, WallCubeParams, WallCubeSolution, LIFT_SPEED_OF_LIGHT,
+    crop_and_normalise, signal_bins, solve_wall_cube, unwarp_to_wall_time, BinSelection, Precision,
+    WallCubeParams, WallCubeSolution, LIFT_SPEED_OF_LIGHT,
 };
 
 use crate::polyphase_resample::FilterDesign;
@@ -83,7 +83,11 @@ pub fn measure(
 ) -> Result<(LiftMeasurement, Vec<f64>), LiftError> {
     let rows = rows.unwrap_or_else(|| (0..snapshot.rows).collect());
     if rows.is_empty() {
-        return Err(LiftError::parameter("rows", 0, "need at least one time row"));
+        return Err(LiftError::parameter(
+            "rows",
+            0,
+            "need at least one time row",
+        ));
     }
     if let Some(&r) = rows.iter().find(|&&r| r >= snapshot.rows) {
         return Err(LiftError::parameter(

@@ -197,12 +197,12 @@ impl WallCubeFiles<'_> {
         let mip = scaled(self.max_intensity_projection());
         write_png(
             path,
-            &ArrayData::new(vec![self.side, self.side], mip, ElementType::U8).ok_or_else(
-                || IoError::InvalidData {
+            &ArrayData::new(vec![self.side, self.side], mip, ElementType::U8).ok_or_else(|| {
+                IoError::InvalidData {
                     path: path.to_path_buf(),
                     reason: "bad projection shape".into(),
-                },
-            )?,
+                }
+            })?,
         )
     }
 
@@ -244,7 +244,12 @@ impl WallCubeFiles<'_> {
     ///
     /// # Errors
     /// The file cannot be written, or `bins` is empty.
-    pub fn write_animation(&self, path: &Path, bins: &[usize], delay_ms: u16) -> Result<(), IoError> {
+    pub fn write_animation(
+        &self,
+        path: &Path,
+        bins: &[usize],
+        delay_ms: u16,
+    ) -> Result<(), IoError> {
         if bins.is_empty() {
             return Err(IoError::InvalidData {
                 path: path.to_path_buf(),
@@ -275,9 +280,7 @@ impl WallCubeFiles<'_> {
             encoder.set_color(png::ColorType::Grayscale);
             encoder.set_depth(png::BitDepth::Eight);
             let err = std::io::Error::other;
-            encoder
-                .set_animated(frames.len() as u32, 0)
-                .map_err(err)?;
+            encoder.set_animated(frames.len() as u32, 0).map_err(err)?;
             encoder.set_frame_delay(delay_ms, 1000).map_err(err)?;
             let mut writer = encoder.write_header().map_err(err)?;
             for f in &frames {

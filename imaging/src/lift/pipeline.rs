@@ -130,7 +130,9 @@ fn calibration_file_of(input: &Path) -> Result<Option<PathBuf>, LiftError> {
         _ => Err(LiftError::Field {
             path: input.to_path_buf(),
             field: "Calib_Res".into(),
-            reason: "is missing, and no PREFIX_Calib_Res.mat lies beside it: pass the calibration file".into(),
+            reason:
+                "is missing, and no PREFIX_Calib_Res.mat lies beside it: pass the calibration file"
+                    .into(),
         }),
     }
 }

@@ -131,7 +131,11 @@ fn field(mat: &MatFile, name: &str, reason: String) -> LiftError {
 }
 
 /// The numeric array `name`, a field of `Calib_Res` when `parent` is given.
-fn array<'a>(mat: &'a MatFile, parent: Option<&str>, name: &str) -> Result<&'a MatArray, LiftError> {
+fn array<'a>(
+    mat: &'a MatFile,
+    parent: Option<&str>,
+    name: &str,
+) -> Result<&'a MatArray, LiftError> {
     let full = match parent {
         Some(p) => format!("{p}.{name}"),
         None => name.to_string(),
@@ -173,7 +177,11 @@ fn vector(mat: &MatFile, name: &str, len: Option<usize>) -> Result<Vec<f64>, Lif
     let dims = a.dims();
     let is_vector = dims.iter().filter(|&&d| d != 1).count() <= 1 && !a.is_empty();
     if !is_vector {
-        return Err(field(mat, &full, format!("must be a vector, has size {dims:?}")));
+        return Err(field(
+            mat,
+            &full,
+            format!("must be a vector, has size {dims:?}"),
+        ));
     }
     if let Some(n) = len {
         if a.len() != n {
@@ -227,7 +235,7 @@ fn read_calibration(mat: &MatFile) -> Result<LiftCalibration, LiftError> {
     }
     let sub_image_centres = vector(mat, "sub_img_cnt", Some(n))?;
     let region = scalar(mat, "Reg_Size")?;
-    if !(region >= 2.0 && region <= 1e5 && region.fract() == 0.0) {
+    if !((2.0..=1e5).contains(&region) && region.fract() == 0.0) {
         return Err(field(
             mat,
             "Calib_Res.Reg_Size",

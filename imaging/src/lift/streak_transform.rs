@@ -135,7 +135,8 @@ fn row_times(x: f64, y: f64, t: &Matrix3) -> (f64, f64, f64) {
 
 /// The inverse of a 3 x 3 matrix by cofactors; `None` when (numerically) singular.
 fn invert(m: &Matrix3) -> Option<Matrix3> {
-    let c = |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+    let c =
+        |r0: usize, r1: usize, c0: usize, c1: usize| m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
     let cof = [
         [c(1, 2, 1, 2), -c(1, 2, 0, 2), c(1, 2, 0, 1)],
         [-c(0, 2, 1, 2), c(0, 2, 0, 2), -c(0, 2, 0, 1)],
@@ -294,7 +295,7 @@ impl StreakSidecar {
             for p in &points {
                 let (u, v) = model.source_location(p.x, p.y);
                 let err = (u - p.u).abs().max((v - p.v).abs());
-                if !(err <= CHECK_POINT_TOLERANCE_PX) {
+                if err.is_nan() || err > CHECK_POINT_TOLERANCE_PX {
                     return Err(bad(format!(
                         "{name}: check point (x {}, y {}) maps to (u {u}, v {v}), the sidecar says (u {}, v {}): off by {err:e} px",
                         p.x, p.y, p.u, p.v

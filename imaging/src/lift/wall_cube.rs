@@ -296,7 +296,7 @@ pub fn crop_and_normalise(
         .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
             (a.min(v), b.max(v))
         });
-    if !(hi > lo) {
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return Err(LiftError::parameter(
             "reconstruction",
             format!("min {lo}, max {hi}"),
@@ -333,7 +333,11 @@ pub fn unwarp_to_wall_time(
         ));
     }
     if !(dt_s.is_finite() && dt_s > 0.0) {
-        return Err(LiftError::parameter("dt", dt_s, "must be a positive number of seconds"));
+        return Err(LiftError::parameter(
+            "dt",
+            dt_s,
+            "must be a positive number of seconds",
+        ));
     }
     let delta = LIFT_SPEED_OF_LIGHT * dt_s;
     let dist = |a: [f64; 3], b: [f64; 3]| {

@@ -68,8 +68,8 @@ pub use fourier_shear::FourierShear;
 pub use hadamard::{fwht, HadamardPatterns};
 
 pub use lenslet::{
-    covering_detectors, measured_thetas_deg, theta_from_lenslet_angle, FieldOfView, LensletArray, LensletProjection,
-    MEASURED_LENSLET_ANGLES_DEG,
+    covering_detectors, measured_thetas_deg, theta_from_lenslet_angle, FieldOfView, LensletArray,
+    LensletProjection, MEASURED_LENSLET_ANGLES_DEG,
 };
 pub use per_time_bin::PerTimeBin;
 pub use single_pixel::{CodeKind, SinglePixel};

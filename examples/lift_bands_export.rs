@@ -37,7 +37,10 @@ fn main() -> anyhow::Result<()> {
         &f64_array(vec![snap.rows, snap.cols], normalised),
     )?;
     let shape = vec![7, m.n_img, m.nt];
-    write_npy(&out.join("bands_matlab.npy"), &f64_array(shape.clone(), m.b))?;
+    write_npy(
+        &out.join("bands_matlab.npy"),
+        &f64_array(shape.clone(), m.b),
+    )?;
     write_npy(&out.join("bands_octave.npy"), &f64_array(shape, mo.b))?;
     let bands: Vec<(i64, usize)> = m
         .layout

@@ -256,21 +256,20 @@ impl WallCubeFiles<'_> {
                 reason: "an animation needs at least one frame".into(),
             });
         }
-        let n = self.side;
-        let peak = bins
+        let frames: Vec<Vec<f64>> = bins.iter().map(|&t| self.frame(t)).collect();
+        let peak = frames
             .iter()
-            .flat_map(|&t| self.frame(t))
-            .fold(0.0f64, f64::max)
+            .flatten()
+            .fold(0.0f64, |a, &v| a.max(v))
             .max(f64::MIN_POSITIVE);
-        let side = u32::try_from(n).map_err(|_| IoError::InvalidData {
+        let side = u32::try_from(self.side).map_err(|_| IoError::InvalidData {
             path: path.to_path_buf(),
             reason: "too large".into(),
         })?;
-        let frames: Vec<Vec<u8>> = bins
+        let frames: Vec<Vec<u8>> = frames
             .iter()
-            .map(|&t| {
-                self.frame(t)
-                    .iter()
+            .map(|f| {
+                f.iter()
                     .map(|&v| ((v / peak).clamp(0.0, 1.0) * 255.0).round() as u8)
                     .collect()
             })

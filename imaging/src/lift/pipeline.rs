@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::io::OutputFolder;
+use crate::io::{MatFile, OutputFolder};
 use crate::polyphase_resample::FilterDesign;
 
 use super::{
@@ -115,9 +115,9 @@ pub struct LiftRun {
     pub sidecar_file: PathBuf,
 }
 
-/// The calibration file of `input`: itself when it has `Calib_Res`, else `PREFIX_Calib_Res.mat`.
-fn calibration_file_of(input: &Path) -> Result<Option<PathBuf>, LiftError> {
-    let mat = crate::io::MatFile::read(input)?;
+/// The calibration file of `input` (already read as `mat`): `None` when it has `Calib_Res`, else
+/// `PREFIX_Calib_Res.mat` beside it.
+fn calibration_file_of(input: &Path, mat: &MatFile) -> Result<Option<PathBuf>, LiftError> {
     if mat.get("Calib_Res").is_some() {
         return Ok(None);
     }
@@ -157,11 +157,14 @@ pub fn run_lift(
         *clock = Instant::now();
     };
     progress("read", 0);
+    // The input is read once: it tells whether it carries its own calibration.
+    let input_mat = MatFile::read(&job.input)?;
     let calibration = match &job.calibration {
         Some(c) => Some(c.clone()),
-        None => calibration_file_of(&job.input)?,
+        None => calibration_file_of(&job.input, &input_mat)?,
     };
-    let snapshot = LiftSnapshot::read(&job.input, calibration.as_deref())?;
+    let calibration_mat = calibration.as_deref().map(MatFile::read).transpose()?;
+    let snapshot = LiftSnapshot::from_mat_files(&input_mat, calibration_mat.as_ref())?;
     let calibration_file = calibration.unwrap_or_else(|| job.input.clone());
     let sidecar_file = job
         .sidecar

@@ -70,19 +70,25 @@ impl LiftSnapshot {
     /// field, a wrong shape or class, or a non-finite value where a number is needed.
     pub fn read(image_file: &Path, calibration_file: Option<&Path>) -> Result<Self, LiftError> {
         let mat = MatFile::read(image_file)?;
-        let calib_mat;
-        let calib_source = match calibration_file {
-            Some(p) => {
-                calib_mat = MatFile::read(p)?;
-                &calib_mat
-            }
-            None => &mat,
-        };
-        let image_var = array(&mat, None, "image_t")?;
+        match calibration_file {
+            Some(p) => Self::from_mat_files(&mat, Some(&MatFile::read(p)?)),
+            None => Self::from_mat_files(&mat, None),
+        }
+    }
+
+    /// [`read`](Self::read) from MAT-files already read: `image_t` from `mat`, `Calib_Res` from
+    /// `calibration` or, when `None`, from `mat`.
+    ///
+    /// # Errors
+    /// As [`read`](Self::read).
+    pub fn from_mat_files(mat: &MatFile, calibration: Option<&MatFile>) -> Result<Self, LiftError> {
+        let calib_source = calibration.unwrap_or(mat);
+        let image_file = mat.path();
+        let image_var = array(mat, None, "image_t")?;
         let dims = image_var.dims();
         if dims.len() != 2 || dims[0] == 0 || dims[1] == 0 {
             return Err(field(
-                &mat,
+                mat,
                 "image_t",
                 format!("must be a non-empty 2-D image, has size {dims:?}"),
             ));
@@ -91,7 +97,7 @@ impl LiftSnapshot {
         let image = image_var.to_row_major();
         if let Some(i) = image.iter().position(|v| !v.is_finite()) {
             return Err(field(
-                &mat,
+                mat,
                 "image_t",
                 format!(
                     "value {} at row {}, column {} (1-based) is not finite",

@@ -198,20 +198,20 @@ fn solve_typed<T: RealScalar>(
     );
     let lipschitz = norm.norm * norm.norm;
     let seconds_norm = t0.elapsed().as_secs_f64();
-    let mut cube = vec![0.0f32; n * n * nt];
+    let mut solution = WallCubeSolution {
+        cube: vec![0.0f32; n * n * nt],
+        n_img: n,
+        nt,
+        bins_solved: bins.clone(),
+        lipschitz,
+        power_iterations: norm.iterations,
+        iterations: 0,
+        objective: 0.0,
+        seconds_norm,
+        seconds_fista: 0.0,
+    };
     if m == 0 {
-        return Ok(WallCubeSolution {
-            cube,
-            n_img: n,
-            nt,
-            bins_solved: bins,
-            lipschitz,
-            power_iterations: norm.iterations,
-            iterations: 0,
-            objective: 0.0,
-            seconds_norm,
-            seconds_fista: 0.0,
-        });
+        return Ok(solution);
     }
     let op = PerTimeBin::new(frame, m)?;
     // b restricted to the bins: [k, u, t] with t in bins.
@@ -240,26 +240,16 @@ fn solve_typed<T: RealScalar>(
             });
         fista(&data, &prior, &mut x, &fista_params, &mut monitor)?
     };
-    let seconds_fista = t1.elapsed().as_secs_f64();
-    let objective = info.summary.objective;
+    solution.seconds_fista = t1.elapsed().as_secs_f64();
+    solution.objective = info.summary.objective;
+    solution.iterations = info.summary.iterations;
     for (pixel, line) in x.chunks(m).enumerate() {
-        let out = &mut cube[pixel * nt + bins.start..pixel * nt + bins.end];
+        let out = &mut solution.cube[pixel * nt + bins.start..pixel * nt + bins.end];
         for (o, v) in out.iter_mut().zip(line) {
             *o = v.to_f64_lossy() as f32;
         }
     }
-    Ok(WallCubeSolution {
-        cube,
-        n_img: n,
-        nt,
-        bins_solved: bins,
-        lipschitz,
-        power_iterations: norm.iterations,
-        iterations: info.summary.iterations,
-        objective,
-        seconds_norm,
-        seconds_fista,
-    })
+    Ok(solution)
 }
 
 /// The centred `2 half + 1` square of an `[n, n, nt]` cube, LIFT's `imcrop_local` about

@@ -1,6 +1,8 @@
 //! [`GroupL21`]: the mixed `l2,1` norm of grouped components (isotropic TV of a gradient field,
 //! joint sparsity across views or time bins).
 
+use rayon::prelude::*;
+
 use clip_operators::{RealScalar, Scalar};
 
 use crate::error::{check_lengths, check_step, check_weight};
@@ -41,27 +43,65 @@ impl GroupL21 {
         Ok(len / self.components)
     }
 
-    /// Applies `scale(||x[:, p]||)` to every group.
+    /// Applies `scale(||x[:, p]||)` to every group, in parallel blocks of groups on long
+    /// vectors (the same values as one pass: every group is computed alone).
     fn scale_groups<T: Scalar>(
         &self,
         out: &mut [T],
         x: &[T],
-        scale: impl Fn(f64) -> f64,
+        scale: impl Fn(f64) -> f64 + Sync,
     ) -> Result<(), PriorError> {
         let g = self.groups(x.len())?;
-        for p in 0..g {
-            let n: f64 = (0..self.components)
+        let comps = self.components;
+        let factor = |p: usize| {
+            let n: f64 = (0..comps)
                 .map(|c| x[c * g + p].abs_sqr_f64())
                 .sum::<f64>()
                 .sqrt();
-            let s = T::Real::from_f64_lossy(scale(n));
-            for c in 0..self.components {
-                out[c * g + p] = x[c * g + p].scale(s);
+            T::Real::from_f64_lossy(scale(n))
+        };
+        if x.len() < clip_operators::PARALLEL_MIN_LEN {
+            for p in 0..g {
+                let s = factor(p);
+                for c in 0..comps {
+                    out[c * g + p] = x[c * g + p].scale(s);
+                }
             }
+            return Ok(());
+        }
+        if comps == 2 {
+            // The 2-D gradient's case: both components in one pass.
+            let (o0, o1) = out.split_at_mut(g);
+            o0.par_chunks_mut(GROUP_BLOCK)
+                .zip(o1.par_chunks_mut(GROUP_BLOCK))
+                .enumerate()
+                .for_each(|(b, (o0, o1))| {
+                    let p0 = b * GROUP_BLOCK;
+                    for (k, (a, c)) in o0.iter_mut().zip(o1.iter_mut()).enumerate() {
+                        let s = factor(p0 + k);
+                        *a = x[p0 + k].scale(s);
+                        *c = x[g + p0 + k].scale(s);
+                    }
+                });
+            return Ok(());
+        }
+        // Any other count: one parallel pass per component (the factor recomputed in each).
+        for (c, oc) in out.chunks_mut(g).enumerate() {
+            oc.par_chunks_mut(GROUP_BLOCK)
+                .enumerate()
+                .for_each(|(b, oc)| {
+                    let p0 = b * GROUP_BLOCK;
+                    for (k, o) in oc.iter_mut().enumerate() {
+                        *o = x[c * g + p0 + k].scale(factor(p0 + k));
+                    }
+                });
         }
         Ok(())
     }
 }
+
+/// Groups per parallel task of [`GroupL21::scale_groups`].
+const GROUP_BLOCK: usize = 1 << 14;
 
 impl<T: Scalar> Prox<T> for GroupL21 {
     fn value(&self, x: &[T]) -> Result<f64, PriorError> {

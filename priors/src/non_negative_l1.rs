@@ -56,6 +56,38 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
         });
         Ok(())
     }
+    /// One pass: `out[i] = max(Re(z[i] - tau g[i]) - tau lambda, 0)`, without the scratch.
+    fn prox_gradient_step(
+        &self,
+        out: &mut [T],
+        z: &[T],
+        g: &[T],
+        tau: T::Real,
+        _scratch: &mut [T],
+    ) -> Result<(), PriorError> {
+        check_step("tau", tau.to_f64_lossy())?;
+        check_lengths(
+            "NonNegativeL1::prox_gradient_step",
+            out.len(),
+            z.len(),
+            None,
+        )?;
+        check_lengths(
+            "NonNegativeL1::prox_gradient_step: g",
+            g.len(),
+            z.len(),
+            None,
+        )?;
+        let t = tau * T::Real::from_f64_lossy(self.lambda);
+        let (ms, zero) = (-tau, T::Real::zero());
+        clip_operators::for_each_chunk_mut(out, |out, at| {
+            for ((o, &zi), &gi) in out.iter_mut().zip(&z[at..]).zip(&g[at..]) {
+                let r = gi.scale_add(ms, zi).re() - t;
+                *o = T::from_real(if r > zero { r } else { zero });
+            }
+        });
+        Ok(())
+    }
     fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
         check_step("sigma", sigma.to_f64_lossy())?;
         check_lengths("NonNegativeL1::prox_conjugate", out.len(), v.len(), None)?;
@@ -106,5 +138,29 @@ mod tests {
         }
         assert_eq!(f.value(&[1.0f64, 2.0]).unwrap(), 0.7 * 3.0);
         assert_eq!(f.value(&[1.0f64, -2.0]).unwrap(), f64::INFINITY);
+    }
+
+    /// The fused gradient step gives the bits of the two-pass default (gradient step, then prox)
+    /// on a vector long enough to run in parallel chunks.
+    #[test]
+    fn fused_gradient_step_equals_step_then_prox() {
+        use clip_operators::testing::{random_vector, seeded_rng};
+        let n = (1 << 17) + 3;
+        let z: Vec<f32> = random_vector(n, &mut seeded_rng(3));
+        let g: Vec<f32> = random_vector(n, &mut seeded_rng(4));
+        let f = NonNegativeL1::new(0.3).unwrap();
+        let (mut fused, mut scratch) = (vec![0.0f32; n], vec![0.0f32; n]);
+        f.prox_gradient_step(&mut fused, &z, &g, 0.7, &mut scratch)
+            .unwrap();
+        let mut v = vec![0.0f32; n];
+        crate::prox::gradient_step(&mut v, &z, &g, 0.7);
+        let mut two_pass = vec![0.0f32; n];
+        f.prox(&mut two_pass, &v, 0.7).unwrap();
+        assert_eq!(fused, two_pass);
+        assert!(fused.iter().any(|&x| x > 0.0) && fused.iter().any(|&x| x == 0.0));
+        let short = vec![0.0f32; 5];
+        assert!(f
+            .prox_gradient_step(&mut fused, &z, &short, 0.7, &mut scratch)
+            .is_err());
     }
 }

@@ -31,6 +31,32 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
     /// `tau` not positive and finite, or mismatched lengths.
     fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError>;
 
+    /// `out = prox_{tau f}(z - tau g)`: the proximal gradient step of FISTA and ISTA, by default
+    /// as `scratch = z - tau g` (`scratch` the length of `z`) then [`prox`](Self::prox). Priors
+    /// whose prox acts element by element override it with one pass over memory (reading `z` and
+    /// `g`, writing `out`), the same values to the last bit.
+    ///
+    /// # Errors
+    /// `tau` not positive and finite, or mismatched lengths.
+    fn prox_gradient_step(
+        &self,
+        out: &mut [T],
+        z: &[T],
+        g: &[T],
+        tau: T::Real,
+        scratch: &mut [T],
+    ) -> Result<(), PriorError> {
+        check_lengths("prox_gradient_step: z vs g", z.len(), g.len(), None)?;
+        check_lengths(
+            "prox_gradient_step: z vs scratch",
+            z.len(),
+            scratch.len(),
+            None,
+        )?;
+        gradient_step(scratch, z, g, tau);
+        self.prox(out, scratch, tau)
+    }
+
     /// `out = prox_{sigma f*}(v)`, by default from Moreau's identity
     /// `prox_{sigma f*}(v) = v - sigma prox_{f/sigma}(v / sigma)` (allocates one vector; the
     /// built-in priors override it with closed forms).
@@ -62,8 +88,30 @@ macro_rules! forward_prox {
             fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
                 (**self).prox_conjugate(out, v, sigma)
             }
+            fn prox_gradient_step(
+                &self,
+                out: &mut [T],
+                z: &[T],
+                g: &[T],
+                tau: T::Real,
+                scratch: &mut [T],
+            ) -> Result<(), PriorError> {
+                (**self).prox_gradient_step(out, z, g, tau, scratch)
+            }
         }
     )*};
 }
 
 forward_prox!(&P, Box<P>, std::sync::Arc<P>);
+
+/// `v = z - tau g`, computed as `g * (-tau) + z` in parallel chunks: the one definition of the
+/// gradient step that [`Prox::prox_gradient_step`] and its fused overrides share, so that both
+/// give the same bits.
+pub(crate) fn gradient_step<T: Scalar>(v: &mut [T], z: &[T], g: &[T], tau: T::Real) {
+    let ms = -tau;
+    clip_operators::for_each_chunk_mut(v, |v, at| {
+        for ((vi, &zi), &gi) in v.iter_mut().zip(&z[at..]).zip(&g[at..]) {
+            *vi = gi.scale_add(ms, zi);
+        }
+    });
+}

@@ -78,6 +78,15 @@ pub trait Iteration<T: Scalar> {
     /// # Errors
     /// An evaluation that fails (a denoiser inside RED's energy).
     fn objective(&mut self, x: &[T]) -> Result<f64, SolverError>;
+
+    /// Whether [`step`](Self::step) writes every element of `x` without reading what `x` held on
+    /// entry (FISTA: the prox writes the new iterate from the extrapolated point and the
+    /// gradient). The driver then alternates two buffers, handing the step the older one to
+    /// overwrite, instead of copying `x` to `x_prev` before every step: one pass over memory less
+    /// per iteration, the same iterates. By default `false` (CG and the others update `x` in place).
+    fn overwrites_iterate(&self) -> bool {
+        false
+    }
 }
 
 /// Runs `iteration` from the warm start `x` for at most `max_iter` steps, using `x_prev` (the
@@ -87,7 +96,9 @@ pub trait Iteration<T: Scalar> {
 /// 2. for `k = 1..=max_iter`: copy `x` to `x_prev`, `step`; on an error or a non-finite `||x||`,
 ///    restore `x` from `x_prev` and return the error ([`SolverError::Diverged`] for `||x||`), so a
 ///    solve never hands back a NaN image; record the iteration in `monitor` (the observer may
-///    stop the run); stop when the step reports convergence;
+///    stop the run); stop when the step reports convergence. For a method that
+///    [overwrites its iterate](Iteration::overwrites_iterate) the two buffers take turns instead
+///    of the copy, and the last good iterate is copied into `x` once at the end;
 /// 3. evaluate the objective at the returned `x` once and close the summary.
 ///
 /// Allocates nothing beyond what `monitor` records.
@@ -114,43 +125,144 @@ pub fn run<T: Scalar, I: Iteration<T> + ?Sized>(
     }
     let mut last = start;
     let mut stop = StopReason::IterationCap;
+    let alternate = iteration.overwrites_iterate();
+    // Where the current iterate lives: `x`, or `x_prev` after an odd number of alternating steps.
+    let mut current_in_x = true;
     let mut k = 0;
-    while k < max_iter {
+    let failure = loop {
+        if k == max_iter {
+            break None;
+        }
         k += 1;
-        clip_operators::copy_parallel(x_prev, x);
-        let progress = match iteration.step(k, x, x_prev) {
-            Ok(p) => p,
-            Err(e) => {
-                x.copy_from_slice(x_prev);
-                return Err(e);
-            }
+        let stepped = if alternate {
+            let (out, prev) = if current_in_x {
+                (&mut *x_prev, &*x)
+            } else {
+                (&mut *x, &*x_prev)
+            };
+            iteration.step(k, out, prev)
+        } else {
+            clip_operators::copy_parallel(x_prev, x);
+            iteration.step(k, x, x_prev)
         };
-        let x_norm = progress.x_norm.unwrap_or_else(|| norm_f64(x));
+        let progress = match stepped {
+            Ok(p) => p,
+            Err(e) => break Some(e),
+        };
+        let new = if alternate == current_in_x {
+            &*x_prev
+        } else {
+            &*x
+        };
+        let x_norm = progress.x_norm.unwrap_or_else(|| norm_f64(new));
         if !x_norm.is_finite() {
-            x.copy_from_slice(x_prev);
-            return Err(SolverError::Diverged {
+            break Some(SolverError::Diverged {
                 iteration: k,
                 quantity: "||x||",
                 value: x_norm,
             });
         }
+        if alternate {
+            current_in_x = !current_in_x;
+        }
         last = progress;
+        let now = if current_in_x { &*x } else { &*x_prev };
         let flow = monitor.observe(
             k,
-            x,
-            || iteration.objective(x),
+            now,
+            || iteration.objective(now),
             progress.primal_residual,
             progress.dual_residual,
         )?;
         if flow.is_break() {
             stop = StopReason::Observer;
-            break;
+            break None;
         }
         if progress.converged {
             stop = StopReason::Converged;
-            break;
+            break None;
         }
+    };
+    // The last good iterate into `x`: from the other buffer after alternating steps, or back
+    // from the copy when the copying step failed.
+    if !current_in_x || (failure.is_some() && !alternate) {
+        x.copy_from_slice(x_prev);
+    }
+    if let Some(e) = failure {
+        return Err(e);
     }
     let objective = iteration.objective(x)?;
     Ok(monitor.finish(k, stop, last.primal_residual, objective))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `x_{k+1} = x_k / 2 + 1` element by element (a contraction to 2), written without reading
+    /// `x` on entry; it fails at step `fail_at` (after writing garbage into `x`).
+    struct Halving {
+        alternate: bool,
+        fail_at: usize,
+    }
+
+    impl Iteration<f64> for Halving {
+        fn step(
+            &mut self,
+            k: usize,
+            x: &mut [f64],
+            x_prev: &[f64],
+        ) -> Result<Progress, SolverError> {
+            for (o, &p) in x.iter_mut().zip(x_prev) {
+                *o = if k == self.fail_at {
+                    f64::NAN
+                } else {
+                    0.5 * p + 1.0
+                };
+            }
+            if k == self.fail_at {
+                return Err(SolverError::Diverged {
+                    iteration: k,
+                    quantity: "test",
+                    value: f64::NAN,
+                });
+            }
+            Ok(Progress::running())
+        }
+        fn objective(&mut self, x: &[f64]) -> Result<f64, SolverError> {
+            Ok(x.iter().sum())
+        }
+        fn overwrites_iterate(&self) -> bool {
+            self.alternate
+        }
+    }
+
+    /// Alternating buffers and copying give the same iterate after odd and even step counts, the
+    /// same objective, and on a failure the last good iterate in `x`.
+    #[test]
+    fn alternating_buffers_equal_the_copying_driver() {
+        let closed_form = |x0: f64, k: i32| 2.0 + (x0 - 2.0) * 0.5f64.powi(k);
+        for max_iter in [1, 2, 5, 6] {
+            for fail_at in [usize::MAX, 3, 4] {
+                let mut results = Vec::new();
+                for alternate in [false, true] {
+                    let mut x = vec![10.0, -6.0, 2.0];
+                    let mut x_prev = vec![0.0; 3];
+                    let mut it = Halving { alternate, fail_at };
+                    let outcome = run(&mut it, &mut x, &mut x_prev, max_iter, &mut Monitor::new());
+                    let good = max_iter.min(fail_at - 1) as i32;
+                    for (v, x0) in x.iter().zip([10.0, -6.0, 2.0]) {
+                        assert_eq!(
+                            *v,
+                            closed_form(x0, good),
+                            "alternate {alternate}, {max_iter}, {fail_at}"
+                        );
+                    }
+                    assert_eq!(outcome.is_err(), fail_at <= max_iter);
+                    results.push((x, outcome.map(|s| s.objective).ok()));
+                }
+                assert_eq!(results[0], results[1]);
+            }
+        }
+    }
 }

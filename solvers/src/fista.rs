@@ -143,7 +143,8 @@ struct FistaIteration<'a, T: Scalar, F: ?Sized> {
     z: Vec<T>,
     /// `grad f(z)`.
     g: Vec<T>,
-    /// The gradient step `z - s g`.
+    /// The gradient step `z - s g` (the scratch of [`Prox::prox_gradient_step`]; separable
+    /// priors never touch it).
     v: Vec<T>,
 }
 
@@ -153,15 +154,14 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
             .f
             .value_and_gradient(&mut self.g, &self.z, &mut self.scratch);
         loop {
-            let ms = T::Real::from_f64_lossy(-self.step);
-            let (z, g) = (&self.z, &self.g);
-            clip_operators::for_each_chunk_mut(&mut self.v, |v, at| {
-                for ((vi, &zi), &gi) in v.iter_mut().zip(&z[at..]).zip(&g[at..]) {
-                    *vi = gi.scale_add(ms, zi);
-                }
-            });
-            self.h
-                .prox(x, &self.v, T::Real::from_f64_lossy(self.step))?;
+            // x = prox_{s h}(z - s g): one pass over memory for separable priors.
+            self.h.prox_gradient_step(
+                x,
+                &self.z,
+                &self.g,
+                T::Real::from_f64_lossy(self.step),
+                &mut self.v,
+            )?;
             if !self.params.backtracking {
                 break;
             }
@@ -212,5 +212,10 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
 
     fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
         Ok(self.f.value(x, &mut self.scratch) + value_or_nan(self.h, x)?)
+    }
+
+    /// The prox writes all of `x` from `z` and `g`: the driver may alternate buffers.
+    fn overwrites_iterate(&self) -> bool {
+        true
     }
 }

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use clip_operators::embodiments::{
-    covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, PerTimeBin,
+    covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, PerTimeBin, Projector,
 };
 use clip_operators::testing::{random_vector, seeded_rng};
 use clip_operators::{LinearOperator, Scalar};
@@ -19,28 +19,42 @@ use rayon::prelude::*;
 const N: usize = 125;
 const NT: usize = 1016;
 
+/// The ToF-CLIP camera with each projector (`/linear`, `/footprint`: the footprint's one more bin
+/// per pixel, side by side with the linear splat in one run).
 fn tof_clip<T: Scalar>(c: &mut Criterion) {
-    let array = LensletArray::<T>::measured(N).unwrap();
-    let op = PerTimeBin::new(Arc::new(array), NT).unwrap();
-    let x: Vec<T> = random_vector(op.domain().len(), &mut seeded_rng(1));
-    let mut y = vec![T::zero(); op.range().len()];
-    let mut back = vec![T::zero(); op.domain().len()];
-    let mut scratch = vec![T::zero(); op.scratch_len()];
-    let mut g = c.benchmark_group(format!("tof_clip/{}/{N}x{N}x{NT}x7", T::NAME));
-    g.sample_size(20).measurement_time(Duration::from_secs(4));
-    g.bench_function("forward", |b| {
-        b.iter(|| op.apply(&mut y, black_box(&x), &mut scratch))
-    });
-    g.bench_function("adjoint", |b| {
-        b.iter(|| op.apply_adjoint(&mut back, black_box(&y), &mut scratch))
-    });
-    g.bench_function("forward+adjoint", |b| {
-        b.iter(|| {
-            op.apply(&mut y, black_box(&x), &mut scratch);
-            op.apply_adjoint(&mut back, &y, &mut scratch);
-        })
-    });
-    g.finish();
+    for (name, projector) in [
+        ("linear", Projector::Linear),
+        ("footprint", Projector::Footprint),
+    ] {
+        let array = LensletArray::<T>::with_projector(
+            [N, N],
+            &measured_thetas_deg(),
+            N,
+            FieldOfView::InscribedCircle,
+            projector,
+        )
+        .unwrap();
+        let op = PerTimeBin::new(Arc::new(array), NT).unwrap();
+        let x: Vec<T> = random_vector(op.domain().len(), &mut seeded_rng(1));
+        let mut y = vec![T::zero(); op.range().len()];
+        let mut back = vec![T::zero(); op.domain().len()];
+        let mut scratch = vec![T::zero(); op.scratch_len()];
+        let mut g = c.benchmark_group(format!("tof_clip/{}/{N}x{N}x{NT}x7/{name}", T::NAME));
+        g.sample_size(20).measurement_time(Duration::from_secs(4));
+        g.bench_function("forward", |b| {
+            b.iter(|| op.apply(&mut y, black_box(&x), &mut scratch))
+        });
+        g.bench_function("adjoint", |b| {
+            b.iter(|| op.apply_adjoint(&mut back, black_box(&y), &mut scratch))
+        });
+        g.bench_function("forward+adjoint", |b| {
+            b.iter(|| {
+                op.apply(&mut y, black_box(&x), &mut scratch);
+                op.apply_adjoint(&mut back, &y, &mut scratch);
+            })
+        });
+        g.finish();
+    }
 }
 
 /// The 7-angle projection of 1016 slices as scikit-image computes it (`circle=False`, 177 bins),

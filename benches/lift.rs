@@ -1,6 +1,7 @@
 //! Criterion benchmark of the LIFT wall cube on the measured LetterN snapshot: 30 FISTA
 //! iterations of LIFT's objective on the 174 x 174 x 1016 problem, with the bins gated from the
-//! data (305 solved) and ungated (all 1016), in f32 and f64; plus the rectify-and-cut stage.
+//! data (305 solved) and ungated (all 1016), in f32 and f64, with the default footprint projector
+//! (and the linear splat, gated f32); plus the rectify-and-cut stage.
 //!
 //! `cargo bench --bench lift` (reads `../shared/data/lift`, or `CLIP_DATA_DIR`; prints why and
 //! does nothing when the data are absent). Compare with LIFT's own code under Octave:
@@ -14,6 +15,7 @@ use clip_imaging::lift::{
     measure, solve_wall_cube, BinSelection, LiftSnapshot, Precision, StreakSidecar, WallCubeParams,
 };
 use clip_imaging::polyphase_resample::FilterDesign;
+use clip_operators::embodiments::Projector;
 use criterion::{criterion_group, criterion_main, Criterion};
 
 fn data_dir() -> Option<PathBuf> {
@@ -53,6 +55,14 @@ fn wall_cube(c: &mut Criterion) {
             });
         }
     }
+    // The linear splat beside the default footprint projector, gated f32.
+    let params = WallCubeParams {
+        projector: Projector::Linear,
+        ..WallCubeParams::default()
+    };
+    g.bench_function("fista30/f32/gated/linear", |b| {
+        b.iter(|| solve_wall_cube(black_box(&m), &params, &mut |_| {}).unwrap())
+    });
     g.finish();
 }
 

@@ -12,15 +12,22 @@ use crate::cli_values::{at_least_one, bins, non_negative, positive};
 use crate::progress;
 use clip::imaging::lift::{
     run_lift, write_lift_outputs, BinSelection, LiftJob, LiftRun, Precision, SnapshotKind,
-    StageTime, WallCubeParams, LIFT_OUTPUT_FILES,
+    StageTime, WallCubeParams, WallCubeSolver, LIFT_OUTPUT_FILES,
 };
 use clip::imaging::polyphase_resample::FilterDesign;
+use clip::operators::embodiments::Projector;
+
+/// The default `--tv-weight`.
+const DEFAULT_TV_WEIGHT: f64 = 0.05;
 
 /// `--solver`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(crate) enum LiftSolverArg {
     /// FISTA on LIFT's objective `1/2 ||A x - b||^2 + lambda ||x||_1`, `x >= 0`.
     Fista,
+    /// PDHG on LIFT's objective plus `--tv-weight` times the total variation of every time
+    /// bin's wall image.
+    PdhgTv,
 }
 
 /// `--precision`.
@@ -30,6 +37,15 @@ pub(crate) enum PrecisionArg {
     F32,
     /// Double precision.
     F64,
+}
+
+/// `--projector`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum ProjectorArg {
+    /// Each pixel's footprint averaged over up to 3 bins (within 0.5 % of exact line integrals).
+    Footprint,
+    /// Linear splatting onto the 2 nearest bins (faster; up to 6.6 % off near 45 degrees).
+    Linear,
 }
 
 /// `--resample-filter`.
@@ -62,6 +78,10 @@ pub(crate) struct LiftArgs {
     /// The solver.
     #[arg(long, value_enum, default_value_t = LiftSolverArg::Fista)]
     pub(crate) solver: LiftSolverArg,
+    /// The TV weight of `--solver pdhg-tv` (in the units of lambda, on the [0, 1]-normalised
+    /// data).
+    #[arg(long, default_value_t = DEFAULT_TV_WEIGHT, allow_negative_numbers = true, value_parser = positive)]
+    pub(crate) tv_weight: f64,
     /// Iterations (LIFT: 30).
     #[arg(long, default_value_t = 30, allow_negative_numbers = true, value_parser = at_least_one)]
     pub(crate) iters: usize,
@@ -78,6 +98,9 @@ pub(crate) struct LiftArgs {
     /// Bin width in picoseconds (default: the sidecar's dt_ps; LIFT NLOS 4.6, Circle_Square 10).
     #[arg(long, allow_negative_numbers = true, value_parser = positive)]
     pub(crate) dt_ps: Option<f64>,
+    /// The lenslets' discretisation.
+    #[arg(long, value_enum, default_value_t = ProjectorArg::Footprint)]
+    pub(crate) projector: ProjectorArg,
     /// The band resampling filter.
     #[arg(long, value_enum, default_value_t = FilterArg::Matlab)]
     pub(crate) resample_filter: FilterArg,
@@ -97,10 +120,12 @@ pub(crate) struct LiftReport {
     sidecar: String,
     kind: SnapshotKind,
     solver: &'static str,
+    tv_weight: Option<f64>,
     objective_definition: &'static str,
     lambda: f64,
     iterations: usize,
     precision: &'static str,
+    projector: &'static str,
     resample_filter: &'static str,
     n_img: usize,
     cube_shape: [usize; 3],
@@ -110,6 +135,7 @@ pub(crate) struct LiftReport {
     lipschitz: f64,
     power_iterations: usize,
     objective: f64,
+    total_variation: f64,
     dt_s: Option<f64>,
     stages: Vec<StageTime>,
     seconds_total: f64,
@@ -134,6 +160,16 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
             PrecisionArg::F64 => Precision::F64,
         },
         bins: args.bins,
+        solver: match args.solver {
+            LiftSolverArg::Fista => WallCubeSolver::Fista,
+            LiftSolverArg::PdhgTv => WallCubeSolver::PdhgTv {
+                tv_weight: args.tv_weight,
+            },
+        },
+        projector: match args.projector {
+            ProjectorArg::Footprint => Projector::Footprint,
+            ProjectorArg::Linear => Projector::Linear,
+        },
         ..WallCubeParams::default()
     };
     let bar = progress::bar(args.quiet, args.iters, "iterations");
@@ -158,14 +194,26 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
         calibration: run.calibration_file.display().to_string(),
         sidecar: run.sidecar_file.display().to_string(),
         kind: run.kind,
-        solver: "fista (Beck-Teboulle momentum, no restart, step 1/||A||^2, x0 = 0)",
+        solver: match args.solver {
+            LiftSolverArg::Fista => {
+                "fista (Beck-Teboulle momentum, no restart, step 1/||A||^2, x0 = 0)"
+            }
+            LiftSolverArg::PdhgTv => {
+                "pdhg-tv (Chambolle-Pock on [A; s D], tau = sigma = 0.99 / (sqrt 2 ||A||), x0 = 0)"
+            }
+        },
+        tv_weight: (args.solver == LiftSolverArg::PdhgTv).then_some(args.tv_weight),
         objective_definition:
-            "1/2 ||A x - b||^2 + lambda ||x||_1, x >= 0 (b: min/max-normalised bands)",
+            "1/2 ||A x - b||^2 + lambda ||x||_1, x >= 0 (b: min/max-normalised bands; pdhg-tv also minimises tv_weight times total_variation, left out here)",
         lambda: run.lambda,
         iterations: run.iterations,
         precision: match args.precision {
             PrecisionArg::F32 => "f32",
             PrecisionArg::F64 => "f64",
+        },
+        projector: match args.projector {
+            ProjectorArg::Footprint => "footprint",
+            ProjectorArg::Linear => "linear",
         },
         resample_filter: match args.resample_filter {
             FilterArg::Matlab => "matlab",
@@ -179,6 +227,7 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
         lipschitz: run.lipschitz,
         power_iterations: run.power_iterations,
         objective: run.objective,
+        total_variation: run.total_variation,
         dt_s: run.sidecar.dt_s,
         stages: run.stages.clone(),
         seconds_total: total,
@@ -194,7 +243,7 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
 /// The lines `clip lift` prints.
 pub(crate) fn summary(run: &LiftRun, report: &LiftReport, args: &LiftArgs) -> String {
     let mut s = format!(
-        "{}: {} cube {} x {} x {} ({} of {} bins solved), {} FISTA iterations, objective {:.6e}\n",
+        "{}: {} cube {} x {} x {} ({} of {} bins solved), {} {} iterations, objective {:.6e}\n",
         run.name,
         match run.kind {
             SnapshotKind::Nlos => "wall",
@@ -206,6 +255,10 @@ pub(crate) fn summary(run: &LiftRun, report: &LiftReport, args: &LiftArgs) -> St
         report.bins_solved_count,
         run.nt,
         run.iterations,
+        match args.solver {
+            LiftSolverArg::Fista => "FISTA",
+            LiftSolverArg::PdhgTv => "PDHG-TV",
+        },
         run.objective
     );
     for st in &run.stages {

@@ -219,6 +219,12 @@ fn bad_files_and_parameters_fail_with_a_message_and_write_nothing() {
         (vec!["--input", i, "--iters", "0"], 2, "at least 1"),
         (vec!["--input", i, "--lambda", "-1"], 2, "non-negative"),
         (vec!["--input", i, "--dt-ps", "nan"], 2, "positive"),
+        (
+            vec!["--input", i, "--solver", "pdhg-tv", "--tv-weight", "0"],
+            2,
+            "positive",
+        ),
+        (vec!["--input", i, "--projector", "bilinear"], 2, "footprint"),
     ];
     for (args, want_status, want_text) in cases {
         let mut full = vec!["lift", "--out", o, "--quiet"];

@@ -403,12 +403,13 @@ fn rectification_brings_the_plume_apexes_to_the_calibrated_centres_and_wrong_var
 #[test]
 fn clip_projection_equals_lift_rf_cylarray_to_the_interpolation_error() {
     use clip_imaging::lift::lift_frame_model;
-    use clip_operators::embodiments::{FieldOfView, LensletArray};
+    use clip_operators::embodiments::{FieldOfView, LensletArray, Projector};
     use clip_operators::LinearOperator;
     // No measured data needed: the fixture holds the frames and LIFT's projections of them.
     let angles = [45.9, 64.4, 77.5, 90.8, 111.8, 127.7, 138.0];
     let n = 64;
-    let model = lift_frame_model::<f64>(&angles, n).unwrap();
+    let models = [Projector::Footprint, Projector::Linear]
+        .map(|p| (p, lift_frame_model::<f64>(&angles, n, p).unwrap()));
     let flipped_thetas: Vec<f64> = angles.iter().map(|a| 90.0 - a).collect();
     let flipped = LensletArray::<f64>::new([n, n], &flipped_thetas, n, FieldOfView::Full).unwrap();
     for (frame_file, lines_file, bound) in [
@@ -434,23 +435,106 @@ fn clip_projection_equals_lift_rf_cylarray_to_the_interpolation_error() {
                 }
             }
         }
-        let y = model.apply_alloc(&x);
-        let yf = flipped.apply_alloc(&x);
-        let (mut num, mut num_f, mut den) = (0.0, 0.0, 0.0);
-        for k in 0..7 {
-            for u in 0..n {
-                let w = lines[u][k];
-                num += (y[k * n + u] - w).powi(2);
-                num_f += (yf[k * n + u] - w).powi(2);
-                den += w * w;
+        let relative = |y: &[f64]| {
+            let (mut num, mut den) = (0.0, 0.0);
+            for k in 0..7 {
+                for u in 0..n {
+                    let w = lines[u][k];
+                    num += (y[k * n + u] - w).powi(2);
+                    den += w * w;
+                }
             }
+            (num / den).sqrt()
+        };
+        let rel_flipped = relative(&flipped.apply_alloc(&x));
+        let rels: Vec<f64> = models
+            .iter()
+            .map(|(_, m)| relative(&m.apply_alloc(&x)))
+            .collect();
+        if frame_file.contains("blobs") {
+            // On a smooth frame the footprint is LIFT's bilinear rotate-and-sum up to rounding of
+            // the sampling (0.03 % measured); the linear splat is off by its own 1.7 %.
+            assert!(
+                rels[0] < 0.2 * rels[1],
+                "footprint {} vs linear {}",
+                rels[0],
+                rels[1]
+            );
         }
-        let (rel, rel_flipped) = ((num / den).sqrt(), (num_f / den).sqrt());
-        eprintln!("{frame_file}: relative difference {rel:.4} (theta = Angle - 90), {rel_flipped:.4} (theta = 90 - Angle)");
-        assert!(rel < bound, "{frame_file}: {rel}");
-        assert!(
-            rel_flipped > 5.0 * rel,
-            "{frame_file}: flipped {rel_flipped} vs {rel}"
-        );
+        for ((projector, _), &rel) in models.iter().zip(&rels) {
+            eprintln!("{frame_file}, {projector:?}: relative difference {rel:.4} (theta = Angle - 90), {rel_flipped:.4} (theta = 90 - Angle)");
+            assert!(rel < bound, "{frame_file}, {projector:?}: {rel}");
+            assert!(
+                rel_flipped > 5.0 * rel,
+                "{frame_file}: flipped {rel_flipped} vs {rel}"
+            );
+        }
     }
+}
+
+/// PDHG with TV on LetterN against LIFT's FISTA, 30 iterations each on the gated bins: the TV
+/// term lowers the total variation of the wall images, keeps the cube close to FISTA's
+/// (correlation), and pays for it with a bounded rise of LIFT's objective (the TV term is not in
+/// it). The total variation is also checked against the `Gradient` operator's.
+#[test]
+fn pdhg_tv_smooths_the_wall_cube_within_a_bounded_rise_of_lifts_objective() {
+    use clip_imaging::lift::{solve_wall_cube, WallCubeParams, WallCubeSolver};
+    let Some(dir) = data_dir() else { return };
+    let (s, side) = letter_n(&dir);
+    let (m, _) = measure(
+        &s,
+        side.transform("streak_tform").unwrap(),
+        None,
+        None,
+        FilterDesign::Matlab,
+    )
+    .unwrap();
+    let fista = solve_wall_cube(&m, &WallCubeParams::default(), &mut |_| {}).unwrap();
+    let tv = solve_wall_cube(
+        &m,
+        &WallCubeParams {
+            solver: WallCubeSolver::PdhgTv { tv_weight: 0.05 },
+            ..WallCubeParams::default()
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(fista.bins_solved, tv.bins_solved);
+    assert_eq!(tv.iterations, 30);
+    let (a, b): (Vec<f64>, Vec<f64>) = fista
+        .cube
+        .iter()
+        .zip(&tv.cube)
+        .map(|(&u, &v)| (u as f64, v as f64))
+        .unzip();
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (&x, &y) in a.iter().zip(&b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma).powi(2);
+        sbb += (y - mb).powi(2);
+    }
+    let r = sab / (saa * sbb).sqrt();
+    eprintln!(
+        "FISTA: objective {:.2}, TV {:.1}; PDHG-TV: objective {:.2}, TV {:.1}; correlation {r:.3}",
+        fista.objective, fista.total_variation, tv.objective, tv.total_variation
+    );
+    assert!(tv.total_variation < 0.5 * fista.total_variation);
+    assert!(tv.objective < 1.3 * fista.objective && tv.objective > fista.objective * 0.9);
+    assert!(r > 0.9, "correlation {r}");
+    // The reported TV of FISTA's cube against Gradient over the wall axes of the solved bins.
+    use clip_operators::transforms::{Boundary, Gradient};
+    use clip_operators::LinearOperator;
+    let (nn, nt, bins) = (fista.n_img, fista.nt, fista.bins_solved.clone());
+    let solved: Vec<f64> = fista
+        .cube
+        .chunks(nt)
+        .flat_map(|line| line[bins.clone()].iter().map(|&v| v as f64))
+        .collect();
+    let g = Gradient::with_axes([nn, nn, bins.len()], &[0, 1], Boundary::Neumann).unwrap();
+    let d = g.apply_alloc(&solved);
+    let (dx, dy) = d.split_at(solved.len());
+    let reference: f64 = dx.iter().zip(dy).map(|(u, v)| u.hypot(*v)).sum();
+    assert!((reference - fista.total_variation).abs() < 1e-3 * reference);
 }

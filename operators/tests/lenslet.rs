@@ -1,5 +1,6 @@
 //! Cylindrical lenslets: exact adjoints, the closed-form projections at 0 and 90 degrees, mass
-//! conservation, point-source splats, and the array against a stack of single lenslets.
+//! conservation, point-source splats (linear) and footprints (against the area of the pixel square
+//! inside each bin's strip), and the array against a stack of single lenslets.
 
 use std::sync::Arc;
 
@@ -7,7 +8,7 @@ use clip_operators::algebra::VStack;
 use clip_operators::analysis::to_dense;
 use clip_operators::embodiments::{
     covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, LensletProjection,
-    PerTimeBin,
+    PerTimeBin, Projector,
 };
 use clip_operators::testing::{check_operator, random_vector, seeded_rng};
 use clip_operators::{LinearOperator, SharedOperator};
@@ -52,16 +53,28 @@ fn every_angle_preserves_mass_on_a_covering_detector() {
     let x: Vec<f64> = random_vector(n * n, &mut seeded_rng(5));
     let total: f64 = x.iter().sum();
     let thetas: Vec<f64> = (0..24).map(|k| k as f64 * 15.0 + 0.37).collect();
-    let op = LensletArray::<f64>::new([n, n], &thetas, covering_detectors(n, n), FieldOfView::Full)
+    // The linear splat reaches one bin beyond a pixel centre, the footprint (1 + |c| + |s|) / 2.
+    for (projector, n_det) in [
+        (Projector::Linear, covering_detectors(n, n)),
+        (Projector::Footprint, covering_detectors(n, n) + 1),
+    ] {
+        let op = LensletArray::<f64>::with_projector(
+            [n, n],
+            &thetas,
+            n_det,
+            FieldOfView::Full,
+            projector,
+        )
         .unwrap();
-    let y = op.apply_alloc(&x);
-    for (k, row) in y.chunks(op.range().dims()[1]).enumerate() {
-        let s: f64 = row.iter().sum();
-        assert!(
-            (s - total).abs() < 1e-10 * total.abs().max(1.0),
-            "angle {}: mass {s} vs {total}",
-            thetas[k]
-        );
+        let y = op.apply_alloc(&x);
+        for (k, row) in y.chunks(op.range().dims()[1]).enumerate() {
+            let s: f64 = row.iter().sum();
+            assert!(
+                (s - total).abs() < 1e-10 * total.abs().max(1.0),
+                "{projector:?}, angle {}: mass {s} vs {total}",
+                thetas[k]
+            );
+        }
     }
 }
 
@@ -74,9 +87,15 @@ fn a_point_source_splats_onto_the_two_nearest_bins() {
     let (u0, f) = (u.floor() as usize, u - u.floor());
     let mut x = vec![0.0f64; ny * nx];
     x[nx + 4] = 2.0;
-    let y = LensletProjection::<f64>::new([ny, nx], theta, n_det, FieldOfView::Full)
-        .unwrap()
-        .apply_alloc(&x);
+    let y = LensletProjection::<f64>::with_projector(
+        [ny, nx],
+        theta,
+        n_det,
+        FieldOfView::Full,
+        Projector::Linear,
+    )
+    .unwrap()
+    .apply_alloc(&x);
     for (b, &v) in y.iter().enumerate() {
         let expect = if b == u0 {
             2.0 * (1.0 - f)
@@ -86,6 +105,52 @@ fn a_point_source_splats_onto_the_two_nearest_bins() {
             0.0
         };
         assert!((v - expect).abs() < 1e-12, "bin {b}: {v} vs {expect}");
+    }
+}
+
+/// The footprint weight of bin `m` is the area of the pixel's unit square inside the strip of
+/// points that project into `[m - 1/2, m + 1/2]`: counted here on a 2000 x 2000 grid of sub-pixel
+/// points (an area error below 1e-3 per bin, the grid's edge cells), at angles from axis-aligned
+/// to exactly 45 degrees and beyond.
+#[test]
+fn a_point_source_spreads_its_footprint_over_up_to_three_bins() {
+    // Pixel (i, j) = (1, 4) of a 5 x 7 image: centre x = 1, y = 1.
+    let (ny, nx, n_det) = (5, 7, 11);
+    let mut x = vec![0.0f64; ny * nx];
+    x[nx + 4] = 1.0;
+    let sub = 2000;
+    for theta in [0.0f64, 7.0, 30.0, 45.0, 61.3, 90.0, -45.0, 133.0] {
+        let (c, s) = (theta.to_radians().cos(), theta.to_radians().sin());
+        let mut area = vec![0.0f64; n_det];
+        for a in 0..sub {
+            for b in 0..sub {
+                let px = 1.0 + (a as f64 + 0.5) / sub as f64 - 0.5;
+                let py = 1.0 + (b as f64 + 0.5) / sub as f64 - 0.5;
+                let u = px * c + py * s + (n_det as f64 - 1.0) / 2.0;
+                let m = (u + 0.5).floor();
+                if (0.0..n_det as f64).contains(&m) {
+                    area[m as usize] += 1.0 / (sub * sub) as f64;
+                }
+            }
+        }
+        let y = LensletProjection::<f64>::with_projector(
+            [ny, nx],
+            theta,
+            n_det,
+            FieldOfView::Full,
+            Projector::Footprint,
+        )
+        .unwrap()
+        .apply_alloc(&x);
+        let nonzero = y.iter().filter(|&&v| v > 0.0).count();
+        assert!((1..=3).contains(&nonzero), "{theta}: {nonzero} bins");
+        for (m, (&v, &a)) in y.iter().zip(&area).enumerate() {
+            assert!(
+                (v - a).abs() < 1e-3,
+                "{theta} deg, bin {m}: {v} vs area {a}"
+            );
+        }
+        assert!((y.iter().sum::<f64>() - 1.0).abs() < 1e-12);
     }
 }
 

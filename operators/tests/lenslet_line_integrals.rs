@@ -7,11 +7,14 @@
 //! u_b = x_b cos(theta) + y_b sin(theta) + (n_det - 1) / 2
 //! ```
 //!
-//! (the blob's mass `a 2 pi s^2`, spread over the bins). The linear splat's relative error per
-//! angle is printed and bounded; it is largest near +-45 degrees, where a pixel's true footprint
-//! (a trapezoid of width |cos| + |sin| = 1.41) is furthest from the splat's unit triangle.
+//! (the blob's mass `a 2 pi s^2`, spread over the bins). Both projectors' relative errors per
+//! angle are printed and bounded. The linear splat's is largest near +-45 degrees, where a pixel's
+//! true footprint (a trapezoid of width |cos| + |sin| = 1.41) is furthest from the splat's unit
+//! triangle; the footprint projector models that trapezoid, and what is left of its error is the
+//! image's own discretisation (pixel boxes for a smooth blob: a blur of variance 1/12 at every
+//! angle), the same at 0 degrees, where both projectors coincide.
 
-use clip_operators::embodiments::{FieldOfView, LensletArray};
+use clip_operators::embodiments::{FieldOfView, LensletArray, Projector};
 use clip_operators::LinearOperator;
 
 /// The standard normal CDF via erf (Abramowitz-Stegun 7.1.26 is too coarse; use the series).
@@ -47,8 +50,8 @@ fn erf(x: f64) -> f64 {
     v.copysign(x)
 }
 
-#[test]
-fn linear_splat_against_exact_gaussian_line_integrals() {
+/// The worst relative error over the angles, with a per-angle report.
+fn worst_error(projector: Projector) -> (f64, String) {
     let n = 96;
     let det = 136;
     let blobs = [
@@ -74,7 +77,14 @@ fn linear_splat_against_exact_gaussian_line_integrals() {
     for theta in [
         0.0, 12.5, 25.6, 34.0, 40.0, 44.0, 45.0, 48.0, 60.0, 77.5, 90.0, -44.1,
     ] {
-        let op = LensletArray::<f64>::new([n, n], &[theta], det, FieldOfView::Full).unwrap();
+        let op = LensletArray::<f64>::with_projector(
+            [n, n],
+            &[theta],
+            det,
+            FieldOfView::Full,
+            projector,
+        )
+        .unwrap();
         let y = op.apply_alloc(&x);
         let (c, s) = (f64::to_radians(theta).cos(), f64::to_radians(theta).sin());
         let (mut num, mut den) = (0.0, 0.0);
@@ -96,10 +106,18 @@ fn linear_splat_against_exact_gaussian_line_integrals() {
         report.push(format!("{theta}: {:.2} %", 100.0 * rel));
         worst = worst.max(rel);
     }
-    eprintln!(
-        "linear splat vs exact line integrals: {}",
-        report.join(", ")
-    );
-    // Today's pixel-driven splat: a few per cent at worst (near 45 degrees).
-    assert!(worst < 0.08, "worst {worst}");
+    (worst, report.join(", "))
+}
+
+#[test]
+fn both_projectors_against_exact_gaussian_line_integrals() {
+    let (linear, linear_report) = worst_error(Projector::Linear);
+    let (footprint, footprint_report) = worst_error(Projector::Footprint);
+    eprintln!("linear splat vs exact line integrals: {linear_report}");
+    eprintln!("footprint vs exact line integrals: {footprint_report}");
+    // The pixel-driven splat: a few per cent at worst (near 45 degrees, 6.6 % measured).
+    assert!(linear > 0.03 && linear < 0.08, "linear worst {linear}");
+    // The footprint: within 1 % at every angle (0.44 % measured), and well below the splat.
+    assert!(footprint < 0.01, "footprint worst {footprint}");
+    assert!(footprint < linear / 5.0);
 }

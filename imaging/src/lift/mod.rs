@@ -44,7 +44,7 @@ pub use streak_transform::{
 };
 pub use wall_cube::{
     crop_and_normalise, signal_bins, solve_wall_cube, unwarp_to_wall_time, BinSelection, Precision,
-    WallCubeParams, WallCubeSolution, LIFT_SPEED_OF_LIGHT,
+    WallCubeParams, WallCubeSolution, WallCubeSolver, LIFT_SPEED_OF_LIGHT,
 };
 
 use crate::polyphase_resample::FilterDesign;

@@ -11,7 +11,7 @@
 //! | image axes | `X(i, j)`, `i` the first MATLAB index | `x[i, j]` row-major, `i` the row (same `i`, same `j`) |
 //! | rotation centre | CPU `imrotate`: `(n + 1)/2` (1-based) = `(n - 1)/2` (0-based); CUDA kernel: `n - floor(n/2)` (0-based), half a pixel off for even `n` | `(n - 1)/2` (0-based), both axes |
 //! | detector | `n` samples, one per column `j` after the rotation | `n_det = n` bins, bin `u` centred at `(n - 1)/2` |
-//! | discretisation | bilinear rotation, then a sum: each output pixel reads 4 inputs | each input pixel splats linearly onto its 2 nearest bins |
+//! | discretisation | bilinear rotation, then a sum: each output pixel reads 4 inputs | each input pixel's footprint (its square projected along the lenslet) averaged over up to 3 bins ([`Projector::Footprint`]), or split linearly between its 2 nearest bins ([`Projector::Linear`]) |
 //! | normalisation | none (sum of pixel values) | none (`sum_u y[k, u] = sum x` when every pixel's bins lie on the detector) |
 //! | field of view | CPU path: pixels with `((i - n/2)/n)^2 + ((j - n/2)/n)^2 >= 1/4` (1-based, strict; centred half a pixel off) are zeroed; CUDA: no mask | [`FieldOfView::Full`]: every pixel |
 //! | adjoint | rotation by `-phi` (approximately the transpose) | the exact transpose |
@@ -19,11 +19,12 @@
 //! The two agree to the interpolation difference (a 1-2 % relative difference on smooth frames,
 //! measured in the tests against fixtures made with LIFT's own code under Octave).
 
-use clip_operators::embodiments::{theta_from_lenslet_angle, FieldOfView, LensletArray};
+use clip_operators::embodiments::{theta_from_lenslet_angle, FieldOfView, LensletArray, Projector};
 use clip_operators::{OperatorError, RealScalar};
 
 /// One frame of LIFT's model: the lenslets at `angles_deg` (`Calib_Res.Angle`) over an
-/// `n x n` image onto `n` bins each, full field of view (LIFT's published GPU model has no mask).
+/// `n x n` image onto `n` bins each, full field of view (LIFT's published GPU model has no mask),
+/// discretised by `projector`.
 /// Wrap it in [`PerTimeBin`](clip_operators::embodiments::PerTimeBin) for the cube.
 ///
 /// # Errors
@@ -31,10 +32,11 @@ use clip_operators::{OperatorError, RealScalar};
 pub fn lift_frame_model<T: RealScalar>(
     angles_deg: &[f64],
     n: usize,
+    projector: Projector,
 ) -> Result<LensletArray<T>, OperatorError> {
     let thetas: Vec<f64> = angles_deg
         .iter()
         .map(|&a| theta_from_lenslet_angle(a))
         .collect();
-    LensletArray::new([n, n], &thetas, n, FieldOfView::Full)
+    LensletArray::with_projector([n, n], &thetas, n, FieldOfView::Full, projector)
 }

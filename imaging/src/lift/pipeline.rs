@@ -12,7 +12,7 @@ use crate::polyphase_resample::FilterDesign;
 use super::{
     crop_and_normalise, crop_half_size, default_sidecar_path, measure, solve_wall_cube,
     unwarp_to_wall_time, LiftError, LiftSnapshot, StreakSidecar, WallCubeFiles, WallCubeParams,
-    WallCubeSidecar,
+    WallCubeSidecar, WallCubeSolver,
 };
 
 /// The light-in-flight script's time rows (`image_t(100:3:720, :)`, 1-based) as
@@ -103,8 +103,10 @@ pub struct LiftRun {
     pub stages: Vec<StageTime>,
     /// Iterations run.
     pub iterations: usize,
-    /// The objective at the end.
+    /// The objective `1/2 ||A x - b||^2 + lambda ||x||_1` at the end.
     pub objective: f64,
+    /// `sum_t TV(x_t)` of the solution (isotropic, per time bin).
+    pub total_variation: f64,
     /// `||A||^2`.
     pub lipschitz: f64,
     /// Power iterations on one bin's operator.
@@ -220,7 +222,10 @@ pub fn run_lift(
         seconds: solution.seconds_norm,
     });
     stages.push(StageTime {
-        stage: "fista",
+        stage: match params.solver {
+            WallCubeSolver::Fista => "fista",
+            WallCubeSolver::PdhgTv { .. } => "pdhg_tv",
+        },
         seconds: solution.seconds_fista,
     });
     clock = Instant::now();
@@ -268,6 +273,7 @@ pub fn run_lift(
         stages,
         iterations: solution.iterations,
         objective: solution.objective,
+        total_variation: solution.total_variation,
         lipschitz: solution.lipschitz,
         power_iterations: solution.power_iterations,
         calibration_file,

@@ -6,11 +6,15 @@ use std::ops::ControlFlow;
 use std::sync::Arc;
 use std::time::Instant;
 
+use clip_operators::algebra::Scaled;
 use clip_operators::analysis::{opnorm, OpNormParams};
-use clip_operators::embodiments::PerTimeBin;
+use clip_operators::embodiments::{PerTimeBin, Projector};
+use clip_operators::transforms::{Boundary, Gradient};
 use clip_operators::{LinearOperator, RealScalar, SharedOperator};
-use clip_priors::{LeastSquares, NonNegativeL1};
-use clip_solvers::{fista, FistaParams, IterationRecord, Monitor, Restart};
+use clip_priors::{GroupL21, L2Data, LeastSquares, NonNegativeL1, Prox, Smooth};
+use clip_solvers::{
+    fista, pdhg, FistaParams, IterationRecord, Monitor, PdhgParams, Restart, SplitTerms,
+};
 
 use super::model::lift_frame_model;
 use super::{LiftError, LiftMeasurement, WallGeometry};
@@ -26,6 +30,25 @@ pub enum Precision {
     F32,
     /// `f64`.
     F64,
+}
+
+/// The solver of [`solve_wall_cube`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum WallCubeSolver {
+    /// LIFT's objective `1/2 ||A x - b||^2 + lambda ||x||_1`, `x >= 0`, by FISTA (Beck-Teboulle
+    /// momentum, no restart, step `1 / ||A||^2`, `x_0 = 0`).
+    #[default]
+    Fista,
+    /// LIFT's objective plus `tv_weight sum_t TV(x_t)`, the isotropic total variation of every
+    /// time bin's wall image (spatial only, so that bins stay independent and gating stays
+    /// exact), by PDHG (Chambolle-Pock) on `K = [A; s D]` with `s = ||A|| / sqrt 8` (both blocks of
+    /// norm `||A||`, as `||D|| <= sqrt 8` in 2-D), `f = lambda ||.||_1 + i_{>= 0}` as the primal
+    /// prox, `g = 1/2 ||. - b||^2 (+) (tv_weight / s) ||.||_{2,1}`, steps
+    /// `tau = sigma = 0.99 / (sqrt 2 ||A||)`, from `x_0 = 0`, `y_0 = 0`.
+    PdhgTv {
+        /// The weight of the TV term (in the units of `lambda`).
+        tv_weight: f64,
+    },
 }
 
 /// Which time bins are reconstructed.
@@ -58,16 +81,25 @@ pub struct WallCubeParams {
     pub precision: Precision,
     /// Which bins to solve.
     pub bins: BinSelection,
+    /// The solver (LIFT's FISTA by default).
+    pub solver: WallCubeSolver,
+    /// The lenslets' discretisation ([`Projector::Footprint`] by default: within 0.5 % of exact
+    /// line integrals at every angle; [`Projector::Linear`] is the faster splat, up to 6.6 % off
+    /// near 45 degrees, where the measured camera's first lenslet sits).
+    pub projector: Projector,
 }
 
 impl Default for WallCubeParams {
-    /// LIFT's NLOS settings: 30 iterations, `lambda = 0.1`, in `f32`, bins gated from the data.
+    /// LIFT's NLOS settings: 30 iterations, `lambda = 0.1`, in `f32`, bins gated from the data,
+    /// the footprint projector.
     fn default() -> Self {
         WallCubeParams {
             iterations: 30,
             lambda: 0.1,
             precision: Precision::F32,
             bins: BinSelection::Auto,
+            solver: WallCubeSolver::Fista,
+            projector: Projector::Footprint,
         }
     }
 }
@@ -90,8 +122,11 @@ pub struct WallCubeSolution {
     pub power_iterations: usize,
     /// Iterations run.
     pub iterations: usize,
-    /// The objective `1/2 ||A x - b||^2 + lambda ||x||_1` at the end.
+    /// The objective `1/2 ||A x - b||^2 + lambda ||x||_1` at the end (for
+    /// [`WallCubeSolver::PdhgTv`] without the TV term, so that the solvers compare).
     pub objective: f64,
+    /// `sum_t TV(x_t)` at the end (isotropic, per time bin).
+    pub total_variation: f64,
     /// Seconds spent on `L` and in the FISTA loop.
     pub seconds_norm: f64,
     /// Seconds of the FISTA loop.
@@ -125,9 +160,10 @@ pub fn signal_bins(b: &[f64], nt: usize) -> std::ops::Range<usize> {
 /// ```
 ///
 /// by FISTA (Beck-Teboulle momentum, no restart) with step `1 / ||A||^2`, from `x_0 = 0`, for
-/// exactly `params.iterations` iterations, over the selected bins at once. `||A||` is computed
-/// by power iteration on one bin's `N_img^2`-pixel operator. `on_iteration` is called after each
-/// iteration with its number (for progress displays).
+/// exactly `params.iterations` iterations, over the selected bins at once; or, with
+/// [`WallCubeSolver::PdhgTv`], the same objective plus the TV of every time bin's image by PDHG.
+/// `||A||` is computed by power iteration on one bin's `N_img^2`-pixel operator. `on_iteration`
+/// is called after each iteration with its number (for progress displays).
 ///
 /// LIFT's `Solver_PlugPlay_FISTA.m` differs in its momentum rule
 /// (`t_k = (1/20 + sqrt(1/2 + 4 t^2)) / 2`, plus a term `(t_{k-1} / t_k)(z_k - x_k)` and a clip of
@@ -135,8 +171,8 @@ pub fn signal_bins(b: &[f64], nt: usize) -> std::ops::Range<usize> {
 /// 1e-3. Both solve the same problem; the closing correlation with LIFT's cube measures the gap.
 ///
 /// # Errors
-/// A bad parameter (`lambda` negative or not finite, zero iterations, a bin range outside the
-/// measurement or empty), or a solver failure.
+/// A bad parameter (`lambda` negative or not finite, a TV weight not positive and finite, zero
+/// iterations, a bin range outside the measurement or empty), or a solver failure.
 pub fn solve_wall_cube(
     measurement: &LiftMeasurement,
     params: &WallCubeParams,
@@ -187,7 +223,11 @@ fn solve_typed<T: RealScalar>(
     let nt = measurement.nt;
     let m = bins.len();
     let t0 = Instant::now();
-    let frame: SharedOperator<T> = Arc::new(lift_frame_model::<T>(&measurement.angles_deg, n)?);
+    let frame: SharedOperator<T> = Arc::new(lift_frame_model::<T>(
+        &measurement.angles_deg,
+        n,
+        params.projector,
+    )?);
     let norm = opnorm(
         frame.as_ref(),
         &OpNormParams {
@@ -207,6 +247,7 @@ fn solve_typed<T: RealScalar>(
         power_iterations: norm.iterations,
         iterations: 0,
         objective: 0.0,
+        total_variation: 0.0,
         seconds_norm,
         seconds_fista: 0.0,
     };
@@ -223,26 +264,76 @@ fn solve_typed<T: RealScalar>(
     let data = LeastSquares::new(&op, &b)?.with_lipschitz(lipschitz)?;
     let prior = NonNegativeL1::new(params.lambda)?;
     let mut x = vec![T::zero(); op.domain().len()];
-    let fista_params = FistaParams {
-        step: Some(1.0 / lipschitz),
-        backtracking: false,
-        restart: Restart::Never,
-        tol: 0.0,
-        max_iter: params.iterations,
-    };
     let t1 = Instant::now();
-    let info = {
-        let mut monitor = Monitor::new()
-            .objective_every(0)
-            .with_observer(|r: &IterationRecord| {
-                on_iteration(r.iteration);
-                ControlFlow::Continue(())
-            });
-        fista(&data, &prior, &mut x, &fista_params, &mut monitor)?
+    let mut monitor = Monitor::new()
+        .objective_every(0)
+        .with_observer(|r: &IterationRecord| {
+            on_iteration(r.iteration);
+            ControlFlow::Continue(())
+        });
+    let gradient = Gradient::with_axes([n, n, m], &[0, 1], Boundary::Neumann)?;
+    let iterations = match params.solver {
+        WallCubeSolver::Fista => {
+            let fista_params = FistaParams {
+                step: Some(1.0 / lipschitz),
+                backtracking: false,
+                restart: Restart::Never,
+                tol: 0.0,
+                max_iter: params.iterations,
+            };
+            fista(&data, &prior, &mut x, &fista_params, &mut monitor)?
+                .summary
+                .iterations
+        }
+        WallCubeSolver::PdhgTv { tv_weight } => {
+            if !(tv_weight.is_finite() && tv_weight > 0.0) {
+                return Err(LiftError::parameter(
+                    "TV weight",
+                    tv_weight,
+                    "must be positive and finite",
+                ));
+            }
+            let norm_a = lipschitz.sqrt();
+            let s = norm_a / GRADIENT_NORM_BOUND_2D;
+            let data_term = L2Data::new(b.clone(), 1.0)?;
+            let tv_term = GroupL21::new(tv_weight / s, 2)?;
+            let op: SharedOperator<T> = Arc::new(op.clone());
+            let scaled_gradient: SharedOperator<T> = Arc::new(Scaled::new(
+                T::from_f64_lossy(s),
+                Arc::new(gradient.clone()),
+            ));
+            let terms = SplitTerms::new(vec![
+                (&data_term as &dyn Prox<T>, op),
+                (&tv_term as &dyn Prox<T>, scaled_gradient),
+            ])?;
+            let step = PDHG_STEP_SAFETY / (std::f64::consts::SQRT_2 * norm_a);
+            let pdhg_params = PdhgParams {
+                tau: Some(step),
+                sigma: Some(step),
+                theta: 1.0,
+                tol: 0.0,
+                max_iter: params.iterations,
+                ..Default::default()
+            };
+            pdhg(
+                Some(&prior),
+                &terms,
+                &mut x,
+                None,
+                &pdhg_params,
+                &mut monitor,
+            )?
+            .summary
+            .iterations
+        }
     };
+    drop(monitor);
     solution.seconds_fista = t1.elapsed().as_secs_f64();
-    solution.objective = info.summary.objective;
-    solution.iterations = info.summary.iterations;
+    solution.iterations = iterations;
+    let mut scratch = vec![T::zero(); data.scratch_len()];
+    solution.objective = data.value(&x, &mut scratch)
+        + params.lambda * x.iter().map(|v| v.to_f64_lossy()).sum::<f64>();
+    solution.total_variation = total_variation(&x, n, m);
     for (pixel, line) in x.chunks(m).enumerate() {
         let out = &mut solution.cube[pixel * nt + bins.start..pixel * nt + bins.end];
         for (o, v) in out.iter_mut().zip(line) {
@@ -250,6 +341,32 @@ fn solve_typed<T: RealScalar>(
         }
     }
     Ok(solution)
+}
+
+/// `||D||` of the 2-D forward-difference gradient is at most `sqrt 8` (each of the two axes
+/// contributes at most 4 to `||D||^2`).
+const GRADIENT_NORM_BOUND_2D: f64 = 2.828_427_124_746_19;
+
+/// The fraction of the PDHG stability bound `tau sigma ||K||^2 < 1` the steps use.
+const PDHG_STEP_SAFETY: f64 = 0.99;
+
+/// `sum_{i,j,t} sqrt((x[i+1,j,t] - x[i,j,t])^2 + (x[i,j+1,t] - x[i,j,t])^2)` on an `[n, n, m]`
+/// cube (time innermost), differences zero across the last row and column: the isotropic TV of
+/// every time bin's image ([`Gradient`] over axes 0 and 1, Neumann), without allocating `D x`.
+fn total_variation<T: RealScalar>(x: &[T], n: usize, m: usize) -> f64 {
+    let at = |i: usize, j: usize, t: usize| x[(i * n + j) * m + t].to_f64_lossy();
+    let mut sum = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            for t in 0..m {
+                let v = at(i, j, t);
+                let di = if i + 1 < n { at(i + 1, j, t) - v } else { 0.0 };
+                let dj = if j + 1 < n { at(i, j + 1, t) - v } else { 0.0 };
+                sum += di.hypot(dj);
+            }
+        }
+    }
+    sum
 }
 
 /// The centred `2 half + 1` square of an `[n, n, nt]` cube, LIFT's `imcrop_local` about

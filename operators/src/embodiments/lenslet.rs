@@ -73,6 +73,31 @@ impl FieldOfView {
     }
 }
 
+/// How a pixel's value is spread over a lenslet's detector bins (bins of width 1 centred on the
+/// integers; `u` is where the pixel centre projects).
+///
+/// ```text
+/// Linear     w(m) = max(0, 1 - |m - u|)                         (two bins)
+/// Footprint  w(m) = int_{m - 1/2}^{m + 1/2} T_theta(s - u) ds    (up to three bins)
+/// ```
+///
+/// `T_theta` is the projection of the unit pixel square along the lenslet: the unit-mass trapezoid
+/// `box_{|cos theta|} * box_{|sin theta|}` (the distance-driven / footprint model of tomography
+/// codes such as ASTRA), averaged over each bin. Both agree at `theta = 0` and `90` degrees. Against
+/// exact line integrals of smooth images (Gaussian blobs integrated over each bin,
+/// `operators/tests/lenslet_line_integrals.rs`) the linear splat is off by 0.3-1.0 % at most angles
+/// and by 4.5-6.6 % near +-45 degrees, where a pixel's true footprint (width `sqrt 2`) is furthest
+/// from the linear splat's unit triangle; the footprint is within 0.3-0.45 % at every angle. It
+/// costs one more bin per pixel (measured in `BENCHMARKS.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Projector {
+    /// Pixel-driven linear splatting onto the two nearest bins (the fastest).
+    Linear,
+    /// The pixel's exact footprint averaged over each bin (the most accurate; the default).
+    #[default]
+    Footprint,
+}
+
 /// Number of detector bins that catch every pixel at every angle: `ceil(sqrt(ny^2 + nx^2))`
 /// (scikit-image's padded width for `circle=False`: 177 for a 125 x 125 image).
 pub fn covering_detectors(ny: usize, nx: usize) -> usize {
@@ -85,16 +110,19 @@ pub fn covering_detectors(ny: usize, nx: usize) -> usize {
 ///
 /// Domain `[ny, nx]`, range `[l, n_det]`. With pixel centres `x_j = j - (nx-1)/2`,
 /// `y_i = (ny-1)/2 - i` and `u_k(i, j) = x_j cos(theta_k) + y_i sin(theta_k) + (n_det-1)/2`,
-/// every pixel splats linearly onto the two nearest bins:
+/// every pixel spreads over the bins near `u_k(i, j)` with the weights `w_k` of the array's
+/// [`Projector`] (the footprint by default, or the linear splat):
 ///
 /// ```text
-/// forward  y[k, u] = sum_{i,j} w(u - u_k(i, j)) x[i, j],       w(s) = max(0, 1 - |s|)
-/// adjoint  x[i, j] = sum_k sum_u w(u - u_k(i, j)) y[k, u]       (linear interpolation: back-projection)
+/// forward  y[k, u] = sum_{i,j} w_k(u - u_k(i, j)) x[i, j]
+/// adjoint  x[i, j] = sum_k sum_u w_k(u - u_k(i, j)) y[k, u]     (back-projection)
 /// ```
 ///
 /// The adjoint is the exact transpose of this discretisation (not a rotation by `-theta`). Bins
-/// outside `0..n_det` are dropped; the mass of a pixel whose two bins both lie on the detector is
-/// preserved (`sum_u y[k, u] = sum x` when `n_det >= covering_detectors(ny, nx)`).
+/// outside `0..n_det` are dropped; the mass of a pixel whose bins all lie on the detector is
+/// preserved: `sum_u y[k, u] = sum x` when `n_det >= covering_detectors(ny, nx) + 1` (a pixel's
+/// footprint reaches `(1 + |cos| + |sin|) / 2` beyond its centre), `covering_detectors` for the
+/// linear splat.
 ///
 /// On `(x, y, t)` cubes ([`super::PerTimeBin`]) the batched kernels run the same weights along
 /// the contiguous time axis, in L2-sized chunks of 64 bins.
@@ -102,6 +130,7 @@ pub fn covering_detectors(ny: usize, nx: usize) -> usize {
 pub struct LensletArray<T: Scalar> {
     table: SplatTable<T::Real>,
     thetas_deg: Vec<f64>,
+    projector: Projector,
     domain: Shape,
     range: Shape,
     _scalar: PhantomData<T>,
@@ -109,18 +138,30 @@ pub struct LensletArray<T: Scalar> {
 
 impl<T: Scalar> LensletArray<T> {
     /// Lenslets at `thetas_deg` (degrees, any finite value) over `image = [ny, nx]`, onto `n_det`
-    /// bins each.
+    /// bins each, with the default [`Projector::Footprint`].
     pub fn new(
         image: [usize; 2],
         thetas_deg: &[f64],
         n_det: usize,
         fov: FieldOfView,
     ) -> Result<Self, OperatorError> {
+        Self::with_projector(image, thetas_deg, n_det, fov, Projector::default())
+    }
+
+    /// [`new`](Self::new) with the weights of `projector`.
+    pub fn with_projector(
+        image: [usize; 2],
+        thetas_deg: &[f64],
+        n_det: usize,
+        fov: FieldOfView,
+        projector: Projector,
+    ) -> Result<Self, OperatorError> {
         let radians: Vec<f64> = thetas_deg.iter().map(|t| t.to_radians()).collect();
-        let table = SplatTable::new(image[0], image[1], n_det, &radians, fov)?;
+        let table = SplatTable::new(image[0], image[1], n_det, &radians, fov, projector)?;
         Ok(LensletArray {
             table,
             thetas_deg: thetas_deg.to_vec(),
+            projector,
             domain: Shape::new(image),
             range: Shape::new([thetas_deg.len(), n_det]),
             _scalar: PhantomData,
@@ -141,6 +182,11 @@ impl<T: Scalar> LensletArray<T> {
     /// The projection angles, degrees.
     pub fn thetas_deg(&self) -> &[f64] {
         &self.thetas_deg
+    }
+
+    /// How pixels are spread over the bins.
+    pub fn projector(&self) -> Projector {
+        self.projector
     }
 }
 
@@ -183,8 +229,8 @@ impl<T: Scalar> LinearOperator<T> for LensletArray<T> {
 }
 
 /// One cylindrical lenslet: line integrals of an `ny x nx` image at angle `theta` onto `n_det`
-/// sensor pixels. Domain `[ny, nx]`, range `[n_det]`; the discretisation (linear splatting, exact
-/// transpose) is that of [`LensletArray`] with one angle:
+/// sensor pixels. Domain `[ny, nx]`, range `[n_det]`; the discretisation (the footprint
+/// [`Projector`], exact transpose) is that of [`LensletArray`] with one angle:
 ///
 /// ```text
 /// forward  y[u] = sum_{i,j} w(u - u(i, j)) x[i, j],   adjoint  x[i, j] = sum_u w(u - u(i, j)) y[u]
@@ -203,8 +249,19 @@ impl<T: Scalar> LensletProjection<T> {
         n_det: usize,
         fov: FieldOfView,
     ) -> Result<Self, OperatorError> {
+        Self::with_projector(image, theta_deg, n_det, fov, Projector::default())
+    }
+
+    /// [`new`](Self::new) with the weights of `projector`.
+    pub fn with_projector(
+        image: [usize; 2],
+        theta_deg: f64,
+        n_det: usize,
+        fov: FieldOfView,
+        projector: Projector,
+    ) -> Result<Self, OperatorError> {
         Ok(LensletProjection {
-            array: LensletArray::new(image, &[theta_deg], n_det, fov)?,
+            array: LensletArray::with_projector(image, &[theta_deg], n_det, fov, projector)?,
             range: Shape::vector(n_det),
         })
     }

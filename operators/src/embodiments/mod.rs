@@ -69,7 +69,7 @@ pub use hadamard::{fwht, HadamardPatterns};
 
 pub use lenslet::{
     covering_detectors, measured_thetas_deg, theta_from_lenslet_angle, FieldOfView, LensletArray,
-    LensletProjection, MEASURED_LENSLET_ANGLES_DEG,
+    LensletProjection, Projector, MEASURED_LENSLET_ANGLES_DEG,
 };
 pub use per_time_bin::PerTimeBin;
 pub use single_pixel::{CodeKind, SinglePixel};

@@ -1,13 +1,14 @@
-//! The discretised line-integral geometry of a set of cylindrical lenslets: which two detector
-//! bins every pixel splats into, with which weights, and the batched forward/adjoint kernels that
-//! [`LensletArray`](super::LensletArray) and [`LensletProjection`](super::LensletProjection) share.
+//! The discretised line-integral geometry of a set of cylindrical lenslets: which detector bins
+//! (two for the linear splat, up to three for the footprint) every pixel contributes to, with which
+//! weights, and the batched forward/adjoint kernels that [`LensletArray`](super::LensletArray) and
+//! [`LensletProjection`](super::LensletProjection) share.
 
 use rayon::prelude::*;
 
 use crate::{OperatorError, RealScalar, Scalar};
 
 use super::simd_dispatch::{dispatch, KernelPath};
-use super::FieldOfView;
+use super::{FieldOfView, Projector};
 
 /// Width of a batch chunk (time bins per task): the per-task accumulator `l (n_det + 2) x CHUNK`
 /// stays in L2 (7 x 179 x 64 x 8 bytes = 640 KB in f64).
@@ -42,28 +43,85 @@ const SMALL_BATCH: usize = 16;
 /// Image rows per task of the adjoint.
 const ROWS_PER_TASK: usize = 4;
 
-/// One pixel's contribution to one lenslet: rows `row` and `row + 1` of the guarded detector buffer
-/// (one zero guard bin on each side of every lenslet's `n_det` bins) with weights `w0`, `w1`.
+/// One pixel's contribution to one lenslet: rows `row`, `row + 1`, `row + 2` of the guarded
+/// detector buffer (one zero guard bin on each side of every lenslet's `n_det` bins) with weights
+/// `w[0..3]` (the linear splat leaves `w[2]` zero).
 #[derive(Debug, Clone, Copy)]
 struct Entry<R> {
     row: u32,
-    w0: R,
-    w1: R,
+    w: [R; 3],
 }
 
-/// Pixel-driven linear splatting of an `ny x nx` image onto `l` detectors of `n_det` bins.
+impl<R: RealScalar> Entry<R> {
+    fn is_dead(&self) -> bool {
+        self.w.iter().all(|&w| w == R::zero())
+    }
+}
+
+/// The weights of a pixel whose centre projects to detector coordinate `u` (bins centred on the
+/// integers), for bins `first, first + 1, first + 2`.
+///
+/// - [`Projector::Linear`]: `w(m) = max(0, 1 - |m - u|)`, the two nearest bins.
+/// - [`Projector::Footprint`]: the pixel's footprint (the unit square projected along the lenslet:
+///   a trapezoid of unit mass, the convolution of boxes of widths `a = |cos theta|` and
+///   `b = |sin theta|`) averaged over each bin, `w(m) = F(m + 1/2 - u) - F(m - 1/2 - u)` with `F`
+///   the trapezoid's CDF ([`trapezoid_cdf`]); its support `1 + a + b <= 1 + sqrt 2` covers at most
+///   three bins.
+fn pixel_weights(projector: Projector, u: f64, cos: f64, sin: f64) -> (i64, [f64; 3]) {
+    match projector {
+        Projector::Linear => {
+            let u0 = u.floor();
+            let f = u - u0;
+            (u0 as i64, [1.0 - f, f, 0.0])
+        }
+        Projector::Footprint => {
+            let (a, b) = (cos.abs().max(sin.abs()), cos.abs().min(sin.abs()));
+            let half = (1.0 + a + b) / 2.0;
+            let first = (u - half).floor() as i64 + 1;
+            let mut w = [0.0; 3];
+            for (k, w) in w.iter_mut().enumerate() {
+                let m = (first + k as i64) as f64;
+                *w = (trapezoid_cdf(m + 0.5 - u, a, b) - trapezoid_cdf(m - 0.5 - u, a, b)).max(0.0);
+            }
+            (first, w)
+        }
+    }
+}
+
+/// The CDF of the unit-mass trapezoid `box_a * box_b` (`a >= b >= 0`, `a > 0`), centred at 0:
+///
+/// ```text
+/// F(t) = [R(t + s) - R(t + d) - R(t - d) + R(t - s)] / (a b),   s = (a + b)/2, d = (a - b)/2,
+/// R(z) = max(z, 0)^2 / 2
+/// ```
+///
+/// and, for `b -> 0` (an axis-aligned lenslet), the box's `clamp((t + a/2) / a, 0, 1)`: below
+/// `b = 1e-7 a` the two differ by less than the formula's cancellation error (`~1e-16 / b`).
+fn trapezoid_cdf(t: f64, a: f64, b: f64) -> f64 {
+    if b < 1e-7 * a {
+        return ((t + a / 2.0) / a).clamp(0.0, 1.0);
+    }
+    let ramp = |z: f64| z.max(0.0).powi(2) / 2.0;
+    let (s, d) = ((a + b) / 2.0, (a - b) / 2.0);
+    ((ramp(t + s) - ramp(t + d) - ramp(t - d) + ramp(t - s)) / (a * b)).clamp(0.0, 1.0)
+}
+
+/// Pixel-driven splatting of an `ny x nx` image onto `l` detectors of `n_det` bins.
 ///
 /// Pixel `(i, j)` has centre `x = j - (nx - 1)/2`, `y = (ny - 1)/2 - i` (y up). Lenslet `k` integrates
 /// along the direction at angle `theta_k` to the y axis, so the pixel lands at detector coordinate
-/// `u = x cos(theta_k) + y sin(theta_k) + (n_det - 1)/2` and splats `(1 - f)` of its value to bin
-/// `floor(u)` and `f = u - floor(u)` to bin `floor(u) + 1` (bins outside `0..n_det` are dropped).
-/// At `theta = 0` the projection is the column sums (scikit-image `radon`'s convention).
+/// `u = x cos(theta_k) + y sin(theta_k) + (n_det - 1)/2` and spreads its value over the (at most
+/// three) bins that [`pixel_weights`] gives for the table's [`Projector`] (bins outside `0..n_det`
+/// are dropped). At `theta = 0` the projection is the column sums (scikit-image `radon`'s
+/// convention), for both projectors.
 #[derive(Debug, Clone)]
 pub(crate) struct SplatTable<R> {
     ny: usize,
     nx: usize,
     n_det: usize,
     lenslets: usize,
+    /// Bins per entry the kernels visit: 2 (linear) or 3 (footprint).
+    taps: usize,
     /// Pixels that contribute to at least one bin (row-major indices).
     pixels: Vec<u32>,
     /// `pixels.len() * lenslets` entries, pixel-major.
@@ -82,15 +140,33 @@ pub(crate) struct SplatTable<R> {
     stencils: Vec<Stencil<R>>,
 }
 
-/// The splats of one run (one or two adjacent pixels `p`, `q`) for one lenslet: rows `row`,
-/// `row + 1`, `row + 2` of the guarded buffer get `wp[j] x_p + wq[j] x_q`. Adjacent pixels move by
-/// `|cos theta| <= 1` bins, so their four weights fall on at most three rows: one read-modify-write
-/// per row instead of two per pixel.
+/// The splats of one run (one or two adjacent pixels `p`, `q`) for one lenslet: rows
+/// `row..row + rows` of the guarded buffer get `wp[j] x_p + wq[j] x_q`. Adjacent pixels move by
+/// `|cos theta| <= 1` bins, so their weights (2 or 3 each) fall on at most `taps + 1 <= 4` rows: one
+/// read-modify-write per row instead of one per pixel and bin.
 #[derive(Debug, Clone, Copy)]
 struct Stencil<R> {
     row: u32,
-    wp: [R; 3],
-    wq: [R; 3],
+    rows: u8,
+    wp: [R; 4],
+    wq: [R; 4],
+}
+
+impl<R: RealScalar> Stencil<R> {
+    /// A stencil from rows `row..` with weights `wp`, `wq`, its row count trimmed to the last
+    /// non-zero weight (at least 2, the narrowest kernel).
+    fn new(row: u32, wp: [R; 4], wq: [R; 4]) -> Self {
+        let last = (0..4)
+            .rev()
+            .find(|&j| wp[j] != R::zero() || wq[j] != R::zero())
+            .unwrap_or(0);
+        Stencil {
+            row,
+            rows: (last + 1).max(2) as u8,
+            wp,
+            wq,
+        }
+    }
 }
 
 /// Groups horizontally adjacent active pixels into pairs and builds their shared-row stencils.
@@ -101,11 +177,8 @@ fn pair_runs<R: RealScalar>(
     nx: usize,
 ) -> (Vec<(u32, u32)>, Vec<Stencil<R>>) {
     let zero = R::zero();
-    let single = |e: &Entry<R>| Stencil {
-        row: e.row,
-        wp: [e.w0, e.w1, zero],
-        wq: [zero; 3],
-    };
+    let widen = |w: [R; 3]| [w[0], w[1], w[2], zero];
+    let single = |e: &Entry<R>| Stencil::new(e.row, widen(e.w), [zero; 4]);
     let mut runs = Vec::with_capacity(pixels.len() / 2 + 1);
     let mut stencils = Vec::with_capacity(entries.len());
     let mut pi = 0;
@@ -118,33 +191,25 @@ fn pair_runs<R: RealScalar>(
         .then(|| &entries[(pi + 1) * lenslets..(pi + 2) * lenslets]);
         // Entries with no weight may sit on any row: move them onto the partner's.
         let pairable = partner.map(|eq| {
-            ep.iter().zip(eq).all(|(a, b)| {
-                let dead = |e: &Entry<R>| e.w0 == zero && e.w1 == zero;
-                dead(a) || dead(b) || a.row.abs_diff(b.row) <= 1
-            })
+            ep.iter()
+                .zip(eq)
+                .all(|(a, b)| a.is_dead() || b.is_dead() || a.row.abs_diff(b.row) <= 1)
         });
         match (partner, pairable) {
             (Some(eq), Some(true)) => {
                 runs.push((pi as u32, pi as u32 + 1));
                 for (a, b) in ep.iter().zip(eq) {
-                    let dead = |e: &Entry<R>| e.w0 == zero && e.w1 == zero;
-                    let (ra, rb) = match (dead(a), dead(b)) {
+                    let (ra, rb) = match (a.is_dead(), b.is_dead()) {
                         (true, _) => (b.row, b.row),
                         (_, true) => (a.row, a.row),
                         _ => (a.row, b.row),
                     };
                     let row = ra.min(rb);
-                    let mut st = Stencil {
-                        row,
-                        wp: [zero; 3],
-                        wq: [zero; 3],
-                    };
+                    let (mut wp, mut wq) = ([zero; 4], [zero; 4]);
                     let (oa, ob) = ((ra - row) as usize, (rb - row) as usize);
-                    st.wp[oa] = a.w0;
-                    st.wp[oa + 1] = a.w1;
-                    st.wq[ob] = b.w0;
-                    st.wq[ob + 1] = b.w1;
-                    stencils.push(st);
+                    wp[oa..oa + 3].copy_from_slice(&a.w);
+                    wq[ob..ob + 3].copy_from_slice(&b.w);
+                    stencils.push(Stencil::new(row, wp, wq));
                 }
                 pi += 2;
             }
@@ -174,8 +239,8 @@ fn transpose_entries<R: RealScalar>(
     let each = |mut f: Box<dyn FnMut(usize, u32, R) + '_>| {
         for (idx, e) in entries.iter().enumerate() {
             let pi = (idx / lenslets) as u32;
-            for (r, w) in [(e.row as usize, e.w0), (e.row as usize + 1, e.w1)] {
-                if let (Some(q), false) = (bin(r), w == R::zero()) {
+            for (j, &w) in e.w.iter().enumerate() {
+                if let (Some(q), false) = (bin(e.row as usize + j), w == R::zero()) {
                     f(q, pi, w);
                 }
             }
@@ -197,15 +262,46 @@ fn transpose_entries<R: RealScalar>(
     (ptr, gather)
 }
 
+/// The entry of a pixel whose weights for bins `first..first + 3` are `w`, on lenslet `k` of a
+/// buffer with `guarded = n_det + 2` rows per lenslet: weights of bins outside `0..n_det` are
+/// dropped and the three rows moved inside the lenslet's guarded rows (`first` clamped to
+/// `-1..=n_det - 2`, which keeps every bin that still has weight). `None` when nothing is left.
+fn guarded_entry<R: RealScalar>(
+    k: usize,
+    n_det: usize,
+    first: i64,
+    w: [f64; 3],
+) -> Option<Entry<R>> {
+    let n = n_det as i64;
+    let kept = |m: i64| {
+        (first..first + 3)
+            .contains(&m)
+            .then(|| w[(m - first) as usize])
+            .filter(|_| (0..n).contains(&m))
+            .unwrap_or(0.0)
+    };
+    if (0..3).all(|j| kept(first + j) == 0.0) {
+        return None;
+    }
+    let start = first.clamp(-1, n - 2);
+    let guarded = n_det + 2;
+    Some(Entry {
+        // Bin m sits at guarded row k * guarded + m + 1.
+        row: (k * guarded) as u32 + (start + 1) as u32,
+        w: [0, 1, 2].map(|j| R::from_f64_lossy(kept(start + j))),
+    })
+}
+
 impl<R: RealScalar> SplatTable<R> {
     /// The table of an `ny x nx` image, `n_det` bins, angles `theta` in radians, over the pixels
-    /// that `fov` contains.
+    /// that `fov` contains, with the weights of `projector`.
     pub(crate) fn new(
         ny: usize,
         nx: usize,
         n_det: usize,
         theta: &[f64],
         fov: FieldOfView,
+        projector: Projector,
     ) -> Result<Self, OperatorError> {
         if ny == 0 || nx == 0 {
             return Err(OperatorError::invalid(
@@ -255,28 +351,13 @@ impl<R: RealScalar> SplatTable<R> {
                 row_entries.clear();
                 let mut any = false;
                 for (k, &(c, s)) in trig.iter().enumerate() {
-                    let u = x * c + y * s + cu;
-                    let u0 = u.floor();
-                    let f = u - u0;
-                    // Guarded row of bin floor(u): bin b sits at row k * guarded + b + 1.
-                    let b = u0 as i64;
-                    let entry = if b >= -1 && b < n_det as i64 {
-                        any = true;
-                        let w0 = if b >= 0 { 1.0 - f } else { 0.0 };
-                        let w1 = if b < n_det as i64 - 1 { f } else { 0.0 };
-                        Entry {
-                            row: (k * guarded) as u32 + (b + 1) as u32,
-                            w0: R::from_f64_lossy(w0),
-                            w1: R::from_f64_lossy(w1),
-                        }
-                    } else {
-                        Entry {
-                            row: (k * guarded) as u32,
-                            w0: R::zero(),
-                            w1: R::zero(),
-                        }
-                    };
-                    row_entries.push(entry);
+                    let (first, w) = pixel_weights(projector, x * c + y * s + cu, c, s);
+                    let entry = guarded_entry(k, n_det, first, w);
+                    any |= entry.is_some();
+                    row_entries.push(entry.unwrap_or(Entry {
+                        row: (k * guarded) as u32,
+                        w: [R::zero(); 3],
+                    }));
                 }
                 if any {
                     active[i * nx + j] = pixels.len() as u32;
@@ -292,6 +373,10 @@ impl<R: RealScalar> SplatTable<R> {
             nx,
             n_det,
             lenslets: theta.len(),
+            taps: match projector {
+                Projector::Linear => 2,
+                Projector::Footprint => 3,
+            },
             pixels,
             entries,
             active,
@@ -457,11 +542,23 @@ impl<R: RealScalar> SplatTable<R> {
             if qi == u32::MAX {
                 for st in stencils {
                     let r = st.row as usize * width;
-                    let (a, b) = block[r..r + 2 * width].split_at_mut(width);
-                    let (w0, w1) = (st.wp[0], st.wp[1]);
-                    for ((a, b), &v) in a.iter_mut().zip(b.iter_mut()).zip(xp) {
-                        *a = madd(v, w0, *a);
-                        *b = madd(v, w1, *b);
+                    let wp = st.wp;
+                    if st.rows == 2 {
+                        let (a, b) = block[r..r + 2 * width].split_at_mut(width);
+                        for ((a, b), &u) in a.iter_mut().zip(b.iter_mut()).zip(xp) {
+                            *a = madd(u, wp[0], *a);
+                            *b = madd(u, wp[1], *b);
+                        }
+                    } else {
+                        let (a, rest) = block[r..r + 3 * width].split_at_mut(width);
+                        let (b, c) = rest.split_at_mut(width);
+                        for (((a, b), c), &u) in
+                            a.iter_mut().zip(b.iter_mut()).zip(c.iter_mut()).zip(xp)
+                        {
+                            *a = madd(u, wp[0], *a);
+                            *b = madd(u, wp[1], *b);
+                            *c = madd(u, wp[2], *c);
+                        }
                     }
                 }
                 continue;
@@ -471,25 +568,46 @@ impl<R: RealScalar> SplatTable<R> {
             for st in stencils {
                 let r = st.row as usize * width;
                 let (wp, wq) = (st.wp, st.wq);
-                if wp[2] == R::zero() && wq[2] == R::zero() {
-                    let (a, b) = block[r..r + 2 * width].split_at_mut(width);
-                    for (((a, b), &u), &v) in a.iter_mut().zip(b.iter_mut()).zip(xp).zip(xq) {
-                        *a = madd(v, wq[0], madd(u, wp[0], *a));
-                        *b = madd(v, wq[1], madd(u, wp[1], *b));
+                match st.rows {
+                    2 => {
+                        let (a, b) = block[r..r + 2 * width].split_at_mut(width);
+                        for (((a, b), &u), &v) in a.iter_mut().zip(b.iter_mut()).zip(xp).zip(xq) {
+                            *a = madd(v, wq[0], madd(u, wp[0], *a));
+                            *b = madd(v, wq[1], madd(u, wp[1], *b));
+                        }
                     }
-                } else {
-                    let (a, rest) = block[r..r + 3 * width].split_at_mut(width);
-                    let (b, c) = rest.split_at_mut(width);
-                    for ((((a, b), c), &u), &v) in a
-                        .iter_mut()
-                        .zip(b.iter_mut())
-                        .zip(c.iter_mut())
-                        .zip(xp)
-                        .zip(xq)
-                    {
-                        *a = madd(v, wq[0], madd(u, wp[0], *a));
-                        *b = madd(v, wq[1], madd(u, wp[1], *b));
-                        *c = madd(v, wq[2], madd(u, wp[2], *c));
+                    3 => {
+                        let (a, rest) = block[r..r + 3 * width].split_at_mut(width);
+                        let (b, c) = rest.split_at_mut(width);
+                        for ((((a, b), c), &u), &v) in a
+                            .iter_mut()
+                            .zip(b.iter_mut())
+                            .zip(c.iter_mut())
+                            .zip(xp)
+                            .zip(xq)
+                        {
+                            *a = madd(v, wq[0], madd(u, wp[0], *a));
+                            *b = madd(v, wq[1], madd(u, wp[1], *b));
+                            *c = madd(v, wq[2], madd(u, wp[2], *c));
+                        }
+                    }
+                    _ => {
+                        let (a, rest) = block[r..r + 4 * width].split_at_mut(width);
+                        let (b, rest) = rest.split_at_mut(width);
+                        let (c, d) = rest.split_at_mut(width);
+                        for (((((a, b), c), d), &u), &v) in a
+                            .iter_mut()
+                            .zip(b.iter_mut())
+                            .zip(c.iter_mut())
+                            .zip(d.iter_mut())
+                            .zip(xp)
+                            .zip(xq)
+                        {
+                            *a = madd(v, wq[0], madd(u, wp[0], *a));
+                            *b = madd(v, wq[1], madd(u, wp[1], *b));
+                            *c = madd(v, wq[2], madd(u, wp[2], *c));
+                            *d = madd(v, wq[3], madd(u, wp[3], *d));
+                        }
                     }
                 }
             }
@@ -519,6 +637,22 @@ impl<R: RealScalar> SplatTable<R> {
         batch: usize,
         p0: usize,
     ) {
+        if self.taps == 2 {
+            self.adjoint_band_taps::<T, FUSED, 2>(o, guarded, batch, p0)
+        } else {
+            self.adjoint_band_taps::<T, FUSED, 3>(o, guarded, batch, p0)
+        }
+    }
+
+    /// [`Self::adjoint_band_with`] for entries of `TAPS` (2 or 3) bins.
+    #[inline(always)]
+    fn adjoint_band_taps<T: Scalar<Real = R>, const FUSED: bool, const TAPS: usize>(
+        &self,
+        o: &mut [T],
+        guarded: &[T],
+        batch: usize,
+        p0: usize,
+    ) {
         let l = self.lenslets;
         for (dp, os) in o.chunks_mut(batch).enumerate() {
             os.fill(T::zero());
@@ -531,12 +665,26 @@ impl<R: RealScalar> SplatTable<R> {
                 let r = e.row as usize * batch;
                 let g0 = &guarded[r..r + batch];
                 let g1 = &guarded[r + batch..r + 2 * batch];
-                let (w0, w1) = (e.w0, e.w1);
-                for ((o, &a), &b) in os.iter_mut().zip(g0).zip(g1) {
-                    if FUSED {
-                        *o = b.fused_scale_add(w1, a.fused_scale_add(w0, *o));
-                    } else {
-                        *o += a.scale(w0) + b.scale(w1);
+                let [w0, w1, w2] = e.w;
+                if TAPS == 2 {
+                    for ((o, &a), &b) in os.iter_mut().zip(g0).zip(g1) {
+                        if FUSED {
+                            *o = b.fused_scale_add(w1, a.fused_scale_add(w0, *o));
+                        } else {
+                            *o += a.scale(w0) + b.scale(w1);
+                        }
+                    }
+                } else {
+                    let g2 = &guarded[r + 2 * batch..r + 3 * batch];
+                    for (((o, &a), &b), &c) in os.iter_mut().zip(g0).zip(g1).zip(g2) {
+                        if FUSED {
+                            *o = c.fused_scale_add(
+                                w2,
+                                b.fused_scale_add(w1, a.fused_scale_add(w0, *o)),
+                            );
+                        } else {
+                            *o += a.scale(w0) + b.scale(w1) + c.scale(w2);
+                        }
                     }
                 }
             }
@@ -581,7 +729,7 @@ mod tests {
     use crate::testing::{random_vector, seeded_rng};
 
     /// The baseline kernels (what CPUs without AVX2 + FMA run) and the wide ones, each asked for
-    /// by name, agree on long batches in both directions.
+    /// by name, agree on long batches in both directions, for both projectors.
     #[test]
     fn baseline_and_wide_kernels_agree() {
         if !KernelPath::wide_available() {
@@ -592,23 +740,61 @@ mod tests {
             .iter()
             .map(|t| t.to_radians())
             .collect();
-        let table = SplatTable::<f64>::new(13, 11, 12, &thetas, FieldOfView::Full).unwrap();
-        let batch = 70;
-        let x: Vec<f64> = random_vector(13 * 11 * batch, &mut seeded_rng(1));
-        let y: Vec<f64> = random_vector(5 * 12 * batch, &mut seeded_rng(2));
-        let mut scratch = vec![0.0; table.scratch_len(batch)];
-        let mut run = |path: KernelPath| {
-            let mut fwd = vec![0.0; y.len()];
-            let mut adj = vec![0.0; x.len()];
-            table.forward(path, &mut fwd, &x, batch, &mut scratch);
-            table.adjoint(path, &mut adj, &y, batch, &mut scratch);
-            (fwd, adj)
-        };
-        let wide = run(KernelPath::Wide);
-        let baseline = run(KernelPath::Baseline);
-        let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-12);
-        assert!(close(&wide.0, &baseline.0), "forward kernels differ");
-        assert!(close(&wide.1, &baseline.1), "adjoint kernels differ");
-        assert!(wide.0.iter().any(|&v| v != 0.0));
+        for projector in [Projector::Linear, Projector::Footprint] {
+            let table =
+                SplatTable::<f64>::new(13, 11, 12, &thetas, FieldOfView::Full, projector).unwrap();
+            let batch = 70;
+            let x: Vec<f64> = random_vector(13 * 11 * batch, &mut seeded_rng(1));
+            let y: Vec<f64> = random_vector(5 * 12 * batch, &mut seeded_rng(2));
+            let mut scratch = vec![0.0; table.scratch_len(batch)];
+            let mut run = |path: KernelPath| {
+                let mut fwd = vec![0.0; y.len()];
+                let mut adj = vec![0.0; x.len()];
+                table.forward(path, &mut fwd, &x, batch, &mut scratch);
+                table.adjoint(path, &mut adj, &y, batch, &mut scratch);
+                (fwd, adj)
+            };
+            let wide = run(KernelPath::Wide);
+            let baseline = run(KernelPath::Baseline);
+            let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-12);
+            assert!(
+                close(&wide.0, &baseline.0),
+                "{projector:?}: forward kernels differ"
+            );
+            assert!(
+                close(&wide.1, &baseline.1),
+                "{projector:?}: adjoint kernels differ"
+            );
+            assert!(wide.0.iter().any(|&v| v != 0.0));
+        }
+    }
+
+    /// The trapezoid CDF against a midpoint-rule integral of the trapezoid's density (the
+    /// normalised overlap of two centred boxes), at angles from axis-aligned to 45 degrees.
+    #[test]
+    fn trapezoid_cdf_integrates_its_density() {
+        for deg in [0.0f64, 1e-9, 3.0, 20.0, 44.0, 45.0] {
+            let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
+            let (a, b) = (c.max(s), c.min(s));
+            let density = |t: f64| {
+                if b < 1e-7 * a {
+                    return if t.abs() < a / 2.0 { 1.0 / a } else { 0.0 };
+                }
+                let overlap = ((t + b / 2.0).min(a / 2.0) - (t - b / 2.0).max(-a / 2.0)).max(0.0);
+                overlap / (a * b)
+            };
+            let steps = 200_000;
+            let (lo, hi) = (-1.0, 1.0);
+            let h = (hi - lo) / steps as f64;
+            let mut acc = 0.0;
+            for k in 0..steps {
+                let t = lo + (k as f64 + 0.5) * h;
+                acc += density(t) * h;
+                if k % 20_000 == 19_999 {
+                    let f = trapezoid_cdf(t + h / 2.0, a, b);
+                    assert!((f - acc).abs() < 1e-6, "{deg} deg at {t}: {f} vs {acc}");
+                }
+            }
+        }
     }
 }

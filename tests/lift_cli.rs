@@ -224,7 +224,11 @@ fn bad_files_and_parameters_fail_with_a_message_and_write_nothing() {
             2,
             "positive",
         ),
-        (vec!["--input", i, "--projector", "bilinear"], 2, "footprint"),
+        (
+            vec!["--input", i, "--projector", "bilinear"],
+            2,
+            "footprint",
+        ),
     ];
     for (args, want_status, want_text) in cases {
         let mut full = vec!["lift", "--out", o, "--quiet"];

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use clip_operators::algebra::HStack;
 use clip_operators::embodiments::{
     light_field_model, measured_thetas_deg, refocus_model, FieldOfView, LensletProjection,
-    ShearKind, ViewGeometry,
+    Projector, ShearKind, ViewGeometry,
 };
 use clip_operators::{LinearOperator, RealScalar, SharedOperator};
 
@@ -67,7 +67,11 @@ impl<T: RealScalar> ClipCamera<T> {
     }
 
     /// The demo camera's optics with the lenslet angles `thetas_deg` along its row of views, left
-    /// to right (one view per angle, evenly spaced over the 15 mm baseline).
+    /// to right (one view per angle, evenly spaced over the 15 mm baseline), discretised by the
+    /// linear splat ([`Projector::Linear`]). The demo simulates its measurements with the same
+    /// discretisation, so the footprint's accuracy against continuous line integrals buys nothing
+    /// here, and its wider kernel blurs what the focus measure sees: at n = 64 the square's depth
+    /// map falls from 100 % to 89 % of pixels within one sweep step.
     ///
     /// # Errors
     /// `n = 0` or no angles.
@@ -75,11 +79,12 @@ impl<T: RealScalar> ClipCamera<T> {
         let views = thetas_deg
             .iter()
             .map(|&t| -> Result<SharedOperator<T>, ImagingError> {
-                Ok(Arc::new(LensletProjection::new(
+                Ok(Arc::new(LensletProjection::with_projector(
                     [n, n],
                     t,
                     n,
                     FieldOfView::InscribedCircle,
+                    Projector::Linear,
                 )?))
             })
             .collect::<Result<Vec<_>, _>>()?;

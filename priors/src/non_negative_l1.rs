@@ -31,6 +31,19 @@ impl NonNegativeL1 {
     }
 }
 
+/// The prox of `lambda |v| + i_{v >= 0}` on one element with threshold `t = tau lambda`:
+/// `max(Re v - t, 0)`, the one element map that [`NonNegativeL1`]'s prox and its fused gradient
+/// step share.
+#[inline(always)]
+fn shrink_non_negative<T: Scalar>(v: T, t: T::Real) -> T {
+    let r = v.re() - t;
+    T::from_real(if r > T::Real::zero() {
+        r
+    } else {
+        T::Real::zero()
+    })
+}
+
 impl<T: Scalar> Prox<T> for NonNegativeL1 {
     fn value(&self, x: &[T]) -> Result<f64, PriorError> {
         let mut sum = 0.0;
@@ -47,11 +60,9 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
         check_step("tau", tau.to_f64_lossy())?;
         check_lengths("NonNegativeL1::prox", out.len(), x.len(), None)?;
         let t = tau * T::Real::from_f64_lossy(self.lambda);
-        let zero = T::Real::zero();
         clip_operators::for_each_chunk_mut(out, |out, at| {
             for (o, &v) in out.iter_mut().zip(&x[at..]) {
-                let r = v.re() - t;
-                *o = T::from_real(if r > zero { r } else { zero });
+                *o = shrink_non_negative(v, t);
             }
         });
         Ok(())
@@ -79,11 +90,10 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
             None,
         )?;
         let t = tau * T::Real::from_f64_lossy(self.lambda);
-        let (ms, zero) = (-tau, T::Real::zero());
+        let ms = -tau;
         clip_operators::for_each_chunk_mut(out, |out, at| {
             for ((o, &zi), &gi) in out.iter_mut().zip(&z[at..]).zip(&g[at..]) {
-                let r = gi.scale_add(ms, zi).re() - t;
-                *o = T::from_real(if r > zero { r } else { zero });
+                *o = shrink_non_negative(gi.scale_add(ms, zi), t);
             }
         });
         Ok(())

@@ -149,11 +149,9 @@ pub fn run<T: Scalar, I: Iteration<T> + ?Sized>(
             Ok(p) => p,
             Err(e) => break Some(e),
         };
-        let new = if alternate == current_in_x {
-            &*x_prev
-        } else {
-            &*x
-        };
+        // The step wrote into `x`, unless it alternated from an iterate held in `x`.
+        let new_in_x = !(alternate && current_in_x);
+        let new = if new_in_x { &*x } else { &*x_prev };
         let x_norm = progress.x_norm.unwrap_or_else(|| norm_f64(new));
         if !x_norm.is_finite() {
             break Some(SolverError::Diverged {
@@ -162,15 +160,12 @@ pub fn run<T: Scalar, I: Iteration<T> + ?Sized>(
                 value: x_norm,
             });
         }
-        if alternate {
-            current_in_x = !current_in_x;
-        }
+        current_in_x = new_in_x;
         last = progress;
-        let now = if current_in_x { &*x } else { &*x_prev };
         let flow = monitor.observe(
             k,
-            now,
-            || iteration.objective(now),
+            new,
+            || iteration.objective(new),
             progress.primal_residual,
             progress.dual_residual,
         )?;

@@ -16,8 +16,9 @@
 //! | field of view | CPU path: pixels with `((i - n/2)/n)^2 + ((j - n/2)/n)^2 >= 1/4` (1-based, strict; centred half a pixel off) are zeroed; CUDA: no mask | [`FieldOfView::Full`]: every pixel |
 //! | adjoint | rotation by `-phi` (approximately the transpose) | the exact transpose |
 //!
-//! The two agree to the interpolation difference (a 1-2 % relative difference on smooth frames,
-//! measured in the tests against fixtures made with LIFT's own code under Octave).
+//! The two agree to the interpolation difference, measured in the tests against fixtures made
+//! with LIFT's own code under Octave: with the footprint 0.03 % on smooth frames and 1.2 % on a
+//! random one; with the linear splat 1.7 % and 1.4 %.
 
 use clip_operators::embodiments::{theta_from_lenslet_angle, FieldOfView, LensletArray, Projector};
 use clip_operators::{OperatorError, RealScalar};

@@ -271,8 +271,8 @@ fn solve_typed<T: RealScalar>(
             on_iteration(r.iteration);
             ControlFlow::Continue(())
         });
-    let gradient = Gradient::with_axes([n, n, m], &[0, 1], Boundary::Neumann)?;
-    let iterations = match params.solver {
+    // Iterations run, and LIFT's objective at the end (FISTA's summary holds exactly it).
+    let (iterations, objective) = match params.solver {
         WallCubeSolver::Fista => {
             let fista_params = FistaParams {
                 step: Some(1.0 / lipschitz),
@@ -281,9 +281,8 @@ fn solve_typed<T: RealScalar>(
                 tol: 0.0,
                 max_iter: params.iterations,
             };
-            fista(&data, &prior, &mut x, &fista_params, &mut monitor)?
-                .summary
-                .iterations
+            let summary = fista(&data, &prior, &mut x, &fista_params, &mut monitor)?.summary;
+            (summary.iterations, summary.objective)
         }
         WallCubeSolver::PdhgTv { tv_weight } => {
             if !(tv_weight.is_finite() && tv_weight > 0.0) {
@@ -298,10 +297,9 @@ fn solve_typed<T: RealScalar>(
             let data_term = L2Data::new(b.clone(), 1.0)?;
             let tv_term = GroupL21::new(tv_weight / s, 2)?;
             let op: SharedOperator<T> = Arc::new(op.clone());
-            let scaled_gradient: SharedOperator<T> = Arc::new(Scaled::new(
-                T::from_f64_lossy(s),
-                Arc::new(gradient.clone()),
-            ));
+            let gradient = Gradient::with_axes([n, n, m], &[0, 1], Boundary::Neumann)?;
+            let scaled_gradient: SharedOperator<T> =
+                Arc::new(Scaled::new(T::from_f64_lossy(s), Arc::new(gradient)));
             let terms = SplitTerms::new(vec![
                 (&data_term as &dyn Prox<T>, op),
                 (&tv_term as &dyn Prox<T>, scaled_gradient),
@@ -315,7 +313,7 @@ fn solve_typed<T: RealScalar>(
                 max_iter: params.iterations,
                 ..Default::default()
             };
-            pdhg(
+            let summary = pdhg(
                 Some(&prior),
                 &terms,
                 &mut x,
@@ -323,16 +321,17 @@ fn solve_typed<T: RealScalar>(
                 &pdhg_params,
                 &mut monitor,
             )?
-            .summary
-            .iterations
+            .summary;
+            // PDHG's objective includes the TV term: LIFT's alone, so that the solvers compare.
+            let mut scratch = vec![T::zero(); data.scratch_len()];
+            let lifts = data.value(&x, &mut scratch) + prior.value(&x)?;
+            (summary.iterations, lifts)
         }
     };
     drop(monitor);
     solution.seconds_fista = t1.elapsed().as_secs_f64();
     solution.iterations = iterations;
-    let mut scratch = vec![T::zero(); data.scratch_len()];
-    solution.objective = data.value(&x, &mut scratch)
-        + params.lambda * x.iter().map(|v| v.to_f64_lossy()).sum::<f64>();
+    solution.objective = objective;
     solution.total_variation = total_variation(&x, n, m);
     for (pixel, line) in x.chunks(m).enumerate() {
         let out = &mut solution.cube[pixel * nt + bins.start..pixel * nt + bins.end];

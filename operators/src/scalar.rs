@@ -259,6 +259,74 @@ const PARALLEL_CHUNK: usize = 1 << 14;
 /// not depend on the number of threads or on how the pool splits the work.
 const REDUCTION_BLOCKS: usize = 64;
 
+/// Independent f64 accumulators of a [`LaneSum`]: with one running sum every add waits for the
+/// one before it (about 4 cycles an element, slower than memory); with eight the adds pipeline
+/// and vectorise.
+pub const SUM_LANES: usize = 8;
+// `LaneSum::total` spells out the pairwise tree of eight lanes.
+const _: () = assert!(SUM_LANES == 8);
+
+/// A sum of squares in [`SUM_LANES`] f64 lanes, the one summation of [`norm_sq_f64`] and
+/// [`distance_f64`] within a block. Element `i` of a block goes to lane `i mod SUM_LANES`, and the
+/// lanes are added pairwise at the end: a block summed in pieces that start at multiples of
+/// `SUM_LANES` (solvers fusing a norm into another pass do) gives the bits of the block summed at
+/// once.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LaneSum {
+    lanes: [f64; SUM_LANES],
+}
+
+impl LaneSum {
+    /// Adds `value` to lane `lane` (`lane < SUM_LANES`).
+    #[inline(always)]
+    pub fn add_at(&mut self, lane: usize, value: f64) {
+        self.lanes[lane] += value;
+    }
+
+    /// Adds `|u_i|^2` for every element, `u_0` to lane 0.
+    #[inline]
+    pub fn add_squares<T: Scalar>(&mut self, u: &[T]) {
+        let mut chunks = u.chunks_exact(SUM_LANES);
+        for c in &mut chunks {
+            for (l, &v) in self.lanes.iter_mut().zip(c) {
+                *l += v.abs_sqr_f64();
+            }
+        }
+        for (l, &v) in self.lanes.iter_mut().zip(chunks.remainder()) {
+            *l += v.abs_sqr_f64();
+        }
+    }
+
+    /// Adds `|u_i - v_i|^2` for every element of the shorter slice, the first to lane 0.
+    #[inline]
+    pub fn add_squared_differences<T: Scalar>(&mut self, u: &[T], v: &[T]) {
+        let n = u.len().min(v.len());
+        let (u, v) = (&u[..n], &v[..n]);
+        let mut uc = u.chunks_exact(SUM_LANES);
+        let mut vc = v.chunks_exact(SUM_LANES);
+        for (a, b) in (&mut uc).zip(&mut vc) {
+            for ((l, &x), &y) in self.lanes.iter_mut().zip(a).zip(b) {
+                *l += (x - y).abs_sqr_f64();
+            }
+        }
+        for ((l, &x), &y) in self
+            .lanes
+            .iter_mut()
+            .zip(uc.remainder())
+            .zip(vc.remainder())
+        {
+            *l += (x - y).abs_sqr_f64();
+        }
+    }
+
+    /// The sum: the lanes added pairwise, `((l0 + l1) + (l2 + l3)) + ((l4 + l5) + (l6 + l7))`.
+    #[inline]
+    pub fn total(&self) -> f64 {
+        let l = &self.lanes;
+        ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]))
+    }
+}
+
 /// `sum_b f(range_b)` over `REDUCTION_BLOCKS` fixed blocks of `0..n` (computed in parallel, added
 /// in block order), or `f(0..n)` when `n < PARALLEL_MIN_LEN`. Deterministic; no heap allocation.
 pub fn reduce_blocks_f64(n: usize, f: impl Fn(std::ops::Range<usize>) -> f64 + Sync) -> f64 {
@@ -334,7 +402,11 @@ pub fn real_inner_f64<T: Scalar>(u: &[T], v: &[T]) -> f64 {
 /// `||u||_2^2`, each term squared and accumulated in double precision ([`Scalar::abs_sqr_f64`]:
 /// no underflow or overflow for any f32 value); long vectors in fixed blocks.
 pub fn norm_sq_f64<T: Scalar>(u: &[T]) -> f64 {
-    reduce_blocks_f64(u.len(), |r| u[r].iter().map(|&a| a.abs_sqr_f64()).sum())
+    reduce_blocks_f64(u.len(), |r| {
+        let mut sum = LaneSum::default();
+        sum.add_squares(&u[r]);
+        sum.total()
+    })
 }
 
 /// Euclidean norm `||u||_2`, accumulated in double precision.
@@ -346,11 +418,37 @@ pub fn norm_f64<T: Scalar>(u: &[T]) -> f64 {
 pub fn distance_f64<T: Scalar>(u: &[T], v: &[T]) -> f64 {
     let n = u.len().min(v.len());
     reduce_blocks_f64(n, |r| {
-        u[r.clone()]
-            .iter()
-            .zip(&v[r])
-            .map(|(&a, &b)| (a - b).abs_sqr_f64())
-            .sum::<f64>()
+        let mut sum = LaneSum::default();
+        sum.add_squared_differences(&u[r.clone()], &v[r]);
+        sum.total()
     })
     .sqrt()
+}
+
+#[cfg(test)]
+mod lane_sum_tests {
+    use super::*;
+    use crate::testing::{random_vector, seeded_rng};
+
+    #[test]
+    fn lane_sums_in_pieces_give_the_bits_of_one_sum_and_the_value_of_an_exact_one() {
+        let x: Vec<f64> = random_vector(1000, &mut seeded_rng(3));
+        let mut whole = LaneSum::default();
+        whole.add_squares(&x);
+        let mut pieces = LaneSum::default();
+        for piece in x.chunks(8 * 7) {
+            pieces.add_squares(piece);
+        }
+        assert_eq!(whole.total().to_bits(), pieces.total().to_bits());
+        // Against a sum of exactly representable squares: integers below 2^26 summed below 2^53.
+        let ints: Vec<f64> = (0..1003).map(|i| ((i * 7919) % 4096) as f64).collect();
+        let exact: u64 = ints.iter().map(|&v| (v as u64) * (v as u64)).sum();
+        let mut s = LaneSum::default();
+        s.add_squares(&ints);
+        assert_eq!(s.total(), exact as f64);
+        let mut d = LaneSum::default();
+        d.add_squared_differences(&ints, &vec![1.0; 1003]);
+        let exact_d: u64 = ints.iter().map(|&v| ((v - 1.0) * (v - 1.0)) as u64).sum();
+        assert_eq!(d.total(), exact_d as f64);
+    }
 }

@@ -44,6 +44,10 @@ impl BoxConstraint {
 }
 
 impl<T: Scalar> Prox<T> for BoxConstraint {
+    /// One scalar map per element, with scalar parameters.
+    fn is_elementwise(&self) -> bool {
+        true
+    }
     fn value(&self, x: &[T]) -> Result<f64, PriorError> {
         let inside = x.iter().all(|v| {
             let r = v.re().to_f64_lossy();

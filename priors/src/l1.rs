@@ -36,6 +36,10 @@ pub fn soft_threshold<T: Scalar>(x: T, t: T::Real) -> T {
 }
 
 impl<T: Scalar> Prox<T> for L1Norm {
+    /// One scalar map per element, with scalar parameters.
+    fn is_elementwise(&self) -> bool {
+        true
+    }
     fn value(&self, x: &[T]) -> Result<f64, PriorError> {
         Ok(self.lambda * x.iter().map(|v| v.modulus().to_f64_lossy()).sum::<f64>())
     }

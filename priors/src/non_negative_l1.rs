@@ -45,6 +45,10 @@ fn shrink_non_negative<T: Scalar>(v: T, t: T::Real) -> T {
 }
 
 impl<T: Scalar> Prox<T> for NonNegativeL1 {
+    /// One scalar map per element, with scalar parameters.
+    fn is_elementwise(&self) -> bool {
+        true
+    }
     fn value(&self, x: &[T]) -> Result<f64, PriorError> {
         let mut sum = 0.0;
         for v in x {
@@ -167,7 +171,7 @@ mod tests {
         let mut two_pass = vec![0.0f32; n];
         f.prox(&mut two_pass, &v, 0.7).unwrap();
         assert_eq!(fused, two_pass);
-        assert!(fused.iter().any(|&x| x > 0.0) && fused.iter().any(|&x| x == 0.0));
+        assert!(fused.iter().any(|&x| x > 0.0) && fused.contains(&0.0));
         let short = vec![0.0f32; 5];
         assert!(f
             .prox_gradient_step(&mut fused, &z, &short, 0.7, &mut scratch)

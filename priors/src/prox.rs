@@ -57,6 +57,16 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
         self.prox(out, scratch, tau)
     }
 
+    /// Whether the prox acts on every element by one and the same scalar map,
+    /// `prox_{tau f}(x)_i = p_tau(x_i)` (an L1 norm, non-negativity, a box, a squared norm), so
+    /// that the prox of any sub-slice is that sub-slice of the prox. A solver may then run
+    /// [`prox`](Self::prox) and [`prox_gradient_step`](Self::prox_gradient_step) block by block,
+    /// fused with its own element-wise passes while a block is in cache. `false` by default: TV,
+    /// wavelets, group norms and priors holding per-element data (an offset `b`) are not.
+    fn is_elementwise(&self) -> bool {
+        false
+    }
+
     /// `out = prox_{sigma f*}(v)`, by default from Moreau's identity
     /// `prox_{sigma f*}(v) = v - sigma prox_{f/sigma}(v / sigma)` (allocates one vector; the
     /// built-in priors override it with closed forms).
@@ -97,6 +107,9 @@ macro_rules! forward_prox {
                 scratch: &mut [T],
             ) -> Result<(), PriorError> {
                 (**self).prox_gradient_step(out, z, g, tau, scratch)
+            }
+            fn is_elementwise(&self) -> bool {
+                (**self).is_elementwise()
             }
         }
     )*};

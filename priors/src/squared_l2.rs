@@ -29,6 +29,10 @@ impl SquaredL2 {
 }
 
 impl<T: Scalar> Prox<T> for SquaredL2 {
+    /// One scalar map per element, with scalar parameters.
+    fn is_elementwise(&self) -> bool {
+        true
+    }
     fn value(&self, x: &[T]) -> Result<f64, PriorError> {
         Ok(0.5 * self.lambda * x.iter().map(|v| v.abs_sqr_f64()).sum::<f64>())
     }

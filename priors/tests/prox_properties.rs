@@ -117,6 +117,47 @@ fn check_prior<T: Scalar>(
     Ok(())
 }
 
+/// A prior claiming [`Prox::is_elementwise`] must give, on any split of its input, the split of
+/// its prox (solvers then run it block by block); its gradient step too. The others are expected to
+/// say no, so that a wrong claim on either side fails here.
+fn check_elementwise_claim<T: Scalar>(
+    p: &dyn Prox<T>,
+    expected: bool,
+    x: &[T],
+    g: &[T],
+    split: usize,
+    tau: f64,
+) -> Result<(), TestCaseError> {
+    prop_assert_eq!(p.is_elementwise(), expected, "{:?}", p);
+    if !expected {
+        return Ok(());
+    }
+    let n = x.len();
+    let t = T::Real::from_f64_lossy(tau);
+    let mut whole = vec![T::zero(); n];
+    p.prox(&mut whole, x, t).unwrap();
+    let mut parts = vec![T::zero(); n];
+    let (a, b) = parts.split_at_mut(split);
+    p.prox(a, &x[..split], t).unwrap();
+    p.prox(b, &x[split..], t).unwrap();
+    prop_assert!(
+        whole == parts,
+        "{:?}: prox of a split is not the split of the prox",
+        p
+    );
+    let mut scratch = vec![T::zero(); n];
+    p.prox_gradient_step(&mut whole, x, g, t, &mut scratch)
+        .unwrap();
+    let (a, b) = parts.split_at_mut(split);
+    let (sa, sb) = scratch.split_at_mut(split);
+    p.prox_gradient_step(a, &x[..split], &g[..split], t, sa)
+        .unwrap();
+    p.prox_gradient_step(b, &x[split..], &g[split..], t, sb)
+        .unwrap();
+    prop_assert!(whole == parts, "{:?}: gradient step of a split differs", p);
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
@@ -130,6 +171,34 @@ proptest! {
         let y: Vec<f64> = random_vector(n, &mut seeded_rng(seed ^ 1));
         for p in real_priors(lambda, lo, width) {
             check_prior(&*p, &x, &y, tau)?;
+        }
+    }
+
+    #[test]
+    fn elementwise_priors_split_exactly_and_the_others_say_so(
+        n in 2usize..200, split_at in 0.0f64..1.0, tau in 1e-3f64..10.0, lambda in 0.0f64..3.0,
+        lo in -2.0f64..1.0, width in 0.0f64..3.0, seed in any::<u64>()
+    ) {
+        let split = ((n as f64 * split_at) as usize).min(n);
+        let x: Vec<f64> = random_vector::<f64>(n, &mut seeded_rng(seed)).iter().map(|v| 3.0 * v).collect();
+        let g: Vec<f64> = random_vector(n, &mut seeded_rng(seed ^ 2));
+        let real: Vec<(Box<dyn Prox<f64>>, bool)> = vec![
+            (Box::new(L1Norm::new(lambda).unwrap()), true),
+            (Box::new(NonNegativeL1::new(lambda).unwrap()), true),
+            (Box::new(SquaredL2::new(lambda + 1e-3).unwrap()), true),
+            (Box::new(BoxConstraint::new(lo, lo + width).unwrap()), true),
+            (Box::new(BoxConstraint::non_negative()), true),
+            (Box::new(L2Ball::new(lambda).unwrap()), false),
+            (Box::new(GroupL21::new(lambda, 1).unwrap()), false),
+            (Box::new(DefaultConjugate(L1Norm::new(lambda).unwrap())), false),
+        ];
+        for (p, expected) in &real {
+            check_elementwise_claim(&**p, *expected, &x, &g, split, tau)?;
+        }
+        let xc: Vec<Complex<f64>> = random_vector(n, &mut seeded_rng(seed ^ 3));
+        let gc: Vec<Complex<f64>> = random_vector(n, &mut seeded_rng(seed ^ 4));
+        for (p, expected) in priors_under_test(lambda, lo, width).iter().zip([true, true, false, false, true, true]) {
+            check_elementwise_claim(&**p, expected, &xc, &gc, split, tau)?;
         }
     }
 

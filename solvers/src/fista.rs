@@ -6,7 +6,10 @@ use clip_priors::{Prox, Smooth};
 use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative, check_positive};
 use crate::monitor::{Monitor, SolveSummary};
-use crate::vector::{check_finite, extrapolate, extrapolate_with_norms, re_conj_mul, value_or_nan};
+use crate::vector::{
+    check_finite, extrapolate, extrapolate_with_norms, prox_step_extrapolate_with_norms,
+    re_conj_mul, value_or_nan,
+};
 use crate::SolverError;
 
 /// Momentum restart of [`fista`].
@@ -153,6 +156,26 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
         let fz = self
             .f
             .value_and_gradient(&mut self.g, &self.z, &mut self.scratch);
+        if !self.params.backtracking
+            && self.params.restart == Restart::Never
+            && self.h.is_elementwise()
+        {
+            // Nothing between the prox and the extrapolation needs all of `x` at once: one sweep
+            // through cache-sized sub-blocks does both.
+            let t_next = 0.5 * (1.0 + (1.0 + 4.0 * self.t * self.t).sqrt());
+            let (xx, dd) = prox_step_extrapolate_with_norms(
+                self.h,
+                x,
+                &mut self.z,
+                &self.g,
+                x_prev,
+                T::Real::from_f64_lossy(self.step),
+                (self.t - 1.0) / t_next,
+                &mut self.v,
+            )?;
+            self.t = t_next;
+            return Ok(norms_progress(xx, dd, self.params.tol));
+        }
         loop {
             // x = prox_{s h}(z - s g): one pass over memory for separable priors.
             self.h.prox_gradient_step(
@@ -184,28 +207,25 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
             }
         }
         let mut t_next = 0.5 * (1.0 + (1.0 + 4.0 * self.t * self.t).sqrt());
-        let (x_norm, rel) = if self.params.restart == Restart::Gradient {
-            let x_norm = norm_f64(x);
-            let rel = crate::vector::relative_change(x, x_prev, x_norm);
-            // <z - x, x - x_prev> > 0: the momentum points uphill.
-            let mut c = 0.0;
-            for ((&zi, &xi), &pi) in self.z.iter().zip(x.iter()).zip(x_prev) {
-                c += re_conj_mul(zi - xi, xi - pi);
-            }
-            if c > 0.0 {
-                self.restarts += 1;
-                self.t = 1.0;
-                t_next = 1.0;
-            }
-            extrapolate(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
-            (x_norm, rel)
-        } else {
+        if self.params.restart == Restart::Never {
             // No restart test: the norms and the extrapolation share one pass over memory.
             let (xx, dd) = extrapolate_with_norms(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
-            let x_norm = xx.sqrt();
-            let dx = dd.sqrt();
-            (x_norm, if x_norm > 0.0 { dx / x_norm } else { dx })
-        };
+            self.t = t_next;
+            return Ok(norms_progress(xx, dd, self.params.tol));
+        }
+        let x_norm = norm_f64(x);
+        let rel = crate::vector::relative_change(x, x_prev, x_norm);
+        // <z - x, x - x_prev> > 0: the momentum points uphill.
+        let mut c = 0.0;
+        for ((&zi, &xi), &pi) in self.z.iter().zip(x.iter()).zip(x_prev) {
+            c += re_conj_mul(zi - xi, xi - pi);
+        }
+        if c > 0.0 {
+            self.restarts += 1;
+            self.t = 1.0;
+            t_next = 1.0;
+        }
+        extrapolate(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
         self.t = t_next;
         Ok(Progress::primal(rel, self.params.tol, Some(x_norm)))
     }
@@ -218,4 +238,13 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
     fn overwrites_iterate(&self) -> bool {
         true
     }
+}
+
+/// The progress of a step from `||x||^2` and `||x - x_prev||^2`: the relative step
+/// `||x - x_prev|| / ||x||` (absolute when `x = 0`).
+fn norms_progress(xx: f64, dd: f64, tol: f64) -> Progress {
+    let x_norm = xx.sqrt();
+    let dx = dd.sqrt();
+    let rel = if x_norm > 0.0 { dx / x_norm } else { dx };
+    Progress::primal(rel, tol, Some(x_norm))
 }

@@ -1,7 +1,7 @@
 //! Small vector kernels of the solvers that the operator crate's reductions
 //! ([`clip_operators::norm_f64`], [`clip_operators::axpy`] and friends) do not cover.
 
-use clip_operators::{distance_f64, RealScalar, Scalar};
+use clip_operators::{distance_f64, LaneSum, RealScalar, Scalar, SUM_LANES};
 use clip_priors::{PriorError, Prox};
 
 use crate::SolverError;
@@ -22,6 +22,56 @@ pub(crate) fn extrapolate<T: Scalar>(out: &mut [T], x: &[T], y: &[T], a: f64) {
     });
 }
 
+/// The block split of [`clip_operators::reduce_blocks_f64`], which FISTA's fused tail keeps so
+/// that its sums are bit-identical to the separate reductions.
+const REDUCTION_BLOCKS: usize = 64;
+
+/// Elements of one cache-resident sub-block of [`prox_step_extrapolate_with_norms`]: the four
+/// vectors it touches fill 64 KiB (f32) or 128 KiB (f64), inside a core's L2.
+const FUSED_SUB_BLOCK: usize = 4096;
+const _: () = assert!(FUSED_SUB_BLOCK.is_multiple_of(SUM_LANES));
+
+/// `z = x + a (x - x_prev)` on one block (or a piece of one starting at a multiple of
+/// [`SUM_LANES`]), adding `|x_i|^2` to `xx` and `|x_i - x_prev_i|^2` to `dd` in the lanes
+/// [`clip_operators::norm_sq_f64`] and [`distance_f64`] use.
+#[inline]
+fn extrapolate_block<T: Scalar>(
+    z: &mut [T],
+    x: &[T],
+    x_prev: &[T],
+    a: T::Real,
+    xx: &mut LaneSum,
+    dd: &mut LaneSum,
+) {
+    let n = z.len();
+    let whole = n - n % SUM_LANES;
+    let (z_whole, z_rest) = z.split_at_mut(whole);
+    for ((zc, xc), pc) in z_whole
+        .chunks_exact_mut(SUM_LANES)
+        .zip(x[..whole].chunks_exact(SUM_LANES))
+        .zip(x_prev[..whole].chunks_exact(SUM_LANES))
+    {
+        for lane in 0..SUM_LANES {
+            let (xi, pi) = (xc[lane], pc[lane]);
+            let d = xi - pi;
+            xx.add_at(lane, xi.abs_sqr_f64());
+            dd.add_at(lane, d.abs_sqr_f64());
+            zc[lane] = d.scale_add(a, xi);
+        }
+    }
+    for (lane, ((zi, &xi), &pi)) in z_rest
+        .iter_mut()
+        .zip(&x[whole..n])
+        .zip(&x_prev[whole..n])
+        .enumerate()
+    {
+        let d = xi - pi;
+        xx.add_at(lane, xi.abs_sqr_f64());
+        dd.add_at(lane, d.abs_sqr_f64());
+        *zi = d.scale_add(a, xi);
+    }
+}
+
 /// `z = x + a (x - x_prev)` in one pass that also returns `(||x||^2, ||x - x_prev||^2)`, summed
 /// as [`clip_operators::norm_sq_f64`] and [`distance_f64`] sum them (the same fixed blocks, so the
 /// values are bit-identical to the separate passes): FISTA's tail in one sweep over memory.
@@ -34,34 +84,92 @@ pub(crate) fn extrapolate_with_norms<T: Scalar>(
     use rayon::prelude::*;
     let a = T::Real::from_f64_lossy(a);
     let n = z.len();
-    let sweep = |z: &mut [T], x: &[T], p: &[T]| {
-        let (mut xx, mut dd) = (0.0f64, 0.0f64);
-        for ((zi, &xi), &pi) in z.iter_mut().zip(x).zip(p) {
-            let d = xi - pi;
-            xx += xi.abs_sqr_f64();
-            dd += d.abs_sqr_f64();
-            *zi = d.scale_add(a, xi);
-        }
-        (xx, dd)
+    let block_sums = |zb: &mut [T], lo: usize| {
+        let (mut xx, mut dd) = (LaneSum::default(), LaneSum::default());
+        let r = lo..lo + zb.len();
+        extrapolate_block(zb, &x[r.clone()], &x_prev[r], a, &mut xx, &mut dd);
+        (xx.total(), dd.total())
     };
     if n < clip_operators::PARALLEL_MIN_LEN {
-        return sweep(z, x, x_prev);
+        return block_sums(z, 0);
     }
-    // The block split of `reduce_blocks_f64`.
-    const BLOCKS: usize = 64;
-    let block = n.div_ceil(BLOCKS);
-    let mut partials = [(0.0f64, 0.0f64); BLOCKS];
+    let block = n.div_ceil(REDUCTION_BLOCKS);
+    let mut partials = [(0.0f64, 0.0f64); REDUCTION_BLOCKS];
     partials
         .par_iter_mut()
         .zip(z.par_chunks_mut(block))
         .enumerate()
-        .for_each(|(b, (p, zc))| {
-            let lo = b * block;
-            *p = sweep(zc, &x[lo..lo + zc.len()], &x_prev[lo..lo + zc.len()]);
-        });
+        .for_each(|(b, (p, zb))| *p = block_sums(zb, b * block));
+    add_pairs(&partials)
+}
+
+/// The partial sums added in block order, as [`clip_operators::reduce_blocks_f64`] adds them.
+fn add_pairs(partials: &[(f64, f64)]) -> (f64, f64) {
     partials
         .iter()
         .fold((0.0, 0.0), |(a, b), &(c, d)| (a + c, b + d))
+}
+
+/// FISTA's whole step after the gradient, for an element-wise prox ([`Prox::is_elementwise`]):
+///
+/// ```text
+/// x = prox_{tau h}(z - tau g),    then    z = x + a (x - x_prev)
+/// ```
+///
+/// returning `(||x||^2, ||x - x_prev||^2)`. The blocks of [`extrapolate_with_norms`] are walked in
+/// sub-blocks of [`FUSED_SUB_BLOCK`] elements: the prox writes a sub-block of `x` and the
+/// extrapolation reads it back from cache, so memory sees five vector passes (read `z`, `g`,
+/// `x_prev`; write `x`, `z`) instead of six, with the same bits as the prox followed by
+/// [`extrapolate_with_norms`]. `scratch` (the length of `x`) is the prox's.
+///
+/// # Errors
+/// The prox's.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn prox_step_extrapolate_with_norms<T: Scalar>(
+    h: &dyn Prox<T>,
+    x: &mut [T],
+    z: &mut [T],
+    g: &[T],
+    x_prev: &[T],
+    tau: T::Real,
+    a: f64,
+    scratch: &mut [T],
+) -> Result<(f64, f64), PriorError> {
+    use rayon::prelude::*;
+    let n = x.len();
+    debug_assert!(z.len() == n && g.len() == n && x_prev.len() == n && scratch.len() == n);
+    let a = T::Real::from_f64_lossy(a);
+    // One block `lo..lo + xb.len()`, sub-block by sub-block (each starts at a multiple of
+    // `SUM_LANES`, so the lane sums are those of the whole block).
+    let sweep = |xb: &mut [T], zb: &mut [T], sb: &mut [T], lo: usize, sums: &mut (f64, f64)| {
+        let (mut xx, mut dd) = (LaneSum::default(), LaneSum::default());
+        let mut at = 0;
+        while at < xb.len() {
+            let end = (at + FUSED_SUB_BLOCK).min(xb.len());
+            let r = lo + at..lo + end;
+            let xs = &mut xb[at..end];
+            h.prox_gradient_step(xs, &zb[at..end], &g[r.clone()], tau, &mut sb[at..end])?;
+            extrapolate_block(&mut zb[at..end], xs, &x_prev[r], a, &mut xx, &mut dd);
+            at = end;
+        }
+        *sums = (xx.total(), dd.total());
+        Ok::<(), PriorError>(())
+    };
+    if n < clip_operators::PARALLEL_MIN_LEN {
+        let mut sums = (0.0, 0.0);
+        sweep(x, z, scratch, 0, &mut sums)?;
+        return Ok(sums);
+    }
+    let block = n.div_ceil(REDUCTION_BLOCKS);
+    let mut partials = [(0.0f64, 0.0f64); REDUCTION_BLOCKS];
+    partials
+        .par_iter_mut()
+        .zip(x.par_chunks_mut(block))
+        .zip(z.par_chunks_mut(block))
+        .zip(scratch.par_chunks_mut(block))
+        .enumerate()
+        .try_for_each(|(b, (((p, xb), zb), sb))| sweep(xb, zb, sb, b * block, p))?;
+    Ok(add_pairs(&partials))
 }
 
 /// `Err(NonFinite)` naming `context` when `u` holds a NaN or an infinity.
@@ -91,5 +199,38 @@ pub(crate) fn value_or_nan<T: Scalar, P: Prox<T> + ?Sized>(
         Ok(v) => Ok(v),
         Err(PriorError::NoObjective(_)) => Ok(f64::NAN),
         Err(e) => Err(e.into()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clip_operators::testing::{random_vector, seeded_rng};
+    use clip_operators::{norm_sq_f64, Complex};
+
+    /// The fused tail's sums are the bits of the separate reductions (same blocks, same lanes),
+    /// and its extrapolation is `x + a (x - x_prev)` exactly; below and above the parallel
+    /// threshold, at lengths that leave a remainder in the last lane group and block.
+    fn check<T: Scalar>() {
+        for n in [13usize, 4099, 65_536 * 3 + 77] {
+            let x: Vec<T> = random_vector(n, &mut seeded_rng(n as u64));
+            let p: Vec<T> = random_vector(n, &mut seeded_rng(n as u64 + 1));
+            let a = 0.37;
+            let mut z = vec![T::zero(); n];
+            let (xx, dd) = extrapolate_with_norms(&mut z, &x, &p, a);
+            assert_eq!(xx.to_bits(), norm_sq_f64(&x).to_bits(), "n {n}");
+            // distance_f64 is the square root of the same sum, correctly rounded.
+            assert_eq!(dd.sqrt().to_bits(), distance_f64(&x, &p).to_bits(), "n {n}");
+            let mut reference = vec![T::zero(); n];
+            extrapolate(&mut reference, &x, &p, a);
+            assert!(z == reference, "n {n}");
+        }
+    }
+
+    #[test]
+    fn fused_norms_are_the_bits_of_the_separate_reductions() {
+        check::<f32>();
+        check::<f64>();
+        check::<Complex<f64>>();
     }
 }

@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 use clip_operators::algebra::Dense;
 use clip_operators::testing::{random_vector, seeded_rng};
 use clip_operators::LinearOperator;
-use clip_priors::{L1Norm, LeastSquares, PriorError, Smooth};
+use clip_priors::{L1Norm, LeastSquares, PriorError, Prox, Smooth};
 use clip_solvers::*;
 
 use common::*;
@@ -222,4 +222,73 @@ fn backtracking_on_least_squares_keeps_a_safe_step_for_20000_iterations() {
     .unwrap();
     assert!(info.step * l > 0.98, "step fell to {:e}/L", info.step * l);
     assert!(rel_err(&x, &x_true) < 1e-9, "{}", rel_err(&x, &x_true));
+}
+
+/// `P` with [`Prox::is_elementwise`] left at `false`: FISTA then takes its unfused path.
+#[derive(Debug)]
+struct NotDeclaredElementwise<P>(P);
+impl<P: Prox<f64>> Prox<f64> for NotDeclaredElementwise<P> {
+    fn value(&self, x: &[f64]) -> Result<f64, PriorError> {
+        self.0.value(x)
+    }
+    fn prox(&self, out: &mut [f64], x: &[f64], tau: f64) -> Result<(), PriorError> {
+        self.0.prox(out, x, tau)
+    }
+    fn prox_gradient_step(
+        &self,
+        out: &mut [f64],
+        z: &[f64],
+        g: &[f64],
+        tau: f64,
+        scratch: &mut [f64],
+    ) -> Result<(), PriorError> {
+        self.0.prox_gradient_step(out, z, g, tau, scratch)
+    }
+}
+
+#[test]
+fn the_fused_step_of_an_elementwise_prior_gives_the_bits_of_the_two_passes() {
+    // Lengths on both sides of the parallel threshold (2^16), one not a multiple of the 64 blocks
+    // nor of the 4096-element sub-blocks; odd and even iteration counts (the driver alternates).
+    for (n, iters) in [
+        (37usize, 9usize),
+        (200_003, 12),
+        (65_536 * 2 + 64 * 4096 + 5, 7),
+    ] {
+        let mut rng = seeded_rng(n as u64);
+        let d: Vec<f64> = random_vector::<f64>(n, &mut rng)
+            .iter()
+            .map(|v| 0.2 + v.abs())
+            .collect();
+        let a = clip_operators::algebra::Diagonal::new(d, vec![n]).unwrap();
+        let y: Vec<f64> = random_vector(n, &mut rng);
+        let f = LeastSquares::new(&a, &y).unwrap();
+        let p = FistaParams {
+            restart: Restart::Never,
+            tol: 0.0,
+            max_iter: iters,
+            ..Default::default()
+        };
+        let priors: [Box<dyn Prox<f64>>; 2] = [
+            Box::new(clip_priors::NonNegativeL1::new(0.3).unwrap()),
+            Box::new(L1Norm::new(0.3).unwrap()),
+        ];
+        for h in &priors {
+            assert!(h.is_elementwise());
+            let run = |h: &dyn Prox<f64>| {
+                let mut x = vec![0.0; n];
+                let info = fista(&f, h, &mut x, &p, &mut Monitor::new()).unwrap();
+                (x, info.summary)
+            };
+            let (x_fused, s_fused) = run(&**h);
+            let (x_plain, s_plain) = run(&NotDeclaredElementwise(&**h));
+            assert!(x_fused == x_plain, "n {n} {h:?}: iterates differ");
+            assert_eq!(s_fused.iterations, iters);
+            assert_eq!(s_fused.objective.to_bits(), s_plain.objective.to_bits());
+            for (r, q) in s_fused.history.iter().zip(&s_plain.history) {
+                assert_eq!(r.primal_residual.to_bits(), q.primal_residual.to_bits());
+            }
+            assert!(x_fused.iter().any(|&v| v != 0.0), "n {n}: a trivial solve");
+        }
+    }
 }

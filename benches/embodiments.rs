@@ -61,17 +61,28 @@ fn tof_clip<T: Scalar>(c: &mut Criterion) {
 /// for the side-by-side comparison with `peers.py run radon7`.
 fn radon7(c: &mut Criterion) {
     let det = covering_detectors(N, N);
-    let array =
-        LensletArray::<f64>::new([N, N], &measured_thetas_deg(), det, FieldOfView::Full).unwrap();
-    let op = PerTimeBin::new(Arc::new(array), NT).unwrap();
-    let x: Vec<f64> = random_vector(op.domain().len(), &mut seeded_rng(2));
-    let mut y = vec![0.0; op.range().len()];
-    let mut scratch = vec![0.0; op.scratch_len()];
     let mut g = c.benchmark_group(format!("radon7/f64/{NT}x{N}x{N}->{det}x7"));
     g.sample_size(20).measurement_time(Duration::from_secs(4));
-    g.bench_function("forward", |b| {
-        b.iter(|| op.apply(&mut y, black_box(&x), &mut scratch))
-    });
+    for (name, projector) in [
+        ("footprint", Projector::Footprint),
+        ("linear", Projector::Linear),
+    ] {
+        let array = LensletArray::<f64>::with_projector(
+            [N, N],
+            &measured_thetas_deg(),
+            det,
+            FieldOfView::Full,
+            projector,
+        )
+        .unwrap();
+        let op = PerTimeBin::new(Arc::new(array), NT).unwrap();
+        let x: Vec<f64> = random_vector(op.domain().len(), &mut seeded_rng(2));
+        let mut y = vec![0.0; op.range().len()];
+        let mut scratch = vec![0.0; op.scratch_len()];
+        g.bench_function(format!("forward/{name}"), |b| {
+            b.iter(|| op.apply(&mut y, black_box(&x), &mut scratch))
+        });
+    }
     g.finish();
 }
 

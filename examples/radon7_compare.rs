@@ -3,12 +3,13 @@
 //!
 //! ```text
 //! $PY ../shared/peers/peers.py run radon7 --slices 1016 --save /tmp/radon7
-//! cargo run --release --example radon7_compare -- /tmp/radon7
+//! cargo run --release --example radon7_compare -- /tmp/radon7 [footprint|linear]
 //! ```
 //!
 //! Reads `input.npy` (`[S, 125, 125]` float64) and `output.npy` (`[S, 177, 7]`), projects every slice
 //! with `LensletArray` (177 bins, full field of view: skimage's `circle=False` geometry), and prints
-//! the relative difference, the mass error and the time of both layouts.
+//! the relative difference, the mass error and the time of both layouts, with the footprint
+//! projector (the default) or the linear splat.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -16,7 +17,8 @@ use std::time::Instant;
 
 use clip::imaging::io::read_npy;
 use clip::operators::embodiments::{
-    covering_detectors, FieldOfView, LensletArray, PerTimeBin, MEASURED_LENSLET_ANGLES_DEG,
+    covering_detectors, FieldOfView, LensletArray, PerTimeBin, Projector,
+    MEASURED_LENSLET_ANGLES_DEG,
 };
 use clip::operators::LinearOperator;
 
@@ -27,10 +29,14 @@ fn read_npy_f64(path: &Path) -> anyhow::Result<(Vec<usize>, Vec<f64>)> {
 }
 
 fn main() -> anyhow::Result<()> {
-    let dir = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "/tmp/radon7".into());
+    let mut args = std::env::args().skip(1);
+    let dir = args.next().unwrap_or_else(|| "/tmp/radon7".into());
     let dir = Path::new(&dir);
+    let projector = match args.next().as_deref() {
+        None | Some("footprint") => Projector::Footprint,
+        Some("linear") => Projector::Linear,
+        Some(other) => anyhow::bail!("projector {other:?}: expected footprint or linear"),
+    };
     let (ishape, input) = read_npy_f64(&dir.join("input.npy"))?;
     let (oshape, reference) = read_npy_f64(&dir.join("output.npy"))?;
     let (s, ny, nx) = (ishape[0], ishape[1], ishape[2]);
@@ -45,7 +51,13 @@ fn main() -> anyhow::Result<()> {
         .iter()
         .map(|a| 90.0 - a)
         .collect();
-    let array = LensletArray::<f64>::new([ny, nx], &skimage_thetas, det, FieldOfView::Full)?;
+    let array = LensletArray::<f64>::with_projector(
+        [ny, nx],
+        &skimage_thetas,
+        det,
+        FieldOfView::Full,
+        projector,
+    )?;
 
     // Slice by slice, in the peer's [S, H, W] layout.
     let mut ours = vec![0.0; s * 7 * det];
@@ -100,7 +112,7 @@ fn main() -> anyhow::Result<()> {
             mass_err = mass_err.max((m - total).abs() / total.abs().max(1e-300));
         }
     }
-    println!("slices {s}, image {ny}x{nx}, {det} bins x 7 angles");
+    println!("slices {s}, image {ny}x{nx}, {det} bins x 7 angles, {projector:?} projector");
     println!(
         "relative L2 difference to skimage.radon: {:.4e}",
         diff / norm

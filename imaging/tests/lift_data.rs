@@ -42,6 +42,21 @@ fn fixture(name: &str) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// LetterN's measurement (MATLAB's resampling filter), or `None` when the data is absent.
+fn letter_n_measurement() -> Option<clip_imaging::lift::LiftMeasurement> {
+    let dir = data_dir()?;
+    let (s, side) = letter_n(&dir);
+    let (m, _) = measure(
+        &s,
+        side.transform("streak_tform").unwrap(),
+        None,
+        None,
+        FilterDesign::Matlab,
+    )
+    .unwrap();
+    Some(m)
+}
+
 fn letter_n(dir: &Path) -> (LiftSnapshot, StreakSidecar) {
     let nlos = dir.join("lift/nlos");
     let snap = LiftSnapshot::read(&nlos.join("raw_data_LetterN.mat"), None).unwrap();
@@ -479,16 +494,9 @@ fn clip_projection_equals_lift_rf_cylarray_to_the_interpolation_error() {
 #[test]
 fn pdhg_tv_smooths_the_wall_cube_within_a_bounded_rise_of_lifts_objective() {
     use clip_imaging::lift::{solve_wall_cube, WallCubeParams, WallCubeSolver};
-    let Some(dir) = data_dir() else { return };
-    let (s, side) = letter_n(&dir);
-    let (m, _) = measure(
-        &s,
-        side.transform("streak_tform").unwrap(),
-        None,
-        None,
-        FilterDesign::Matlab,
-    )
-    .unwrap();
+    let Some(m) = letter_n_measurement() else {
+        return;
+    };
     let fista = solve_wall_cube(&m, &WallCubeParams::default(), &mut |_| {}).unwrap();
     let tv = solve_wall_cube(
         &m,
@@ -537,4 +545,54 @@ fn pdhg_tv_smooths_the_wall_cube_within_a_bounded_rise_of_lifts_objective() {
     let (dx, dy) = d.split_at(solved.len());
     let reference: f64 = dx.iter().zip(dy).map(|(u, v)| u.hypot(*v)).sum();
     assert!((reference - fista.total_variation).abs() < 1e-3 * reference);
+}
+
+/// A `lambda` sweep warm-started from LIFT's `lambda = 0.1` cube on LetterN gets below the
+/// objective of more cold iterations (measured: at `lambda = 0.05`, 15 warm iterations 156.06
+/// against 30 cold 156.39; at `lambda = 0.2`, 10 warm 484.27 against 20 cold 485.35); a start of
+/// another shape or with a NaN is refused.
+#[test]
+fn a_warm_started_lambda_sweep_beats_more_cold_iterations() {
+    use clip_imaging::lift::{solve_wall_cube, solve_wall_cube_from, LiftError, WallCubeParams};
+    let Some(m) = letter_n_measurement() else {
+        return;
+    };
+    let with = |lambda: f64, iterations: usize| WallCubeParams {
+        lambda,
+        iterations,
+        ..WallCubeParams::default()
+    };
+    let base = solve_wall_cube(&m, &with(0.1, 30), &mut |_| {}).unwrap();
+    for (lambda, warm_iters, cold_iters) in [(0.05, 15, 30), (0.2, 10, 20)] {
+        let cold = solve_wall_cube(&m, &with(lambda, cold_iters), &mut |_| {}).unwrap();
+        let warm = solve_wall_cube_from(&m, &with(lambda, warm_iters), &base, &mut |_| {}).unwrap();
+        eprintln!(
+            "lambda {lambda}: {warm_iters} warm {:.4}, {cold_iters} cold {:.4}",
+            warm.objective, cold.objective
+        );
+        assert_eq!(warm.iterations, warm_iters);
+        assert!(
+            warm.objective < cold.objective,
+            "lambda {lambda}: warm {} cold {}",
+            warm.objective,
+            cold.objective
+        );
+    }
+    let mut wrong = base.clone();
+    wrong.nt -= 1;
+    let e = solve_wall_cube_from(&m, &with(0.1, 1), &wrong, &mut |_| {}).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            LiftError::Parameter {
+                name: "warm start",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let mut nan = base;
+    nan.cube[12345] = f32::NAN;
+    let e = solve_wall_cube_from(&m, &with(0.1, 1), &nan, &mut |_| {}).unwrap_err();
+    assert!(e.to_string().contains("element 12345"), "{e}");
 }

@@ -12,7 +12,8 @@
 //!    Steps 2-3 are [`measure`].
 //! 4. [`solve_wall_cube`]: `min_{x >= 0} 1/2 ||A x - b||^2 + lambda ||x||_1` with
 //!    `A = PerTimeBin(LensletArray)` ([`lift_frame_model`]; the angle convention and the full
-//!    correspondence with LIFT's model are in [`model`]).
+//!    correspondence with LIFT's model are in [`model`]); [`solve_wall_cube_from`] starts from a
+//!    previous cube (a sweep over `lambda` or the TV weight).
 //! 5. [`crop_and_normalise`] to the wall grid, [`unwarp_to_wall_time`].
 //!
 //! [`WallCubeFiles`] writes the cube, its sidecar and figures for the NLOS step; [`run_lift`] and
@@ -43,8 +44,8 @@ pub use streak_transform::{
     STREAK_TFORM_SCHEMA,
 };
 pub use wall_cube::{
-    crop_and_normalise, signal_bins, solve_wall_cube, unwarp_to_wall_time, BinSelection, Precision,
-    WallCubeParams, WallCubeSolution, WallCubeSolver, LIFT_SPEED_OF_LIGHT,
+    crop_and_normalise, signal_bins, solve_wall_cube, solve_wall_cube_from, unwarp_to_wall_time,
+    BinSelection, Precision, WallCubeParams, WallCubeSolution, WallCubeSolver, LIFT_SPEED_OF_LIGHT,
 };
 
 use crate::polyphase_resample::FilterDesign;

@@ -178,6 +178,57 @@ pub fn solve_wall_cube(
     params: &WallCubeParams,
     on_iteration: &mut dyn FnMut(usize),
 ) -> Result<WallCubeSolution, LiftError> {
+    solve_wall_cube_with_start(measurement, params, None, on_iteration)
+}
+
+/// [`solve_wall_cube`] warm-started: from `start`'s cube on the bins solved instead of from zero
+/// (FISTA's momentum and PDHG's dual start afresh). A sweep over `lambda` or the TV weight, or
+/// more iterations on a cube already solved, then starts near its answer: on LetterN, from the
+/// `lambda = 0.1` cube, the `lambda = 0.05` solve reaches the objective of 30 cold iterations in
+/// 10, the `lambda = 0.2` one in 20 (BENCHMARKS.md, "Warm starts";
+/// `examples/lift_warm_start.rs` measures it). Bins outside `start.bins_solved` start at its
+/// zeros.
+///
+/// # Errors
+/// As [`solve_wall_cube`], and [`LiftError::Parameter`] when `start` is of another shape
+/// (`N_img` or time bins) or holds a value that is not finite.
+pub fn solve_wall_cube_from(
+    measurement: &LiftMeasurement,
+    params: &WallCubeParams,
+    start: &WallCubeSolution,
+    on_iteration: &mut dyn FnMut(usize),
+) -> Result<WallCubeSolution, LiftError> {
+    if start.n_img != measurement.n_img
+        || start.nt != measurement.nt
+        || start.cube.len() != measurement.n_img * measurement.n_img * measurement.nt
+    {
+        return Err(LiftError::parameter(
+            "warm start",
+            format!("{} x {} x {}", start.n_img, start.n_img, start.nt),
+            format!(
+                "must be the measurement's {n} x {n} x {nt} cube",
+                n = measurement.n_img,
+                nt = measurement.nt
+            ),
+        ));
+    }
+    if let Some(i) = start.cube.iter().position(|v| !v.is_finite()) {
+        return Err(LiftError::parameter(
+            "warm start",
+            start.cube[i],
+            format!("must be finite (element {i})"),
+        ));
+    }
+    solve_wall_cube_with_start(measurement, params, Some(&start.cube), on_iteration)
+}
+
+/// [`solve_wall_cube`] from `start` (`[n_img, n_img, nt]`, checked by the caller) or from zero.
+fn solve_wall_cube_with_start(
+    measurement: &LiftMeasurement,
+    params: &WallCubeParams,
+    start: Option<&[f32]>,
+    on_iteration: &mut dyn FnMut(usize),
+) -> Result<WallCubeSolution, LiftError> {
     if !(params.lambda.is_finite() && params.lambda >= 0.0) {
         return Err(LiftError::parameter(
             "lambda",
@@ -208,8 +259,8 @@ pub fn solve_wall_cube(
         }
     };
     match params.precision {
-        Precision::F32 => solve_typed::<f32>(measurement, params, bins, on_iteration),
-        Precision::F64 => solve_typed::<f64>(measurement, params, bins, on_iteration),
+        Precision::F32 => solve_typed::<f32>(measurement, params, bins, start, on_iteration),
+        Precision::F64 => solve_typed::<f64>(measurement, params, bins, start, on_iteration),
     }
 }
 
@@ -217,6 +268,7 @@ fn solve_typed<T: RealScalar>(
     measurement: &LiftMeasurement,
     params: &WallCubeParams,
     bins: std::ops::Range<usize>,
+    start: Option<&[f32]>,
     on_iteration: &mut dyn FnMut(usize),
 ) -> Result<WallCubeSolution, LiftError> {
     let n = measurement.n_img;
@@ -264,6 +316,13 @@ fn solve_typed<T: RealScalar>(
     let data = LeastSquares::new(&op, &b)?.with_lipschitz(lipschitz)?;
     let prior = NonNegativeL1::new(params.lambda)?;
     let mut x = vec![T::zero(); op.domain().len()];
+    if let Some(start) = start {
+        for (line, from) in x.chunks_mut(m).zip(start.chunks(nt)) {
+            for (v, &s) in line.iter_mut().zip(&from[bins.clone()]) {
+                *v = T::from_f64_lossy(f64::from(s));
+            }
+        }
+    }
     let t1 = Instant::now();
     let mut monitor = Monitor::new()
         .objective_every(0)

@@ -1,5 +1,5 @@
 //! Data I/O: `.npy` arrays and grayscale PNG images (read and written), MATLAB MAT-files (read,
-//! [`MatFile`]), read into and written from [`ArrayData`],
+//! [`MatFile`]), PLY point clouds ([`write_ply`], [`read_ply`]), read into and written from [`ArrayData`],
 //! with typed errors (never a panic on a bad file) and atomic writes (a temporary file renamed
 //! into place, so a failed write leaves no half-written output; [`OutputFolder`] does the same
 //! for a folder of results; temporaries are removed on SIGINT/SIGTERM by the tool's handler and,
@@ -11,6 +11,7 @@ mod error;
 mod mat_file;
 mod npy;
 mod output_folder;
+mod ply;
 mod png_image;
 mod temporaries;
 
@@ -20,6 +21,7 @@ pub use error::IoError;
 pub use mat_file::{MatArray, MatClass, MatFile, MatValue};
 pub use npy::{read_npy, read_npy_bytes, write_npy};
 pub use output_folder::OutputFolder;
+pub use ply::{read_ply, read_ply_bytes, write_ply, write_ply_to, PlyFormat};
 pub use png_image::{read_png, read_png_bytes, write_png};
 pub use temporaries::{remove_pending_temporaries, remove_stale_temporaries};
 

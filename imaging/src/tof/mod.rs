@@ -5,10 +5,13 @@
 //! transient `h(t)` peaks there (blurred by the pulse and the sensor's temporal response), and
 //! its integral is the return's energy (reflectance times the `1/r^2` fall-off; see
 //! [`RangeImage::reflectance`]). [`sub_bin_peak`] places the peak between bins;
-//! [`range_image`] does it for every pixel of a cube.
+//! [`range_image`] does it for every pixel of a cube. [`simulate_transient`] renders the
+//! transient of a [`FlashScene`] from ray and pulse geometry.
 
+mod flash_scene;
 mod peak;
 mod range_image;
 
+pub use flash_scene::{simulate_transient, FlashScene, Patch, TransientParams};
 pub use peak::{sub_bin_peak, Peak, PeakInterpolation};
 pub use range_image::{range_image, RangeImage, RangeImageParams};

@@ -1,0 +1,366 @@
+//! [`FlashScene`]: texture-less patches lit by a flash laser co-located with a pinhole camera,
+//! and their transient images from ray and pulse geometry ([`simulate_transient`]).
+
+use nalgebra::{Point2, Point3, Vector3};
+
+use crate::cameras::{round_trip_range, PinholeCamera, SPEED_OF_LIGHT};
+use crate::ImagingError;
+
+/// A flat rectangle `{c + alpha a + beta b : |alpha|, |beta| <= 1}` (`a` and `b` its orthogonal
+/// half-axes, metres) of diffuse reflectance `albedo` in `[0, 1]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Patch {
+    centre: Point3<f64>,
+    half_a: Vector3<f64>,
+    half_b: Vector3<f64>,
+    normal: Vector3<f64>,
+    albedo: f64,
+}
+
+impl Patch {
+    /// The rectangle with centre `centre` and half-axes `half_a`, `half_b`.
+    ///
+    /// # Errors
+    /// Coordinates that are not finite, half-axes that are zero or not orthogonal (to 1e-9 of
+    /// their lengths), an albedo outside `[0, 1]`.
+    pub fn new(
+        centre: Point3<f64>,
+        half_a: Vector3<f64>,
+        half_b: Vector3<f64>,
+        albedo: f64,
+    ) -> Result<Self, ImagingError> {
+        let finite = centre
+            .iter()
+            .chain(half_a.iter())
+            .chain(half_b.iter())
+            .all(|c| c.is_finite());
+        let (la, lb) = (half_a.norm(), half_b.norm());
+        if !finite || la == 0.0 || lb == 0.0 || half_a.dot(&half_b).abs() > 1e-9 * la * lb {
+            return Err(ImagingError::invalid(
+                "patch",
+                format!("centre {centre:?}, half-axes {half_a:?}, {half_b:?}"),
+                "needs finite coordinates and two non-zero orthogonal half-axes",
+            ));
+        }
+        if !(0.0..=1.0).contains(&albedo) {
+            return Err(ImagingError::invalid("albedo", albedo, "must be in [0, 1]"));
+        }
+        Ok(Patch {
+            centre,
+            half_a,
+            half_b,
+            normal: half_a.cross(&half_b) / (la * lb),
+            albedo,
+        })
+    }
+
+    /// The distance `s > 0` along the unit ray `o + s d` to the patch, if it hits it.
+    fn hit(&self, o: &Point3<f64>, d: &Vector3<f64>) -> Option<f64> {
+        let nd = self.normal.dot(d);
+        if nd.abs() < 1e-12 {
+            return None;
+        }
+        let s = self.normal.dot(&(self.centre - o)) / nd;
+        if s.is_nan() || s <= 0.0 {
+            return None;
+        }
+        let q = o + d * s - self.centre;
+        let alpha = q.dot(&self.half_a) / self.half_a.norm_squared();
+        let beta = q.dot(&self.half_b) / self.half_b.norm_squared();
+        (alpha.abs() <= 1.0 && beta.abs() <= 1.0).then_some(s)
+    }
+}
+
+/// Patches in world coordinates (boxes are six patches, [`FlashScene::add_box`]); rays that miss
+/// them all see nothing.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FlashScene {
+    patches: Vec<Patch>,
+}
+
+impl FlashScene {
+    /// A scene of `patches`.
+    pub fn new(patches: Vec<Patch>) -> Self {
+        FlashScene { patches }
+    }
+
+    /// Adds the six faces of the axis-aligned box `centre +- half` (half-sizes in metres).
+    ///
+    /// # Errors
+    /// As [`Patch::new`].
+    pub fn add_box(
+        &mut self,
+        centre: Point3<f64>,
+        half: Vector3<f64>,
+        albedo: f64,
+    ) -> Result<(), ImagingError> {
+        let axes = [
+            Vector3::new(half.x, 0.0, 0.0),
+            Vector3::new(0.0, half.y, 0.0),
+            Vector3::new(0.0, 0.0, half.z),
+        ];
+        for k in 0..3 {
+            let (a, b) = (axes[(k + 1) % 3], axes[(k + 2) % 3]);
+            for sign in [-1.0, 1.0] {
+                self.patches
+                    .push(Patch::new(centre + axes[k] * sign, a, b, albedo)?);
+            }
+        }
+        Ok(())
+    }
+
+    /// The patches.
+    pub fn patches(&self) -> &[Patch] {
+        &self.patches
+    }
+
+    /// The nearest hit of a unit ray: its distance and the patch.
+    fn first_hit(&self, o: &Point3<f64>, d: &Vector3<f64>) -> Option<(f64, &Patch)> {
+        self.patches
+            .iter()
+            .filter_map(|p| p.hit(o, d).map(|s| (s, p)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    }
+}
+
+/// Settings of [`simulate_transient`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TransientParams {
+    /// Time bins.
+    pub bins: usize,
+    /// Bin width, seconds.
+    pub dt_s: f64,
+    /// Time of bin 0's centre after the pulse left, seconds.
+    pub t0_s: f64,
+    /// Standard deviation of the laser pulse convolved with the sensor's temporal response
+    /// (modelled as one Gaussian), seconds.
+    pub pulse_sigma_s: f64,
+    /// Expected photons a pixel collects from a unit-albedo patch facing it at 1 m.
+    pub photons_at_1m: f64,
+    /// Sub-rays per pixel along each axis (the truth is finer than the pixel grid).
+    pub supersample: usize,
+}
+
+impl Default for TransientParams {
+    /// 1016 bins of 4 ps from 3.3 ns (ranges 0.5-1.1 m), a 10 ps pulse, 1000 photons at 1 m,
+    /// 4 x 4 sub-rays per pixel.
+    fn default() -> Self {
+        TransientParams {
+            bins: 1016,
+            dt_s: 4e-12,
+            t0_s: 3.3e-9,
+            pulse_sigma_s: 10e-12,
+            photons_at_1m: 1000.0,
+            supersample: 4,
+        }
+    }
+}
+
+/// Pulse samples beyond this many standard deviations are dropped (below 1.5e-8 of the peak).
+const PULSE_HALF_WIDTH_SIGMAS: f64 = 6.0;
+
+/// The clean transient image, in expected photons, `[height, width, bins]` (time innermost): each
+/// of a pixel's `supersample^2` sub-rays (uniform over the pixel's square) that hits a patch at
+/// distance `r` with incidence cosine `|n . d|` adds
+///
+/// ```text
+/// photons_at_1m albedo |n . d| / r^2 / supersample^2
+/// ```
+///
+/// photons in a Gaussian pulse of standard deviation `pulse_sigma_s` centred at `t = 2 r / c`
+/// (its bin samples normalised to sum 1, so the photons are kept even for a pulse narrower than a
+/// bin; bins outside the window lose theirs). Source and camera are co-located (a flash LiDAR),
+/// so there is no shadow the camera sees. Add noise with [`SensorNoise`](crate::noise::SensorNoise)
+/// at one photon per unit.
+///
+/// # Errors
+/// Zero bins or sub-rays, `dt_s` or `pulse_sigma_s` not positive and finite, `t0_s` not finite,
+/// `photons_at_1m` negative or not finite.
+pub fn simulate_transient(
+    camera: &PinholeCamera,
+    scene: &FlashScene,
+    params: &TransientParams,
+) -> Result<Vec<f64>, ImagingError> {
+    let p = params;
+    if p.bins == 0 || p.supersample == 0 {
+        return Err(ImagingError::invalid(
+            "bins and supersample",
+            format!("{} and {}", p.bins, p.supersample),
+            "must be at least 1",
+        ));
+    }
+    for (name, v) in [("dt_s", p.dt_s), ("pulse_sigma_s", p.pulse_sigma_s)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(ImagingError::invalid(
+                name,
+                v,
+                "must be positive and finite",
+            ));
+        }
+    }
+    if !p.t0_s.is_finite() {
+        return Err(ImagingError::invalid("t0_s", p.t0_s, "must be finite"));
+    }
+    if !(p.photons_at_1m.is_finite() && p.photons_at_1m >= 0.0) {
+        return Err(ImagingError::invalid(
+            "photons_at_1m",
+            p.photons_at_1m,
+            "must be non-negative and finite",
+        ));
+    }
+    let (width, height) = camera.size();
+    let s = p.supersample;
+    let per_ray = p.photons_at_1m / (s * s) as f64;
+    let sigma_bins = p.pulse_sigma_s / p.dt_s;
+    let reach = (PULSE_HALF_WIDTH_SIGMAS * sigma_bins).ceil() as i64;
+    let mut cube = vec![0.0; width * height * p.bins];
+    let mut weights = Vec::with_capacity(2 * reach as usize + 1);
+    for (pixel, line) in cube.chunks_exact_mut(p.bins).enumerate() {
+        let (i, j) = (pixel / width, pixel % width);
+        for a in 0..s {
+            for b in 0..s {
+                let u = j as f64 - 0.5 + (b as f64 + 0.5) / s as f64;
+                let v = i as f64 - 0.5 + (a as f64 + 0.5) / s as f64;
+                let Ok((o, d)) = camera.ray(&Point2::new(u, v)) else {
+                    continue;
+                };
+                let Some((r, patch)) = scene.first_hit(&o, &d) else {
+                    continue;
+                };
+                let photons = per_ray * patch.albedo * patch.normal.dot(&d).abs() / (r * r);
+                // The pulse's centre in bins, its samples normalised over the whole window.
+                let centre = (2.0 * r / SPEED_OF_LIGHT - p.t0_s) / p.dt_s;
+                let k0 = centre.round() as i64;
+                weights.clear();
+                let mut total = 0.0;
+                for k in k0 - reach..=k0 + reach {
+                    let w = (-0.5 * ((k as f64 - centre) / sigma_bins).powi(2)).exp();
+                    weights.push((k, w));
+                    total += w;
+                }
+                for &(k, w) in &weights {
+                    if let Some(bin) = usize::try_from(k).ok().and_then(|k| line.get_mut(k)) {
+                        *bin += photons * w / total;
+                    }
+                }
+            }
+        }
+    }
+    debug_assert!(round_trip_range(p.t0_s).is_finite());
+    Ok(cube)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cameras::{Intrinsics, Pose};
+
+    fn camera(n: usize) -> PinholeCamera {
+        PinholeCamera::new(
+            Intrinsics::from_field_of_view(n, n, 30.0).unwrap(),
+            Pose::default(),
+            n,
+            n,
+        )
+        .unwrap()
+    }
+
+    /// A fronto-parallel plane at 2 m: every pixel's photons follow `albedo cos / r^2` and its
+    /// pulse sits at `2 r / c`, with `r` the centre ray's range (one sub-ray).
+    #[test]
+    fn a_plane_gives_the_radiometry_and_timing_of_its_geometry() {
+        let cam = camera(8);
+        let plane = Patch::new(
+            Point3::new(0.0, 0.0, 2.0),
+            Vector3::new(3.0, 0.0, 0.0),
+            Vector3::new(0.0, 3.0, 0.0),
+            0.8,
+        )
+        .unwrap();
+        let scene = FlashScene::new(vec![plane]);
+        let params = TransientParams {
+            bins: 600,
+            dt_s: 5e-12,
+            t0_s: 12.5e-9,
+            pulse_sigma_s: 15e-12,
+            photons_at_1m: 1e4,
+            supersample: 1,
+        };
+        let cube = simulate_transient(&cam, &scene, &params).unwrap();
+        for pixel in 0..64 {
+            let (_, d) = cam
+                .ray(&Point2::new((pixel % 8) as f64, (pixel / 8) as f64))
+                .unwrap();
+            let r = 2.0 / d.z;
+            let expected = 1e4 * 0.8 * d.z / (r * r);
+            let line = &cube[pixel * 600..(pixel + 1) * 600];
+            let total: f64 = line.iter().sum();
+            assert!((total - expected).abs() < 1e-9 * expected, "pixel {pixel}");
+            let mean: f64 = line
+                .iter()
+                .enumerate()
+                .map(|(k, v)| k as f64 * v)
+                .sum::<f64>()
+                / total;
+            let centre = (2.0 * r / SPEED_OF_LIGHT - params.t0_s) / params.dt_s;
+            assert!(
+                (mean - centre).abs() < 1e-6,
+                "pixel {pixel}: {mean} vs {centre}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_nearest_patch_hides_the_one_behind_and_boxes_have_six_faces() {
+        let cam = camera(4);
+        let mut scene = FlashScene::new(vec![Patch::new(
+            Point3::new(0.0, 0.0, 3.0),
+            Vector3::new(5.0, 0.0, 0.0),
+            Vector3::new(0.0, 5.0, 0.0),
+            1.0,
+        )
+        .unwrap()]);
+        scene
+            .add_box(Point3::new(0.0, 0.0, 2.0), Vector3::new(2.0, 2.0, 0.1), 0.5)
+            .unwrap();
+        assert_eq!(scene.patches().len(), 7);
+        let params = TransientParams {
+            bins: 1200,
+            dt_s: 20e-12,
+            t0_s: 0.0,
+            ..TransientParams::default()
+        };
+        let cube = simulate_transient(&cam, &scene, &params).unwrap();
+        // The box's front face at 1.9 m: all photons before the wall's 3 m return.
+        let wall_bin = (2.0 * 3.0 / SPEED_OF_LIGHT / 20e-12) as usize;
+        for line in cube.chunks_exact(1200) {
+            assert!(line[..wall_bin - 50].iter().sum::<f64>() > 0.0);
+            assert!(line[wall_bin - 50..].iter().sum::<f64>() < 1e-12);
+        }
+        assert!(Patch::new(
+            Point3::origin(),
+            Vector3::x(),
+            Vector3::new(1.0, 1.0, 0.0),
+            0.5
+        )
+        .is_err());
+        assert!(Patch::new(Point3::origin(), Vector3::x(), Vector3::y(), 1.5).is_err());
+        for bad in [
+            TransientParams { bins: 0, ..params },
+            TransientParams {
+                dt_s: -1.0,
+                ..params
+            },
+            TransientParams {
+                pulse_sigma_s: f64::NAN,
+                ..params
+            },
+            TransientParams {
+                photons_at_1m: -1.0,
+                ..params
+            },
+        ] {
+            assert!(simulate_transient(&cam, &scene, &bad).is_err());
+        }
+    }
+}

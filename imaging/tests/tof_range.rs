@@ -1,0 +1,108 @@
+//! Flash-LiDAR range accuracy on simulated transients (issue 15, item 4): range RMSE against
+//! photons per pixel and against depth, from [`simulate_transient`] (ray and pulse geometry,
+//! `1/r^2`, Poisson noise) through [`range_image`] (log-parabolic sub-bin peak), against the
+//! geometric truth. The yardstick is the Cramer-Rao bound of a Gaussian pulse's position with
+//! `N` Poisson photons, `sigma_r = (c sigma_t / 2) / sqrt(N)`. Measured (10 ps pulse, 4 ps bins,
+//! a wall at 2 m, 24 x 24 pixels): 1.20, 0.55, 0.27, 0.097 mm at 10, 100, 1e3, 1e4 photons,
+//! 2.5-6.5x the bound. The 3-bin log-parabola uses only the bins around the peak while this pulse
+//! spans about 15, so it is that much less efficient than the bound; the test allows 8x.
+
+use clip_imaging::cameras::{Intrinsics, PinholeCamera, Pose, SPEED_OF_LIGHT};
+use clip_imaging::noise::SensorNoise;
+use clip_imaging::tof::{
+    range_image, simulate_transient, FlashScene, Patch, RangeImageParams, TransientParams,
+};
+use nalgebra::{Point2, Point3, Vector3};
+
+const N: usize = 24;
+const SIGMA_T: f64 = 10e-12;
+const DT: f64 = 4e-12;
+
+/// Range RMSE (metres) of a wall at `depth` whose pixels collect about `photons` each, and the
+/// number of pixels with a return.
+fn rmse(depth: f64, photons_at_1m: f64, seed: u64) -> (f64, usize) {
+    let cam = PinholeCamera::new(
+        Intrinsics::from_field_of_view(N, N, 20.0).unwrap(),
+        Pose::default(),
+        N,
+        N,
+    )
+    .unwrap();
+    let wall = Patch::new(
+        Point3::new(0.0, 0.0, depth),
+        Vector3::new(10.0, 0.0, 0.0),
+        Vector3::new(0.0, 10.0, 0.0),
+        1.0,
+    )
+    .unwrap();
+    let t_wall = 2.0 * depth / SPEED_OF_LIGHT;
+    let params = TransientParams {
+        bins: 400,
+        dt_s: DT,
+        t0_s: t_wall - 100.0 * DT,
+        pulse_sigma_s: SIGMA_T,
+        photons_at_1m,
+        supersample: 1,
+    };
+    let mut cube = simulate_transient(&cam, &FlashScene::new(vec![wall]), &params).unwrap();
+    SensorNoise::new(1.0, 0.0).unwrap().apply(&mut cube, seed);
+    let img = range_image(
+        &cube,
+        [N, N, params.bins],
+        &RangeImageParams {
+            dt_s: DT,
+            t0_s: params.t0_s,
+            min_peak: 0.5,
+            ..RangeImageParams::default()
+        },
+    )
+    .unwrap();
+    let mut sq = 0.0;
+    for (p, &r) in img.range_m.iter().enumerate() {
+        let (_, d) = cam
+            .ray(&Point2::new((p % N) as f64, (p / N) as f64))
+            .unwrap();
+        let truth = depth / d.z;
+        if r > 0.0 {
+            sq += (r - truth).powi(2);
+        }
+    }
+    ((sq / img.returns.max(1) as f64).sqrt(), img.returns)
+}
+
+#[test]
+fn range_rmse_falls_with_photons_near_the_cramer_rao_bound_and_holds_over_depth() {
+    let crlb_1 = 0.5 * SPEED_OF_LIGHT * SIGMA_T; // metres, one photon
+    let mut previous = f64::INFINITY;
+    for photons in [10.0, 100.0, 1e3, 1e4] {
+        // photons_at_1m scaled so that the wall at 2 m gives `photons` per pixel (cos ~ 1).
+        let (e, returns) = rmse(2.0, photons * 4.0, 7);
+        let bound = crlb_1 / photons.sqrt();
+        eprintln!(
+            "photons {photons:>6}: range RMSE {:.4} mm, Cramer-Rao {:.4} mm, ratio {:.2}, returns {returns}",
+            e * 1e3,
+            bound * 1e3,
+            e / bound
+        );
+        assert_eq!(returns, N * N);
+        assert!(e < previous, "{photons}: {e} not below {previous}");
+        assert!(
+            e >= 0.8 * bound && e < 8.0 * bound,
+            "{photons}: {e} against {bound}"
+        );
+        previous = e;
+    }
+    // Over depth at a fixed source power: photons fall as 1/r^2, and the error grows with r.
+    let mut errors = Vec::new();
+    for depth in [0.5, 1.0, 2.0, 5.0] {
+        let (e, returns) = rmse(depth, 400.0, 11);
+        let photons = 400.0 / (depth * depth);
+        eprintln!(
+            "depth {depth} m: {photons:.0} photons, range RMSE {:.4} mm, returns {returns}",
+            e * 1e3
+        );
+        assert!(e < 8.0 * crlb_1 / photons.sqrt(), "{depth}: {e}");
+        errors.push(e);
+    }
+    assert!(errors[3] > errors[0], "{errors:?}");
+}

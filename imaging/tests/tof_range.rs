@@ -4,13 +4,16 @@
 //! geometric truth. The yardstick is the Cramer-Rao bound of a Gaussian pulse's position with
 //! `N` Poisson photons, `sigma_r = (c sigma_t / 2) / sqrt(N)`. Measured (10 ps pulse, 4 ps bins,
 //! a wall at 2 m, 24 x 24 pixels): 1.20, 0.55, 0.27, 0.097 mm at 10, 100, 1e3, 1e4 photons,
-//! 2.5-6.5x the bound. The 3-bin log-parabola uses only the bins around the peak while this pulse
-//! spans about 15, so it is that much less efficient than the bound; the test allows 8x.
+//! 2.5-6.5x the bound with the 3-bin log-parabola, which uses only the top of a pulse that spans
+//! about 15 bins (the test allows 8x); the windowed centroid, the maximum-likelihood position
+//! without background, stays at the bound: 0.53, 0.157, 0.048, 0.0149 mm (1.11, 1.05, 1.01,
+//! 0.99x; the test allows 1.6x), and 0.036-0.39 mm from 0.5 to 5 m at a fixed source power.
 
 use clip_imaging::cameras::{Intrinsics, PinholeCamera, Pose, SPEED_OF_LIGHT};
 use clip_imaging::noise::SensorNoise;
 use clip_imaging::tof::{
-    range_image, simulate_transient, FlashScene, Patch, RangeImageParams, TransientParams,
+    range_image, simulate_transient, FlashScene, Patch, PeakInterpolation, RangeImageParams,
+    TransientParams,
 };
 use nalgebra::{Point2, Point3, Vector3};
 
@@ -20,7 +23,7 @@ const DT: f64 = 4e-12;
 
 /// Range RMSE (metres) of a wall at `depth` whose pixels collect about `photons` each, and the
 /// number of pixels with a return.
-fn rmse(depth: f64, photons_at_1m: f64, seed: u64) -> (f64, usize) {
+fn rmse(depth: f64, photons_at_1m: f64, seed: u64, method: PeakInterpolation) -> (f64, usize) {
     let cam = PinholeCamera::new(
         Intrinsics::from_field_of_view(N, N, 20.0).unwrap(),
         Pose::default(),
@@ -53,7 +56,7 @@ fn rmse(depth: f64, photons_at_1m: f64, seed: u64) -> (f64, usize) {
             dt_s: DT,
             t0_s: params.t0_s,
             min_peak: 0.5,
-            ..RangeImageParams::default()
+            interpolation: method,
         },
     )
     .unwrap();
@@ -70,38 +73,54 @@ fn rmse(depth: f64, photons_at_1m: f64, seed: u64) -> (f64, usize) {
     ((sq / img.returns.max(1) as f64).sqrt(), img.returns)
 }
 
+/// The window of the centroid: 8 bins each side, 3.2 pulse widths.
+const CENTROID: PeakInterpolation = PeakInterpolation::Centroid { half_width: 8 };
+
 #[test]
 fn range_rmse_falls_with_photons_near_the_cramer_rao_bound_and_holds_over_depth() {
     let crlb_1 = 0.5 * SPEED_OF_LIGHT * SIGMA_T; // metres, one photon
-    let mut previous = f64::INFINITY;
+    let (mut previous, mut previous_centroid) = (f64::INFINITY, f64::INFINITY);
     for photons in [10.0, 100.0, 1e3, 1e4] {
         // photons_at_1m scaled so that the wall at 2 m gives `photons` per pixel (cos ~ 1).
-        let (e, returns) = rmse(2.0, photons * 4.0, 7);
+        let (e, returns) = rmse(2.0, photons * 4.0, 7, PeakInterpolation::Gaussian);
+        let (ec, _) = rmse(2.0, photons * 4.0, 7, CENTROID);
         let bound = crlb_1 / photons.sqrt();
         eprintln!(
-            "photons {photons:>6}: range RMSE {:.4} mm, Cramer-Rao {:.4} mm, ratio {:.2}, returns {returns}",
+            "photons {photons:>6}: range RMSE log-parabola {:.4} mm ({:.2}x), centroid {:.4} mm \
+             ({:.2}x), Cramer-Rao {:.4} mm, returns {returns}",
             e * 1e3,
+            e / bound,
+            ec * 1e3,
+            ec / bound,
             bound * 1e3,
-            e / bound
         );
         assert_eq!(returns, N * N);
-        assert!(e < previous, "{photons}: {e} not below {previous}");
+        assert!(
+            e < previous && ec < previous_centroid,
+            "{photons}: not falling"
+        );
         assert!(
             e >= 0.8 * bound && e < 8.0 * bound,
             "{photons}: {e} against {bound}"
         );
-        previous = e;
+        assert!(
+            ec >= 0.8 * bound && ec < 1.6 * bound,
+            "{photons}: centroid {ec} against {bound}"
+        );
+        (previous, previous_centroid) = (e, ec);
     }
     // Over depth at a fixed source power: photons fall as 1/r^2, and the error grows with r.
     let mut errors = Vec::new();
     for depth in [0.5, 1.0, 2.0, 5.0] {
-        let (e, returns) = rmse(depth, 400.0, 11);
+        let (e, returns) = rmse(depth, 400.0, 11, CENTROID);
         let photons = 400.0 / (depth * depth);
+        let bound = crlb_1 / photons.sqrt();
         eprintln!(
-            "depth {depth} m: {photons:.0} photons, range RMSE {:.4} mm, returns {returns}",
-            e * 1e3
+            "depth {depth} m: {photons:.0} photons, centroid range RMSE {:.4} mm ({:.2}x), returns {returns}",
+            e * 1e3,
+            e / bound
         );
-        assert!(e < 8.0 * crlb_1 / photons.sqrt(), "{depth}: {e}");
+        assert!(e < 1.6 * bound, "{depth}: {e}");
         errors.push(e);
     }
     assert!(errors[3] > errors[0], "{errors:?}");

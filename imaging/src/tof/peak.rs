@@ -15,6 +15,16 @@ pub enum PeakInterpolation {
     /// where a neighbour is not positive.
     #[default]
     Gaussian,
+    /// The centroid `sum k h_k / sum h_k` over the `2 half_width + 1` bins around the largest,
+    /// the window re-centred once on the first estimate. For a pulse under Poisson noise without
+    /// background this is the maximum-likelihood position (the mean arrival time), so with a
+    /// window of 3-4 pulse widths it comes near the Cramer-Rao bound where the 3-bin fits use
+    /// only the top of the pulse; background and read noise inside the window bias it towards
+    /// the window's centre. Falls back to the largest bin where the window's sum is not positive.
+    Centroid {
+        /// Bins on each side of the centre.
+        half_width: usize,
+    },
 }
 
 /// A histogram's peak: its position in bins (bin `k` centred at `k`) and the height there.
@@ -41,6 +51,12 @@ pub fn sub_bin_peak(h: &[f64], method: PeakInterpolation) -> Option<Peak> {
         position: k as f64,
         height: h0,
     };
+    if let PeakInterpolation::Centroid { half_width } = method {
+        return Some(centroid(h, k, half_width).map_or(nearest, |position| Peak {
+            position,
+            height: h0,
+        }));
+    }
     if method == PeakInterpolation::Nearest || k == 0 || k + 1 == h.len() {
         return Some(nearest);
     }
@@ -65,6 +81,25 @@ pub fn sub_bin_peak(h: &[f64], method: PeakInterpolation) -> Option<Peak> {
         position: k as f64 + d,
         height,
     }))
+}
+
+/// The centroid of the finite values of `h` within `half_width` bins of `k`, then of the window
+/// around that estimate; `None` when a window's sum is not positive.
+fn centroid(h: &[f64], k: usize, half_width: usize) -> Option<f64> {
+    let mean_around = |c: usize| {
+        let (lo, hi) = (
+            c.saturating_sub(half_width),
+            (c + half_width).min(h.len() - 1),
+        );
+        let (mut sum, mut moment) = (0.0, 0.0);
+        for (i, &v) in h[lo..=hi].iter().enumerate().filter(|(_, v)| v.is_finite()) {
+            sum += v;
+            moment += (lo + i) as f64 * v;
+        }
+        (sum > 0.0).then(|| moment / sum)
+    };
+    let first = mean_around(k)?;
+    mean_around(first.round().clamp(0.0, (h.len() - 1) as f64) as usize)
 }
 
 #[cfg(test)]
@@ -105,6 +140,26 @@ mod tests {
         let h: Vec<f64> = (0..9).map(|k| 5.0 - (k as f64 - 3.3).powi(2)).collect();
         let p = sub_bin_peak(&h, PeakInterpolation::Parabolic).unwrap();
         assert!((p.position - 3.3).abs() < 1e-12 && (p.height - 5.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_centroid_finds_a_wide_pulse_and_a_square_one() {
+        let method = PeakInterpolation::Centroid { half_width: 10 };
+        for i in 0..20 {
+            let centre = 30.0 + i as f64 / 20.0;
+            let h = gaussian(64, centre, 2.5, 7.0);
+            let c = sub_bin_peak(&h, method).unwrap();
+            // A window of 4 sigma each side: the tails cut off unevenly pull it by < 5e-4 bins.
+            assert!((c.position - centre).abs() < 5e-4, "{centre}: {c:?}");
+        }
+        // A flat-topped return, which no parabola fits: its middle.
+        let mut square = vec![0.0; 40];
+        square[10..17].iter_mut().for_each(|v| *v = 2.0);
+        let c = sub_bin_peak(&square, method).unwrap();
+        assert!((c.position - 13.0).abs() < 1e-12);
+        // At the edge the window is cut; a non-positive window falls back to the largest bin.
+        let c = sub_bin_peak(&[5.0, -9.0, 0.0], method).unwrap();
+        assert_eq!(c.position, 0.0);
     }
 
     #[test]

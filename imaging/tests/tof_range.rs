@@ -125,3 +125,82 @@ fn range_rmse_falls_with_photons_near_the_cramer_rao_bound_and_holds_over_depth(
     }
     assert!(errors[3] > errors[0], "{errors:?}");
 }
+
+/// The whole flash-LiDAR path on a box in front of a wall: transient, range image, points through
+/// the intrinsics, PLY and back. Every point lies on the face of the box or on the wall (to the
+/// range error), the box's front face holds the pixels it covers, and the PLY keeps it all.
+#[test]
+fn a_box_before_a_wall_becomes_a_point_cloud_on_their_faces() {
+    use clip_imaging::cameras::range_image_to_points;
+    use clip_imaging::io::{read_ply_bytes, write_ply_to, PlyFormat};
+    let cam = PinholeCamera::new(
+        Intrinsics::from_field_of_view(32, 32, 40.0)
+            .unwrap()
+            .with_distortion(-0.05, 0.0)
+            .unwrap(),
+        Pose::look_at(
+            Point3::new(0.2, -0.1, 0.0),
+            Point3::new(0.0, 0.0, 2.0),
+            Vector3::new(0.0, -1.0, 0.0),
+        )
+        .unwrap(),
+        32,
+        32,
+    )
+    .unwrap();
+    let mut scene = FlashScene::new(vec![Patch::new(
+        Point3::new(0.0, 0.0, 2.5),
+        Vector3::new(3.0, 0.0, 0.0),
+        Vector3::new(0.0, 3.0, 0.0),
+        0.9,
+    )
+    .unwrap()]);
+    scene
+        .add_box(Point3::new(0.0, 0.0, 1.8), Vector3::new(0.2, 0.2, 0.2), 0.6)
+        .unwrap();
+    // Ranges 1.3 ... 3.1 m (the wall's far corner is at 2.9 m).
+    let params = TransientParams {
+        bins: 3000,
+        dt_s: DT,
+        t0_s: 2.0 * 1.3 / SPEED_OF_LIGHT,
+        pulse_sigma_s: SIGMA_T,
+        photons_at_1m: 2e4,
+        supersample: 1,
+    };
+    let mut cube = simulate_transient(&cam, &scene, &params).unwrap();
+    SensorNoise::new(1.0, 0.0).unwrap().apply(&mut cube, 3);
+    let img = range_image(
+        &cube,
+        [32, 32, params.bins],
+        &RangeImageParams {
+            dt_s: DT,
+            t0_s: params.t0_s,
+            min_peak: 2.0,
+            interpolation: CENTROID,
+        },
+    )
+    .unwrap();
+    assert_eq!(img.returns, 32 * 32);
+    let cloud = range_image_to_points(&cam, &img.range_m, Some(&img.reflectance)).unwrap();
+    let on_box_front =
+        |p: &[f64; 3]| (p[2] - 1.6).abs() < 1e-3 && p[0].abs() <= 0.2 && p[1].abs() <= 0.2;
+    let on_wall = |p: &[f64; 3]| (p[2] - 2.5).abs() < 1e-3;
+    let on_box_side = |p: &[f64; 3]| {
+        (p[2] - 1.8).abs() <= 0.2 + 1e-3
+            && ((p[0].abs() - 0.2).abs() < 1e-3 || (p[1].abs() - 0.2).abs() < 1e-3)
+    };
+    let (mut front, mut wall) = (0, 0);
+    for p in cloud.points() {
+        assert!(on_box_front(p) || on_wall(p) || on_box_side(p), "{p:?}");
+        front += on_box_front(p) as usize;
+        wall += on_wall(p) as usize;
+    }
+    // The front face (0.4 m at 1.6 m) spans 2 atan(0.125) = 14.3 of 40 degrees: about 11 of 32
+    // pixels across, some 130 in all.
+    assert!(front > 80 && front < 200, "front {front}");
+    assert!(wall > 700, "wall {wall}");
+    let mut ply = Vec::new();
+    write_ply_to(&mut ply, &cloud, PlyFormat::BinaryLittleEndian).unwrap();
+    let back = read_ply_bytes(&ply, std::path::Path::new("box.ply")).unwrap();
+    assert_eq!(back.points(), cloud.points());
+}

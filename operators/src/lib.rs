@@ -48,6 +48,7 @@ pub use num_complex::Complex;
 pub use operator::{LinearOperator, SharedOperator};
 pub use scalar::{
     axpy, copy_parallel, distance_f64, for_each_chunk_mut, inner_c64, norm_f64, norm_sq_f64,
-    real_inner_f64, reduce_blocks_f64, LaneSum, RealScalar, Scalar, PARALLEL_MIN_LEN, SUM_LANES,
+    real_inner_f64, reduce_blocks_f64, LaneSum, RealScalar, Scalar, PARALLEL_MIN_LEN,
+    REDUCTION_BLOCKS, SUM_LANES,
 };
 pub use shape::Shape;

@@ -257,7 +257,7 @@ const PARALLEL_CHUNK: usize = 1 << 14;
 
 /// Number of partial sums of a parallel reduction: fixed, so that the rounding of a long sum does
 /// not depend on the number of threads or on how the pool splits the work.
-const REDUCTION_BLOCKS: usize = 64;
+pub const REDUCTION_BLOCKS: usize = 64;
 
 /// Independent f64 accumulators of a [`LaneSum`]: with one running sum every add waits for the
 /// one before it (about 4 cycles an element, slower than memory); with eight the adds pipeline

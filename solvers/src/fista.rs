@@ -162,7 +162,7 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
         {
             // Nothing between the prox and the extrapolation needs all of `x` at once: one sweep
             // through cache-sized sub-blocks does both.
-            let t_next = 0.5 * (1.0 + (1.0 + 4.0 * self.t * self.t).sqrt());
+            let t_next = next_momentum(self.t);
             let (xx, dd) = prox_step_extrapolate_with_norms(
                 self.h,
                 x,
@@ -206,7 +206,7 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
                 });
             }
         }
-        let mut t_next = 0.5 * (1.0 + (1.0 + 4.0 * self.t * self.t).sqrt());
+        let mut t_next = next_momentum(self.t);
         if self.params.restart == Restart::Never {
             // No restart test: the norms and the extrapolation share one pass over memory.
             let (xx, dd) = extrapolate_with_norms(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
@@ -238,6 +238,11 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
     fn overwrites_iterate(&self) -> bool {
         true
     }
+}
+
+/// Beck and Teboulle's `t_{k+1} = (1 + sqrt(1 + 4 t_k^2)) / 2`.
+fn next_momentum(t: f64) -> f64 {
+    0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt())
 }
 
 /// The progress of a step from `||x||^2` and `||x - x_prev||^2`: the relative step

@@ -1,7 +1,9 @@
 //! Small vector kernels of the solvers that the operator crate's reductions
 //! ([`clip_operators::norm_f64`], [`clip_operators::axpy`] and friends) do not cover.
 
-use clip_operators::{distance_f64, LaneSum, RealScalar, Scalar, SUM_LANES};
+// The block split of `reduce_blocks_f64`, which FISTA's fused tail keeps so that its sums are
+// bit-identical to the separate reductions.
+use clip_operators::{distance_f64, LaneSum, RealScalar, Scalar, REDUCTION_BLOCKS, SUM_LANES};
 use clip_priors::{PriorError, Prox};
 
 use crate::SolverError;
@@ -21,10 +23,6 @@ pub(crate) fn extrapolate<T: Scalar>(out: &mut [T], x: &[T], y: &[T], a: f64) {
         }
     });
 }
-
-/// The block split of [`clip_operators::reduce_blocks_f64`], which FISTA's fused tail keeps so
-/// that its sums are bit-identical to the separate reductions.
-const REDUCTION_BLOCKS: usize = 64;
 
 /// Elements of one cache-resident sub-block of [`prox_step_extrapolate_with_norms`]: the four
 /// vectors it touches fill 64 KiB (f32) or 128 KiB (f64), inside a core's L2.

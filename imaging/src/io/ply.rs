@@ -117,18 +117,8 @@ pub fn read_ply(path: &Path) -> Result<PointCloud, IoError> {
 /// # Errors
 /// As [`read_ply`].
 pub fn read_ply_bytes(bytes: &[u8], path: &Path) -> Result<PointCloud, IoError> {
-    let corrupt = |reason: String| IoError::Corrupt {
-        path: path.to_path_buf(),
-        format: "PLY",
-        reason,
-    };
-    let header = parse_header(bytes).map_err(|e| match e {
-        HeaderError::Corrupt(r) => corrupt(r),
-        HeaderError::Unsupported(what) => IoError::Unsupported {
-            path: path.to_path_buf(),
-            what,
-        },
-    })?;
+    let corrupt = |reason: String| HeaderError::Corrupt(reason).into_io(path);
+    let header = parse_header(bytes).map_err(|e| e.into_io(path))?;
     let vertex = header
         .elements
         .iter()
@@ -139,13 +129,7 @@ pub fn read_ply_bytes(bytes: &[u8], path: &Path) -> Result<PointCloud, IoError> 
     let rows = match header.format {
         PlyFormat::Ascii => read_ascii_rows(body, &header.elements, vertex).map_err(corrupt)?,
         PlyFormat::BinaryLittleEndian => {
-            read_binary_rows(body, &header.elements, vertex).map_err(|e| match e {
-                HeaderError::Corrupt(r) => corrupt(r),
-                HeaderError::Unsupported(what) => IoError::Unsupported {
-                    path: path.to_path_buf(),
-                    what,
-                },
-            })?
+            read_binary_rows(body, &header.elements, vertex).map_err(|e| e.into_io(path))?
         }
     };
     columns
@@ -192,11 +176,6 @@ impl PlyType {
 
     /// The little-endian value at the start of `b` (`b.len() >= self.size()`).
     fn read_le(self, b: &[u8]) -> f64 {
-        let a = |n: usize| {
-            let mut buf = [0u8; 8];
-            buf[..n].copy_from_slice(&b[..n]);
-            buf
-        };
         match self {
             PlyType::I8 => f64::from(b[0] as i8),
             PlyType::U8 => f64::from(b[0]),
@@ -205,7 +184,7 @@ impl PlyType {
             PlyType::I32 => f64::from(i32::from_le_bytes([b[0], b[1], b[2], b[3]])),
             PlyType::U32 => f64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
             PlyType::F32 => f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-            PlyType::F64 => f64::from_le_bytes(a(8)),
+            PlyType::F64 => f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]),
         }
     }
 }
@@ -234,6 +213,21 @@ struct Header {
 enum HeaderError {
     Corrupt(String),
     Unsupported(String),
+}
+
+impl HeaderError {
+    /// The I/O error naming `path`.
+    fn into_io(self, path: &Path) -> IoError {
+        let path = path.to_path_buf();
+        match self {
+            HeaderError::Corrupt(reason) => IoError::Corrupt {
+                path,
+                format: "PLY",
+                reason,
+            },
+            HeaderError::Unsupported(what) => IoError::Unsupported { path, what },
+        }
+    }
 }
 
 /// Header lines above this are refused (a binary file without `end_header`).

@@ -3,7 +3,7 @@
 
 use nalgebra::{Point2, Point3, Vector3};
 
-use crate::cameras::{round_trip_range, PinholeCamera, SPEED_OF_LIGHT};
+use crate::cameras::{PinholeCamera, SPEED_OF_LIGHT};
 use crate::ImagingError;
 
 /// A flat rectangle `{c + alpha a + beta b : |alpha|, |beta| <= 1}` (`a` and `b` its orthogonal
@@ -14,6 +14,8 @@ pub struct Patch {
     half_a: Vector3<f64>,
     half_b: Vector3<f64>,
     normal: Vector3<f64>,
+    /// `1 / |a|^2` and `1 / |b|^2`, for the hit test of every ray.
+    inverse_lengths_sq: (f64, f64),
     albedo: f64,
 }
 
@@ -50,6 +52,7 @@ impl Patch {
             half_a,
             half_b,
             normal: half_a.cross(&half_b) / (la * lb),
+            inverse_lengths_sq: (1.0 / (la * la), 1.0 / (lb * lb)),
             albedo,
         })
     }
@@ -65,8 +68,8 @@ impl Patch {
             return None;
         }
         let q = o + d * s - self.centre;
-        let alpha = q.dot(&self.half_a) / self.half_a.norm_squared();
-        let beta = q.dot(&self.half_b) / self.half_b.norm_squared();
+        let alpha = q.dot(&self.half_a) * self.inverse_lengths_sq.0;
+        let beta = q.dot(&self.half_b) * self.inverse_lengths_sq.1;
         (alpha.abs() <= 1.0 && beta.abs() <= 1.0).then_some(s)
     }
 }
@@ -189,17 +192,13 @@ pub fn simulate_transient(
             "must be at least 1",
         ));
     }
-    for (name, v) in [("dt_s", p.dt_s), ("pulse_sigma_s", p.pulse_sigma_s)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(ImagingError::invalid(
-                name,
-                v,
-                "must be positive and finite",
-            ));
-        }
-    }
-    if !p.t0_s.is_finite() {
-        return Err(ImagingError::invalid("t0_s", p.t0_s, "must be finite"));
+    super::check_time_axis(p.dt_s, p.t0_s)?;
+    if !(p.pulse_sigma_s.is_finite() && p.pulse_sigma_s > 0.0) {
+        return Err(ImagingError::invalid(
+            "pulse_sigma_s",
+            p.pulse_sigma_s,
+            "must be positive and finite",
+        ));
     }
     if !(p.photons_at_1m.is_finite() && p.photons_at_1m >= 0.0) {
         return Err(ImagingError::invalid(
@@ -246,7 +245,6 @@ pub fn simulate_transient(
             }
         }
     }
-    debug_assert!(round_trip_range(p.t0_s).is_finite());
     Ok(cube)
 }
 

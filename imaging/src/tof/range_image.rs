@@ -75,16 +75,7 @@ pub fn range_image<T: RealScalar>(
             format!("must be height x width x bins = {height} x {width} x {nt}, not empty"),
         ));
     }
-    if !(params.dt_s.is_finite() && params.dt_s > 0.0) {
-        return Err(ImagingError::invalid(
-            "dt_s",
-            params.dt_s,
-            "must be positive and finite",
-        ));
-    }
-    if !params.t0_s.is_finite() {
-        return Err(ImagingError::invalid("t0_s", params.t0_s, "must be finite"));
-    }
+    super::check_time_axis(params.dt_s, params.t0_s)?;
     if !(params.min_peak.is_finite() && params.min_peak >= 0.0) {
         return Err(ImagingError::invalid(
             "min_peak",

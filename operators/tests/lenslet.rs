@@ -236,3 +236,107 @@ fn bad_geometry_is_an_error() {
     assert!(LensletArray::<f64>::new([4, 4], &[f64::NAN], 4, FieldOfView::Full).is_err());
     assert!(LensletArray::<f64>::new([4, 4], &[1.0], 0, FieldOfView::Full).is_err());
 }
+
+/// The refocused array with integer shifts is `blockdiag(A_k) [B_1; ..; B_l]` exactly (the
+/// bilinear shear of an integer shift moves pixels without interpolation, and the view's field
+/// stop is tested at the moved pixel in both), for both projectors and fields of view; with
+/// fractional shifts it passes the operator check and stays within the interpolation error of
+/// the sheared model.
+#[test]
+fn refocused_lenslets_equal_lenslets_over_sheared_views() {
+    use clip_operators::embodiments::{refocus_model, ShearKind, ViewGeometry};
+    let n = 21;
+    let thetas = [-44.1, -25.6, 0.8, 21.8, 37.7];
+    let x: Vec<f64> = random_vector(n * n, &mut seeded_rng(11));
+    for projector in [Projector::Linear, Projector::Footprint] {
+        for fov in [FieldOfView::Full, FieldOfView::InscribedCircle] {
+            let views: Vec<SharedOperator<f64>> = thetas
+                .iter()
+                .map(|&t| -> SharedOperator<f64> {
+                    Arc::new(
+                        LensletProjection::with_projector([n, n], t, n, fov, projector).unwrap(),
+                    )
+                })
+                .collect();
+            // f / p = 0.125 / 2^-9 = 64, views 2^-6 m apart along x, focused at infinity: at
+            // d = 0.5 m the shears are -(64 b / 0.5) = 4, 2, 0, -2, -4 columns, exactly.
+            let geometry =
+                ViewGeometry::linear(5, 0.015625, 0.125, 0.001953125, f64::INFINITY).unwrap();
+            let sheared =
+                refocus_model(views, &geometry, [n, n], 0.5, ShearKind::Bilinear).unwrap();
+            let shifts: Vec<[f64; 2]> = (0..5).map(|k| geometry.shear(k, 0.5).unwrap()).collect();
+            assert_eq!(shifts[0], [0.0, 4.0]);
+            let fused =
+                LensletArray::<f64>::with_view_shifts([n, n], &thetas, n, fov, projector, &shifts)
+                    .unwrap();
+            let (a, b) = (sheared.apply_alloc(&x), fused.apply_alloc(&x));
+            let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, (p, q)) in a.iter().zip(&b).enumerate() {
+                assert!(
+                    (p - q).abs() <= 1e-12 * scale,
+                    "{projector:?} {fov:?} bin {i}: {p} vs {q}"
+                );
+            }
+            check_operator(&fused);
+        }
+    }
+    // Fractional shifts: the fused model keeps the footprint exact where the bilinear shear
+    // blurs, so they differ, but only by the interpolation error (a few percent of a smooth
+    // image's projections).
+    let smooth: Vec<f64> = (0..n * n)
+        .map(|p| {
+            let (i, j) = ((p / n) as f64 - 10.0, (p % n) as f64 - 10.0);
+            (-(i * i + j * j) / 18.0).exp()
+        })
+        .collect();
+    let shifts = [
+        [0.3, -1.7],
+        [0.0, 0.45],
+        [-0.2, 0.0],
+        [1.25, 2.5],
+        [0.0, -3.3],
+    ];
+    let fused = LensletArray::<f64>::with_view_shifts(
+        [n, n],
+        &thetas,
+        n,
+        FieldOfView::Full,
+        Projector::Footprint,
+        &shifts,
+    )
+    .unwrap();
+    check_operator(&fused);
+    let views: Vec<SharedOperator<f64>> = thetas
+        .iter()
+        .zip(&shifts)
+        .map(|(&t, &s)| -> SharedOperator<f64> {
+            let lens = LensletProjection::new([n, n], t, n, FieldOfView::Full).unwrap();
+            let shear = clip_operators::embodiments::BilinearShear::new([n, n], s).unwrap();
+            Arc::new(
+                clip_operators::algebra::Compose::new(Arc::new(lens), Arc::new(shear)).unwrap(),
+            )
+        })
+        .collect();
+    let stacked = VStack::new(views).unwrap();
+    let (a, b) = (stacked.apply_alloc(&smooth), fused.apply_alloc(&smooth));
+    let err = a
+        .iter()
+        .zip(&b)
+        .map(|(p, q)| (p - q).powi(2))
+        .sum::<f64>()
+        .sqrt()
+        / a.iter().map(|p| p * p).sum::<f64>().sqrt();
+    assert!(err < 0.02, "fused vs sheared on a smooth blob: {err}");
+    // One shift per lenslet, finite.
+    for bad in [&shifts[..4], &[[f64::NAN, 0.0]; 5][..]] {
+        assert!(LensletArray::<f64>::with_view_shifts(
+            [n, n],
+            &thetas,
+            n,
+            FieldOfView::Full,
+            Projector::Footprint,
+            bad
+        )
+        .is_err());
+    }
+}

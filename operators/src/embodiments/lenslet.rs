@@ -156,8 +156,50 @@ impl<T: Scalar> LensletArray<T> {
         fov: FieldOfView,
         projector: Projector,
     ) -> Result<Self, OperatorError> {
+        Self::build(image, thetas_deg, n_det, fov, projector, None)
+    }
+
+    /// The refocused array: lenslet `k` integrates the image moved by `shifts[k] = [dy, dx]`
+    /// pixels (`dy` rows down, `dx` columns right, as [`super::BilinearShear`]), behind its own
+    /// field stop. Pixel `(i, j)` lands at
+    ///
+    /// ```text
+    /// u_k(i, j) = (x_j + dx_k) cos(theta_k) + (y_i - dy_k) sin(theta_k) + (n_det - 1)/2
+    /// ```
+    ///
+    /// with the [`Projector`]'s weights, and counts for lenslet `k` when `(x_j + dx_k, y_i - dy_k)`
+    /// lies on the view's `ny x nx` image (within `nx / 2` and `ny / 2` of its centre) and in
+    /// `fov`. This is the refocus model `A_k B_k(d)` of one reference image with the
+    /// shear moved onto the detector: a translation moves a line integral along the detector
+    /// by `delta . (cos theta, -sin theta)` in (column, row) pixels, and moves the pixel's footprint
+    /// with it, so no interpolation blurs the image and no sub-aperture image is formed (one
+    /// pass over the reference image per application instead of `l`). For integer shifts it
+    /// equals `A_k B_k` exactly.
+    ///
+    /// # Errors
+    /// As [`with_projector`](Self::with_projector), or shifts that are not one finite pair per
+    /// lenslet.
+    pub fn with_view_shifts(
+        image: [usize; 2],
+        thetas_deg: &[f64],
+        n_det: usize,
+        fov: FieldOfView,
+        projector: Projector,
+        shifts: &[[f64; 2]],
+    ) -> Result<Self, OperatorError> {
+        Self::build(image, thetas_deg, n_det, fov, projector, Some(shifts))
+    }
+
+    fn build(
+        image: [usize; 2],
+        thetas_deg: &[f64],
+        n_det: usize,
+        fov: FieldOfView,
+        projector: Projector,
+        shifts: Option<&[[f64; 2]]>,
+    ) -> Result<Self, OperatorError> {
         let radians: Vec<f64> = thetas_deg.iter().map(|t| t.to_radians()).collect();
-        let table = SplatTable::new(image[0], image[1], n_det, &radians, fov, projector)?;
+        let table = SplatTable::new(image[0], image[1], n_det, &radians, fov, projector, shifts)?;
         Ok(LensletArray {
             table,
             thetas_deg: thetas_deg.to_vec(),

@@ -294,7 +294,9 @@ fn guarded_entry<R: RealScalar>(
 
 impl<R: RealScalar> SplatTable<R> {
     /// The table of an `ny x nx` image, `n_det` bins, angles `theta` in radians, over the pixels
-    /// that `fov` contains, with the weights of `projector`.
+    /// that `fov` contains, with the weights of `projector`. With `shifts` (one `[dy, dx]` per
+    /// lenslet, pixels), lenslet `k` sees the image moved `dy` rows down and `dx` columns right:
+    /// pixel `(i, j)` sits at `(x + dx, y - dy)` for that lenslet, and `fov` is tested there.
     pub(crate) fn new(
         ny: usize,
         nx: usize,
@@ -302,6 +304,7 @@ impl<R: RealScalar> SplatTable<R> {
         theta: &[f64],
         fov: FieldOfView,
         projector: Projector,
+        shifts: Option<&[[f64; 2]]>,
     ) -> Result<Self, OperatorError> {
         if ny == 0 || nx == 0 {
             return Err(OperatorError::invalid(
@@ -323,6 +326,18 @@ impl<R: RealScalar> SplatTable<R> {
         if let Some(t) = theta.iter().find(|t| !t.is_finite()) {
             return Err(OperatorError::invalid("angle", t, "must be finite"));
         }
+        if let Some(sh) = shifts {
+            if sh.len() != theta.len() {
+                return Err(OperatorError::invalid(
+                    "view shifts",
+                    sh.len(),
+                    format!("need one per lenslet ({})", theta.len()),
+                ));
+            }
+            if let Some(v) = sh.iter().flatten().find(|v| !v.is_finite()) {
+                return Err(OperatorError::invalid("view shift", v, "must be finite"));
+            }
+        }
         let guarded = n_det + 2;
         if theta.len() * guarded > u32::MAX as usize || ny * nx > u32::MAX as usize {
             return Err(OperatorError::invalid(
@@ -341,18 +356,36 @@ impl<R: RealScalar> SplatTable<R> {
         let mut entries = Vec::new();
         let mut active = vec![u32::MAX; ny * nx];
         let mut row_entries = Vec::with_capacity(theta.len());
+        let radius_sq = (ny.min(nx) as f64 / 2.0).powi(2);
+        let (half_width, half_height) = (nx as f64 / 2.0, ny as f64 / 2.0);
         for i in 0..ny {
             let y = cy - i as f64;
             for j in 0..nx {
                 let x = j as f64 - cx;
-                if !fov.contains([ny, nx], i, j) {
+                if shifts.is_none() && !fov.contains([ny, nx], i, j) {
                     continue;
                 }
                 row_entries.clear();
                 let mut any = false;
                 for (k, &(c, s)) in trig.iter().enumerate() {
-                    let (first, w) = pixel_weights(projector, x * c + y * s + cu, c, s);
-                    let entry = guarded_entry(k, n_det, first, w);
+                    let (xk, yk) = match shifts {
+                        Some(sh) => (x + sh[k][1], y - sh[k][0]),
+                        None => (x, y),
+                    };
+                    // The shifted pixel on the view's image (its centre within the image's
+                    // extent) and inside the lenslet's field stop (the test of
+                    // `FieldOfView::contains`, at the shifted centre).
+                    let seen = shifts.is_none()
+                        || match fov {
+                            FieldOfView::Full => xk.abs() < half_width && yk.abs() < half_height,
+                            FieldOfView::InscribedCircle => xk * xk + yk * yk <= radius_sq,
+                        };
+                    let entry = if seen {
+                        let (first, w) = pixel_weights(projector, xk * c + yk * s + cu, c, s);
+                        guarded_entry(k, n_det, first, w)
+                    } else {
+                        None
+                    };
                     any |= entry.is_some();
                     row_entries.push(entry.unwrap_or(Entry {
                         row: (k * guarded) as u32,
@@ -742,7 +775,8 @@ mod tests {
             .collect();
         for projector in [Projector::Linear, Projector::Footprint] {
             let table =
-                SplatTable::<f64>::new(13, 11, 12, &thetas, FieldOfView::Full, projector).unwrap();
+                SplatTable::<f64>::new(13, 11, 12, &thetas, FieldOfView::Full, projector, None)
+                    .unwrap();
             let batch = 70;
             let x: Vec<f64> = random_vector(13 * 11 * batch, &mut seeded_rng(1));
             let y: Vec<f64> = random_vector(5 * 12 * batch, &mut seeded_rng(2));

@@ -180,7 +180,9 @@ fn sweep<T: RealScalar>(
     for solver in [SolverKind::Fista, SolverKind::Pdhg, SolverKind::Admm] {
         for prior in [PriorKind::Tv, PriorKind::Wavelet] {
             let weight = match prior {
-                PriorKind::Tv => problem.tv_weight,
+                PriorKind::Tv | PriorKind::TvNonNegative | PriorKind::NonNegativeL1 => {
+                    problem.tv_weight
+                }
                 PriorKind::Wavelet => problem.wavelet_weight,
             };
             for &max_iter in budgets {
@@ -207,6 +209,8 @@ fn sweep<T: RealScalar>(
                 let prior_name = match prior {
                     PriorKind::Tv => "TV",
                     PriorKind::Wavelet => "wavelet",
+                    PriorKind::TvNonNegative => "TV+",
+                    PriorKind::NonNegativeL1 => "L1+",
                 };
                 push(name, prior_name, max_iter, median(times), &image);
                 tick();

@@ -3,13 +3,13 @@
 
 use std::sync::Arc;
 
-use clip_operators::algebra::Scaled;
+use clip_operators::algebra::{Identity, Scaled};
 use clip_operators::analysis::{opnorm, OpNormParams};
 use clip_operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
 use clip_operators::{LinearOperator, RealScalar, Shape, SharedOperator};
 use clip_priors::{
-    ApproximationBand, GroupL21, L1Norm, L2Data, LeastSquares, Prox, TotalVariation, TvNorm,
-    TvParams, WaveletL1,
+    ApproximationBand, BoxConstraint, GroupL21, L1Norm, L2Data, LeastSquares, NonNegativeL1, Prox,
+    TotalVariation, TvNorm, TvParams, WaveletL1,
 };
 use clip_solvers::{
     admm, fista, pdhg, AdmmParams, CgParams, CgXUpdate, FistaParams, Monitor, PdhgParams, Restart,
@@ -40,6 +40,12 @@ pub enum PriorKind {
     /// included (PyLops' convention). Leaving the approximation band unpenalised lets
     /// smooth components in the null space of a strongly compressive `F` drift without bound.
     Wavelet,
+    /// Isotropic TV with `h >= 0` (a third PDHG/ADMM term, the indicator of the non-negative
+    /// orthant): the prior of a time bin's image, dark but for the surfaces at its range. PDHG
+    /// and ADMM only (FISTA's TV prox has no constraint).
+    TvNonNegative,
+    /// `lambda ||h||_1` with `h >= 0` (LIFT's prior: sparse, non-negative images).
+    NonNegativeL1,
 }
 
 /// Settings of [`Reconstructor::solve`].
@@ -154,14 +160,18 @@ fn wavelet_levels(image: [usize; 2]) -> usize {
 }
 
 /// Solves `min_h 1/2 ||F h - f||^2 + lambda R(h)` for a forward model `F` over a `[rows, cols]`
-/// image or a `[layers, rows, cols]` stack of layers (real `f32` or `f64`), or returns the adjoint
-/// approximation. On a stack, TV acts within each layer (the gradient over the last two axes);
-/// only PDHG and ADMM take stacks, and the wavelet prior takes single images.
+/// image, a `[layers, rows, cols]` stack of layers, or a `[rows, cols, bins]` transient cube
+/// (time innermost, [`Reconstructor::for_cube`]) (real `f32` or `f64`), or returns the adjoint
+/// approximation. On a stack or a cube, TV acts within each image (the gradient over its two
+/// image axes); stacks and cubes take PDHG and ADMM with any prior but the wavelet, and FISTA
+/// with the elementwise [`PriorKind::NonNegativeL1`].
 #[derive(Debug, Clone)]
 pub struct Reconstructor<T: RealScalar> {
     op: SharedOperator<T>,
     shape: Shape,
     image: [usize; 2],
+    /// The axes of `shape` that are the image's rows and columns.
+    image_axes: [usize; 2],
     norm: f64,
 }
 
@@ -186,7 +196,34 @@ impl<T: RealScalar> Reconstructor<T> {
                 "must be [rows, cols] or [layers, rows, cols]",
             ));
         }
-        let image = [d[d.len() - 2], d[d.len() - 1]];
+        let image_axes = [d.len() - 2, d.len() - 1];
+        Self::with_image_axes(op, shape, image_axes, norm)
+    }
+
+    /// The forward model `op` over a `[rows, cols, bins]` cube, time innermost (the layout of
+    /// [`PerTimeBin`](clip_operators::embodiments::PerTimeBin)); TV acts within each bin's image.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new), for a shape that is not of rank 3.
+    pub fn for_cube(
+        op: SharedOperator<T>,
+        shape: [usize; 3],
+        norm: Option<f64>,
+    ) -> Result<Self, ImagingError> {
+        Self::with_image_axes(op, Shape::new(shape), [0, 1], norm)
+    }
+
+    fn with_image_axes(
+        op: SharedOperator<T>,
+        shape: Shape,
+        image_axes: [usize; 2],
+        norm: Option<f64>,
+    ) -> Result<Self, ImagingError> {
+        if shape.is_empty() {
+            return Err(ImagingError::invalid("shape", &shape, "must not be empty"));
+        }
+        let d = shape.dims();
+        let image = [d[image_axes[0]], d[image_axes[1]]];
         if op.domain().len() != shape.len() {
             return Err(ImagingError::invalid(
                 "forward model",
@@ -215,6 +252,7 @@ impl<T: RealScalar> Reconstructor<T> {
             op,
             shape,
             image,
+            image_axes,
             norm,
         })
     }
@@ -254,11 +292,22 @@ impl<T: RealScalar> Reconstructor<T> {
     ) -> Result<Reconstruction<T>, ImagingError> {
         let n = self.shape.len();
         let layered = self.shape.ndim() == 3;
-        if layered && (params.solver == SolverKind::Fista || params.prior == PriorKind::Wavelet) {
+        let elementwise = params.prior == PriorKind::NonNegativeL1;
+        if layered
+            && (params.prior == PriorKind::Wavelet
+                || (params.solver == SolverKind::Fista && !elementwise))
+        {
             return Err(ImagingError::invalid(
                 "method",
                 format!("{:?} + {:?}", params.solver, params.prior),
-                "a layer stack takes TV with PDHG or ADMM",
+                "a stack or cube takes PDHG or ADMM with TV or L1, or FISTA with NonNegativeL1",
+            ));
+        }
+        if params.solver == SolverKind::Fista && params.prior == PriorKind::TvNonNegative {
+            return Err(ImagingError::invalid(
+                "method",
+                "Fista + TvNonNegative",
+                "non-negative TV takes PDHG or ADMM (FISTA's TV prox has no constraint)",
             ));
         }
         if f.len() != self.op.range().len() {
@@ -316,6 +365,14 @@ impl<T: RealScalar> Reconstructor<T> {
                 params.weight,
                 ApproximationBand::Penalised,
             )?),
+            PriorKind::NonNegativeL1 => Box::new(NonNegativeL1::new(params.weight)?),
+            PriorKind::TvNonNegative => {
+                return Err(ImagingError::invalid(
+                    "prior",
+                    "TvNonNegative",
+                    "has no FISTA prox",
+                ))
+            }
         })
     }
 
@@ -340,38 +397,53 @@ impl<T: RealScalar> Reconstructor<T> {
         Ok(fista(&data, prior.as_ref(), x, &p, monitor)?.summary)
     }
 
-    /// The prior as `g(K h)` for PDHG and ADMM: the analysis operator `K` (the gradient within
-    /// each layer, or the wavelet transform), its norm, and `g` (group L2,1 or L1).
+    /// The prior as `sum_i g_i(K_i h)` for PDHG and ADMM: each analysis operator `K_i` (the
+    /// gradient within each layer, the wavelet transform, the identity), its norm, and `g_i`
+    /// (group L2,1, L1, the non-negative indicator or L1).
     fn analysis_prior(
         &self,
         params: &ReconstructionParams,
-    ) -> Result<AnalysisPrior<T>, ImagingError> {
-        let (op, norm, g): (SharedOperator<T>, f64, Box<dyn Prox<T>>) = match params.prior {
-            PriorKind::Tv => {
-                let nd = self.shape.ndim();
-                let grad =
-                    Gradient::with_axes(self.shape.clone(), &[nd - 2, nd - 1], Boundary::Neumann)?;
-                (
-                    Arc::new(grad),
-                    GRADIENT_NORM_2D,
-                    Box::new(GroupL21::new(params.weight, 2)?),
-                )
-            }
+    ) -> Result<Vec<AnalysisTerm<T>>, ImagingError> {
+        let identity = || -> SharedOperator<T> { Arc::new(Identity::new(self.shape.clone())) };
+        let gradient = || -> Result<AnalysisTerm<T>, ImagingError> {
+            let grad =
+                Gradient::with_axes(self.shape.clone(), &self.image_axes, Boundary::Neumann)?;
+            Ok(AnalysisTerm {
+                op: Arc::new(grad),
+                norm: GRADIENT_NORM_2D,
+                g: Box::new(GroupL21::new(params.weight, 2)?),
+            })
+        };
+        Ok(match params.prior {
+            PriorKind::Tv => vec![gradient()?],
+            PriorKind::TvNonNegative => vec![
+                gradient()?,
+                AnalysisTerm {
+                    op: identity(),
+                    norm: 1.0,
+                    g: Box::new(BoxConstraint::non_negative()),
+                },
+            ],
             PriorKind::Wavelet => {
                 let levels = wavelet_levels(self.image);
-                (
-                    Arc::new(WaveletTransform::new(self.image, WAVELET, levels)?),
-                    1.0,
-                    Box::new(L1Norm::new(params.weight)?),
-                )
+                vec![AnalysisTerm {
+                    op: Arc::new(WaveletTransform::new(self.image, WAVELET, levels)?),
+                    norm: 1.0,
+                    g: Box::new(L1Norm::new(params.weight)?),
+                }]
             }
-        };
-        Ok(AnalysisPrior { op, norm, g })
+            PriorKind::NonNegativeL1 => vec![AnalysisTerm {
+                op: identity(),
+                norm: 1.0,
+                g: Box::new(NonNegativeL1::new(params.weight)?),
+            }],
+        })
     }
 
-    /// PDHG on `[F / s; K] h` with `s = ||F|| / ||K||` (both blocks of norm `||K||`), the data term
-    /// `s^2 / 2 ||z - f / s||^2`, steps of ratio [`PDHG_STEP_RATIO`] on `||[F / s; K]|| <=
-    /// sqrt(2) ||K||`; `dual` warm-starts the stacked dual when its length fits.
+    /// PDHG on `[F / s; K_1; ..] h` with `s = ||F|| / ||K_1||` (the data block of the first
+    /// term's norm), the data term `s^2 / 2 ||z - f / s||^2`, steps of ratio
+    /// [`PDHG_STEP_RATIO`] on `||[F / s; K_1; ..]|| <= sqrt(||K_1||^2 + sum_i ||K_i||^2)`; `dual`
+    /// warm-starts the stacked dual when its length fits.
     fn solve_pdhg(
         &self,
         f: &[T],
@@ -381,7 +453,7 @@ impl<T: RealScalar> Reconstructor<T> {
         monitor: &mut Monitor<'_, T>,
     ) -> Result<(SolveSummary, Vec<T>), ImagingError> {
         let prior = self.analysis_prior(params)?;
-        let sc = self.norm / prior.norm;
+        let sc = self.norm / prior[0].norm;
         let data_op: SharedOperator<T> =
             Arc::new(Scaled::new(T::from_f64_lossy(1.0 / sc), self.op.clone()));
         let y_sc: Vec<T> = f
@@ -389,11 +461,11 @@ impl<T: RealScalar> Reconstructor<T> {
             .map(|&v| T::from_f64_lossy(v.to_f64_lossy() / sc))
             .collect();
         let l2 = L2Data::new(y_sc, sc * sc)?;
-        let terms = SplitTerms::new(vec![
-            (&l2 as &dyn Prox<T>, data_op),
-            (prior.g.as_ref(), prior.op.clone()),
-        ])?;
-        let k_norm = std::f64::consts::SQRT_2 * prior.norm;
+        let mut terms: Vec<(&dyn Prox<T>, SharedOperator<T>)> = vec![(&l2, data_op)];
+        terms.extend(prior.iter().map(|t| (t.g.as_ref(), t.op.clone())));
+        let terms = SplitTerms::new(terms)?;
+        let k_norm =
+            (prior[0].norm.powi(2) + prior.iter().map(|t| t.norm.powi(2)).sum::<f64>()).sqrt();
         let p = PdhgParams {
             tau: Some(PDHG_STEP_SAFETY * PDHG_STEP_RATIO / k_norm),
             sigma: Some(PDHG_STEP_SAFETY / (PDHG_STEP_RATIO * k_norm)),
@@ -420,8 +492,9 @@ impl<T: RealScalar> Reconstructor<T> {
         monitor: &mut Monitor<'_, T>,
     ) -> Result<SolveSummary, ImagingError> {
         let prior = self.analysis_prior(params)?;
-        let terms = SplitTerms::single(prior.g.as_ref(), prior.op.clone())?;
-        let rho = ADMM_PENALTY_SCALE * self.norm * self.norm / (prior.norm * prior.norm);
+        let terms = SplitTerms::new(prior.iter().map(|t| (t.g.as_ref(), t.op.clone())).collect())?;
+        let k_norm_sq: f64 = prior.iter().map(|t| t.norm.powi(2)).sum();
+        let rho = ADMM_PENALTY_SCALE * self.norm * self.norm / k_norm_sq;
         let mut x_update = CgXUpdate::new(CgParams {
             tol: ADMM_INNER_CG_TOL,
             max_iter: ADMM_INNER_CG_ITERATIONS,
@@ -444,8 +517,8 @@ impl<T: RealScalar> Reconstructor<T> {
     }
 }
 
-/// A prior written `g(K h)`: the analysis operator, its norm and the function.
-struct AnalysisPrior<T: RealScalar> {
+/// One term `g(K h)` of a prior: the analysis operator, its norm and the function.
+struct AnalysisTerm<T: RealScalar> {
     op: SharedOperator<T>,
     norm: f64,
     g: Box<dyn Prox<T>>,

@@ -3,6 +3,7 @@
 
 use nalgebra::{Point2, Point3, Vector3};
 
+use super::pulse::PulseKernel;
 use crate::cameras::{PinholeCamera, SPEED_OF_LIGHT};
 use crate::ImagingError;
 
@@ -118,7 +119,7 @@ impl FlashScene {
     }
 
     /// The nearest hit of a unit ray: its distance and the patch.
-    fn first_hit(&self, o: &Point3<f64>, d: &Vector3<f64>) -> Option<(f64, &Patch)> {
+    pub(crate) fn first_hit(&self, o: &Point3<f64>, d: &Vector3<f64>) -> Option<(f64, &Patch)> {
         self.patches
             .iter()
             .filter_map(|p| p.hit(o, d).map(|s| (s, p)))
@@ -159,31 +160,111 @@ impl Default for TransientParams {
     }
 }
 
-/// Pulse samples beyond this many standard deviations are dropped (below 1.5e-8 of the peak).
-const PULSE_HALF_WIDTH_SIGMAS: f64 = 6.0;
+/// One sub-ray's return, as [`trace_returns`] reports it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Return {
+    /// The pixel (row-major index) the sub-ray belongs to.
+    pub pixel: usize,
+    /// Its pixel coordinates `(u, v)` (column, row; pixel centres at integers).
+    pub u: f64,
+    /// See `u`.
+    pub v: f64,
+    /// Expected photons.
+    pub photons: f64,
+    /// Source to surface to camera, seconds.
+    pub seconds: f64,
+}
 
-/// The clean transient image, in expected photons, `[height, width, bins]` (time innermost): each
-/// of a pixel's `supersample^2` sub-rays (uniform over the pixel's square) that hits a patch at
-/// distance `r` with incidence cosine `|n . d|` adds
+/// Where the flash comes from.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum FlashSource<'a> {
+    /// At the camera's centre: every surface the camera sees is lit.
+    CoLocated,
+    /// Spread over these points (a diffused source), each carrying an equal share of the power;
+    /// a point is lit by the samples it sees (shadows tested against the scene).
+    Samples(&'a [Point3<f64>]),
+}
+
+/// How far off its surface a shadow ray starts, metres (so that it cannot hit that surface).
+const SHADOW_OFFSET_M: f64 = 1e-6;
+
+/// Traces `supersample^2` sub-rays per pixel of `camera` (uniform over the pixel's square),
+/// those with `keep(u, v)` true, and reports every lit return to `sink`: a sub-ray that hits a
+/// patch at `P` (albedo `a`, normal `n`) lit by a source sample `L` at distance `r_L` (direction
+/// `d_L`) returns
 ///
 /// ```text
-/// photons_at_1m albedo |n . d| / r^2 / supersample^2
+/// photons_at_1m a |n . d_L| / r_L^2 / supersample^2 / samples     at   t = (r_L + |P - C|) / c
 /// ```
 ///
-/// photons in a Gaussian pulse of standard deviation `pulse_sigma_s` centred at `t = 2 r / c`
-/// (its bin samples normalised to sum 1, so the photons are kept even for a pulse narrower than a
-/// bin; bins outside the window lose theirs). Source and camera are co-located (a flash LiDAR),
-/// so there is no shadow the camera sees. Add noise with [`SensorNoise`](crate::noise::SensorNoise)
-/// at one photon per unit.
-///
-/// # Errors
-/// Zero bins or sub-rays, `dt_s` or `pulse_sigma_s` not positive and finite, `t0_s` not finite,
-/// `photons_at_1m` negative or not finite.
-pub fn simulate_transient(
+/// (a Lambertian surface: what a pixel collects does not depend on its distance to the camera).
+pub(crate) fn trace_returns(
     camera: &PinholeCamera,
     scene: &FlashScene,
-    params: &TransientParams,
-) -> Result<Vec<f64>, ImagingError> {
+    source: FlashSource<'_>,
+    photons_at_1m: f64,
+    supersample: usize,
+    keep: impl Fn(f64, f64) -> bool,
+    mut sink: impl FnMut(Return),
+) {
+    let (width, height) = camera.size();
+    let s = supersample;
+    let per_ray = photons_at_1m / (s * s) as f64;
+    for pixel in 0..width * height {
+        let (i, j) = (pixel / width, pixel % width);
+        for a in 0..s {
+            for b in 0..s {
+                let u = j as f64 - 0.5 + (b as f64 + 0.5) / s as f64;
+                let v = i as f64 - 0.5 + (a as f64 + 0.5) / s as f64;
+                if !keep(u, v) {
+                    continue;
+                }
+                let Ok((o, d)) = camera.ray(&Point2::new(u, v)) else {
+                    continue;
+                };
+                let Some((r, patch)) = scene.first_hit(&o, &d) else {
+                    continue;
+                };
+                match source {
+                    FlashSource::CoLocated => sink(Return {
+                        pixel,
+                        u,
+                        v,
+                        photons: per_ray * patch.albedo * patch.normal.dot(&d).abs() / (r * r),
+                        seconds: 2.0 * r / SPEED_OF_LIGHT,
+                    }),
+                    FlashSource::Samples(points) => {
+                        let hit = o + d.into_inner() * r;
+                        let share = per_ray / points.len() as f64;
+                        for l in points {
+                            let to_source = l - hit;
+                            let r_l = to_source.norm();
+                            let d_l = to_source / r_l;
+                            // From just off the surface, so that it cannot shadow itself.
+                            let shadowed = scene
+                                .first_hit(&(hit + d_l * SHADOW_OFFSET_M), &d_l)
+                                .is_some_and(|(s, _)| s < r_l - SHADOW_OFFSET_M);
+                            if shadowed || r_l <= 0.0 {
+                                continue;
+                            }
+                            sink(Return {
+                                pixel,
+                                u,
+                                v,
+                                photons: share * patch.albedo * patch.normal.dot(&d_l).abs()
+                                    / (r_l * r_l),
+                                seconds: (r_l + r) / SPEED_OF_LIGHT,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// `Err` unless `params` can be simulated (see [`simulate_transient`]'s errors).
+pub(crate) fn check_transient_params(params: &TransientParams) -> Result<(), ImagingError> {
     let p = params;
     if p.bins == 0 || p.supersample == 0 {
         return Err(ImagingError::invalid(
@@ -207,44 +288,48 @@ pub fn simulate_transient(
             "must be non-negative and finite",
         ));
     }
+    Ok(())
+}
+
+/// The clean transient image, in expected photons, `[height, width, bins]` (time innermost): each
+/// of a pixel's `supersample^2` sub-rays (uniform over the pixel's square) that hits a patch at
+/// distance `r` with incidence cosine `|n . d|` adds
+///
+/// ```text
+/// photons_at_1m albedo |n . d| / r^2 / supersample^2
+/// ```
+///
+/// photons in a Gaussian pulse of standard deviation `pulse_sigma_s` centred at `t = 2 r / c`
+/// (its bin samples normalised to sum 1, so the photons are kept even for a pulse narrower than a
+/// bin; bins outside the window lose theirs). Source and camera are co-located (a flash LiDAR),
+/// so there is no shadow the camera sees. Add noise with [`SensorNoise`](crate::noise::SensorNoise)
+/// at one photon per unit.
+///
+/// # Errors
+/// Zero bins or sub-rays, `dt_s` or `pulse_sigma_s` not positive and finite, `t0_s` not finite,
+/// `photons_at_1m` negative or not finite.
+pub fn simulate_transient(
+    camera: &PinholeCamera,
+    scene: &FlashScene,
+    params: &TransientParams,
+) -> Result<Vec<f64>, ImagingError> {
+    check_transient_params(params)?;
+    let p = params;
     let (width, height) = camera.size();
-    let s = p.supersample;
-    let per_ray = p.photons_at_1m / (s * s) as f64;
-    let sigma_bins = p.pulse_sigma_s / p.dt_s;
-    let reach = (PULSE_HALF_WIDTH_SIGMAS * sigma_bins).ceil() as i64;
     let mut cube = vec![0.0; width * height * p.bins];
-    let mut weights = Vec::with_capacity(2 * reach as usize + 1);
-    for (pixel, line) in cube.chunks_exact_mut(p.bins).enumerate() {
-        let (i, j) = (pixel / width, pixel % width);
-        for a in 0..s {
-            for b in 0..s {
-                let u = j as f64 - 0.5 + (b as f64 + 0.5) / s as f64;
-                let v = i as f64 - 0.5 + (a as f64 + 0.5) / s as f64;
-                let Ok((o, d)) = camera.ray(&Point2::new(u, v)) else {
-                    continue;
-                };
-                let Some((r, patch)) = scene.first_hit(&o, &d) else {
-                    continue;
-                };
-                let photons = per_ray * patch.albedo * patch.normal.dot(&d).abs() / (r * r);
-                // The pulse's centre in bins, its samples normalised over the whole window.
-                let centre = (2.0 * r / SPEED_OF_LIGHT - p.t0_s) / p.dt_s;
-                let k0 = centre.round() as i64;
-                weights.clear();
-                let mut total = 0.0;
-                for k in k0 - reach..=k0 + reach {
-                    let w = (-0.5 * ((k as f64 - centre) / sigma_bins).powi(2)).exp();
-                    weights.push((k, w));
-                    total += w;
-                }
-                for &(k, w) in &weights {
-                    if let Some(bin) = usize::try_from(k).ok().and_then(|k| line.get_mut(k)) {
-                        *bin += photons * w / total;
-                    }
-                }
-            }
-        }
-    }
+    let mut pulse = PulseKernel::new(p.pulse_sigma_s / p.dt_s);
+    trace_returns(
+        camera,
+        scene,
+        FlashSource::CoLocated,
+        p.photons_at_1m,
+        p.supersample,
+        |_, _| true,
+        |ret| {
+            let line = &mut cube[ret.pixel * p.bins..(ret.pixel + 1) * p.bins];
+            pulse.deposit(line, (ret.seconds - p.t0_s) / p.dt_s, ret.photons);
+        },
+    );
     Ok(cube)
 }
 

@@ -10,14 +10,17 @@
 
 mod flash_scene;
 mod peak;
+mod pulse;
 mod range_image;
 
+pub(crate) use flash_scene::{check_transient_params, trace_returns, FlashSource, Return};
 pub use flash_scene::{simulate_transient, FlashScene, Patch, TransientParams};
 pub use peak::{sub_bin_peak, Peak, PeakInterpolation};
+pub(crate) use pulse::PulseKernel;
 pub use range_image::{range_image, RangeImage, RangeImageParams};
 
 /// `Err` unless the bin width `dt_s` is positive and finite and bin 0's time `t0_s` is finite.
-fn check_time_axis(dt_s: f64, t0_s: f64) -> Result<(), crate::ImagingError> {
+pub(crate) fn check_time_axis(dt_s: f64, t0_s: f64) -> Result<(), crate::ImagingError> {
     if !(dt_s.is_finite() && dt_s > 0.0) {
         return Err(crate::ImagingError::invalid(
             "dt_s",

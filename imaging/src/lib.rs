@@ -6,10 +6,12 @@
 //! built-in [`scene`]s and their light fields, cameras ([`clip_camera`]: the built-in 7-lenslet
 //! camera, its models, field of view and simulation; [`cameras`]: pinhole intrinsics, distortion,
 //! poses, pixel rays and range images to [`point_cloud`]s; [`tof`]: transient cubes to range and
-//! reflectance images), sensor [`noise`], quality [`metrics`],
+//! reflectance images; [`tof_clip`]: the time-of-flight CLIP camera, its simulated snapshots and
+//! their 3-D reconstruction), sensor [`noise`], quality [`metrics`],
 //! regularised [`reconstruction`] by any solver and prior, refocus sweeps and layered
-//! all-in-focus images ([`focal_stack`]) and figures ([`plot`], with `plotters`). It builds on [`operators`], [`priors`]
-//! and [`solvers`], following the one-way dependency direction
+//! all-in-focus images ([`focal_stack`]) and figures ([`plot`], with `plotters`; [`map_figure`]
+//! for range, depth and intensity maps with a colour bar). It builds on [`clip_operators`], [`clip_priors`]
+//! and [`clip_solvers`], following the one-way dependency direction
 //! `operators <- priors <- solvers <- imaging <- clip`.
 
 #![warn(missing_docs)]
@@ -20,6 +22,7 @@ mod error;
 pub mod focal_stack;
 pub mod io;
 pub mod lift;
+pub mod map_figure;
 pub mod metrics;
 pub mod noise;
 pub mod plot;
@@ -28,9 +31,12 @@ pub mod polyphase_resample;
 pub mod reconstruction;
 pub mod scene;
 pub mod tof;
+pub mod tof_clip;
 
 pub use error::ImagingError;
 
 pub use clip_operators;
 pub use clip_priors;
 pub use clip_solvers;
+/// The geometry crate of the camera and point-cloud types (points, vectors, rotations).
+pub use nalgebra;

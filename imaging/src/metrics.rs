@@ -1,4 +1,4 @@
-//! Image quality figures: PSNR and relative error.
+//! Image quality figures: PSNR, relative error and correlation.
 
 use clip_operators::{RealScalar, Scalar};
 
@@ -34,6 +34,40 @@ pub fn relative_error<T: Scalar>(x: &[T], truth: &[T]) -> f64 {
         (d / n).sqrt()
     } else {
         d.sqrt()
+    }
+}
+
+/// Pearson's correlation of `x` and `y` (over their common length):
+/// `sum (x - mean x)(y - mean y) / sqrt(sum (x - mean x)^2 sum (y - mean y)^2)`, in `[-1, 1]`;
+/// 0 when either is constant. It ignores scale and offset, so it compares the shape of an image
+/// with its truth's whatever their units.
+///
+/// ```
+/// let x = [1.0, 2.0, 3.0, 4.0];
+/// let y = [10.0, 20.0, 30.0, 40.0];
+/// assert!((clip_imaging::metrics::correlation(&x, &y) - 1.0).abs() < 1e-12);
+/// assert_eq!(clip_imaging::metrics::correlation(&x, &[5.0; 4]), 0.0);
+/// ```
+pub fn correlation(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len().min(y.len());
+    if n == 0 {
+        return 0.0;
+    }
+    let (mx, my) = (
+        x[..n].iter().sum::<f64>() / n as f64,
+        y[..n].iter().sum::<f64>() / n as f64,
+    );
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in x[..n].iter().zip(&y[..n]) {
+        let (da, db) = (a - mx, b - my);
+        sxy += da * db;
+        sxx += da * da;
+        syy += db * db;
+    }
+    if sxx > 0.0 && syy > 0.0 {
+        sxy / (sxx * syy).sqrt()
+    } else {
+        0.0
     }
 }
 

@@ -17,7 +17,7 @@ use crate::ImagingError;
 pub type Rgb = [u8; 3];
 
 /// The font family every figure uses, registered once from the embedded DejaVu Sans.
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 
 /// Width and height of one panel, pixels.
 const PANEL_SIZE: (u32, u32) = (560, 440);
@@ -25,7 +25,7 @@ const PANEL_SIZE: (u32, u32) = (560, 440);
 /// Height of the strip under the panels for the marker notes, pixels.
 const NOTES_HEIGHT: u32 = 34;
 
-fn font_ready() -> Result<(), ImagingError> {
+pub(crate) fn font_ready() -> Result<(), ImagingError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED
         .get_or_init(|| register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok());
@@ -49,6 +49,11 @@ pub struct Figure {
 }
 
 impl Figure {
+    /// A figure of `width x height` RGB pixels, row-major.
+    pub(crate) fn from_rgb(width: u32, height: u32, rgb: Vec<u8>) -> Self {
+        Figure { width, height, rgb }
+    }
+
     /// Writes the figure as an 8-bit RGB PNG (atomically).
     ///
     /// # Errors
@@ -125,7 +130,7 @@ fn colour(c: Rgb) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
 
-fn draw_error<E: std::fmt::Debug>(e: E) -> ImagingError {
+pub(crate) fn draw_error<E: std::fmt::Debug>(e: E) -> ImagingError {
     ImagingError::invalid("figure", "drawing", format!("{e:?}"))
 }
 

@@ -1,0 +1,551 @@
+//! [`reconstruct_tof`]: a ToF-CLIP snapshot to a transient cube of the reference view, refocused
+//! bin by bin at the depth its time of flight gives, then to range, all-in-focus and point cloud.
+
+use std::ops::Range;
+use std::sync::Arc;
+use std::time::Instant;
+
+use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::embodiments::PerTimeBin;
+use clip_operators::{LinearOperator, RealScalar, SharedOperator};
+use clip_solvers::Monitor;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::{gate_bins, Gate, GateParams, TofClipCamera};
+use crate::cameras::range_image_to_points;
+use crate::point_cloud::PointCloud;
+use crate::reconstruction::{
+    PriorKind, ReconstructionParams, Reconstructor, SolverKind, WarmStart,
+};
+use crate::tof::{range_image, PeakInterpolation, RangeImage, RangeImageParams};
+use crate::ImagingError;
+
+/// How each time bin's image is recovered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TofMethod {
+    /// `c F(d_t)^T y_t`, one scale `c` fitted over all bins: the fast path.
+    Adjoint,
+    /// The regularised solve of [`Reconstructor`] over each group of bins.
+    Iterative,
+}
+
+/// Settings of [`reconstruct_tof`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TofReconstructionParams {
+    /// Adjoint or iterative.
+    pub method: TofMethod,
+    /// The per-bin solve; its `weight` is relative to the brightest pixel of the adjoint
+    /// estimate (so that it does not depend on the photon count).
+    pub solve: ReconstructionParams,
+    /// Which bins are solved.
+    pub gate: GateParams,
+    /// Bins share a refocus depth while the outermost view's shear differs by at most this many
+    /// pixels from the depth of their own range.
+    pub max_shear_step_px: f64,
+    /// Multiply bin `t` by `(r_t / reference_range_m)^2` before solving (time-gain compensation
+    /// of the `1/r^2` fall-off, so that one weight suits near and far bins).
+    pub time_gain: bool,
+    /// The range at which the gain is 1, metres.
+    pub reference_range_m: f64,
+    /// How the range is placed between bins.
+    pub peak: PeakInterpolation,
+    /// Pixels whose transient peaks below this fraction of the brightest pixel's peak have no
+    /// return.
+    pub min_peak_fraction: f64,
+    /// Start a group of bins from the previous group's last image (scaled by each bin's
+    /// energy) when the groups are neighbours in time. Off by default: on a wall tilted across
+    /// the range window (the case where neighbouring groups exist; separate objects are
+    /// separate groups with dropped bins between them) it gave a relative cube error of 0.487
+    /// against 0.483 cold at 40 iterations, 0.710 against 0.591 at 10 (n = 48): a bin's surfaces
+    /// move across the image from one bin to the next, so the previous image is a poor start.
+    pub warm_start: bool,
+}
+
+impl Default for TofReconstructionParams {
+    /// Iterative PDHG with non-negative TV (weight 0.3 of the adjoint's peak, 40 iterations,
+    /// tolerance 1e-3), gated bins, 0.1-pixel depth steps, time-gain compensation to 1 m,
+    /// centroid peaks over 3 bins each side, returns above 5 % of the brightest, no warm starts.
+    fn default() -> Self {
+        TofReconstructionParams {
+            method: TofMethod::Iterative,
+            solve: ReconstructionParams {
+                solver: SolverKind::Pdhg,
+                prior: PriorKind::TvNonNegative,
+                weight: 0.3,
+                max_iter: 40,
+                tol: 1e-3,
+            },
+            gate: GateParams::default(),
+            max_shear_step_px: 0.1,
+            time_gain: true,
+            reference_range_m: 1.0,
+            peak: PeakInterpolation::Centroid { half_width: 3 },
+            min_peak_fraction: 0.05,
+            warm_start: false,
+        }
+    }
+}
+
+/// The refocus depths a reconstruction uses: bin `bins[i]` is refocused at `depths[index[i]]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DepthSweep {
+    /// Distinct depths, metres, far to near (ascending dioptres).
+    pub depths: Vec<f64>,
+    /// For each gated bin, its depth's index.
+    pub index: Vec<usize>,
+    /// The dioptre step between sweep depths (`max_shear_step_px / (fx max |b_k|)`).
+    pub dioptre_step: f64,
+}
+
+/// Where the time went, seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct TofTimings {
+    /// Gating.
+    pub gate: f64,
+    /// The adjoint estimate.
+    pub adjoint: f64,
+    /// The operator norm and the iterative solves (0 on the adjoint path).
+    pub solve: f64,
+    /// Range image and point cloud.
+    pub range: f64,
+}
+
+/// A reconstructed snapshot.
+#[derive(Debug, Clone)]
+pub struct TofReconstruction<T> {
+    /// The solved bins.
+    pub gate: Gate,
+    /// The bins the cube holds, `first..end` of the gated bins.
+    pub window: Range<usize>,
+    /// The reference view's transient cube over `window`, `[n, n, window.len()]` (time
+    /// innermost), time-gain compensated when asked (units of photons at the reference range);
+    /// zero in bins the gate dropped.
+    pub cube: Vec<T>,
+    /// The gain each bin of the window was multiplied by (1 without compensation).
+    pub gains: Vec<f64>,
+    /// The refocus depths.
+    pub sweep: DepthSweep,
+    /// Range, energy and reflectance of every pixel (from the cube with the gain undone).
+    pub range: RangeImage,
+    /// The all-in-focus image: each pixel's return energy with the `1/r^2` fall-off compensated
+    /// to the reference range, `energy (r / r_ref)^2`, every bin refocused at its own depth.
+    pub all_in_focus: Vec<f64>,
+    /// The returns as points in the reference camera's frame, with reflectance.
+    pub points: PointCloud,
+    /// Solver iterations over all bins (0 on the adjoint path).
+    pub iterations: usize,
+    /// Where the time went.
+    pub timings: TofTimings,
+}
+
+/// The sweep for the ranges of `bins`: dioptres quantised to `dq = step / (fx max |b_k|)`.
+fn depth_sweep(
+    camera: &TofClipCamera,
+    bins: &[usize],
+    step_px: f64,
+) -> Result<DepthSweep, ImagingError> {
+    if !(step_px.is_finite() && step_px > 0.0) {
+        return Err(ImagingError::invalid(
+            "max_shear_step_px",
+            step_px,
+            "must be positive and finite",
+        ));
+    }
+    let reach = camera
+        .view_offsets()
+        .iter()
+        .fold(0.0f64, |m, b| m.max(b.abs()));
+    let slope = camera.focal_px() * reach;
+    if slope == 0.0 {
+        // No parallax: one depth serves every bin.
+        return Ok(DepthSweep {
+            depths: vec![camera.focus_m],
+            index: vec![0; bins.len()],
+            dioptre_step: f64::INFINITY,
+        });
+    }
+    let dq = step_px / slope;
+    let steps: Vec<i64> = bins
+        .iter()
+        .map(|&b| (1.0 / camera.time.range_of_bin(b).max(f64::MIN_POSITIVE) / dq).round() as i64)
+        .collect();
+    let mut distinct = steps.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    Ok(DepthSweep {
+        depths: distinct.iter().map(|&s| 1.0 / (s as f64 * dq)).collect(),
+        index: steps
+            .iter()
+            .map(|s| distinct.binary_search(s).unwrap_or(0))
+            .collect(),
+        dioptre_step: dq,
+    })
+}
+
+/// A run of consecutive gated bins that share a refocus depth: solved together as one cube.
+#[derive(Debug, Clone, PartialEq)]
+struct BinGroup {
+    /// Index into the sweep's depths.
+    depth: usize,
+    /// The bins, consecutive and ascending.
+    bins: Vec<usize>,
+}
+
+/// The gated `bins` (ascending) cut into runs of consecutive bins of one depth index.
+fn bin_groups(bins: &[usize], index: &[usize]) -> Vec<BinGroup> {
+    let mut groups: Vec<BinGroup> = Vec::new();
+    for (&t, &d) in bins.iter().zip(index) {
+        match groups.last_mut() {
+            Some(g) if g.depth == d && g.bins.last() == Some(&(t - 1)) => g.bins.push(t),
+            _ => groups.push(BinGroup {
+                depth: d,
+                bins: vec![t],
+            }),
+        }
+    }
+    groups
+}
+
+/// `PerTimeBin(F(d), bins)`: a group's model over its depth's `F(d)`
+/// ([`TofClipCamera::refocus_model`]), which runs the lenslet kernels along the contiguous time
+/// axis.
+fn group_operator<T: RealScalar>(
+    model: &SharedOperator<T>,
+    bins: usize,
+) -> Result<SharedOperator<T>, ImagingError> {
+    Ok(Arc::new(PerTimeBin::new(model.clone(), bins)?))
+}
+
+/// A group's measurements `[lines, m]` (time innermost), each bin times its gain, in `T`.
+fn group_measurements<T: RealScalar>(
+    snapshot: &[f64],
+    bins: usize,
+    group: &[usize],
+    gain_of: &impl Fn(usize) -> f64,
+) -> Vec<T> {
+    let gains: Vec<f64> = group.iter().map(|&t| gain_of(t)).collect();
+    snapshot
+        .chunks_exact(bins)
+        .flat_map(|line| {
+            group
+                .iter()
+                .zip(&gains)
+                .map(move |(&t, g)| T::from_f64_lossy(line[t] * g))
+        })
+        .collect()
+}
+
+/// Each bin's energy `sum_lines y[., t]`.
+fn bin_energy(snapshot: &[f64], bins: usize) -> Vec<f64> {
+    let mut energy = vec![0.0; bins];
+    for line in snapshot.chunks_exact(bins) {
+        for (e, v) in energy.iter_mut().zip(line) {
+            *e += v;
+        }
+    }
+    energy
+}
+
+/// The warm start of a group from the previous bin's image: every bin of `group` starts from
+/// `image` scaled by the ratio of its gained energy to that of bin `last` (the same surfaces,
+/// further along the pulse). The ratio is 0 where bin `last` holds no energy.
+fn scaled_start<T: RealScalar>(
+    image: &[T],
+    last: usize,
+    group: &[usize],
+    energy: &[f64],
+    gain_of: &impl Fn(usize) -> f64,
+) -> Vec<T> {
+    let reference = energy[last] * gain_of(last);
+    let ratios: Vec<f64> = group
+        .iter()
+        .map(|&t| {
+            if reference > 0.0 {
+                (energy[t] * gain_of(t) / reference).max(0.0)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    image
+        .iter()
+        .flat_map(|&v| {
+            ratios
+                .iter()
+                .map(move |r| T::from_f64_lossy(v.to_f64_lossy() * r))
+        })
+        .collect()
+}
+
+/// How much the power-iteration estimate of `||F(d)||` is inflated before it sets steps: the
+/// estimate is a lower bound, and it is taken at one depth of the sweep (the shifts change the
+/// norm by their sub-pixel phase only; the tests check the margin over a range of depths).
+const NORM_MARGIN: f64 = 1.05;
+
+/// `||F(d)||` of one depth's model, inflated by [`NORM_MARGIN`].
+fn norm_estimate<T: RealScalar>(model: &dyn LinearOperator<T>) -> f64 {
+    let params = OpNormParams {
+        tol: 1e-4,
+        ..Default::default()
+    };
+    opnorm(model, &params).norm * NORM_MARGIN
+}
+
+/// Reconstructs a ToF-CLIP snapshot `[views, n, bins]` (time innermost) of `camera`.
+///
+/// The model of bin `t`: the light arriving at `t_t = t0 + t dt` left surfaces at range
+/// `r_t = c t_t / 2` (a co-located flash), which for the prototype's 5.7-degree field lie within
+/// 0.13 % of depth `r_t`; so bin `t` is one refocused image at depth `d_t = r_t`, and its
+/// measurements are
+///
+/// ```text
+/// y[., t] = F(d_t) h_t,     F(d) = blockdiag(A_k) [B_1(d); ..; B_l(d)]
+/// ```
+///
+/// Each decision below models only what the data need; [`TofReconstruction`] reports its saving:
+///
+/// 1. **Gating** ([`gate_bins`]): only bins holding signal are solved.
+/// 2. **One refocused image per bin, not a light field**: `n^2` unknowns per bin instead of
+///    `l n^2`, because the time of flight fixes the depth.
+/// 3. **A depth sweep of only the depths the bins need**: ranges are quantised in dioptres so
+///    that the outermost view's shear moves by at most `max_shear_step_px` ([`DepthSweep`]).
+/// 4. **Time-gain compensation**: bin `t` is multiplied by `(r_t / r_ref)^2` so one prior weight
+///    suits every range; the range image undoes it.
+/// 5. **Batches**: the bins of a group (consecutive, one depth) are solved together as one
+///    `[n, n, m]` cube through `PerTimeBin(F(d))`, whose lenslet kernels run along the
+///    contiguous time axis; groups run in time order, and with `warm_start` a group starts from
+///    its predecessor when they are neighbours.
+///
+/// Then the range of each pixel is the sub-bin peak of its transient ([`range_image`]), the
+/// all-in-focus image its energy times `(r / r_ref)^2` (each bin was refocused at its own depth),
+/// and the returns go through the reference camera to a point cloud.
+///
+/// # Errors
+/// An invalid camera, a snapshot of another length or holding a value that is not finite, bad
+/// parameters, no bin with signal, or a solver failure.
+pub fn reconstruct_tof<T: RealScalar>(
+    snapshot: &[f64],
+    camera: &TofClipCamera,
+    params: &TofReconstructionParams,
+) -> Result<TofReconstruction<T>, ImagingError> {
+    camera.validate()?;
+    if snapshot.len() != camera.snapshot_len() {
+        return Err(ImagingError::invalid(
+            "snapshot",
+            snapshot.len(),
+            format!(
+                "the camera records views x n x bins = {} x {} x {}",
+                camera.views(),
+                camera.n,
+                camera.time.bins
+            ),
+        ));
+    }
+    if let Some(i) = snapshot.iter().position(|v| !v.is_finite()) {
+        return Err(ImagingError::invalid(
+            "snapshot",
+            format!("value {} at index {i}", snapshot[i]),
+            "must be finite",
+        ));
+    }
+    if !(params.reference_range_m.is_finite() && params.reference_range_m > 0.0) {
+        return Err(ImagingError::invalid(
+            "reference_range_m",
+            params.reference_range_m,
+            "must be positive and finite",
+        ));
+    }
+    if !(0.0..1.0).contains(&params.min_peak_fraction) {
+        return Err(ImagingError::invalid(
+            "min_peak_fraction",
+            params.min_peak_fraction,
+            "must be in [0, 1)",
+        ));
+    }
+    let (n, bins) = (camera.n, camera.time.bins);
+    let mut timings = TofTimings::default();
+
+    let clock = Instant::now();
+    let gate = gate_bins(snapshot, bins, &params.gate)?;
+    if gate.bins.is_empty() {
+        return Err(ImagingError::invalid(
+            "snapshot",
+            "no bin above the gate",
+            "holds no signal to reconstruct",
+        ));
+    }
+    let window = gate.window();
+    let sweep = depth_sweep(camera, &gate.bins, params.max_shear_step_px)?;
+    let gain_of = |t: usize| {
+        if params.time_gain {
+            (camera.time.range_of_bin(t) / params.reference_range_m).powi(2)
+        } else {
+            1.0
+        }
+    };
+    timings.gate = clock.elapsed().as_secs_f64();
+
+    let clock = Instant::now();
+    let groups = bin_groups(&gate.bins, &sweep.index);
+    // One lenslet table per depth (its build costs about as much as 20 applications), built in
+    // parallel and shared by both stages.
+    let models = sweep
+        .depths
+        .par_iter()
+        .map(|&d| -> Result<SharedOperator<T>, ImagingError> {
+            Ok(Arc::new(camera.refocus_model::<T>(d)?))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    // The adjoint of every group, and one least-squares scale over them all.
+    let mut cubes = Vec::with_capacity(groups.len());
+    let (mut num, mut den) = (0.0, 0.0);
+    for g in &groups {
+        let op = group_operator(&models[g.depth], g.bins.len())?;
+        let y = group_measurements::<T>(snapshot, bins, &g.bins, &gain_of);
+        let back = op.apply_adjoint_alloc(&y);
+        let fwd = op.apply_alloc(&back);
+        num += fwd
+            .iter()
+            .zip(&y)
+            .map(|(a, b)| a.to_f64_lossy() * b.to_f64_lossy())
+            .sum::<f64>();
+        den += fwd.iter().map(|a| a.to_f64_lossy().powi(2)).sum::<f64>();
+        cubes.push(back);
+    }
+    let scale = if den > 0.0 { num / den } else { 0.0 };
+    for cube in &mut cubes {
+        for v in cube.iter_mut() {
+            *v = T::from_f64_lossy(v.to_f64_lossy() * scale);
+        }
+    }
+    timings.adjoint = clock.elapsed().as_secs_f64();
+
+    let mut iterations = 0;
+    if params.method == TofMethod::Iterative {
+        let clock = Instant::now();
+        let peak = cubes
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.to_f64_lossy()));
+        let solve = ReconstructionParams {
+            weight: params.solve.weight * peak,
+            ..params.solve
+        };
+        if !(solve.weight.is_finite() && solve.weight > 0.0) {
+            return Err(ImagingError::invalid(
+                "weight",
+                params.solve.weight,
+                "must be positive and finite (and the adjoint estimate must not be all zero)",
+            ));
+        }
+        let norm = norm_estimate(models[models.len() / 2].as_ref());
+        let energy = bin_energy(snapshot, bins);
+        // (last bin, its image) of the previous group, for the next group's warm start.
+        let mut previous: Option<(usize, Vec<T>)> = None;
+        for (g, cube) in groups.iter().zip(cubes.iter_mut()) {
+            let m = g.bins.len();
+            let op = group_operator(&models[g.depth], m)?;
+            let rec = Reconstructor::for_cube(op, [n, n, m], Some(norm))?;
+            let y = group_measurements::<T>(snapshot, bins, &g.bins, &gain_of);
+            let start = match previous.take() {
+                Some((last, image)) if params.warm_start && last + 1 == g.bins[0] => {
+                    Some(WarmStart {
+                        image: scaled_start(&image, last, &g.bins, &energy, &gain_of),
+                        dual: None,
+                    })
+                }
+                _ => None,
+            };
+            let r = rec.solve(&y, &solve, start, &mut Monitor::new().objective_every(0))?;
+            iterations += r.summary.iterations;
+            *cube = r.image;
+            let last = m - 1;
+            previous = Some((
+                g.bins[last],
+                cube.iter().skip(last).step_by(m).copied().collect(),
+            ));
+        }
+        timings.solve = clock.elapsed().as_secs_f64();
+    }
+
+    let clock = Instant::now();
+    let nw = window.len();
+    let gains: Vec<f64> = window.clone().map(gain_of).collect();
+    let mut cube = vec![T::zero(); n * n * nw];
+    for (g, group_cube) in groups.iter().zip(&cubes) {
+        let m = g.bins.len();
+        for (j, &t) in g.bins.iter().enumerate() {
+            let k = t - window.start;
+            for p in 0..n * n {
+                cube[p * nw + k] = group_cube[p * m + j];
+            }
+        }
+    }
+    // Peaks are found on the compensated cube, so that the threshold treats near and far
+    // returns alike (the gain varies by 0.1 % across a 10 ps pulse at 1 m: it moves a centroid
+    // by about 5 um); the energies are then converted back to the sensor's photons.
+    let brightest = cube.iter().fold(0.0f64, |m, v| m.max(v.to_f64_lossy()));
+    let mut range = range_image(
+        &cube,
+        [n, n, nw],
+        &RangeImageParams {
+            dt_s: camera.time.dt_s,
+            t0_s: camera.time.t0_s + window.start as f64 * camera.time.dt_s,
+            min_peak: params.min_peak_fraction * brightest,
+            interpolation: params.peak,
+        },
+    )?;
+    let all_in_focus = range.energy.clone();
+    for ((e, q), &r) in range
+        .energy
+        .iter_mut()
+        .zip(range.reflectance.iter_mut())
+        .zip(&range.range_m)
+    {
+        let gain = if params.time_gain && r > 0.0 {
+            (r / params.reference_range_m).powi(2)
+        } else {
+            1.0
+        };
+        *e /= gain;
+        *q = *e * r * r;
+    }
+    let points = range_image_to_points(
+        &camera.reference_camera()?,
+        &range.range_m,
+        Some(&all_in_focus),
+    )?;
+    timings.range = clock.elapsed().as_secs_f64();
+    Ok(TofReconstruction {
+        gate,
+        window,
+        cube,
+        gains,
+        sweep,
+        range,
+        all_in_focus,
+        points,
+        iterations,
+        timings,
+    })
+}
+
+/// The snapshot summed over time, `[views, n]`: what the camera records without its streak
+/// (a static CLIP measurement, no time axis).
+///
+/// # Errors
+/// A snapshot of another length than the camera records.
+pub fn time_integrated(snapshot: &[f64], camera: &TofClipCamera) -> Result<Vec<f64>, ImagingError> {
+    if snapshot.len() != camera.snapshot_len() {
+        return Err(ImagingError::invalid(
+            "snapshot",
+            snapshot.len(),
+            format!("the camera records {} values", camera.snapshot_len()),
+        ));
+    }
+    Ok(snapshot
+        .chunks_exact(camera.time.bins)
+        .map(|line| line.iter().sum())
+        .collect())
+}

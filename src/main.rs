@@ -7,6 +7,7 @@ mod demo_command;
 mod denoise_command;
 mod lift_command;
 mod progress;
+mod tof_command;
 mod tradeoff_command;
 
 use clap::{Parser, Subcommand};
@@ -15,6 +16,7 @@ use clip::operators::testing::{format_table, verify_builtin};
 use demo_command::{run_demo, DemoArgs};
 use denoise_command::{run_denoise, DenoiseArgs};
 use lift_command::{run_lift_command, LiftArgs};
+use tof_command::{run_tof_reconstruct, run_tof_simulate, TofCommand};
 use tradeoff_command::{run_tradeoff, TradeoffArgs};
 
 #[derive(Parser)]
@@ -45,6 +47,10 @@ enum Command {
     /// Reconstruct a measured LIFT streak-camera snapshot: the NLOS wall cube (unwarped to wall
     /// time) or the light-in-flight video, with a JSON sidecar, figures and report.json in --out.
     Lift(LiftArgs),
+    /// ToF-CLIP: simulate a snapshot of a built-in scene, or reconstruct one into refocused
+    /// bins, all-in-focus, range and depth images and a point cloud.
+    #[command(subcommand)]
+    Tof(TofCommand),
     /// Benchmarks that write tables and figures.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -96,6 +102,26 @@ fn main() -> ExitCode {
                     args.out.join("tradeoff.csv").display(),
                     args.out.join("tradeoff.png").display()
                 );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::FAILURE
+            }
+        },
+        Command::Tof(TofCommand::Simulate(args)) => match run_tof_simulate(&args) {
+            Ok(line) => {
+                println!("{line}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e:#}");
+                ExitCode::FAILURE
+            }
+        },
+        Command::Tof(TofCommand::Reconstruct(args)) => match run_tof_reconstruct(&args) {
+            Ok(summary) => {
+                println!("{summary}");
                 ExitCode::SUCCESS
             }
             Err(e) => {

@@ -1,0 +1,365 @@
+//! `clip tof`: simulate a ToF-CLIP snapshot of a built-in scene (`simulate`), and reconstruct
+//! a snapshot into refocused bins, all-in-focus, range and depth images and a point cloud
+//! (`reconstruct`), each into a folder that appears whole or not at all.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand, ValueEnum};
+use serde::Serialize;
+
+use crate::cli_values::{at_least_one, non_negative, positive, seed};
+use crate::progress;
+use clip::imaging::noise::SensorNoise;
+use clip::imaging::reconstruction::{PriorKind, ReconstructionParams, SolverKind};
+use clip::imaging::tof_clip::{
+    read_snapshot, reconstruct_tof, simulate_snapshot, write_reconstruction, write_snapshot,
+    DepthSweep, Gate, Rendering, SnapshotSidecar, TofClipCamera, TofMethod, TofReconstruction,
+    TofReconstructionParams, TofScene, TofTimings, RECONSTRUCTION_FILES,
+};
+use clip::operators::RealScalar;
+
+/// `clip tof` subcommands.
+#[derive(Debug, Clone, Subcommand)]
+pub(crate) enum TofCommand {
+    /// Simulate a snapshot of a built-in scene (ray and pulse geometry, Poisson and read noise):
+    /// writes snapshot.npy [views, n, bins] and snapshot.json (the camera) into --out.
+    Simulate(TofSimulateArgs),
+    /// Reconstruct a snapshot (snapshot.json beside it): refocused.npy, all-in-focus, range and
+    /// depth as .npy and PNG, points.ply and report.json into --out.
+    Reconstruct(TofReconstructArgs),
+}
+
+/// `--scene`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum SceneArg {
+    /// A box (0.9 m) and a letter L (1.1 m) before a wall (1.3 m).
+    Boxes,
+    /// A box at 1.2 m partly behind a post at 0.6 m.
+    Occluder,
+    /// A box at 2 m hidden from the central view by a post at 0.5 m.
+    Hidden,
+    /// Patches at 0.5, 1, 2, 3.5 and 5 m (flash LiDAR depth of field).
+    Lidar,
+}
+
+impl SceneArg {
+    fn scene(self) -> TofScene {
+        match self {
+            SceneArg::Boxes => TofScene::Boxes,
+            SceneArg::Occluder => TofScene::Occluder,
+            SceneArg::Hidden => TofScene::Hidden,
+            SceneArg::Lidar => TofScene::Lidar,
+        }
+    }
+}
+
+/// The options of `clip tof simulate`.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct TofSimulateArgs {
+    /// The built-in scene.
+    #[arg(long, value_enum, default_value_t = SceneArg::Boxes)]
+    pub(crate) scene: SceneArg,
+    /// Image side of each view and slit pixels per lenslet (the prototype: 125).
+    #[arg(long, default_value_t = 125, value_parser = at_least_one)]
+    pub(crate) n: usize,
+    /// Time bins (the prototype's streak camera: 1016).
+    #[arg(long, default_value_t = 1016, value_parser = at_least_one)]
+    pub(crate) bins: usize,
+    /// Photons a pixel collects from a unit-albedo patch facing it at 1 m.
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true, value_parser = positive)]
+    pub(crate) photons: f64,
+    /// Read noise, photons (standard deviation).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true, value_parser = non_negative)]
+    pub(crate) read_noise: f64,
+    /// Sub-rays per pixel along each axis.
+    #[arg(long, default_value_t = 3, value_parser = at_least_one)]
+    pub(crate) supersample: usize,
+    /// Noise seed.
+    #[arg(long, default_value_t = 1, value_parser = seed)]
+    pub(crate) seed: u64,
+    /// Output folder.
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    /// No progress display.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum MethodArg {
+    /// The regularised solve of every group of bins.
+    Iterative,
+    /// The scaled adjoint (the fast path).
+    Adjoint,
+}
+
+/// `--solver`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum SolverArg {
+    /// Primal-dual hybrid gradient.
+    Pdhg,
+    /// ADMM with a CG x-update.
+    Admm,
+    /// FISTA (with --prior l1-nonneg).
+    Fista,
+}
+
+/// `--prior`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum PriorArg {
+    /// Total variation of each bin's image with non-negativity.
+    TvNonneg,
+    /// Total variation.
+    Tv,
+    /// L1 with non-negativity.
+    L1Nonneg,
+}
+
+/// The options of `clip tof reconstruct`.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct TofReconstructArgs {
+    /// The snapshot (.npy, with NAME.json beside it).
+    #[arg(long)]
+    pub(crate) input: PathBuf,
+    /// Output folder.
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    /// Iterative or the adjoint fast path.
+    #[arg(long, value_enum, default_value_t = MethodArg::Iterative)]
+    pub(crate) method: MethodArg,
+    /// The solver.
+    #[arg(long, value_enum, default_value_t = SolverArg::Pdhg)]
+    pub(crate) solver: SolverArg,
+    /// The prior.
+    #[arg(long, value_enum, default_value_t = PriorArg::TvNonneg)]
+    pub(crate) prior: PriorArg,
+    /// Prior weight, relative to the adjoint estimate's brightest pixel.
+    #[arg(long, default_value_t = 0.3, allow_negative_numbers = true, value_parser = positive)]
+    pub(crate) weight: f64,
+    /// Iterations per group of bins.
+    #[arg(long, default_value_t = 40, value_parser = at_least_one)]
+    pub(crate) iters: usize,
+    /// Solve in double precision (default single).
+    #[arg(long)]
+    pub(crate) f64: bool,
+    /// No progress display.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+}
+
+/// `report.json` of `clip tof reconstruct`.
+#[derive(Debug, Clone, Serialize)]
+pub(crate) struct TofReport {
+    tool: &'static str,
+    version: &'static str,
+    threads: usize,
+    input: String,
+    camera: TofClipCamera,
+    method: TofMethod,
+    solver: String,
+    prior: String,
+    weight_relative: f64,
+    iterations_per_group: usize,
+    precision: &'static str,
+    /// The decisions that model only what the snapshot needs, with their savings.
+    decisions: Vec<String>,
+    gate: Gate,
+    window: [usize; 2],
+    sweep: DepthSweep,
+    iterations_total: usize,
+    returns: usize,
+    points: usize,
+    timings: TofTimings,
+    seconds_total: f64,
+    files: Vec<&'static str>,
+}
+
+/// What `clip tof reconstruct` prints.
+pub(crate) struct TofSummary {
+    pub(crate) report: TofReport,
+    pub(crate) out: PathBuf,
+}
+
+impl std::fmt::Display for TofSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = &self.report;
+        writeln!(
+            f,
+            "{} of {} bins solved at {} depths in {:.3} s ({} iterations), {} returns",
+            r.gate.bins.len(),
+            r.gate.total_bins,
+            r.sweep.depths.len(),
+            r.seconds_total,
+            r.iterations_total,
+            r.returns
+        )?;
+        write!(
+            f,
+            "wrote {} files into {}",
+            r.files.len(),
+            self.out.display()
+        )
+    }
+}
+
+/// Runs `clip tof simulate`; returns a one-line summary.
+pub(crate) fn run_tof_simulate(args: &TofSimulateArgs) -> Result<String> {
+    let mut camera = TofClipCamera::prototype(args.n)?;
+    camera.time.bins = args.bins;
+    let scene = args.scene.scene();
+    let setup = scene.build(&camera)?;
+    let rendering = Rendering {
+        photons_at_1m: args.photons,
+        supersample: args.supersample,
+    };
+    let spinner = progress::spinner(args.quiet, format!("tracing the {} scene", scene.name()));
+    let clean = simulate_snapshot(&setup.camera, &setup.scene, &rendering);
+    spinner.finish_and_clear();
+    let mut snapshot = clean?;
+    SensorNoise::new(1.0, args.read_noise)?.apply(&mut snapshot, args.seed);
+    let sidecar = SnapshotSidecar::simulated(
+        &setup.camera,
+        scene.name(),
+        &rendering,
+        args.read_noise,
+        args.seed,
+    );
+    let dir = write_snapshot(&args.out, &snapshot, &sidecar, |_| Ok(()))
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    let photons: f64 = snapshot.iter().sum();
+    Ok(format!(
+        "{} scene: {} views x {} pixels x {} bins ({:.3e} photons, ranges {:.2}-{:.2} m) written to {}",
+        scene.name(),
+        setup.camera.views(),
+        setup.camera.n,
+        setup.camera.time.bins,
+        photons,
+        setup.camera.time.range_of_bin(0),
+        setup.camera.time.range_of_bin(setup.camera.time.bins - 1),
+        dir.display()
+    ))
+}
+
+/// Runs `clip tof reconstruct`.
+pub(crate) fn run_tof_reconstruct(args: &TofReconstructArgs) -> Result<TofSummary> {
+    let (snapshot, sidecar) =
+        read_snapshot(&args.input).with_context(|| format!("reading {}", args.input.display()))?;
+    let camera = sidecar.camera;
+    let solver = match args.solver {
+        SolverArg::Pdhg => SolverKind::Pdhg,
+        SolverArg::Admm => SolverKind::Admm,
+        SolverArg::Fista => SolverKind::Fista,
+    };
+    let prior = match args.prior {
+        PriorArg::TvNonneg => PriorKind::TvNonNegative,
+        PriorArg::Tv => PriorKind::Tv,
+        PriorArg::L1Nonneg => PriorKind::NonNegativeL1,
+    };
+    let params = TofReconstructionParams {
+        method: match args.method {
+            MethodArg::Iterative => TofMethod::Iterative,
+            MethodArg::Adjoint => TofMethod::Adjoint,
+        },
+        solve: ReconstructionParams {
+            solver,
+            prior,
+            weight: args.weight,
+            max_iter: args.iters,
+            tol: TofReconstructionParams::default().solve.tol,
+        },
+        ..TofReconstructionParams::default()
+    };
+    if args.f64 {
+        finish(
+            reconstruct_timed::<f64>(&snapshot, &camera, &params, args)?,
+            &camera,
+            &params,
+            args,
+        )
+    } else {
+        finish(
+            reconstruct_timed::<f32>(&snapshot, &camera, &params, args)?,
+            &camera,
+            &params,
+            args,
+        )
+    }
+}
+
+/// The reconstruction and its wall-clock seconds, behind a spinner.
+fn reconstruct_timed<T: RealScalar>(
+    snapshot: &[f64],
+    camera: &TofClipCamera,
+    params: &TofReconstructionParams,
+    args: &TofReconstructArgs,
+) -> Result<(TofReconstruction<T>, f64)> {
+    let spinner = progress::spinner(args.quiet, "reconstructing".into());
+    let clock = std::time::Instant::now();
+    let rec = reconstruct_tof::<T>(snapshot, camera, params);
+    let seconds = clock.elapsed().as_secs_f64();
+    spinner.finish_and_clear();
+    let rec = rec.with_context(|| format!("reconstructing {}", args.input.display()))?;
+    Ok((rec, seconds))
+}
+
+/// The report of `rec`, and its files written into `--out`.
+fn finish<T: RealScalar>(
+    (rec, seconds): (TofReconstruction<T>, f64),
+    camera: &TofClipCamera,
+    params: &TofReconstructionParams,
+    args: &TofReconstructArgs,
+) -> Result<TofSummary> {
+    let solved = rec.gate.bins.len();
+    let n2 = camera.n * camera.n;
+    let decisions = vec![
+        format!(
+            "gating: {solved} of {} bins hold signal and are solved ({:.1}x less work)",
+            rec.gate.total_bins,
+            rec.gate.total_bins as f64 / solved.max(1) as f64
+        ),
+        format!(
+            "one refocused image per bin ({n2} unknowns), not a light field ({} unknowns): {}x fewer",
+            camera.views() * n2,
+            camera.views()
+        ),
+        format!(
+            "{} refocus depths for {solved} bins ({} px parallax steps): one model per depth",
+            rec.sweep.depths.len(),
+            params.max_shear_step_px
+        ),
+        format!(
+            "time-gain compensation: bin t times (r_t / {} m)^2 before the solve",
+            params.reference_range_m
+        ),
+    ];
+    let report = TofReport {
+        tool: "clip tof reconstruct",
+        version: env!("CARGO_PKG_VERSION"),
+        threads: rayon::current_num_threads(),
+        input: args.input.display().to_string(),
+        camera: camera.clone(),
+        method: params.method,
+        solver: format!("{:?}", params.solve.solver),
+        prior: format!("{:?}", params.solve.prior),
+        weight_relative: params.solve.weight,
+        iterations_per_group: params.solve.max_iter,
+        precision: if args.f64 { "f64" } else { "f32" },
+        decisions,
+        gate: rec.gate.clone(),
+        window: [rec.window.start, rec.window.end],
+        sweep: rec.sweep.clone(),
+        iterations_total: rec.iterations,
+        returns: rec.range.returns,
+        points: rec.points.len(),
+        timings: rec.timings,
+        seconds_total: seconds,
+        files: RECONSTRUCTION_FILES.to_vec(),
+    };
+    let spinner = progress::spinner(args.quiet, "writing".into());
+    let written = write_reconstruction(&rec, camera, &args.out, &report);
+    spinner.finish_and_clear();
+    let dir = written.with_context(|| format!("writing {}", args.out.display()))?;
+    Ok(TofSummary { report, out: dir })
+}

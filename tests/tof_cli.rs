@@ -1,0 +1,161 @@
+//! `clip tof simulate` and `clip tof reconstruct` on every built-in scene at a small size: the
+//! files each writes, what they hold (the range image against the scene's geometry, the PLY
+//! read back), and bad inputs that fail cleanly with nothing written.
+
+mod common;
+
+use std::path::PathBuf;
+
+use clip::imaging::io::{read_npy, read_ply};
+use common::run_clip;
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("clip-tof-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn every_scene_simulates_and_reconstructs_into_its_files() {
+    for scene in ["boxes", "occluder", "hidden", "lidar"] {
+        let snap = out_dir(&format!("snap-{scene}"));
+        let rec = out_dir(&format!("rec-{scene}"));
+        let (code, out) = run_clip(&[
+            "tof",
+            "simulate",
+            "--scene",
+            scene,
+            "--n",
+            "32",
+            "--bins",
+            "512",
+            "--quiet",
+            "--out",
+            snap.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{scene}: {out}");
+        let array = read_npy(&snap.join("snapshot.npy")).unwrap();
+        assert_eq!(array.shape.dims(), [7, 32, 512]);
+        assert!(snap.join("snapshot.json").is_file());
+        let (code, out) = run_clip(&[
+            "tof",
+            "reconstruct",
+            "--input",
+            snap.join("snapshot.npy").to_str().unwrap(),
+            "--quiet",
+            "--out",
+            rec.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{scene}: {out}");
+        for f in clip::imaging::tof_clip::RECONSTRUCTION_FILES {
+            assert!(rec.join(f).is_file(), "{scene}: {f} missing");
+        }
+        let range = read_npy(&rec.join("range.npy")).unwrap();
+        let cloud = read_ply(&rec.join("points.ply")).unwrap();
+        let returns = range.data.iter().filter(|&&r| r > 0.0).count();
+        assert_eq!(cloud.len(), returns, "{scene}");
+        assert_eq!(
+            read_ply(&rec.join("points_ascii.ply")).unwrap().len(),
+            returns
+        );
+        assert!(cloud.reflectance().is_some());
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(rec.join("report.json")).unwrap())
+                .unwrap();
+        assert!(
+            report["gate"]["bins"].as_array().unwrap().len() < 512 / 4,
+            "{scene}"
+        );
+        // The boxes scene's wall at 1.3 m fills the field around the objects: the commonest
+        // range is the wall's (a pixel's ray is at most 0.2 % longer than its depth).
+        if scene == "boxes" {
+            let on_wall = range
+                .data
+                .iter()
+                .filter(|&&r| (r - 1.3).abs() < 0.004)
+                .count();
+            assert!(
+                on_wall * 3 > returns,
+                "{on_wall} of {returns} returns on the wall"
+            );
+        }
+        let _ = std::fs::remove_dir_all(&snap);
+        let _ = std::fs::remove_dir_all(&rec);
+    }
+}
+
+#[test]
+fn bad_inputs_fail_cleanly_and_write_nothing() {
+    let rec = out_dir("bad-rec");
+    // A missing snapshot.
+    let (code, out) = run_clip(&[
+        "tof",
+        "reconstruct",
+        "--input",
+        "/nonexistent/snapshot.npy",
+        "--quiet",
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("snapshot.json"), "{out}");
+    assert!(!rec.exists());
+    // A snapshot whose sidecar promises another camera.
+    let snap = out_dir("bad-snap");
+    let (code, _) = run_clip(&[
+        "tof",
+        "simulate",
+        "--n",
+        "16",
+        "--bins",
+        "128",
+        "--quiet",
+        "--out",
+        snap.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0);
+    let sidecar = snap.join("snapshot.json");
+    let text = std::fs::read_to_string(&sidecar).unwrap();
+    std::fs::write(&sidecar, text.replacen("\"n\": 16", "\"n\": 17", 1)).unwrap();
+    let (code, out) = run_clip(&[
+        "tof",
+        "reconstruct",
+        "--input",
+        snap.join("snapshot.npy").to_str().unwrap(),
+        "--quiet",
+        "--out",
+        rec.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("shape"), "{out}");
+    assert!(!rec.exists());
+    // Values outside their range are usage errors.
+    for args in [
+        &["tof", "simulate", "--scene", "teapot", "--out", "x"][..],
+        &["tof", "simulate", "--photons", "-1", "--out", "x"][..],
+        &[
+            "tof",
+            "reconstruct",
+            "--input",
+            "a.npy",
+            "--weight",
+            "0",
+            "--out",
+            "x",
+        ][..],
+        &[
+            "tof",
+            "reconstruct",
+            "--input",
+            "a.npy",
+            "--iters",
+            "0",
+            "--out",
+            "x",
+        ][..],
+    ] {
+        let (code, out) = run_clip(args);
+        assert_eq!(code, 2, "{args:?}: {out}");
+    }
+    let _ = std::fs::remove_dir_all(&snap);
+}

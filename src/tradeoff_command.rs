@@ -1,8 +1,11 @@
 //! `clip bench tradeoff`: what each second of compute buys. On two fixed CLIP problems (the
 //! 7-lenslet refocused image of the built-in scene at about 18x compression, and a single-pixel
 //! camera at 25 % sampling) sweep solver x prior x iteration budget x precision, plus the adjoint
-//! approximation, and write `tradeoff.csv` and `tradeoff.png` (PSNR against time, log time axis,
-//! Pareto front marked).
+//! approximation; on a ToF-CLIP snapshot of the built-in boxes scene, the whole pipeline
+//! (`reconstruct_tof`) with the adjoint and with PDHG (TV, non-negative TV), ADMM (non-negative
+//! TV) and FISTA (non-negative L1) at each budget and precision, scored on the time-gain
+//! compensated transient cube against the rendered truth. Writes `tradeoff.csv` and
+//! `tradeoff.png` (PSNR against time, log time axis, Pareto front marked).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -20,6 +23,10 @@ use clip_imaging::noise::SensorNoise;
 use clip_imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
 use clip_imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
 use clip_imaging::scene::LayeredScene;
+use clip_imaging::tof_clip::{
+    reconstruct_tof, simulate_reference_transient, simulate_snapshot, Rendering, TofClipCamera,
+    TofMethod, TofReconstructionParams, TofScene,
+};
 use clip_operators::embodiments::{CodeKind, SinglePixel};
 use clip_operators::random::SplitMix64;
 use clip_operators::{LinearOperator, RealScalar, SharedOperator};
@@ -220,6 +227,124 @@ fn sweep<T: RealScalar>(
     Ok(())
 }
 
+/// The ToF-CLIP problem: a noisy snapshot of the boxes scene and the truth of the reference
+/// view over the whole time axis.
+struct TofProblem {
+    camera: TofClipCamera,
+    snapshot: Vec<f64>,
+    truth: Vec<f64>,
+}
+
+fn tof_problem(n: usize, bins: usize) -> Result<TofProblem> {
+    let mut camera = TofClipCamera::prototype(n)?;
+    camera.time.bins = bins;
+    let setup = TofScene::Boxes.build(&camera)?;
+    let rendering = Rendering::default();
+    let mut snapshot = simulate_snapshot(&setup.camera, &setup.scene, &rendering)?;
+    SensorNoise::new(1.0, 0.5)?.apply(&mut snapshot, 13);
+    let truth = simulate_reference_transient(&setup.camera, &setup.scene, &rendering, 0..bins)?;
+    Ok(TofProblem {
+        camera: setup.camera,
+        snapshot,
+        truth,
+    })
+}
+
+/// The ToF-CLIP rows of one precision: the adjoint and every solver x prior x budget, each
+/// scored on the reconstructed window of the compensated cube against the truth's.
+fn tof_sweep<T: RealScalar>(
+    problem: &TofProblem,
+    budgets: &[usize],
+    repeats: usize,
+    rows: &mut Vec<TradeoffRow>,
+    mut tick: impl FnMut(),
+) -> Result<()> {
+    let precision = if std::mem::size_of::<T>() == 4 {
+        "f32"
+    } else {
+        "f64"
+    };
+    let bins = problem.camera.time.bins;
+    let mut configs: Vec<(TofMethod, SolverKind, PriorKind, usize)> =
+        vec![(TofMethod::Adjoint, SolverKind::Pdhg, PriorKind::Tv, 0)];
+    for &(solver, prior) in &TOF_METHODS {
+        for &b in budgets {
+            configs.push((TofMethod::Iterative, solver, prior, b));
+        }
+    }
+    for (method, solver, prior, iterations) in configs {
+        let params = TofReconstructionParams {
+            method,
+            solve: ReconstructionParams {
+                solver,
+                prior,
+                max_iter: iterations.max(1),
+                tol: 0.0,
+                ..TofReconstructionParams::default().solve
+            },
+            ..TofReconstructionParams::default()
+        };
+        let mut times = Vec::new();
+        let mut last = None;
+        for _ in 0..repeats {
+            let t = Instant::now();
+            let rec = reconstruct_tof::<T>(&problem.snapshot, &problem.camera, &params)?;
+            times.push(t.elapsed().as_secs_f64());
+            last = Some(rec);
+        }
+        let Some(rec) = last else { continue };
+        let x: Vec<f64> = rec.cube.iter().map(|v| v.to_f64_lossy()).collect();
+        let truth: Vec<f64> = problem
+            .truth
+            .chunks_exact(bins)
+            .flat_map(|line| {
+                line[rec.window.clone()]
+                    .iter()
+                    .zip(&rec.gains)
+                    .map(|(v, g)| v * g)
+            })
+            .collect();
+        let peak = truth.iter().fold(0.0f64, |m, &v| m.max(v));
+        let (solver_name, prior_name) = match method {
+            TofMethod::Adjoint => ("adjoint", "-"),
+            TofMethod::Iterative => (
+                match solver {
+                    SolverKind::Fista => "FISTA",
+                    SolverKind::Pdhg => "PDHG",
+                    SolverKind::Admm => "ADMM",
+                },
+                match prior {
+                    PriorKind::Tv => "TV",
+                    PriorKind::TvNonNegative => "TV+",
+                    PriorKind::NonNegativeL1 => "L1+",
+                    PriorKind::Wavelet => "wavelet",
+                },
+            ),
+        };
+        rows.push(TradeoffRow {
+            problem: "tof-clip".into(),
+            solver: solver_name.into(),
+            prior: prior_name.into(),
+            precision: precision.into(),
+            iterations,
+            seconds: median(times),
+            psnr_db: psnr(&x, &truth, peak),
+            relative_error: relative_error(&x, &truth),
+            pareto: false,
+        });
+        tick();
+    }
+    Ok(())
+}
+
+/// The solver x prior pairs of the ToF-CLIP sweep.
+const TOF_METHODS: [(SolverKind, PriorKind); 4] = [
+    (SolverKind::Pdhg, PriorKind::TvNonNegative),
+    (SolverKind::Pdhg, PriorKind::Tv),
+    (SolverKind::Admm, PriorKind::TvNonNegative),
+    (SolverKind::Fista, PriorKind::NonNegativeL1),
+];
+
 /// Runs the sweep and writes `tradeoff.csv` and `tradeoff.png` into `args.out`.
 pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
     let out = OutputFolder::new(&args.out)?;
@@ -229,8 +354,15 @@ pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
         (128, 64, vec![10, 30, 100, 300])
     };
     let problems = [refocus_problem(n_refocus)?, single_pixel_problem(n_spc)?];
+    let (n_tof, tof_bins) = if args.quick { (32, 256) } else { (64, 1016) };
+    let tof = tof_problem(n_tof, tof_bins)?;
     let per_precision = 1 + 6 * budgets.len();
-    let bar = crate::progress::bar(false, problems.len() * 2 * per_precision, "configurations");
+    let per_tof = 1 + TOF_METHODS.len() * budgets.len();
+    let bar = crate::progress::bar(
+        false,
+        problems.len() * 2 * per_precision + 2 * per_tof,
+        "configurations",
+    );
     let mut rows = Vec::new();
     for p in &problems {
         let norm = Reconstructor::new(p.op64.clone(), p.image, None)?.operator_norm();
@@ -255,10 +387,19 @@ pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
             || bar.inc(1),
         )?;
     }
+    bar.set_message("tof-clip f64");
+    tof_sweep::<f64>(&tof, &budgets, args.repeats, &mut rows, || bar.inc(1))?;
+    bar.set_message("tof-clip f32");
+    tof_sweep::<f32>(&tof, &budgets, args.repeats, &mut rows, || bar.inc(1))?;
     bar.finish_and_clear();
-    for p in &problems {
+    let names: Vec<&str> = problems
+        .iter()
+        .map(|p| p.name)
+        .chain(["tof-clip"])
+        .collect();
+    for name in &names {
         let idx: Vec<usize> = (0..rows.len())
-            .filter(|&i| rows[i].problem == p.name)
+            .filter(|&i| rows[i].problem == *name)
             .collect();
         let pts: Vec<(f64, f64)> = idx
             .iter()
@@ -295,20 +436,33 @@ pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
         "ADMM" => [44, 160, 44],
         _ => [214, 39, 40],
     };
-    let panels: Vec<ScatterPanel> = problems
+    let titles: Vec<(&str, String)> = problems
         .iter()
-        .map(|p| ScatterPanel {
-            title: format!("{} {} x {}", p.name, p.image[0], p.image[1]),
+        .map(|p| {
+            (
+                p.name,
+                format!("{} {} x {}", p.name, p.image[0], p.image[1]),
+            )
+        })
+        .chain([(
+            "tof-clip",
+            format!("tof-clip {n_tof} x {n_tof} x {tof_bins} (cube)"),
+        )])
+        .collect();
+    let panels: Vec<ScatterPanel> = titles
+        .iter()
+        .map(|(name, title)| ScatterPanel {
+            title: title.clone(),
             x_label: "time per solve (s, log scale)".to_string(),
             y_label: "PSNR against the truth (dB)".to_string(),
             points: rows
                 .iter()
-                .filter(|r| r.problem == p.name)
+                .filter(|r| r.problem == *name)
                 .map(|r| Point {
                     seconds: r.seconds,
                     value: r.psnr_db,
                     colour: colour(&r.solver),
-                    square: r.prior != "TV",
+                    square: !r.prior.starts_with("TV"),
                     filled: r.precision == "f64",
                     pareto: r.pareto,
                 })
@@ -322,7 +476,7 @@ pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
     let fig = scatter_figure(
         &panels,
         &legend,
-        "markers: disc TV, square wavelet or adjoint; filled f64, outline f32; ringed and joined: the Pareto front",
+        "markers: disc TV (tof-clip: TV or TV+), square wavelet, L1+ or adjoint; filled f64, outline f32; ringed: the Pareto front",
     )?;
     fig.write_png(&out.path().join("tradeoff.png"))?;
     out.commit()?;

@@ -217,9 +217,10 @@ fn tradeoff_writes_a_table_and_a_figure() {
         "problem,solver,prior,precision,iterations,seconds,psnr_db,relative_error,pareto"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    // 2 problems x 2 precisions x (adjoint + 3 solvers x 2 priors x 2 budgets).
-    assert_eq!(rows.len(), 2 * 2 * (1 + 12));
-    for problem in ["clip-refocus", "single-pixel"] {
+    // 2 problems x 2 precisions x (adjoint + 3 solvers x 2 priors x 2 budgets), and ToF-CLIP:
+    // 2 precisions x (adjoint + 4 solver-prior pairs x 2 budgets).
+    assert_eq!(rows.len(), 2 * 2 * (1 + 12) + 2 * (1 + 8));
+    for problem in ["clip-refocus", "single-pixel", "tof-clip"] {
         let mine: Vec<&Vec<&str>> = rows.iter().filter(|r| r[0] == problem).collect();
         assert!(
             mine.iter().any(|r| r[8] == "true"),
@@ -241,7 +242,7 @@ fn tradeoff_writes_a_table_and_a_figure() {
             .unwrap();
         let best: f64 = mine
             .iter()
-            .filter(|r| r[2] == "TV")
+            .filter(|r| r[2].starts_with("TV"))
             .map(|r| r[6].parse::<f64>().unwrap())
             .fold(f64::MIN, f64::max);
         assert!(best > adjoint + 1.0, "{problem}: {best} vs {adjoint}");

@@ -380,6 +380,9 @@ fn bad_snapshots_and_parameters_are_refused() {
     ] {
         assert!(reconstruct_tof::<f64>(&pulse, &c, &bad).is_err());
     }
+    let mut huge = c.clone();
+    huge.n = usize::MAX / 4;
+    assert!(huge.validate().is_err());
     let mut bad_camera = c.clone();
     bad_camera.focus_m = -1.0;
     assert!(reconstruct_tof::<f64>(&pulse, &bad_camera, &p).is_err());

@@ -165,6 +165,24 @@ impl TofClipCamera {
         if self.time.bins == 0 {
             return Err(ImagingError::invalid("bins", 0, "must be at least 1"));
         }
+        // The snapshot and a cube of every bin must be addressable.
+        let per_bin = self.n.checked_mul(self.views().max(self.n));
+        if per_bin
+            .and_then(|p| p.checked_mul(self.time.bins))
+            .is_none()
+        {
+            return Err(ImagingError::invalid(
+                "camera size",
+                format!(
+                    "{} views of {} x {} over {} bins",
+                    self.views(),
+                    self.n,
+                    self.n,
+                    self.time.bins
+                ),
+                "too large to address",
+            ));
+        }
         crate::tof::check_time_axis(self.time.dt_s, self.time.t0_s)
     }
 

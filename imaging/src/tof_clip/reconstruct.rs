@@ -197,7 +197,7 @@ fn bin_groups(bins: &[usize], index: &[usize]) -> Vec<BinGroup> {
     let mut groups: Vec<BinGroup> = Vec::new();
     for (&t, &d) in bins.iter().zip(index) {
         match groups.last_mut() {
-            Some(g) if g.depth == d && g.bins.last() == Some(&(t - 1)) => g.bins.push(t),
+            Some(g) if g.depth == d && g.bins.last().map(|l| l + 1) == Some(t) => g.bins.push(t),
             _ => groups.push(BinGroup {
                 depth: d,
                 bins: vec![t],

@@ -66,6 +66,20 @@ enum BenchCommand {
 /// Exit status after SIGINT or SIGTERM (128 + SIGINT, as shells report an interrupted job).
 const INTERRUPTED: i32 = 130;
 
+/// Prints a command's summary (success) or its error with its causes (failure).
+fn finish(result: anyhow::Result<impl std::fmt::Display>) -> ExitCode {
+    match result {
+        Ok(summary) => {
+            println!("{summary}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 /// Exit statuses: 0 success; 1 a failure at run time (a bad or unwritable file, an operator
 /// that fails verification, a size whose memory cannot be had); 2 a usage error (an unknown flag
 /// or a flag value outside its range: clap reports these before anything runs); 130 interrupted.
@@ -109,56 +123,16 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
-        Command::Tof(TofCommand::Simulate(args)) => match run_tof_simulate(&args) {
-            Ok(line) => {
-                println!("{line}");
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::FAILURE
-            }
-        },
-        Command::Tof(TofCommand::Reconstruct(args)) => match run_tof_reconstruct(&args) {
-            Ok(summary) => {
-                println!("{summary}");
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::FAILURE
-            }
-        },
-        Command::Demo(args) => match run_demo(&args) {
-            Ok(r) => {
-                println!("{}", demo_command::summary(&r, &args.out));
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::FAILURE
-            }
-        },
-        Command::Lift(args) => match run_lift_command(&args) {
-            Ok((run, report)) => {
-                println!("{}", lift_command::summary(&run, &report, &args));
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::FAILURE
-            }
-        },
-        Command::Denoise(args) => match run_denoise(&args) {
-            Ok(summary) => {
-                println!("{summary}");
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::FAILURE
-            }
-        },
+        Command::Tof(TofCommand::Simulate(args)) => finish(run_tof_simulate(&args)),
+        Command::Tof(TofCommand::Reconstruct(args)) => finish(run_tof_reconstruct(&args)),
+        Command::Demo(args) => {
+            finish(run_demo(&args).map(|r| demo_command::summary(&r, &args.out)))
+        }
+        Command::Lift(args) => finish(
+            run_lift_command(&args)
+                .map(|(run, report)| lift_command::summary(&run, &report, &args)),
+        ),
+        Command::Denoise(args) => finish(run_denoise(&args)),
         Command::Verify { small } => {
             let sizes = if small {
                 CatalogueSizes::small()

@@ -138,6 +138,34 @@ fn single_pixel_problem(n: usize) -> Result<Problem> {
     })
 }
 
+/// `f32` or `f64`.
+fn precision_name<T: RealScalar>() -> &'static str {
+    if std::mem::size_of::<T>() == 4 {
+        "f32"
+    } else {
+        "f64"
+    }
+}
+
+/// A solver's name in the table.
+fn solver_name(solver: SolverKind) -> &'static str {
+    match solver {
+        SolverKind::Fista => "FISTA",
+        SolverKind::Pdhg => "PDHG",
+        SolverKind::Admm => "ADMM",
+    }
+}
+
+/// A prior's name in the table.
+fn prior_name(prior: PriorKind) -> &'static str {
+    match prior {
+        PriorKind::Tv => "TV",
+        PriorKind::Wavelet => "wavelet",
+        PriorKind::TvNonNegative => "TV+",
+        PriorKind::NonNegativeL1 => "L1+",
+    }
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     v[v.len() / 2]
@@ -153,11 +181,7 @@ fn sweep<T: RealScalar>(
     rows: &mut Vec<TradeoffRow>,
     mut tick: impl FnMut(),
 ) -> Result<()> {
-    let precision = if std::mem::size_of::<T>() == 4 {
-        "f32"
-    } else {
-        "f64"
-    };
+    let precision = precision_name::<T>();
     let f: Vec<T> = cast(&problem.f);
     let rec = Reconstructor::new(op, problem.image, Some(norm))?;
     let truth = masked(&problem.truth, &problem.region);
@@ -208,18 +232,13 @@ fn sweep<T: RealScalar>(
                     times.push(t.elapsed().as_secs_f64());
                     image = r.image;
                 }
-                let name = match solver {
-                    SolverKind::Fista => "FISTA",
-                    SolverKind::Pdhg => "PDHG",
-                    SolverKind::Admm => "ADMM",
-                };
-                let prior_name = match prior {
-                    PriorKind::Tv => "TV",
-                    PriorKind::Wavelet => "wavelet",
-                    PriorKind::TvNonNegative => "TV+",
-                    PriorKind::NonNegativeL1 => "L1+",
-                };
-                push(name, prior_name, max_iter, median(times), &image);
+                push(
+                    solver_name(solver),
+                    prior_name(prior),
+                    max_iter,
+                    median(times),
+                    &image,
+                );
                 tick();
             }
         }
@@ -259,11 +278,7 @@ fn tof_sweep<T: RealScalar>(
     rows: &mut Vec<TradeoffRow>,
     mut tick: impl FnMut(),
 ) -> Result<()> {
-    let precision = if std::mem::size_of::<T>() == 4 {
-        "f32"
-    } else {
-        "f64"
-    };
+    let precision = precision_name::<T>();
     let bins = problem.camera.time.bins;
     let mut configs: Vec<(TofMethod, SolverKind, PriorKind, usize)> =
         vec![(TofMethod::Adjoint, SolverKind::Pdhg, PriorKind::Tv, 0)];
@@ -307,19 +322,7 @@ fn tof_sweep<T: RealScalar>(
         let peak = truth.iter().fold(0.0f64, |m, &v| m.max(v));
         let (solver_name, prior_name) = match method {
             TofMethod::Adjoint => ("adjoint", "-"),
-            TofMethod::Iterative => (
-                match solver {
-                    SolverKind::Fista => "FISTA",
-                    SolverKind::Pdhg => "PDHG",
-                    SolverKind::Admm => "ADMM",
-                },
-                match prior {
-                    PriorKind::Tv => "TV",
-                    PriorKind::TvNonNegative => "TV+",
-                    PriorKind::NonNegativeL1 => "L1+",
-                    PriorKind::Wavelet => "wavelet",
-                },
-            ),
+            TofMethod::Iterative => (solver_name(solver), prior_name(prior)),
         };
         rows.push(TradeoffRow {
             problem: "tof-clip".into(),

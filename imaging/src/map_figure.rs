@@ -115,7 +115,7 @@ pub fn map_figure(
         for (t, v) in [(1.0, hi), (0.5, 0.5 * (lo + hi)), (0.0, lo)] {
             let y = bottom - 1 - (t * (bottom - top - 1) as f64) as i32;
             root.draw(&Text::new(
-                format!("{} {unit}", crate_format(v)),
+                format!("{} {unit}", tick_label(v)),
                 (bx + 26, (y - 7).max(top)),
                 (FONT, 13).into_font().color(&BLACK),
             ))
@@ -127,7 +127,7 @@ pub fn map_figure(
 }
 
 /// A label of 3-4 significant digits.
-fn crate_format(v: f64) -> String {
+fn tick_label(v: f64) -> String {
     if v != 0.0 && (v.abs() >= 1e4 || v.abs() < 1e-2) {
         format!("{v:.2e}")
     } else {

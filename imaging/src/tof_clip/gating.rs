@@ -49,6 +49,17 @@ impl Gate {
     }
 }
 
+/// Each bin's energy `sum_lines y[., t]` of a `[lines, bins]` snapshot.
+pub(crate) fn bin_energy(snapshot: &[f64], bins: usize) -> Vec<f64> {
+    let mut energy = vec![0.0; bins];
+    for line in snapshot.chunks_exact(bins) {
+        for (e, v) in energy.iter_mut().zip(line) {
+            *e += v;
+        }
+    }
+    energy
+}
+
 /// The median of `v` (which it sorts); 0 for no values.
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
@@ -92,12 +103,7 @@ pub fn gate_bins(snapshot: &[f64], bins: usize, params: &GateParams) -> Result<G
             ));
         }
     }
-    let mut energy = vec![0.0; bins];
-    for line in snapshot.chunks_exact(bins) {
-        for (e, v) in energy.iter_mut().zip(line) {
-            *e += v;
-        }
-    }
+    let energy = bin_energy(snapshot, bins);
     let mut sorted = energy.clone();
     let med = median(&mut sorted);
     let mut deviations: Vec<f64> = energy.iter().map(|e| (e - med).abs()).collect();

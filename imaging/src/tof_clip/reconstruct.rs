@@ -12,6 +12,7 @@ use clip_solvers::Monitor;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::gating::bin_energy;
 use super::{gate_bins, Gate, GateParams, TofClipCamera};
 use crate::cameras::range_image_to_points;
 use crate::point_cloud::PointCloud;
@@ -236,17 +237,6 @@ fn group_measurements<T: RealScalar>(
         .collect()
 }
 
-/// Each bin's energy `sum_lines y[., t]`.
-fn bin_energy(snapshot: &[f64], bins: usize) -> Vec<f64> {
-    let mut energy = vec![0.0; bins];
-    for line in snapshot.chunks_exact(bins) {
-        for (e, v) in energy.iter_mut().zip(line) {
-            *e += v;
-        }
-    }
-    energy
-}
-
 /// The warm start of a group from the previous bin's image: every bin of `group` starts from
 /// `image` scaled by the ratio of its gained energy to that of bin `last` (the same surfaces,
 /// further along the pulse). The ratio is 0 where bin `last` holds no energy.
@@ -399,6 +389,7 @@ pub fn reconstruct_tof<T: RealScalar>(
         .collect::<Result<Vec<_>, _>>()?;
     // The adjoint of every group, and one least-squares scale over them all.
     let mut cubes = Vec::with_capacity(groups.len());
+    let mut measurements = Vec::with_capacity(groups.len());
     let (mut num, mut den) = (0.0, 0.0);
     for g in &groups {
         let op = group_operator(&models[g.depth], g.bins.len())?;
@@ -412,6 +403,7 @@ pub fn reconstruct_tof<T: RealScalar>(
             .sum::<f64>();
         den += fwd.iter().map(|a| a.to_f64_lossy().powi(2)).sum::<f64>();
         cubes.push(back);
+        measurements.push(y);
     }
     let scale = if den > 0.0 { num / den } else { 0.0 };
     for cube in &mut cubes {
@@ -443,11 +435,10 @@ pub fn reconstruct_tof<T: RealScalar>(
         let energy = bin_energy(snapshot, bins);
         // (last bin, its image) of the previous group, for the next group's warm start.
         let mut previous: Option<(usize, Vec<T>)> = None;
-        for (g, cube) in groups.iter().zip(cubes.iter_mut()) {
+        for ((g, cube), y) in groups.iter().zip(cubes.iter_mut()).zip(&measurements) {
             let m = g.bins.len();
             let op = group_operator(&models[g.depth], m)?;
             let rec = Reconstructor::for_cube(op, [n, n, m], Some(norm))?;
-            let y = group_measurements::<T>(snapshot, bins, &g.bins, &gain_of);
             let start = match previous.take() {
                 Some((last, image)) if params.warm_start && last + 1 == g.bins[0] => {
                     Some(WarmStart {
@@ -457,7 +448,7 @@ pub fn reconstruct_tof<T: RealScalar>(
                 }
                 _ => None,
             };
-            let r = rec.solve(&y, &solve, start, &mut Monitor::new().objective_every(0))?;
+            let r = rec.solve(y, &solve, start, &mut Monitor::new().objective_every(0))?;
             iterations += r.summary.iterations;
             *cube = r.image;
             let last = m - 1;

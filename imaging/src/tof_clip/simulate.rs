@@ -32,6 +32,11 @@ impl Default for Rendering {
     }
 }
 
+/// Every view's pinhole camera, left to right.
+fn view_cameras(camera: &TofClipCamera) -> Result<Vec<PinholeCamera>, ImagingError> {
+    (0..camera.views()).map(|k| camera.view_camera(k)).collect()
+}
+
 /// The [`TransientParams`] that check a camera and a rendering together.
 fn transient_params(camera: &TofClipCamera, rendering: &Rendering) -> TransientParams {
     TransientParams {
@@ -66,14 +71,10 @@ pub fn simulate_snapshot(
     scene: &FlashScene,
     rendering: &Rendering,
 ) -> Result<Vec<f64>, ImagingError> {
-    camera.validate()?;
-    let params = transient_params(camera, rendering);
-    check_transient_params(&params)?;
+    check_inputs(camera, rendering, None)?;
     let (n, bins) = (camera.n, camera.time.bins);
     let sources = camera.view_centres();
-    let pinholes = (0..camera.views())
-        .map(|k| camera.view_camera(k))
-        .collect::<Result<Vec<_>, _>>()?;
+    let pinholes = view_cameras(camera)?;
     let mut snapshot = vec![0.0; camera.snapshot_len()];
     snapshot
         .par_chunks_mut(n * bins)
@@ -135,8 +136,18 @@ fn render_transient(
     cube
 }
 
-/// `Err` unless `bins` is a non-empty range of the camera's bins.
-fn check_bins(camera: &TofClipCamera, bins: &Range<usize>) -> Result<(), ImagingError> {
+/// `Err` unless the camera, the rendering and (when given) `bins`, a non-empty range of the
+/// camera's bins, can be simulated.
+fn check_inputs(
+    camera: &TofClipCamera,
+    rendering: &Rendering,
+    bins: Option<&Range<usize>>,
+) -> Result<(), ImagingError> {
+    camera.validate()?;
+    check_transient_params(&transient_params(camera, rendering))?;
+    let Some(bins) = bins else {
+        return Ok(());
+    };
     if bins.is_empty() || bins.end > camera.time.bins {
         return Err(ImagingError::invalid(
             "bins",
@@ -160,12 +171,8 @@ pub fn simulate_view_transients(
     rendering: &Rendering,
     bins: Range<usize>,
 ) -> Result<Vec<f64>, ImagingError> {
-    camera.validate()?;
-    check_transient_params(&transient_params(camera, rendering))?;
-    check_bins(camera, &bins)?;
-    let views = (0..camera.views())
-        .map(|k| camera.view_camera(k))
-        .collect::<Result<Vec<_>, _>>()?;
+    check_inputs(camera, rendering, Some(&bins))?;
+    let views = view_cameras(camera)?;
     let cubes: Vec<Vec<f64>> = views
         .par_iter()
         .map(|p| render_transient(camera, p, scene, rendering, &bins))
@@ -184,9 +191,7 @@ pub fn simulate_reference_transient(
     rendering: &Rendering,
     bins: Range<usize>,
 ) -> Result<Vec<f64>, ImagingError> {
-    camera.validate()?;
-    check_transient_params(&transient_params(camera, rendering))?;
-    check_bins(camera, &bins)?;
+    check_inputs(camera, rendering, Some(&bins))?;
     Ok(render_transient(
         camera,
         &camera.reference_camera()?,

@@ -5,7 +5,8 @@
 //! video, with [`polyphase_resample`]),
 //! built-in [`scene`]s and their light fields, cameras ([`clip_camera`]: the built-in 7-lenslet
 //! camera, its models, field of view and simulation; [`cameras`]: pinhole intrinsics, distortion,
-//! poses, pixel rays and range images to [`point_cloud`]s; [`tof`]: transient cubes to range and
+//! poses, pixel rays and range images to [`point_cloud`]s; [`calibration`]: Zhang's method from
+//! checkerboard corners; [`tof`]: transient cubes to range and
 //! reflectance images; [`tof_clip`]: the time-of-flight CLIP camera, its simulated snapshots and
 //! their 3-D reconstruction), sensor [`noise`], quality [`metrics`],
 //! regularised [`reconstruction`] by any solver and prior, refocus sweeps and layered
@@ -16,6 +17,7 @@
 
 #![warn(missing_docs)]
 
+pub mod calibration;
 pub mod cameras;
 pub mod clip_camera;
 mod error;

@@ -1,5 +1,5 @@
 //! Data I/O: `.npy` arrays and grayscale PNG images (read and written), MATLAB MAT-files (read,
-//! [`MatFile`]), PLY point clouds ([`write_ply`], [`read_ply`]), read into and written from [`ArrayData`],
+//! [`MatFile`]), JSON ([`write_json`], [`read_json`]), PLY point clouds ([`write_ply`], [`read_ply`]), read into and written from [`ArrayData`],
 //! with typed errors (never a panic on a bad file) and atomic writes (a temporary file renamed
 //! into place, so a failed write leaves no half-written output; [`OutputFolder`] does the same
 //! for a folder of results; temporaries are removed on SIGINT/SIGTERM by the tool's handler and,
@@ -8,6 +8,7 @@
 mod array_data;
 mod atomic_write;
 mod error;
+mod json_file;
 mod mat_file;
 mod npy;
 mod output_folder;
@@ -18,6 +19,7 @@ mod temporaries;
 pub use array_data::{ArrayData, ElementType};
 pub use atomic_write::write_atomically;
 pub use error::IoError;
+pub use json_file::{read_json, write_json};
 pub use mat_file::{MatArray, MatClass, MatFile, MatValue};
 pub use npy::{read_npy, read_npy_bytes, write_npy};
 pub use output_folder::OutputFolder;

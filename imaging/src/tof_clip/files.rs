@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{Rendering, TofClipCamera, TofReconstruction};
 use crate::io::{
-    read_npy, write_atomically, write_npy, write_ply, ArrayData, ElementType, IoError,
-    OutputFolder, PlyFormat,
+    read_json, read_npy, write_json, write_npy, write_ply, ArrayData, ElementType, OutputFolder,
+    PlyFormat,
 };
 use crate::map_figure::map_figure;
 use crate::ImagingError;
@@ -65,26 +65,6 @@ impl SnapshotSidecar {
     }
 }
 
-fn json_error(path: &Path, e: impl std::fmt::Display) -> IoError {
-    IoError::Corrupt {
-        path: path.to_path_buf(),
-        format: "JSON",
-        reason: e.to_string(),
-    }
-}
-
-/// Writes `value` as pretty JSON at `path`, atomically.
-///
-/// # Errors
-/// It cannot be serialised or written.
-pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), IoError> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| IoError::InvalidData {
-        path: path.to_path_buf(),
-        reason: e.to_string(),
-    })?;
-    write_atomically(path, |o| o.write_all(text.as_bytes()))
-}
-
 /// Writes `snapshot.npy` and `snapshot.json` (plus `extra` files written by `write_extra` into the
 /// folder) into `out`, which appears whole or not at all.
 ///
@@ -121,12 +101,7 @@ pub fn write_snapshot(
 /// shape, or a value that is not finite.
 pub fn read_snapshot(path: &Path) -> Result<(Vec<f64>, SnapshotSidecar), ImagingError> {
     let sidecar_path = path.with_extension("json");
-    let text = std::fs::read_to_string(&sidecar_path).map_err(|e| IoError::Os {
-        path: sidecar_path.clone(),
-        cause: e,
-    })?;
-    let sidecar: SnapshotSidecar =
-        serde_json::from_str(&text).map_err(|e| json_error(&sidecar_path, e))?;
+    let sidecar: SnapshotSidecar = read_json(&sidecar_path, "ToF-CLIP sidecar JSON")?;
     if sidecar.schema != SNAPSHOT_SCHEMA {
         return Err(ImagingError::invalid(
             "sidecar schema",

@@ -34,8 +34,8 @@ pub use camera::{
     PROTOTYPE_IMAGE_SIDE,
 };
 pub use files::{
-    read_snapshot, write_json, write_reconstruction, write_snapshot, SnapshotSidecar,
-    RECONSTRUCTION_FILES, SNAPSHOT_SCHEMA,
+    read_snapshot, write_reconstruction, write_snapshot, SnapshotSidecar, RECONSTRUCTION_FILES,
+    SNAPSHOT_SCHEMA,
 };
 pub use gating::{gate_bins, Gate, GateParams};
 pub use reconstruct::{

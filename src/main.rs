@@ -2,6 +2,7 @@
 
 use std::process::ExitCode;
 
+mod calibrate_command;
 mod cli_values;
 mod demo_command;
 mod denoise_command;
@@ -10,6 +11,7 @@ mod progress;
 mod tof_command;
 mod tradeoff_command;
 
+use calibrate_command::{run_calibrate, CalibrateArgs};
 use clap::{Parser, Subcommand};
 use clip::operators::catalogue::CatalogueSizes;
 use clip::operators::testing::{format_table, verify_builtin};
@@ -51,6 +53,10 @@ enum Command {
     /// bins, all-in-focus, range and depth images and a point cloud.
     #[command(subcommand)]
     Tof(TofCommand),
+    /// Calibrate a camera by Zhang's method from checkerboard corners (--corners FILE, or the
+    /// built-in synthetic rig): intrinsics, radial distortion, poses and their standard errors,
+    /// calibration.json into --out.
+    Calibrate(CalibrateArgs),
     /// Benchmarks that write tables and figures.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -133,6 +139,7 @@ fn main() -> ExitCode {
                 .map(|(run, report)| lift_command::summary(&run, &report, &args)),
         ),
         Command::Denoise(args) => finish(run_denoise(&args)),
+        Command::Calibrate(args) => finish(run_calibrate(&args)),
         Command::Verify { small } => {
             let sizes = if small {
                 CatalogueSizes::small()

@@ -200,62 +200,76 @@ impl std::fmt::Display for CalibrateSummary {
     }
 }
 
+/// The corners to calibrate and where they came from.
+struct CornerInput {
+    views: Vec<CalibrationView>,
+    names: Vec<String>,
+    image_size: (usize, usize),
+    source: String,
+    /// The built-in rig they were rendered from, with its truth.
+    rig: Option<SyntheticRig>,
+}
+
+impl CornerInput {
+    fn from_args(args: &CalibrateArgs) -> Result<Self> {
+        Ok(match &args.corners {
+            Some(path) => {
+                let file = read_corner_file(path)?;
+                CornerInput {
+                    views: file.views,
+                    names: file.names,
+                    image_size: file.image_size,
+                    source: path.display().to_string(),
+                    rig: None,
+                }
+            }
+            None => {
+                let rig = SyntheticRig {
+                    views: args.views,
+                    noise_px: args.noise,
+                    ..SyntheticRig::default()
+                };
+                let views = rig.views(args.seed)?;
+                CornerInput {
+                    names: (0..views.len()).map(|v| format!("view {v}")).collect(),
+                    views,
+                    image_size: rig.image_size,
+                    source: format!(
+                        "built-in synthetic rig ({} views, {} px noise, seed {})",
+                        args.views, args.noise, args.seed
+                    ),
+                    rig: Some(rig),
+                }
+            }
+        })
+    }
+}
+
 /// Runs `clip calibrate`.
 pub(crate) fn run_calibrate(args: &CalibrateArgs) -> Result<CalibrateSummary> {
-    let (views, names, image_size, source, rig) = match &args.corners {
-        Some(path) => {
-            let file = read_corner_file(path)?;
-            (
-                file.views,
-                file.names,
-                file.image_size,
-                path.display().to_string(),
-                None,
-            )
-        }
-        None => {
-            let rig = SyntheticRig {
-                views: args.views,
-                noise_px: args.noise,
-                ..SyntheticRig::default()
-            };
-            let views = rig.views(args.seed)?;
-            let names = (0..views.len()).map(|v| format!("view {v}")).collect();
-            let source = format!(
-                "built-in synthetic rig ({} views, {} px noise, seed {})",
-                args.views, args.noise, args.seed
-            );
-            (views, names, rig.image_size, source, Some(rig))
-        }
-    };
+    let input = CornerInput::from_args(args)?;
     let params = CalibrationParams {
         distortion: args.distortion.model(),
         max_iterations: args.max_iters,
         ..CalibrationParams::default()
     };
     let start = Instant::now();
-    let c = calibrate(&views, image_size, &params)?;
+    let c = calibrate(&input.views, input.image_size, &params)?;
     let seconds = start.elapsed().as_secs_f64();
-    let truth = rig.as_ref().map(|rig| truth_report(&c, rig, args.seed));
-    let report = report(
-        &c,
-        &views,
-        &names,
-        image_size,
-        source,
-        params.distortion,
-        seconds,
-        truth,
-    );
+    let truth = input
+        .rig
+        .as_ref()
+        .map(|rig| truth_report(&c, rig, args.seed));
+    let report = report(&c, &input, params.distortion, seconds, truth);
     let out = match &args.out {
         Some(out) => {
             let folder = OutputFolder::new(out)?;
             let dir = folder.path().to_path_buf();
             write_json(&dir.join("calibration.json"), &report)?;
-            if rig.is_some() {
+            if input.rig.is_some() {
                 write_json(
                     &dir.join("corners.json"),
-                    &CornerFileRecord::from_views(image_size, &views),
+                    &CornerFileRecord::from_views(input.image_size, &input.views),
                 )?;
             }
             Some(
@@ -292,20 +306,18 @@ fn truth_report(c: &Calibration, rig: &SyntheticRig, seed: u64) -> TruthReport {
 
 fn report(
     c: &Calibration,
-    views: &[CalibrationView],
-    names: &[String],
-    image_size: (usize, usize),
-    source: String,
+    input: &CornerInput,
     distortion_model: RadialDistortion,
     seconds: f64,
     truth: Option<TruthReport>,
 ) -> CalibrationReport {
+    let (image_size, views, names) = (input.image_size, &input.views, &input.names);
     let k = IntrinsicsRecord::from(&c.intrinsics);
     CalibrationReport {
         schema: "clip-calibration/1",
         tool: "clip calibrate",
         version: env!("CARGO_PKG_VERSION"),
-        source,
+        source: input.source.clone(),
         image_size: [image_size.0, image_size.1],
         distortion_model,
         camera_matrix: [[k.fx, 0.0, k.cx], [0.0, k.fy, k.cy], [0.0, 0.0, 1.0]],
@@ -323,7 +335,7 @@ fn report(
             .iter()
             .zip(names)
             .zip(&c.view_rms_px)
-            .zip(views)
+            .zip(views.iter())
             .map(|(((pose, name), &rms_px), view)| {
                 let (r, t) = (rotation_vector(pose), pose.translation());
                 ViewReport {

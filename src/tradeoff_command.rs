@@ -24,8 +24,8 @@ use clip_imaging::plot::{pareto_front, scatter_figure, Point, ScatterPanel};
 use clip_imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
 use clip_imaging::scene::LayeredScene;
 use clip_imaging::tof_clip::{
-    reconstruct_tof, simulate_reference_transient, simulate_snapshot, Rendering, TofClipCamera,
-    TofMethod, TofReconstructionParams, TofScene,
+    expand_to_window, reconstruct_tof, simulate_reference_transient, simulate_snapshot, Rendering,
+    TofClipCamera, TofMethod, TofReconstructionParams, TofScene,
 };
 use clip_operators::embodiments::{CodeKind, SinglePixel};
 use clip_operators::random::SplitMix64;
@@ -308,16 +308,18 @@ fn tof_sweep<T: RealScalar>(
             last = Some(rec);
         }
         let Some(rec) = last else { continue };
-        let x: Vec<f64> = rec.cube.iter().map(|v| v.to_f64_lossy()).collect();
+        // Scored over the whole window (the bins the gate dropped count as zeros), with the
+        // truth compensated by the same gains.
+        let x: Vec<f64> = expand_to_window(&rec)
+            .iter()
+            .map(|v| v.to_f64_lossy())
+            .collect();
+        let gain_of =
+            |t: usize| (problem.camera.time.range_of_bin(t) / params.reference_range_m).powi(2);
         let truth: Vec<f64> = problem
             .truth
             .chunks_exact(bins)
-            .flat_map(|line| {
-                line[rec.window.clone()]
-                    .iter()
-                    .zip(&rec.gains)
-                    .map(|(v, g)| v * g)
-            })
+            .flat_map(|line| rec.window.clone().map(move |t| line[t] * gain_of(t)))
             .collect();
         let peak = truth.iter().fold(0.0f64, |m, &v| m.max(v));
         let (solver_name, prior_name) = match method {

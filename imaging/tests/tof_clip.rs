@@ -147,15 +147,15 @@ fn occluded_and_hidden_objects_come_out_of_their_time_bins() {
         let c = &setup.camera;
         let snap = noisy(simulate_snapshot(c, &setup.scene, &r).unwrap(), 3);
         let rec = reconstruct_tof::<f64>(&snap, c, &TofReconstructionParams::default()).unwrap();
-        let nw = rec.window.len();
+        let kept = rec.gate.bins.len();
         let [near, far] = setup.target_ranges.unwrap();
-        let in_window: Vec<usize> = (0..nw)
-            .filter(|&k| (near..=far).contains(&c.time.range_of_bin(rec.window.start + k)))
+        let in_window: Vec<usize> = (0..kept)
+            .filter(|&j| (near..=far).contains(&c.time.range_of_bin(rec.gate.bins[j])))
             .collect();
         assert!(!in_window.is_empty());
         let recovered: Vec<f64> = rec
             .cube
-            .chunks_exact(nw)
+            .chunks_exact(kept)
             .map(|l| in_window.iter().map(|&k| l[k]).sum())
             .collect();
         let all = 0..c.time.bins;
@@ -209,7 +209,7 @@ fn the_light_field_comes_back_from_a_compressed_snapshot() {
             ..Default::default()
         };
         let rec = reconstruct_tof::<f64>(&snap, c, &params).unwrap();
-        let nw = rec.window.len();
+        let (nw, kept) = (rec.window.len(), rec.gate.bins.len());
         let views = simulate_view_transients(c, &setup.scene, &r, rec.window.clone()).unwrap();
         let (mut num, mut den) = (0.0, 0.0);
         for (gi, &t) in rec.gate.bins.iter().enumerate() {
@@ -217,8 +217,8 @@ fn the_light_field_comes_back_from_a_compressed_snapshot() {
             let d = rec.sweep.depths[rec.sweep.index[gi]];
             let h: Vec<f64> = rec
                 .cube
-                .chunks_exact(nw)
-                .map(|l| l[k] / rec.gains[k])
+                .chunks_exact(kept)
+                .map(|l| l[gi] / rec.gains[gi])
                 .collect();
             for v in 0..c.views() {
                 let op = shear::<f64>([N, N], geometry.shear(v, d).unwrap(), ShearKind::Bilinear)
@@ -340,10 +340,24 @@ fn only_the_bins_and_depths_with_signal_are_solved() {
         let dq = (1.0 / c.time.range_of_bin(t) - 1.0 / rec.sweep.depths[i]).abs();
         assert!(dq <= 0.5 * rec.sweep.dioptre_step + 1e-12);
     }
-    // Dropped bins hold nothing.
+    // Only the gated bins are held; over the window, the dropped bins are zeros.
+    assert_eq!(rec.cube.len(), N * N * solved);
+    assert_eq!(rec.gains.len(), solved);
     let nw = rec.window.len();
-    for k in (0..nw).filter(|k| !rec.gate.bins.contains(&(rec.window.start + k))) {
-        assert!(rec.cube.chunks_exact(nw).all(|l| l[k] == 0.0));
+    let full = expand_to_window(&rec);
+    assert_eq!(full.len(), N * N * nw);
+    for (line, compact) in full.chunks_exact(nw).zip(rec.cube.chunks_exact(solved)) {
+        for (k, &v) in line.iter().enumerate() {
+            match rec
+                .gate
+                .bins
+                .iter()
+                .position(|&t| t == rec.window.start + k)
+            {
+                Some(j) => assert_eq!(v, compact[j]),
+                None => assert_eq!(v, 0.0),
+            }
+        }
     }
 }
 

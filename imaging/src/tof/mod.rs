@@ -17,7 +17,7 @@ pub(crate) use flash_scene::{check_transient_params, trace_returns, FlashSource,
 pub use flash_scene::{simulate_transient, FlashScene, Patch, TransientParams};
 pub use peak::{sub_bin_peak, Peak, PeakInterpolation};
 pub(crate) use pulse::PulseKernel;
-pub use range_image::{range_image, RangeImage, RangeImageParams};
+pub use range_image::{range_image, range_image_of_bins, RangeImage, RangeImageParams};
 
 /// `Err` unless the bin width `dt_s` is positive and finite and bin 0's time `t0_s` is finite.
 pub(crate) fn check_time_axis(dt_s: f64, t0_s: f64) -> Result<(), crate::ImagingError> {

@@ -1,6 +1,7 @@
 //! [`range_image`]: the range and reflectance of every pixel of a transient cube.
 
 use clip_operators::RealScalar;
+use rayon::prelude::*;
 
 use super::{sub_bin_peak, PeakInterpolation};
 use crate::cameras::round_trip_range;
@@ -64,6 +65,28 @@ pub fn range_image<T: RealScalar>(
     params: &RangeImageParams,
 ) -> Result<RangeImage, ImagingError> {
     let [height, width, nt] = shape;
+    let bins: Vec<usize> = (0..nt).collect();
+    range_image_of_bins(cube, [height, width], &bins, params)
+}
+
+/// [`range_image`] of a cube that holds only some bins of the time axis: slice `j` of each
+/// pixel's line (`[height, width, bins.len()]`, time innermost) is bin `bins[j]`, `bins`
+/// ascending, and the bins between are zero (what a gated reconstruction leaves out). The result
+/// equals [`range_image`] of the full cube over `bins[0] ..= bins[last]` with zeros filled in:
+/// each pixel's peak is placed on the zero-filled bins around its largest bin (the interpolation
+/// reads at most `2 half_width + 1` bins either side), and `t0_s` is the time of bin 0 of the
+/// axis, not of `bins[0]`.
+///
+/// # Errors
+/// As [`range_image`], and `bins` empty or not strictly ascending.
+pub fn range_image_of_bins<T: RealScalar>(
+    cube: &[T],
+    shape: [usize; 2],
+    bins: &[usize],
+    params: &RangeImageParams,
+) -> Result<RangeImage, ImagingError> {
+    let [height, width] = shape;
+    let nt = bins.len();
     let n = height
         .checked_mul(width)
         .and_then(|p| p.checked_mul(nt))
@@ -73,6 +96,13 @@ pub fn range_image<T: RealScalar>(
             "transient cube",
             format!("{} values", cube.len()),
             format!("must be height x width x bins = {height} x {width} x {nt}, not empty"),
+        ));
+    }
+    if bins.windows(2).any(|w| w[0] >= w[1]) {
+        return Err(ImagingError::invalid(
+            "bins",
+            format!("{} bins", bins.len()),
+            "must be strictly ascending",
         ));
     }
     super::check_time_axis(params.dt_s, params.t0_s)?;
@@ -90,6 +120,18 @@ pub fn range_image<T: RealScalar>(
             "must be finite",
         ));
     }
+    // Bins either side of the largest that the interpolation may read: the centroid's second
+    // pass is centred up to `half_width` away and reads `half_width` further.
+    let reach = match params.interpolation {
+        PeakInterpolation::Centroid { half_width } => 2 * half_width + 1,
+        _ => 1,
+    };
+    let returns: Vec<Option<(f64, f64)>> = cube
+        .par_chunks_exact(nt)
+        .map_init(Vec::new, |local, line| {
+            pixel_return(line, bins, reach, params, local)
+        })
+        .collect();
     let pixels = height * width;
     let mut out = RangeImage {
         height,
@@ -99,33 +141,132 @@ pub fn range_image<T: RealScalar>(
         reflectance: vec![0.0; pixels],
         returns: 0,
     };
-    let mut h = vec![0.0f64; nt];
-    for (p, line) in cube.chunks_exact(nt).enumerate() {
-        for (o, v) in h.iter_mut().zip(line) {
-            *o = v.to_f64_lossy();
+    for (p, ret) in returns.into_iter().enumerate() {
+        if let Some((r, e)) = ret {
+            out.range_m[p] = r;
+            out.energy[p] = e;
+            out.reflectance[p] = e * r * r;
+            out.returns += 1;
         }
-        let Some(peak) = sub_bin_peak(&h, params.interpolation) else {
-            continue;
-        };
-        if peak.height < params.min_peak {
-            continue;
-        }
-        let r = round_trip_range(params.t0_s + peak.position * params.dt_s);
-        if r.is_nan() || r <= 0.0 {
-            continue;
-        }
-        let e: f64 = h.iter().sum();
-        out.range_m[p] = r;
-        out.energy[p] = e;
-        out.reflectance[p] = e * r * r;
-        out.returns += 1;
     }
     Ok(out)
+}
+
+/// One pixel's `(range, energy)`, or `None` without a return: the peak of the zero-filled bins
+/// within `reach` of its largest bin (`local` is scratch).
+fn pixel_return<T: RealScalar>(
+    line: &[T],
+    bins: &[usize],
+    reach: usize,
+    params: &RangeImageParams,
+    local: &mut Vec<f64>,
+) -> Option<(f64, f64)> {
+    // The largest bin above zero, the first of equals (as `sub_bin_peak` picks it).
+    let mut best: Option<(usize, f64)> = None;
+    let mut energy = 0.0;
+    for (j, v) in line.iter().enumerate() {
+        let v = v.to_f64_lossy();
+        energy += v;
+        if v > best.map_or(0.0, |b| b.1) {
+            best = Some((j, v));
+        }
+    }
+    let (j, _) = best?;
+    let (first, last) = (bins[0], bins[bins.len() - 1]);
+    let t = bins[j];
+    let (lo, hi) = (t.saturating_sub(reach).max(first), (t + reach).min(last));
+    local.clear();
+    local.resize(hi - lo + 1, 0.0);
+    let mut k = j;
+    while bins[k] >= lo {
+        local[bins[k] - lo] = line[k].to_f64_lossy();
+        if k == 0 {
+            break;
+        }
+        k -= 1;
+    }
+    for k in j + 1..bins.len() {
+        if bins[k] > hi {
+            break;
+        }
+        local[bins[k] - lo] = line[k].to_f64_lossy();
+    }
+    let peak = sub_bin_peak(local, params.interpolation)?;
+    if peak.height < params.min_peak {
+        return None;
+    }
+    let r = round_trip_range(params.t0_s + (lo as f64 + peak.position) * params.dt_s);
+    (r.is_finite() && r > 0.0).then_some((r, energy))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// On a cube holding only some bins, every pixel's range is the peak of its zero-filled
+    /// transient over the whole span (the per-pixel `sub_bin_peak` of the full line), for each
+    /// interpolation, with gaps of 1 to 3 bins next to the peaks.
+    #[test]
+    fn a_cube_of_some_bins_gives_the_ranges_of_its_zero_filled_span() {
+        let span = 120usize;
+        // Bins kept: runs with gaps of 1, 2 and 3 bins.
+        let bins: Vec<usize> = (0..span)
+            .filter(|t| !matches!(t, 0..=4 | 31 | 50..=51 | 70..=72 | 100..=119))
+            .collect();
+        let pixels = 40usize;
+        let mut full = vec![0.0f64; pixels * span];
+        for p in 0..pixels {
+            let centre = 20.0 + 1.9 * p as f64;
+            for t in 0..span {
+                let v = (-0.5 * ((t as f64 - centre) / 2.5).powi(2)).exp()
+                    * (1.0 + 0.3 * (p as f64 * 0.7 + t as f64).sin());
+                full[p * span + t] = if bins.contains(&t) { v } else { 0.0 };
+            }
+        }
+        let compact: Vec<f64> = full
+            .chunks_exact(span)
+            .flat_map(|line| bins.iter().map(move |&t| line[t]))
+            .collect();
+        for interpolation in [
+            PeakInterpolation::Nearest,
+            PeakInterpolation::Parabolic,
+            PeakInterpolation::Gaussian,
+            PeakInterpolation::Centroid { half_width: 3 },
+        ] {
+            let params = RangeImageParams {
+                dt_s: 4e-12,
+                t0_s: 6.5e-9,
+                min_peak: 0.0,
+                interpolation,
+            };
+            let img = range_image_of_bins(&compact, [5, 8], &bins, &params).unwrap();
+            for p in 0..pixels {
+                // The span starts at bin 0 of the axis here, so t0 is the same.
+                let line = &full[p * span..(p + 1) * span];
+                let peak = sub_bin_peak(line, interpolation).unwrap();
+                let r = round_trip_range(params.t0_s + peak.position * params.dt_s);
+                assert!(
+                    (img.range_m[p] - r).abs() < 1e-12,
+                    "{interpolation:?}, pixel {p}: {} vs {r}",
+                    img.range_m[p]
+                );
+                let e: f64 = line.iter().sum();
+                assert!((img.energy[p] - e).abs() < 1e-12 * e);
+            }
+        }
+        assert!(range_image_of_bins(
+            &compact,
+            [5, 8],
+            &bins[..bins.len() - 1],
+            &RangeImageParams::default()
+        )
+        .is_err());
+        let mut unsorted = bins.clone();
+        unsorted.swap(3, 4);
+        assert!(
+            range_image_of_bins(&compact, [5, 8], &unsorted, &RangeImageParams::default()).is_err()
+        );
+    }
     use crate::cameras::SPEED_OF_LIGHT;
 
     #[test]

@@ -173,8 +173,9 @@ fn colour_range(values: &[f64], valid: &[bool]) -> [f64; 2] {
     }
 }
 
-/// Writes a reconstruction into `out` (whole or not at all): the refocused cube
-/// `[n, n, window]` (time-gain compensated), the all-in-focus, range and depth (`z`) images as
+/// Writes a reconstruction into `out` (whole or not at all): the refocused cube of the gated
+/// bins `[n, n, gate.bins.len()]` (time-gain compensated; slice `j` is bin `gate.bins[j]`, which
+/// a report made by the CLI lists), the all-in-focus, range and depth (`z`) images as
 /// `.npy` and as PNG maps with colour bars (pixels without a return in black), the point cloud
 /// as binary and ASCII PLY with reflectance, and `report` as `report.json`.
 ///
@@ -189,14 +190,14 @@ pub fn write_reconstruction<T: RealScalar>(
     let n = camera.n;
     let folder = OutputFolder::new(out)?;
     let dir = folder.path().to_path_buf();
-    let nw = rec.window.len();
+    let kept = rec.gate.bins.len();
     let cube: Vec<f64> = rec.cube.iter().map(|v| v.to_f64_lossy()).collect();
     let npy = |name: &str, shape: Vec<usize>, data: Vec<f64>| -> Result<(), ImagingError> {
         let array = ArrayData::new(shape, data, ElementType::F32)
             .ok_or_else(|| ImagingError::invalid("array", name, "shape and data disagree"))?;
         Ok(write_npy(&dir.join(name), &array)?)
     };
-    npy("refocused.npy", vec![n, n, nw], cube)?;
+    npy("refocused.npy", vec![n, n, kept], cube)?;
     let valid: Vec<bool> = rec.range.range_m.iter().map(|&r| r > 0.0).collect();
     // Depth along the optical axis: the range times the cosine of the pixel's ray.
     let (f, c) = (camera.focal_px(), (n as f64 - 1.0) / 2.0);

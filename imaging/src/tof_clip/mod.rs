@@ -39,7 +39,7 @@ pub use files::{
 };
 pub use gating::{gate_bins, Gate, GateParams};
 pub use reconstruct::{
-    reconstruct_tof, time_integrated, DepthSweep, TofMethod, TofReconstruction,
+    expand_to_window, reconstruct_tof, time_integrated, DepthSweep, TofMethod, TofReconstruction,
     TofReconstructionParams, TofTimings,
 };
 pub use scenes::{SceneSetup, TofScene};

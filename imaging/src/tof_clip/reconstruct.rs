@@ -19,7 +19,7 @@ use crate::point_cloud::PointCloud;
 use crate::reconstruction::{
     PriorKind, ReconstructionParams, Reconstructor, SolverKind, WarmStart,
 };
-use crate::tof::{range_image, PeakInterpolation, RangeImage, RangeImageParams};
+use crate::tof::{range_image_of_bins, PeakInterpolation, RangeImage, RangeImageParams};
 use crate::ImagingError;
 
 /// How each time bin's image is recovered.
@@ -117,13 +117,14 @@ pub struct TofTimings {
 pub struct TofReconstruction<T> {
     /// The solved bins.
     pub gate: Gate,
-    /// The bins the cube holds, `first..end` of the gated bins.
+    /// The span of the gated bins, `first..end`.
     pub window: Range<usize>,
-    /// The reference view's transient cube over `window`, `[n, n, window.len()]` (time
-    /// innermost), time-gain compensated when asked (units of photons at the reference range);
-    /// zero in bins the gate dropped.
+    /// The reference view's transient cube over the gated bins only, `[n, n, gate.bins.len()]`
+    /// (time innermost; slice `j` is bin `gate.bins[j]`), time-gain compensated when asked
+    /// (units of photons at the reference range). The bins the gate dropped are zero and not
+    /// held ([`expand_to_window`] fills them in).
     pub cube: Vec<T>,
-    /// The gain each bin of the window was multiplied by (1 without compensation).
+    /// The gain each gated bin was multiplied by (1 without compensation).
     pub gains: Vec<f64>,
     /// The refocus depths.
     pub sweep: DepthSweep,
@@ -307,7 +308,7 @@ fn norm_estimate<T: RealScalar>(model: &dyn LinearOperator<T>) -> f64 {
 ///    contiguous time axis; groups run in time order, and with `warm_start` a group starts from
 ///    its predecessor when they are neighbours.
 ///
-/// Then the range of each pixel is the sub-bin peak of its transient ([`range_image`]), the
+/// Then the range of each pixel is the sub-bin peak of its transient ([`range_image_of_bins`]), the
 /// all-in-focus image its energy times `(r / r_ref)^2` (each bin was refocused at its own depth),
 /// and the returns go through the reference camera to a point cloud.
 ///
@@ -461,28 +462,30 @@ pub fn reconstruct_tof<T: RealScalar>(
     }
 
     let clock = Instant::now();
-    let nw = window.len();
-    let gains: Vec<f64> = window.clone().map(gain_of).collect();
-    let mut cube = vec![T::zero(); n * n * nw];
+    // The groups are consecutive runs of the gated bins, so their cubes interleave into the
+    // cube of the gated bins, pixel by pixel.
+    let kept = gate.bins.len();
+    let gains: Vec<f64> = gate.bins.iter().map(|&t| gain_of(t)).collect();
+    let mut cube = vec![T::zero(); n * n * kept];
+    let mut offset = 0;
     for (g, group_cube) in groups.iter().zip(&cubes) {
         let m = g.bins.len();
-        for (j, &t) in g.bins.iter().enumerate() {
-            let k = t - window.start;
-            for p in 0..n * n {
-                cube[p * nw + k] = group_cube[p * m + j];
-            }
+        for (line, group_line) in cube.chunks_exact_mut(kept).zip(group_cube.chunks_exact(m)) {
+            line[offset..offset + m].copy_from_slice(group_line);
         }
+        offset += m;
     }
     // Peaks are found on the compensated cube, so that the threshold treats near and far
     // returns alike (the gain varies by 0.1 % across a 10 ps pulse at 1 m: it moves a centroid
     // by about 5 um); the energies are then converted back to the sensor's photons.
     let brightest = cube.iter().fold(0.0f64, |m, v| m.max(v.to_f64_lossy()));
-    let mut range = range_image(
+    let mut range = range_image_of_bins(
         &cube,
-        [n, n, nw],
+        [n, n],
+        &gate.bins,
         &RangeImageParams {
             dt_s: camera.time.dt_s,
-            t0_s: camera.time.t0_s + window.start as f64 * camera.time.dt_s,
+            t0_s: camera.time.t0_s,
             min_peak: params.min_peak_fraction * brightest,
             interpolation: params.peak,
         },
@@ -520,6 +523,22 @@ pub fn reconstruct_tof<T: RealScalar>(
         iterations,
         timings,
     })
+}
+
+/// The cube of a reconstruction over its whole window, `[n, n, window.len()]`, with the bins the
+/// gate dropped as zeros (what a caller comparing with a dense truth needs).
+pub fn expand_to_window<T: RealScalar>(rec: &TofReconstruction<T>) -> Vec<T> {
+    let (kept, nw) = (rec.gate.bins.len(), rec.window.len());
+    if kept == 0 {
+        return Vec::new();
+    }
+    let mut out = vec![T::zero(); rec.cube.len() / kept * nw];
+    for (line, full) in rec.cube.chunks_exact(kept).zip(out.chunks_exact_mut(nw)) {
+        for (&v, &t) in line.iter().zip(&rec.gate.bins) {
+            full[t - rec.window.start] = v;
+        }
+    }
+    out
 }
 
 /// The snapshot summed over time, `[views, n]`: what the camera records without its streak

@@ -59,14 +59,72 @@ impl<R: RealScalar> Entry<R> {
 }
 
 /// The weights of a pixel whose centre projects to detector coordinate `u` (bins centred on the
-/// integers), for bins `first, first + 1, first + 2`.
+/// integers), for bins `first, first + 1, first + 2`, for one lenslet (its constants computed
+/// once, in [`LensletWeights::new`]).
 ///
 /// - [`Projector::Linear`]: `w(m) = max(0, 1 - |m - u|)`, the two nearest bins.
 /// - [`Projector::Footprint`]: the pixel's footprint (the unit square projected along the lenslet:
 ///   a trapezoid of unit mass, the convolution of boxes of widths `a = |cos theta|` and
 ///   `b = |sin theta|`) averaged over each bin, `w(m) = F(m + 1/2 - u) - F(m - 1/2 - u)` with `F`
 ///   the trapezoid's CDF ([`trapezoid_cdf`]); its support `1 + a + b <= 1 + sqrt 2` covers at most
-///   three bins.
+///   three bins, whose four edges take four evaluations of `F`.
+#[derive(Debug, Clone, Copy)]
+enum LensletWeights {
+    Linear,
+    Footprint {
+        a: f64,
+        b: f64,
+        /// `(1 + a + b) / 2`, the footprint's half support.
+        half: f64,
+    },
+}
+
+impl LensletWeights {
+    fn new(projector: Projector, cos: f64, sin: f64) -> Self {
+        match projector {
+            Projector::Linear => LensletWeights::Linear,
+            Projector::Footprint => {
+                let (a, b) = (cos.abs().max(sin.abs()), cos.abs().min(sin.abs()));
+                LensletWeights::Footprint {
+                    a,
+                    b,
+                    half: (1.0 + a + b) / 2.0,
+                }
+            }
+        }
+    }
+
+    #[inline]
+    fn weights(&self, u: f64) -> (i64, [f64; 3]) {
+        match *self {
+            LensletWeights::Linear => {
+                let u0 = u.floor();
+                let f = u - u0;
+                (u0 as i64, [1.0 - f, f, 0.0])
+            }
+            LensletWeights::Footprint { a, b, half } => {
+                let first = (u - half).floor() as i64 + 1;
+                // Edge k of bin first + k, at (first + k) - 1/2: the same values as
+                // `m - 0.5 - u` and `m + 0.5 - u` of neighbouring bins, exactly (integers and
+                // halves are exact).
+                let edge = |k: i64| trapezoid_cdf((first + k) as f64 - 0.5 - u, a, b);
+                let f = [edge(0), edge(1), edge(2), edge(3)];
+                (
+                    first,
+                    [
+                        (f[1] - f[0]).max(0.0),
+                        (f[2] - f[1]).max(0.0),
+                        (f[3] - f[2]).max(0.0),
+                    ],
+                )
+            }
+        }
+    }
+}
+
+/// The weights of [`LensletWeights::weights`] computed directly from their definition, six
+/// evaluations of `F` (the reference the table's weights are tested against).
+#[cfg(test)]
 fn pixel_weights(projector: Projector, u: f64, cos: f64, sin: f64) -> (i64, [f64; 3]) {
     match projector {
         Projector::Linear => {
@@ -97,6 +155,7 @@ fn pixel_weights(projector: Projector, u: f64, cos: f64, sin: f64) -> (i64, [f64
 ///
 /// and, for `b -> 0` (an axis-aligned lenslet), the box's `clamp((t + a/2) / a, 0, 1)`: below
 /// `b = 1e-7 a` the two differ by less than the formula's cancellation error (`~1e-16 / b`).
+#[inline]
 fn trapezoid_cdf(t: f64, a: f64, b: f64) -> f64 {
     if b < 1e-7 * a {
         return ((t + a / 2.0) / a).clamp(0.0, 1.0);
@@ -230,35 +289,40 @@ fn transpose_entries<R: RealScalar>(
     lenslets: usize,
     n_det: usize,
 ) -> (Vec<u32>, Vec<(u32, R)>) {
-    let guarded = n_det + 2;
-    // Bin q = k n_det + u of guarded row r = k guarded + u + 1 (guard rows map to None).
-    let bin = |r: usize| {
-        let (k, g) = (r / guarded, r % guarded);
-        (1..=n_det).contains(&g).then(|| k * n_det + g - 1)
-    };
-    let each = |mut f: Box<dyn FnMut(usize, u32, R) + '_>| {
-        for (idx, e) in entries.iter().enumerate() {
-            let pi = (idx / lenslets) as u32;
-            for (j, &w) in e.w.iter().enumerate() {
-                if let (Some(q), false) = (bin(e.row as usize + j), w == R::zero()) {
-                    f(q, pi, w);
+    // Entry k of a pixel sits on guarded rows k guarded + g (g = 0 ..= n_det + 1, bins at
+    // g = 1 ..= n_det): weight j goes to bin k n_det + g + j - 1 where that is a bin.
+    fn for_each<R: RealScalar>(
+        entries: &[Entry<R>],
+        lenslets: usize,
+        n_det: usize,
+        mut f: impl FnMut(usize, u32, R),
+    ) {
+        let guarded = n_det + 2;
+        for (pi, pixel) in entries.chunks_exact(lenslets).enumerate() {
+            for (k, e) in pixel.iter().enumerate() {
+                let g = e.row as usize - k * guarded;
+                for (j, &w) in e.w.iter().enumerate() {
+                    let gj = g + j;
+                    if w != R::zero() && (1..=n_det).contains(&gj) {
+                        f(k * n_det + gj - 1, pi as u32, w);
+                    }
                 }
             }
         }
-    };
+    }
     let bins = lenslets * n_det;
     let mut count = vec![0u32; bins + 1];
-    each(Box::new(|q, _, _| count[q + 1] += 1));
+    for_each(entries, lenslets, n_det, |q, _, _| count[q + 1] += 1);
     for q in 0..bins {
         count[q + 1] += count[q];
     }
     let ptr = count.clone();
     let mut fill = count;
     let mut gather = vec![(0u32, R::zero()); ptr[bins] as usize];
-    each(Box::new(|q, pi, w| {
+    for_each(entries, lenslets, n_det, |q, pi, w| {
         gather[fill[q] as usize] = (pi, w);
         fill[q] += 1;
-    }));
+    });
     (ptr, gather)
 }
 
@@ -273,14 +337,16 @@ fn guarded_entry<R: RealScalar>(
     w: [f64; 3],
 ) -> Option<Entry<R>> {
     let n = n_det as i64;
+    // The weight of bin m: w[m - first] inside the pixel's three bins and the detector.
     let kept = |m: i64| {
-        (first..first + 3)
-            .contains(&m)
-            .then(|| w[(m - first) as usize])
-            .filter(|_| (0..n).contains(&m))
-            .unwrap_or(0.0)
+        let i = m - first;
+        if (0..3).contains(&i) && (0..n).contains(&m) {
+            w[i as usize]
+        } else {
+            0.0
+        }
     };
-    if (0..3).all(|j| kept(first + j) == 0.0) {
+    if kept(first) == 0.0 && kept(first + 1) == 0.0 && kept(first + 2) == 0.0 {
         return None;
     }
     let start = first.clamp(-1, n - 2);
@@ -288,7 +354,11 @@ fn guarded_entry<R: RealScalar>(
     Some(Entry {
         // Bin m sits at guarded row k * guarded + m + 1.
         row: (k * guarded) as u32 + (start + 1) as u32,
-        w: [0, 1, 2].map(|j| R::from_f64_lossy(kept(start + j))),
+        w: [
+            R::from_f64_lossy(kept(start)),
+            R::from_f64_lossy(kept(start + 1)),
+            R::from_f64_lossy(kept(start + 2)),
+        ],
     })
 }
 
@@ -351,9 +421,15 @@ impl<R: RealScalar> SplatTable<R> {
             (nx as f64 - 1.0) / 2.0,
             (n_det as f64 - 1.0) / 2.0,
         );
-        let trig: Vec<(f64, f64)> = theta.iter().map(|t| (t.cos(), t.sin())).collect();
-        let mut pixels = Vec::new();
-        let mut entries = Vec::new();
+        let trig: Vec<(f64, f64, LensletWeights)> = theta
+            .iter()
+            .map(|t| {
+                let (c, s) = (t.cos(), t.sin());
+                (c, s, LensletWeights::new(projector, c, s))
+            })
+            .collect();
+        let mut pixels = Vec::with_capacity(ny * nx);
+        let mut entries = Vec::with_capacity(ny * nx * theta.len());
         let mut active = vec![u32::MAX; ny * nx];
         let mut row_entries = Vec::with_capacity(theta.len());
         let radius_sq = (ny.min(nx) as f64 / 2.0).powi(2);
@@ -367,7 +443,7 @@ impl<R: RealScalar> SplatTable<R> {
                 }
                 row_entries.clear();
                 let mut any = false;
-                for (k, &(c, s)) in trig.iter().enumerate() {
+                for (k, &(c, s, weights)) in trig.iter().enumerate() {
                     let (xk, yk) = match shifts {
                         Some(sh) => (x + sh[k][1], y - sh[k][0]),
                         None => (x, y),
@@ -381,7 +457,7 @@ impl<R: RealScalar> SplatTable<R> {
                             FieldOfView::InscribedCircle => xk * xk + yk * yk <= radius_sq,
                         };
                     let entry = if seen {
-                        let (first, w) = pixel_weights(projector, xk * c + yk * s + cu, c, s);
+                        let (first, w) = weights.weights(xk * c + yk * s + cu);
                         guarded_entry(k, n_det, first, w)
                     } else {
                         None
@@ -800,6 +876,26 @@ mod tests {
                 "{projector:?}: adjoint kernels differ"
             );
             assert!(wide.0.iter().any(|&v| v != 0.0));
+        }
+    }
+
+    /// The table's per-lenslet weights equal the definition's, bit for bit, at angles from
+    /// axis-aligned to beyond 45 degrees and at detector coordinates over many bins.
+    #[test]
+    fn lenslet_weights_equal_their_definition() {
+        for deg in [0.0f64, 1e-9, 3.0, 20.0, 44.0, 45.0, 60.0, 97.0, -133.0] {
+            let (c, s) = (deg.to_radians().cos(), deg.to_radians().sin());
+            for projector in [Projector::Linear, Projector::Footprint] {
+                let weights = LensletWeights::new(projector, c, s);
+                for i in 0..5000 {
+                    let u = -3.0 + i as f64 * 0.013_7;
+                    assert_eq!(
+                        weights.weights(u),
+                        pixel_weights(projector, u, c, s),
+                        "{deg} deg, {projector:?}, u {u}"
+                    );
+                }
+            }
         }
     }
 

@@ -1,7 +1,7 @@
 //! # clip solvers
 //!
-//! Reconstruction algorithms over the [`operators`] and [`priors`] of clip, each with a
-//! `XxxParams` (with `Default`), a `XxxInfo` (iterations, stop reason, history) and the one
+//! Reconstruction algorithms over the [`operators`](clip_operators) and
+//! [`priors`](clip_priors) of clip, each with a `XxxParams` (with `Default`), a `XxxInfo` (iterations, stop reason, history) and the one
 //! error type [`SolverError`]:
 //!
 //! | solver | problem |
@@ -22,7 +22,7 @@
 //! `g_i(K_i x)` reach PDHG and ADMM the same way, as [`SplitTerms`]. Work buffers are sized once
 //! per solve, and [`cg_in`] runs in a caller's [`CgWorkspace`], so ADMM's and RED's inner CG
 //! allocate nothing per outer iteration. The data terms (`LeastSquares`, `L2Data`, `L1Data`) are
-//! in [`priors`].
+//! in [`priors`](clip_priors).
 //!
 //! ```
 //! use clip_operators::algebra::Diagonal;

@@ -1,8 +1,8 @@
 //! # clip solvers
 //!
 //! Reconstruction algorithms over the [`operators`](clip_operators) and
-//! [`priors`](clip_priors) of clip, each with a `XxxParams` (with `Default`), a `XxxInfo` (iterations, stop reason, history) and the one
-//! error type [`SolverError`]:
+//! [`priors`](clip_priors) of clip, each with a `XxxParams` (with `Default`), a `XxxInfo`
+//! (iterations, stop reason, history) and the one error type [`SolverError`]:
 //!
 //! | solver | problem |
 //! |---|---|

@@ -122,7 +122,7 @@ pub trait RealScalar:
     fn from_f64_lossy(v: f64) -> Self;
     /// Converts to `f64` (exact).
     fn to_f64_lossy(self) -> f64;
-    /// The dot-test tolerance of this precision (see `testing::dot_test_tolerance`, feature `testing`).
+    /// The dot-test tolerance of this precision (`testing::dot_test_tolerance`).
     const DOT_TEST_RTOL: f64;
 }
 

@@ -314,12 +314,20 @@ fn tof_sweep<T: RealScalar>(
             .iter()
             .map(|v| v.to_f64_lossy())
             .collect();
-        let gain_of =
-            |t: usize| (problem.camera.time.range_of_bin(t) / params.reference_range_m).powi(2);
+        let gains: Vec<f64> = rec
+            .window
+            .clone()
+            .map(|t| params.bin_gain(&problem.camera, t))
+            .collect();
         let truth: Vec<f64> = problem
             .truth
             .chunks_exact(bins)
-            .flat_map(|line| rec.window.clone().map(move |t| line[t] * gain_of(t)))
+            .flat_map(|line| {
+                line[rec.window.clone()]
+                    .iter()
+                    .zip(&gains)
+                    .map(|(v, g)| v * g)
+            })
             .collect();
         let peak = truth.iter().fold(0.0f64, |m, &v| m.max(v));
         let (solver_name, prior_name) = match method {

@@ -322,11 +322,11 @@ fn degenerate_input_is_refused_with_a_clear_error() {
     };
     assert!(matches!(
         calibrate(&views, rig.image_size, &bad),
-        Err(CalibrationError::Parameter { .. })
+        Err(CalibrationError::InvalidParameter(_))
     ));
     assert!(matches!(
         calibrate(&views, (0, 480), &params),
-        Err(CalibrationError::Parameter { .. })
+        Err(CalibrationError::InvalidParameter(_))
     ));
 }
 

@@ -1,5 +1,7 @@
 //! [`CalibrationError`]: why a set of corners cannot be calibrated.
 
+use clip_operators::ParameterError;
+
 use crate::io::IoError;
 
 /// Why a calibration was refused; each variant names the view (its index in the input, from 0)
@@ -73,28 +75,18 @@ pub enum CalibrationError {
         /// Which check failed.
         reason: String,
     },
-    /// A parameter of the calibration is out of range.
-    #[error("invalid {name} = {value}: {reason}")]
-    Parameter {
-        /// The parameter.
-        name: &'static str,
-        /// Its value.
-        value: String,
-        /// Why it is refused.
-        reason: String,
-    },
+    /// A parameter of the calibration is out of range (the parameter error every crate of clip
+    /// shares).
+    #[error(transparent)]
+    InvalidParameter(#[from] ParameterError),
     /// A corner file could not be read, or is not a valid corner file.
     #[error(transparent)]
     Io(#[from] IoError),
 }
 
 impl CalibrationError {
-    /// Shorthand for [`CalibrationError::Parameter`].
+    /// Shorthand for [`CalibrationError::InvalidParameter`].
     pub fn parameter(name: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
-        CalibrationError::Parameter {
-            name,
-            value: value.to_string(),
-            reason: reason.into(),
-        }
+        ParameterError::new(name, value, reason).into()
     }
 }

@@ -51,7 +51,7 @@ pub use view::{checkerboard_points, CalibrationView, MIN_CORNERS_PER_VIEW};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::cameras::{Intrinsics, Pose};
+use crate::cameras::{check_image_size, Intrinsics, Pose};
 
 /// Views Zhang's method needs at least (two determine the four zero-skew intrinsics exactly; a
 /// third gives the redundancy that makes the estimate and its error bars meaningful).
@@ -153,7 +153,7 @@ pub struct Calibration {
 ///   corners fix no homography;
 /// - [`CalibrationError::Degenerate`] when the views together do not fix the intrinsics
 ///   (parallel boards) or the refinement cannot start (a board behind the camera);
-/// - [`CalibrationError::Parameter`] for an empty image or a non-positive tolerance.
+/// - [`CalibrationError::InvalidParameter`] for an empty image or a non-positive tolerance.
 pub fn calibrate(
     views: &[CalibrationView],
     image_size: (usize, usize),
@@ -186,12 +186,7 @@ pub fn calibrate(
         }
     })?;
     let intrinsics = intrinsics_of(&refined.intrinsics)?;
-    let (_, per_view) =
-        refine::cost(views, &refined.intrinsics, &refined.poses).ok_or_else(|| {
-            CalibrationError::Degenerate {
-                reason: "the refined poses put a corner behind the camera".into(),
-            }
-        })?;
+    let per_view = &refined.view_sum_squares;
     let corners: usize = views.iter().map(CalibrationView::len).sum();
     let sum_squares: f64 = per_view.iter().sum();
     let parameters = free + 6 * views.len();
@@ -238,13 +233,7 @@ fn check_inputs(
             needed: MIN_VIEWS,
         });
     }
-    if image_size.0 == 0 || image_size.1 == 0 {
-        return Err(CalibrationError::parameter(
-            "image size",
-            format!("{} x {}", image_size.0, image_size.1),
-            "must be at least 1 x 1",
-        ));
-    }
+    check_image_size(image_size.0, image_size.1)?;
     if !(params.tolerance.is_finite() && params.tolerance > 0.0) {
         return Err(CalibrationError::parameter(
             "tolerance",

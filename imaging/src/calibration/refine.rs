@@ -35,6 +35,8 @@ pub(super) struct Refined {
     pub intrinsics: IntrinsicParameters,
     /// One pose per view.
     pub poses: Vec<ViewPose>,
+    /// `sum |r|^2` of each view at the solution.
+    pub view_sum_squares: Vec<f64>,
     /// Accepted and rejected iterations.
     pub iterations: usize,
     /// Whether the relative decrease fell below the tolerance (rather than the iteration cap).
@@ -102,7 +104,7 @@ pub(super) fn project_with_jacobian(
 }
 
 /// `F` and `sum |r|^2` per view, or `None` when a corner falls behind its camera.
-pub(super) fn cost(
+fn cost(
     views: &[CalibrationView],
     k: &IntrinsicParameters,
     poses: &[ViewPose],
@@ -217,7 +219,7 @@ pub(super) fn refine(
     stopping: &Stopping,
 ) -> Option<Refined> {
     let (mut k, mut poses) = (k, poses);
-    let (mut f, _) = cost(views, &k, &poses)?;
+    let (mut f, mut per_view) = cost(views, &k, &poses)?;
     let (mut jtj, mut jtr) = normal_equations(views, &k, &poses, free)?;
     let n = jtj.nrows();
     let mut mu = 1e-3;
@@ -237,17 +239,17 @@ pub(super) fn refine(
         let accepted = damped.cholesky().and_then(|c| {
             let delta = c.solve(&(-&jtr));
             let (k_new, poses_new) = step(&k, &poses, &delta, free);
-            let (f_new, _) = cost(views, &k_new, &poses_new)?;
+            let (f_new, per_view_new) = cost(views, &k_new, &poses_new)?;
             // Predicted decrease of the linear model: 1/2 delta^T (mu D delta - J^T r).
             let mut predicted = 0.0;
             for a in 0..n {
                 predicted += delta[a] * (mu * jtj[(a, a)].max(1e-12) * delta[a] - jtr[a]);
             }
             let rho = (f - f_new) / (0.5 * predicted);
-            (rho > 0.0 && f_new.is_finite()).then_some((rho, f_new, k_new, poses_new))
+            (rho > 0.0 && f_new.is_finite()).then_some((rho, f_new, per_view_new, k_new, poses_new))
         });
         match accepted {
-            Some((rho, f_new, k_new, poses_new)) => {
+            Some((rho, f_new, per_view_new, k_new, poses_new)) => {
                 let decrease = f - f_new;
                 let equations = normal_equations(views, &k_new, &poses_new, free);
                 let Some((jtj_new, jtr_new)) = equations else {
@@ -256,6 +258,7 @@ pub(super) fn refine(
                     continue;
                 };
                 (k, poses, f, jtj, jtr) = (k_new, poses_new, f_new, jtj_new, jtr_new);
+                per_view = per_view_new;
                 mu *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
                 nu = 2.0;
                 if decrease <= stopping.tolerance * (f + decrease) {
@@ -277,6 +280,7 @@ pub(super) fn refine(
     Some(Refined {
         intrinsics: k,
         poses,
+        view_sum_squares: per_view,
         iterations,
         converged,
         normal_matrix: jtj,

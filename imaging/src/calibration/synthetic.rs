@@ -5,7 +5,7 @@ use clip_operators::random::SplitMix64;
 use nalgebra::{Point2, Point3, Rotation3, Unit, Vector3};
 
 use super::{checkerboard_points, CalibrationError, CalibrationView};
-use crate::cameras::{Intrinsics, PinholeCamera, Pose};
+use crate::cameras::{check_image_size, Intrinsics, PinholeCamera, Pose};
 
 /// Pose draws per view before a rig gives up finding one that keeps the whole board in the
 /// image.
@@ -208,13 +208,7 @@ impl SyntheticRig {
                 "must be a positive, finite, increasing range",
             ));
         }
-        if self.image_size.0 == 0 || self.image_size.1 == 0 {
-            return Err(CalibrationError::parameter(
-                "image size",
-                format!("{} x {}", self.image_size.0, self.image_size.1),
-                "must be at least 1 x 1",
-            ));
-        }
+        check_image_size(self.image_size.0, self.image_size.1)?;
         Ok(())
     }
 }

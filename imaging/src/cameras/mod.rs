@@ -29,10 +29,14 @@ pub use pinhole::PinholeCamera;
 pub use pose::Pose;
 pub use range_image::{range_image_to_points, round_trip_range, SPEED_OF_LIGHT};
 
-/// `Err` unless an image of `width x height` pixels has at least one pixel.
-fn check_image_size(width: usize, height: usize) -> Result<(), crate::ImagingError> {
+/// `Err` unless an image of `width x height` pixels has at least one pixel (the one check of an
+/// image size, for the cameras and the calibration).
+pub(crate) fn check_image_size(
+    width: usize,
+    height: usize,
+) -> Result<(), clip_operators::ParameterError> {
     if width == 0 || height == 0 {
-        return Err(crate::ImagingError::invalid(
+        return Err(clip_operators::ParameterError::new(
             "image size",
             format!("{width} x {height}"),
             "must be at least 1 x 1",

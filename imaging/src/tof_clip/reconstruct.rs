@@ -88,6 +88,18 @@ impl Default for TofReconstructionParams {
     }
 }
 
+impl TofReconstructionParams {
+    /// The gain bin `t` of `camera`'s time axis is multiplied by: `(r_t / reference_range_m)^2`
+    /// with time-gain compensation, 1 without.
+    pub fn bin_gain(&self, camera: &TofClipCamera, t: usize) -> f64 {
+        if self.time_gain {
+            (camera.time.range_of_bin(t) / self.reference_range_m).powi(2)
+        } else {
+            1.0
+        }
+    }
+}
+
 /// The refocus depths a reconstruction uses: bin `bins[i]` is refocused at `depths[index[i]]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DepthSweep {
@@ -368,13 +380,7 @@ pub fn reconstruct_tof<T: RealScalar>(
     }
     let window = gate.window();
     let sweep = depth_sweep(camera, &gate.bins, params.max_shear_step_px)?;
-    let gain_of = |t: usize| {
-        if params.time_gain {
-            (camera.time.range_of_bin(t) / params.reference_range_m).powi(2)
-        } else {
-            1.0
-        }
-    };
+    let gain_of = |t: usize| params.bin_gain(camera, t);
     timings.gate = clock.elapsed().as_secs_f64();
 
     let clock = Instant::now();

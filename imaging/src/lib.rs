@@ -26,6 +26,7 @@ pub mod io;
 pub mod lift;
 pub mod map_figure;
 pub mod metrics;
+pub mod nlos;
 pub mod noise;
 pub mod plot;
 pub mod point_cloud;

@@ -1,0 +1,156 @@
+//! f-k (Stolt) migration for confocal NLOS data: Lindell, Wetzstein and O'Toole, "Wave-based
+//! non-line-of-sight imaging using fast f-k migration", ACM Trans. Graph. 38(4) (2019).
+//!
+//! The confocal measurement is treated as a wave field `psi(x, y, z = 0, t)` recorded at the
+//! wall and emitted by the hidden scene at `t = 0` with speed `c/2` (the exploding reflector).
+//! In the Fourier domain `(kx, ky, f)` of the recording, the field at `t = 0` is its spectrum
+//! re-indexed by the dispersion relation, Stolt's interpolation:
+//!
+//! ```text
+//! Phi(kx, ky, kz) = [kz > 0] |kz| / sqrt(a^2 (kx^2 + ky^2) + kz^2) Psi(kx, ky, sqrt(a^2 (kx^2 + ky^2) + kz^2))
+//! ```
+//!
+//! with the frequencies normalised to `[-1, 1)` and `a = N range / (4 M width)`. The steps:
+//! `sqrt(z^2 data)` (`z = linspace(0, 1, M)`), zero-pad to `2M x 2N x 2N`, 3-D FFT, the
+//! interpolation above (linear along `kz`, zero outside the grid), inverse FFT, `|.|^2`, crop.
+//! They are those of the published code and of the peer (`../shared/peers`, workload `fk`),
+//! whose output this module reproduces.
+
+use num_complex::Complex;
+use rayon::prelude::*;
+
+use super::lct::{confocal_grid, matlab_linspace};
+use super::padded_fft::PaddedFft3;
+use super::{ConfocalScan, NlosError, NlosVolume};
+
+/// f-k migration of one scan geometry, planned once (the FFT plans).
+pub struct FkMigration {
+    n: usize,
+    m: usize,
+    half_width: f64,
+    bin_s: f64,
+    fft: PaddedFft3<f64>,
+}
+
+impl std::fmt::Debug for FkMigration {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FkMigration")
+            .field("n", &self.n)
+            .field("m", &self.m)
+            .field("half_width", &self.half_width)
+            .finish()
+    }
+}
+
+/// The normalised frequency of index `k` of a length-`len` DFT (`fftshift` order `-1 .. 1`):
+/// `k / (len/2)` below `len/2`, `(k - len) / (len/2)` above.
+fn frequency(k: usize, len: usize) -> f64 {
+    let h = len / 2;
+    if k < h {
+        k as f64 / h as f64
+    } else {
+        (k as f64 - len as f64) / h as f64
+    }
+}
+
+impl FkMigration {
+    /// The migration for scans like `scan`.
+    pub fn for_scan(scan: &ConfocalScan) -> Self {
+        FkMigration {
+            n: scan.n,
+            m: scan.nt,
+            half_width: scan.half_width,
+            bin_s: scan.bin_s,
+            fft: PaddedFft3::new(scan.nt, scan.n),
+        }
+    }
+
+    /// Migrates `scan`; the volume is on the LCT grid (`z = linspace(0, range/2, m)`).
+    ///
+    /// # Errors
+    /// A scan of another geometry than this migration's.
+    pub fn reconstruct(&self, scan: &ConfocalScan) -> Result<NlosVolume, NlosError> {
+        if scan.n != self.n
+            || scan.nt != self.m
+            || scan.half_width != self.half_width
+            || scan.bin_s != self.bin_s
+        {
+            return Err(NlosError::invalid(
+                "scan",
+                format!("{} x {} x {}", scan.n, scan.n, scan.nt),
+                format!(
+                    "this migration is for {} x {} x {}, width {} m, bin {} s",
+                    self.n, self.n, self.m, self.half_width, self.bin_s
+                ),
+            ));
+        }
+        let (n, m) = (self.n, self.m);
+        let (n2, m2) = (2 * n, 2 * m);
+        let z = matlab_linspace(0.0, 1.0, m);
+        let mut work = vec![Complex::new(0.0, 0.0); self.fft.work_len()];
+        work.par_chunks_mut(n2 * n2)
+            .enumerate()
+            .for_each(|(t, slab)| {
+                for y in 0..n {
+                    for x in 0..n {
+                        let v = scan.data[(y * n + x) * m + t].max(0.0);
+                        slab[y * n2 + x] = Complex::new((v * z[t] * z[t]).sqrt(), 0.0);
+                    }
+                }
+            });
+        let range = scan.range_m();
+        let a = n as f64 * range / (m as f64 * self.half_width * 4.0);
+        let a2 = a * a;
+        self.fft.filter(&mut work, |ky, kx, line, source| {
+            source.copy_from_slice(line);
+            let (fy, fx) = (frequency(ky, n2), frequency(kx, n2));
+            let lateral = a2 * (fx * fx + fy * fy);
+            for (kz, v) in line.iter_mut().enumerate() {
+                let fz = frequency(kz, m2);
+                if fz <= 0.0 {
+                    *v = Complex::new(0.0, 0.0);
+                    continue;
+                }
+                let zq = (lateral + fz * fz).sqrt();
+                // Fractional index on the fftshift-ed grid (-M .. M-1)/M, then back to DFT order:
+                // shifted index s is DFT index s - M (zq > 0, so s > M).
+                let zi = (zq + 1.0) * m as f64;
+                let i0 = zi.floor() as usize;
+                let value = if i0 + 1 < m2 {
+                    let w = zi - i0 as f64;
+                    source[i0 - m] * (1.0 - w) + source[i0 + 1 - m] * w
+                } else if zi == (m2 - 1) as f64 {
+                    source[m2 - 1 - m]
+                } else {
+                    Complex::new(0.0, 0.0)
+                };
+                *v = value * (fz.abs() / zq.max(1e-6));
+            }
+        });
+        let scale = 1.0 / self.fft.padded_len() as f64;
+        let slab = n2 * n2;
+        let mut values = vec![0.0; m * n * n];
+        values
+            .par_chunks_mut(n * n)
+            .enumerate()
+            .for_each(|(t, out)| {
+                for y in 0..n {
+                    for x in 0..n {
+                        out[y * n + x] = (work[t * slab + y * n2 + x] * scale).norm_sqr();
+                    }
+                }
+            });
+        Ok(NlosVolume::new(
+            confocal_grid(n, m, self.half_width, self.bin_s),
+            values,
+        ))
+    }
+}
+
+/// f-k migration of `scan` (plans and applies once).
+///
+/// # Errors
+/// As [`FkMigration::reconstruct`].
+pub fn fk_migration(scan: &ConfocalScan) -> Result<NlosVolume, NlosError> {
+    FkMigration::for_scan(scan).reconstruct(scan)
+}

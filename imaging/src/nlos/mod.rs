@@ -1,0 +1,43 @@
+//! Non-line-of-sight (NLOS) imaging: seeing a hidden scene through the transient light it sends
+//! back to a relay wall.
+//!
+//! - Geometry: [`RelayWall`] (a point cloud with normals: planar, tilted, disconnected, curved,
+//!   or measured), [`VolumeGrid`] (the hidden volume, sized from the data's time window by
+//!   [`VolumeGrid::for_path_window`]).
+//! - The forward model: [`TransientModel`], volume -> transient, confocal or from one laser
+//!   spot, a [`LinearOperator`](clip_operators::LinearOperator) with an exact adjoint (the
+//!   back-projection), so the solvers reconstruct through it.
+//! - Reconstructions: [`back_project`] and [`filtered_back_project`]; for confocal scans of a
+//!   planar wall ([`ConfocalScan`], read from the LCT data by [`ConfocalScan::read_lct_mat`]) the
+//!   light-cone transform ([`LightConeTransform`], O'Toole et al. 2018) and f-k migration
+//!   ([`FkMigration`], Lindell et al. 2019).
+//! - Results: [`NlosVolume`], with maximum-intensity projections and a depth map.
+//!
+//! Units are metres and seconds; the speed of light is [`SPEED_OF_LIGHT`] (3e8 m/s, the value of
+//! the published codes). The frame is described in [`geometry`].
+
+mod backprojection;
+mod confocal_scan;
+mod error;
+mod fk_migration;
+pub mod geometry;
+mod hidden_scene;
+mod lct;
+mod padded_fft;
+mod scenario;
+mod transient_model;
+mod volume;
+
+pub use backprojection::{back_project, depth_laplacian, filtered_back_project};
+pub use confocal_scan::{ConfocalScan, LCT_NATIVE_BIN_S};
+pub use error::NlosError;
+pub use fk_migration::{fk_migration, FkMigration};
+pub use geometry::{RelayWall, VolumeGrid};
+pub use hidden_scene::{HiddenScene, PlanarObject};
+pub use lct::{lct, LctParams, LightConeTransform, SquaredTimeResampling};
+pub use scenario::{NlosScenario, ScenarioSize, SceneName, WallKind, SCENARIO_WALL_HALF_WIDTH};
+pub use transient_model::{Illumination, TimeAxis, TransientModel};
+pub use volume::{NlosVolume, VolumeAxis};
+
+/// The speed of light of the published NLOS codes (LCT, f-k, LIFT), 3e8 m/s.
+pub const SPEED_OF_LIGHT: f64 = 3e8;

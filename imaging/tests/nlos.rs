@@ -1,0 +1,317 @@
+//! NLOS: the transient model's adjoint, closed forms of single returns, back-projection, LCT
+//! against the published code's operators (under Octave), f-k against the Python peer, the
+//! built-in scenarios, and bad input.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use clip_imaging::io::{read_npy, MatFile, MatValue};
+use clip_imaging::nlos::*;
+use clip_operators::testing::check_operator;
+use clip_operators::LinearOperator;
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/nlos")
+        .join(name)
+}
+
+fn small_grid() -> VolumeGrid {
+    VolumeGrid::new([4, 3, 5], [-0.2, -0.1, 0.3], [0.1, 0.1, 0.08]).unwrap()
+}
+
+#[test]
+fn transient_model_adjoint_is_exact_for_every_wall_and_illumination() {
+    let walls = [
+        RelayWall::planar(4, 0.3).unwrap(),
+        RelayWall::tilted(4, 0.3, 20.0).unwrap(),
+        RelayWall::cylinder(4, 0.3, 0.6).unwrap(),
+        RelayWall::disconnected(5, 0.3, 0.2).unwrap(),
+    ];
+    let spot = Illumination::Spot {
+        position: [0.05, 0.0, 0.0],
+        normal: [0.0, 0.0, 1.0],
+    };
+    for wall in walls {
+        let wall = Arc::new(wall);
+        for illumination in [Illumination::Confocal, spot] {
+            for falloff in [true, false] {
+                let time = TimeAxis::new(48, 0.04, 0.2).unwrap();
+                let model =
+                    TransientModel::new(wall.clone(), small_grid(), illumination, time, falloff)
+                        .unwrap();
+                // Dense comparison included (60 x 16..20*48 entries), f64 and f32.
+                let r64 = check_operator::<f64, _>(&model);
+                assert!(r64.dot_error <= r64.rtol, "{r64:?}");
+                let r32 = check_operator::<f32, _>(&model);
+                assert!(r32.dot_error <= r32.rtol, "{r32:?}");
+                // The operator is not trivially zero.
+                let y = LinearOperator::<f64>::apply_alloc(&model, &vec![1.0; small_grid().len()]);
+                assert!(y.iter().sum::<f64>() > 0.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn measurement_operator_with_the_sensor_response_has_an_exact_adjoint() {
+    let size = ScenarioSize {
+        wall_side: 4,
+        bins: 64,
+        bin_s: 32e-12,
+        voxels: 4,
+    };
+    for wall in WallKind::ALL {
+        let s = NlosScenario::builtin(SceneName::Points, wall, size).unwrap();
+        let op = s.operator(s.grid).unwrap();
+        let r = check_operator::<f64, _>(op.as_ref());
+        assert!(r.dot_error <= r.rtol, "{wall:?}: {r:?}");
+    }
+}
+
+/// One voxel seen confocally from one wall point: the return lands at bin `2 r / bin` shared
+/// linearly between its two neighbours, with weight `cos^2 / r^4` in total.
+#[test]
+fn single_confocal_return_matches_the_closed_form() {
+    let wall = Arc::new(RelayWall::planar(3, 0.2).unwrap());
+    let grid = VolumeGrid::new([1, 1, 1], [0.05, -0.03, 0.41], [0.01; 3]).unwrap();
+    let time = TimeAxis::new(200, 0.007, 0.1).unwrap();
+    let model =
+        TransientModel::new(wall.clone(), grid, Illumination::Confocal, time, true).unwrap();
+    let y = LinearOperator::<f64>::apply_alloc(&model, &[2.0]);
+    for (p, q) in wall.points().iter().enumerate() {
+        let d = [0.05 - q[0], -0.03 - q[1], 0.41 - q[2]];
+        let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let cos = d[2] / r;
+        let b = (2.0 * r - 0.1) / 0.007;
+        let k = b.floor() as usize;
+        let f = b - k as f64;
+        let w = 2.0 * cos * cos / r.powi(4);
+        let line = &y[p * 200..(p + 1) * 200];
+        assert!((line[k] - w * (1.0 - f)).abs() < 1e-12 * w, "point {p}");
+        assert!((line[k + 1] - w * f).abs() < 1e-12 * w, "point {p}");
+        assert!((line.iter().sum::<f64>() - w).abs() < 1e-12 * w);
+    }
+}
+
+/// From a laser spot: the path is `|l - v| + |v - p|`, the weight the two cosines over both
+/// squared distances.
+#[test]
+fn single_spot_return_matches_the_closed_form() {
+    let wall = Arc::new(RelayWall::cylinder(3, 0.2, -0.5).unwrap());
+    let grid = VolumeGrid::new([1, 1, 1], [0.02, 0.04, 0.35], [0.01; 3]).unwrap();
+    let time = TimeAxis::new(300, 0.005, 0.0).unwrap();
+    let laser = [-0.05, 0.01, 0.0];
+    let ill = Illumination::Spot {
+        position: laser,
+        normal: [0.0, 0.0, 2.0],
+    };
+    let model = TransientModel::new(wall.clone(), grid, ill, time, true).unwrap();
+    let y = LinearOperator::<f64>::apply_alloc(&model, &[1.0]);
+    let v = [0.02, 0.04, 0.35];
+    let dl = [v[0] - laser[0], v[1] - laser[1], v[2] - laser[2]];
+    let rl = (dl[0] * dl[0] + dl[1] * dl[1] + dl[2] * dl[2]).sqrt();
+    for (p, (q, n)) in wall.points().iter().zip(wall.normals()).enumerate() {
+        let d = [v[0] - q[0], v[1] - q[1], v[2] - q[2]];
+        let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let cos_p = (d[0] * n[0] + d[1] * n[1] + d[2] * n[2]) / r;
+        let w = (dl[2] / rl) * cos_p / (rl * rl * r * r);
+        let b = (rl + r) / 0.005;
+        let k = b.floor() as usize;
+        let line = &y[p * 300..(p + 1) * 300];
+        assert!((line[k] + line[k + 1] - w).abs() < 1e-12 * w, "point {p}");
+        assert!(line[k] > 0.0 || line[k + 1] > 0.0);
+    }
+}
+
+/// The wall normals of a cylinder are the analytic ones, `(sin a, 0, cos a)` with
+/// `sin a = -u / R` for a wall bulging towards `+z`.
+#[test]
+fn curved_wall_normals_are_analytic() {
+    let r = 0.8;
+    let wall = RelayWall::cylinder(5, 0.4, r).unwrap();
+    for (p, n) in wall.points().iter().zip(wall.normals()) {
+        let want = [p[0] / r, 0.0, (1.0 - (p[0] / r).powi(2)).sqrt()];
+        for a in 0..3 {
+            assert!((n[a] - want[a]).abs() < 1e-6, "{p:?}: {n:?} vs {want:?}");
+        }
+        assert!((p[2] + r - (r * r - p[0] * p[0]).sqrt()).abs() < 1e-12);
+    }
+    // A measured grid gives the same normals from its points: inside to the chord's tilt
+    // (neighbours 0.2 m apart in x are not symmetric in angle on a 0.8 m circle, < 0.01), at
+    // the edges to the half-angle of one step (one-sided differences, < 0.13).
+    let measured = RelayWall::from_grid(wall.points().to_vec(), 5, 5).unwrap();
+    for (i, (a, b)) in measured.normals().iter().zip(wall.normals()).enumerate() {
+        let tol = if i % 5 == 0 || i % 5 == 4 {
+            0.13
+        } else {
+            0.015
+        };
+        assert!(
+            (a[0] - b[0]).abs() < tol && (a[2] - b[2]).abs() < tol,
+            "{i}: {a:?} {b:?}"
+        );
+    }
+}
+
+#[test]
+fn lct_matches_the_published_operators_under_octave() {
+    // make_lct_fixture.m: definePsf.m and resamplingOperator.m of the published code.
+    let path = fixture("lct_fixture.mat");
+    let scan = ConfocalScan::read_lct_mat(&path).unwrap();
+    assert_eq!((scan.n, scan.nt), (8, 64));
+    let mat = MatFile::read(&path).unwrap();
+    let Some(MatValue::Array(vol)) = mat.get("vol") else {
+        panic!("vol missing")
+    };
+    assert_eq!(vol.dims(), &[64, 8, 8]);
+    let got = lct(&scan, LctParams::default()).unwrap();
+    let peak = vol.column_major().iter().copied().fold(0.0, f64::max);
+    assert!(peak > 0.0);
+    let n = 8;
+    let mut worst: f64 = 0.0;
+    for t in 0..64 {
+        for i2 in 0..n {
+            for i1 in 0..n {
+                let want = vol.get(&[t + 1, i2 + 1, i1 + 1]).unwrap();
+                let (iy, ix) = (i2, n - 1 - i1);
+                let have = got.values[(t * n + iy) * n + ix];
+                worst = worst.max((have - want).abs());
+            }
+        }
+    }
+    // The filter is stored in f32 (relative rounding 6e-8); everything else is f64.
+    assert!(worst < 1e-6 * peak, "worst {worst:e} of peak {peak:e}");
+}
+
+#[test]
+fn fk_migration_matches_the_python_peer() {
+    let input = read_npy(&fixture("fk_input.npy")).unwrap();
+    let output = read_npy(&fixture("fk_output.npy")).unwrap();
+    let (m, n) = (64, 16);
+    assert_eq!(input.shape.dims(), &[m, n, n]);
+    // Peer layout (time, y, x) -> scan layout (y, x, time).
+    let mut data = vec![0.0; m * n * n];
+    for t in 0..m {
+        for p in 0..n * n {
+            data[p * m + t] = input.data[t * n * n + p];
+        }
+    }
+    let scan = ConfocalScan::new(data, n, m, 0.5, 160e-12).unwrap();
+    let got = fk_migration(&scan).unwrap();
+    let peak = output.data.iter().copied().fold(0.0, f64::max);
+    let worst = got
+        .values
+        .iter()
+        .zip(&output.data)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    // Both f64 with FFTs of different libraries: rounding of order 1e-15 relative to the
+    // spectrum's largest value, squared by |.|^2.
+    assert!(worst < 1e-9 * peak, "worst {worst:e} of peak {peak:e}");
+}
+
+/// LCT, f-k, BP and FBP put the simulated point scatterers where they are.
+#[test]
+fn reconstructions_find_simulated_points() {
+    let size = ScenarioSize {
+        wall_side: 16,
+        bins: 256,
+        bin_s: 32e-12,
+        voxels: 16,
+    };
+    let s = NlosScenario::builtin(SceneName::Points, WallKind::Planar, size).unwrap();
+    let y = s.simulate(None, 1).unwrap();
+    let scan = s.confocal_scan(y.clone()).unwrap();
+    let truth = SceneName::Points.scene().points;
+    let check = |name: &str, v: &NlosVolume, dz_tol: f64| {
+        // The brightest voxel near each scatterer's lateral position is at its depth.
+        let [nz, ny, nx] = v.grid.dims;
+        for &(p, _) in &truth {
+            let ix = ((p[0] - v.grid.origin[0]) / v.grid.spacing[0]).round() as usize;
+            let iy = ((p[1] - v.grid.origin[1]) / v.grid.spacing[1]).round() as usize;
+            let mut best = (f64::NEG_INFINITY, 0);
+            for iz in 0..nz {
+                let val = v.values[(iz * ny + iy) * nx + ix];
+                if val > best.0 {
+                    best = (val, iz);
+                }
+            }
+            let z = v.grid.origin[2] + best.1 as f64 * v.grid.spacing[2];
+            assert!(
+                (z - p[2]).abs() < dz_tol,
+                "{name}: point {p:?} found at z {z}"
+            );
+        }
+    };
+    check("lct", &lct(&scan, LctParams::default()).unwrap(), 0.03);
+    check("fk", &fk_migration(&scan).unwrap(), 0.03);
+    let model = s.model(s.grid, false).unwrap();
+    check("bp", &back_project(&model, &y).unwrap(), 0.05);
+    check("fbp", &filtered_back_project(&model, &y).unwrap(), 0.05);
+}
+
+#[test]
+fn bad_input_gives_clear_errors() {
+    let msg = |e: NlosError| e.to_string();
+    assert!(
+        msg(RelayWall::new(vec![[0.0; 3]; 2], vec![[0.0, 0.0, 1.0]; 2]).unwrap_err())
+            .contains("at least 3 points")
+    );
+    let nan = RelayWall::new(
+        vec![[0.0; 3], [f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0]],
+        vec![[0.0, 0.0, 1.0]; 3],
+    )
+    .unwrap_err();
+    assert!(msg(nan).contains("NaN"));
+    let grid_nan = RelayWall::from_grid(
+        vec![
+            [0.0; 3],
+            [1.0, 0.0, 0.0],
+            [0.0, f64::NAN, 0.0],
+            [1.0, 1.0, 0.0],
+        ],
+        2,
+        2,
+    )
+    .unwrap_err();
+    assert!(msg(grid_nan).contains("pixel (1, 0)"));
+    assert!(msg(TimeAxis::new(0, 0.01, 0.0).unwrap_err()).contains("empty"));
+    let wall = RelayWall::planar(4, 0.3).unwrap();
+    assert!(
+        msg(VolumeGrid::for_path_window(&wall, 1.0..1.0, 0.01, 0.0).unwrap_err()).contains("empty")
+    );
+    assert!(
+        msg(ConfocalScan::new(vec![0.0; 10], 2, 3, 0.3, 4e-12).unwrap_err()).contains("n x n x nt")
+    );
+    let mut bad = vec![0.0; 2 * 2 * 3];
+    bad[5] = f64::NAN;
+    assert!(msg(ConfocalScan::new(bad, 2, 3, 0.3, 4e-12).unwrap_err()).contains("index 5"));
+    let model = TransientModel::new(
+        Arc::new(wall),
+        small_grid(),
+        Illumination::Confocal,
+        TimeAxis::new(16, 0.05, 0.0).unwrap(),
+        false,
+    )
+    .unwrap();
+    assert!(msg(back_project(&model, &[0.0; 7]).unwrap_err()).contains("wall points x bins"));
+    // A MAT-file without rect_data.
+    let e = ConfocalScan::read_lct_mat(&fixture("../opencv_calibration/does_not_exist.mat"));
+    assert!(e.is_err());
+    let e =
+        ConfocalScan::read_lct_mat(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"));
+    assert!(e.is_err());
+}
+
+#[test]
+fn volume_for_a_path_window_holds_the_reachable_depths() {
+    let wall = RelayWall::planar(8, 0.5).unwrap();
+    let g = VolumeGrid::for_path_window(&wall, 0.2..2.0, 0.05, 0.1).unwrap();
+    // z from just in front of the wall to half the longest path.
+    assert!((g.origin[2] - 0.025).abs() < 1e-12);
+    let z_last = g.origin[2] + (g.dims[0] - 1) as f64 * g.spacing[2];
+    assert!(z_last <= 1.0 + 1e-12 && z_last > 1.0 - 0.05);
+    // x and y over the wall plus the margin.
+    assert!((g.origin[0] + 0.6).abs() < 1e-12 && g.dims[2] == 25);
+}

@@ -198,6 +198,31 @@ impl ConfocalScan {
         }
     }
 
+    /// The published LCT preprocessing (`cnlos_reconstruction.m`): two halvings of the time axis
+    /// (4 ps to 16 ps) and the first 600 native bins (150 after) set to zero.
+    ///
+    /// # Errors
+    /// A scan with fewer than 4 bins.
+    pub fn published_lct_preprocessing(&self) -> Result<Self, NlosError> {
+        let mut s = self.downsampled(PUBLISHED_HALVINGS)?;
+        s.trim_direct(rounded_halvings(
+            PUBLISHED_Z_TRIM_NATIVE_BINS,
+            PUBLISHED_HALVINGS,
+        ));
+        Ok(s)
+    }
+
+    /// The depth slices the published figures show for a scan preprocessed by
+    /// [`published_lct_preprocessing`](Self::published_lct_preprocessing): from `z_offset`
+    /// (native bins, halved and rounded as the code does; 800 for `data_s_u`, 600 for
+    /// `data_exit_sign`) over `round(M 2 width / (range / 2))` slices, clamped to the volume.
+    pub fn published_display_window(&self, z_offset_native: usize) -> std::ops::Range<usize> {
+        let z0 = rounded_halvings(z_offset_native, PUBLISHED_HALVINGS).min(self.nt - 1);
+        let len =
+            (self.nt as f64 * 2.0 * self.half_width / (0.5 * self.range_m())).round() as usize;
+        z0..(z0 + len.max(1)).min(self.nt)
+    }
+
     /// Path length per bin, `c bin_s` metres (round trip).
     pub fn bin_m(&self) -> f64 {
         SPEED_OF_LIGHT * self.bin_s
@@ -221,6 +246,21 @@ impl ConfocalScan {
         let p = iy * self.n + ix;
         &self.data[p * self.nt..(p + 1) * self.nt]
     }
+}
+
+/// Halvings of the time axis in the published LCT processing (`K = 2`).
+pub const PUBLISHED_HALVINGS: u32 = 2;
+
+/// Native bins zeroed by the published LCT processing (`z_trim = 600`).
+pub const PUBLISHED_Z_TRIM_NATIVE_BINS: usize = 600;
+
+/// `v` halved `k` times with MATLAB's `round` (halves away from zero) after each halving.
+fn rounded_halvings(v: usize, k: u32) -> usize {
+    let mut x = v as f64;
+    for _ in 0..k {
+        x = (x / 2.0).round();
+    }
+    x as usize
 }
 
 /// The native bin of the LCT SPAD data, 4 ps (`bin_resolution` in `cnlos_reconstruction.m`).

@@ -315,3 +315,85 @@ fn volume_for_a_path_window_holds_the_reachable_depths() {
     // x and y over the wall plus the margin.
     assert!((g.origin[0] + 0.6).abs() < 1e-12 && g.dims[2] == 25);
 }
+
+/// The phasor-field methods put the simulated points where they are: the RSD on the planar
+/// confocal wall, the hybrid on the curved and disconnected walls (laser spot), and the LIFT
+/// authors' back-projection on the curved wall.
+#[test]
+fn phasor_methods_find_simulated_points() {
+    let size = ScenarioSize {
+        wall_side: 24,
+        bins: 256,
+        bin_s: 32e-12,
+        voxels: 15,
+    };
+    let wave = VirtualWave::new(0.2, 3.0).unwrap();
+    let params = PhasorFieldParams {
+        wave,
+        aperture_spacing_m: Some(0.04),
+        depth_m: Some(0.3..1.0),
+        depth_step_m: Some(0.02),
+    };
+    let near = |v: &NlosVolume, truth: &NlosVolume, name: &str, tol: [f64; 2]| {
+        // The brightest voxel within 0.1 m laterally and 0.15 m in depth of each point is within
+        // `tol` of it (a nearer point is up to 10x brighter, so its sidelobes may outshine a
+        // far point elsewhere in the column).
+        // The simulated points are the truth's non-empty voxels.
+        let [tz, ty, tx] = truth.grid.dims;
+        let points: Vec<[f64; 3]> = (0..truth.values.len())
+            .filter(|&i| truth.values[i] > 0.0)
+            .map(|i| truth.grid.position(i / (ty * tx), (i / tx) % ty, i % tx))
+            .collect();
+        assert_eq!(points.len(), 3);
+        let _ = tz;
+        let [nz, ny, nx] = v.grid.dims;
+        for p in points {
+            let mut best = (f64::NEG_INFINITY, [0.0; 3]);
+            for iz in 0..nz {
+                for iy in 0..ny {
+                    for ix in 0..nx {
+                        let q = v.grid.position(iz, iy, ix);
+                        if (q[0] - p[0]).hypot(q[1] - p[1]) < 0.1 && (q[2] - p[2]).abs() < 0.15 {
+                            let val = v.values[(iz * ny + iy) * nx + ix];
+                            if val > best.0 {
+                                best = (val, q);
+                            }
+                        }
+                    }
+                }
+            }
+            let q = best.1;
+            let lateral = (q[0] - p[0]).hypot(q[1] - p[1]);
+            eprintln!("{name}: {p:?} found at {q:?}");
+            assert!(
+                lateral < tol[0] && (q[2] - p[2]).abs() < tol[1],
+                "{name}: {p:?} at {q:?}"
+            );
+        }
+    };
+    let planar = NlosScenario::builtin(SceneName::Points, WallKind::Planar, size).unwrap();
+    let y = planar.simulate(None, 3).unwrap();
+    let v = phasor_field(&y, &planar.wall, planar.illumination, &planar.time, &params).unwrap();
+    near(&v, &planar.truth, "rsd planar confocal", [0.06, 0.04]);
+    let v =
+        hybrid_phasor_field(&y, &planar.wall, planar.illumination, &planar.time, &params).unwrap();
+    near(&v, &planar.truth, "hybrid planar confocal", [0.06, 0.04]);
+    for wall in [WallKind::Curved, WallKind::Disconnected] {
+        let s = NlosScenario::builtin(SceneName::Points, wall, size).unwrap();
+        let y = s.simulate(None, 3).unwrap();
+        let v = hybrid_phasor_field(&y, &s.wall, s.illumination, &s.time, &params).unwrap();
+        near(&v, &s.truth, &format!("hybrid {wall:?}"), [0.06, 0.04]);
+    }
+    let s = NlosScenario::builtin(SceneName::Points, WallKind::Curved, size).unwrap();
+    let y = s.simulate(None, 3).unwrap();
+    let lift = LiftPhasorParams {
+        wave,
+        voxels: [26, 26, 36],
+        voxel_m: 0.02,
+        origin: [0.0, 0.0, 0.3],
+    };
+    let v =
+        lift_phasor_backprojection(&y, s.time.bins, &s.wall, [0.0; 3], s.time.bin_m, 0.0, &lift)
+            .unwrap();
+    near(&v, &s.truth, "lift phasor curved", [0.06, 0.04]);
+}

@@ -23,9 +23,12 @@ mod fk_migration;
 pub mod geometry;
 mod hidden_scene;
 mod lct;
+mod lift_phasor;
 mod padded_fft;
+mod phasor_field;
 mod scenario;
 mod transient_model;
+mod virtual_wave;
 mod volume;
 
 pub use backprojection::{back_project, depth_laplacian, filtered_back_project};
@@ -35,8 +38,13 @@ pub use fk_migration::{fk_migration, FkMigration};
 pub use geometry::{RelayWall, VolumeGrid};
 pub use hidden_scene::{HiddenScene, PlanarObject};
 pub use lct::{lct, LctParams, LightConeTransform, SquaredTimeResampling};
+pub use lift_phasor::{lift_phasor_backprojection, lift_phasor_data, LiftPhasorParams};
+pub use phasor_field::{
+    hybrid_phasor_field, phasor_field, reconstruct_from_aperture, ApertureField, PhasorFieldParams,
+};
 pub use scenario::{NlosScenario, ScenarioSize, SceneName, WallKind, SCENARIO_WALL_HALF_WIDTH};
 pub use transient_model::{Illumination, TimeAxis, TransientModel};
+pub use virtual_wave::{BandBin, VirtualWave};
 pub use volume::{NlosVolume, VolumeAxis};
 
 /// The speed of light of the published NLOS codes (LCT, f-k, LIFT), 3e8 m/s.

@@ -7,6 +7,7 @@ mod cli_values;
 mod demo_command;
 mod denoise_command;
 mod lift_command;
+mod nlos_command;
 mod progress;
 mod tof_command;
 mod tradeoff_command;
@@ -18,6 +19,7 @@ use clip::operators::testing::{format_table, verify_builtin};
 use demo_command::{run_demo, DemoArgs};
 use denoise_command::{run_denoise, DenoiseArgs};
 use lift_command::{run_lift_command, LiftArgs};
+use nlos_command::{run_nlos, NlosArgs};
 use tof_command::{run_tof_reconstruct, run_tof_simulate, TofCommand};
 use tradeoff_command::{run_tradeoff, TradeoffArgs};
 
@@ -57,6 +59,10 @@ enum Command {
     /// built-in synthetic rig): intrinsics, radial distortion, poses and their standard errors,
     /// calibration.json into --out.
     Calibrate(CalibrateArgs),
+    /// Non-line-of-sight imaging: reconstruct the hidden volume from an LCT MAT-file or a LIFT
+    /// wall cube (--method bp|fbp|lct|fk|phasor|hybrid|iterative), or simulate a built-in scene
+    /// (`clip nlos simulate`): volume.npy, MIPs, a depth map and report.json into --out.
+    Nlos(NlosArgs),
     /// Benchmarks that write tables and figures.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -139,6 +145,7 @@ fn main() -> ExitCode {
                 .map(|(run, report)| lift_command::summary(&run, &report, &args)),
         ),
         Command::Denoise(args) => finish(run_denoise(&args)),
+        Command::Nlos(args) => finish(run_nlos(&args)),
         Command::Calibrate(args) => finish(run_calibrate(&args)),
         Command::Verify { small } => {
             let sizes = if small {

@@ -26,6 +26,9 @@ use rayon::prelude::*;
 use super::virtual_wave::convolve_same;
 use super::{NlosError, NlosVolume, RelayWall, VirtualWave, VolumeGrid};
 
+/// Voxels per block of the back-projection's inner loop.
+const BLOCK: usize = 256;
+
 /// The authors' reconstruction grid and wave.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LiftPhasorParams {
@@ -82,6 +85,8 @@ pub fn lift_phasor_data(
     bin_m: f64,
 ) -> Result<(Vec<f32>, Vec<f32>), NlosError> {
     let (cos, sin) = wave.lift_kernels(bin_m)?;
+    let reversed = |k: &[f32]| k.iter().rev().map(|&v| f64::from(v)).collect::<Vec<f64>>();
+    let (cos, sin) = (reversed(&cos), reversed(&sin));
     let mut re = vec![0.0f32; data.len()];
     let mut im = vec![0.0f32; data.len()];
     re.par_chunks_mut(nt)
@@ -90,6 +95,11 @@ pub fn lift_phasor_data(
         .for_each_init(
             || vec![0.0; nt],
             |buf, ((r, i), series)| {
+                if series.iter().all(|&v| v == 0.0) {
+                    r.fill(0.0);
+                    i.fill(0.0);
+                    return;
+                }
                 convolve_same(buf, series, &cos);
                 for (o, &v) in r.iter_mut().zip(buf.iter()) {
                     *o = v as f32;
@@ -159,52 +169,80 @@ pub fn lift_phasor_backprojection(
     }
     let grid = params.grid()?;
     let (re, im) = lift_phasor_data(data, nt, &params.wave, bin_m)?;
-    let points: Vec<[f32; 3]> = wall
-        .points()
-        .iter()
-        .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
-        .collect();
     let [_, ny, nx] = grid.dims;
-    let c_dt = bin_m as f32;
+    let inv_c_dt = (1.0 / bin_m) as f32;
     let delay = delay_bins as f32;
+    let last = nt as f32;
     let l = [laser[0] as f32, laser[1] as f32, laser[2] as f32];
+    // Wall points outer, voxels inner: one point's series (a few kB) stays in cache while a
+    // slab of voxels' sums streams by (the other order misses the cache on every sample). The
+    // voxels are held as separate coordinate arrays and the test is turned into a weight of 0
+    // or 1, so the arithmetic vectorises; only the two sample loads are scalar.
+    let slab = ny * nx;
     let mut values = vec![0.0; grid.len()];
     values
-        .par_chunks_mut(nx)
+        .par_chunks_mut(slab)
         .enumerate()
-        .for_each(|(row, line)| {
-            let (iz, iy) = (row / ny, row % ny);
-            for (ix, out) in line.iter_mut().enumerate() {
-                let v = grid.position(iz, iy, ix);
-                let v = [v[0] as f32, v[1] as f32, v[2] as f32];
-                let rl =
-                    ((l[0] - v[0]).powi(2) + (l[1] - v[1]).powi(2) + (l[2] - v[2]).powi(2)).sqrt();
-                let (mut s_re, mut s_im, mut q_re, mut q_im) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
-                let mut count = 1u32;
-                for (p, q) in points.iter().enumerate() {
-                    let rp =
-                        ((q[0] - v[0]).powi(2) + (q[1] - v[1]).powi(2) + (q[2] - v[2]).powi(2))
-                            .sqrt();
-                    let w = v[2] / (rp + 1e-6);
-                    let index = ((rp + rl) / c_dt - delay).floor();
-                    if index > 0.0 && index < nt as f32 {
-                        let i = p * nt + index as usize;
-                        let (a, b) = (re[i] * w, im[i] * w);
-                        s_re += a;
-                        s_im += b;
-                        q_re += a * a;
-                        q_im += b * b;
-                        count += 1;
+        .for_each(|(iz, out)| {
+            let mut vx = vec![0.0f32; slab];
+            let mut vy = vec![0.0f32; slab];
+            let vz = grid.origin[2] as f32 + iz as f32 * grid.spacing[2] as f32;
+            let mut rl = vec![0.0f32; slab];
+            for i in 0..slab {
+                let v = grid.position(iz, i / nx, i % nx);
+                vx[i] = v[0] as f32;
+                vy[i] = v[1] as f32;
+                rl[i] =
+                    ((l[0] - vx[i]).powi(2) + (l[1] - vy[i]).powi(2) + (l[2] - vz).powi(2)).sqrt();
+            }
+            let mut s_re = vec![0.0f32; slab];
+            let mut s_im = vec![0.0f32; slab];
+            let mut q_re = vec![0.0f32; slab];
+            let mut q_im = vec![0.0f32; slab];
+            let mut counts = vec![1.0f32; slab];
+            for (p, q) in wall.points().iter().enumerate() {
+                let (qx, qy, qz) = (q[0] as f32, q[1] as f32, q[2] as f32);
+                let dz2 = (qz - vz) * (qz - vz);
+                let (sr, si) = (&re[p * nt..(p + 1) * nt], &im[p * nt..(p + 1) * nt]);
+                // Blocks of voxels: first the geometry (vectorised), then the sample loads.
+                let mut ks = [0u32; BLOCK];
+                let mut ws = [0.0f32; BLOCK];
+                for start in (0..slab).step_by(BLOCK) {
+                    let len = BLOCK.min(slab - start);
+                    let (bx, by, bl) = (
+                        &vx[start..start + len],
+                        &vy[start..start + len],
+                        &rl[start..start + len],
+                    );
+                    for j in 0..len {
+                        let rp = ((qx - bx[j]).powi(2) + (qy - by[j]).powi(2) + dz2).sqrt();
+                        // floor(x) in (0, nt) is x in [1, nt); then truncation is the floor.
+                        let x = (rp + bl[j]) * inv_c_dt - delay;
+                        let inside = x >= 1.0 && x < last;
+                        ks[j] = if inside { x as u32 } else { 0 };
+                        ws[j] = if inside { vz / (rp + 1e-6) } else { 0.0 };
+                    }
+                    for j in 0..len {
+                        let (k, w) = (ks[j] as usize, ws[j]);
+                        let (a, b) = (sr[k] * w, si[k] * w);
+                        let i = start + j;
+                        s_re[i] += a;
+                        s_im[i] += b;
+                        q_re[i] += a * a;
+                        q_im[i] += b * b;
+                        counts[i] += if w != 0.0 { 1.0 } else { 0.0 };
                     }
                 }
-                let cf = if q_re > 1e-6 && q_im > 1e-6 {
-                    let c_re = s_re * s_re / q_re / count as f32;
-                    let c_im = s_im * s_im / q_im / count as f32;
+            }
+            for (i, o) in out.iter_mut().enumerate() {
+                let cf = if q_re[i] > 1e-6 && q_im[i] > 1e-6 {
+                    let c_re = s_re[i] * s_re[i] / q_re[i] / counts[i];
+                    let c_im = s_im[i] * s_im[i] / q_im[i] / counts[i];
                     (c_re * c_re + c_im * c_im).sqrt()
                 } else {
                     0.0
                 };
-                *out = f64::from((s_re * s_re + s_im * s_im).sqrt() * cf);
+                *o = f64::from((s_re[i] * s_re[i] + s_im[i] * s_im[i]).sqrt() * cf);
             }
         });
     Ok(NlosVolume::new(grid, values))

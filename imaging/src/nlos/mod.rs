@@ -26,10 +26,12 @@ mod lct;
 mod lift_phasor;
 mod padded_fft;
 mod phasor_field;
+mod pipeline;
 mod scenario;
 mod transient_model;
 mod virtual_wave;
 mod volume;
+mod wall_cube_input;
 
 pub use backprojection::{back_project, depth_laplacian, filtered_back_project};
 pub use confocal_scan::{ConfocalScan, LCT_NATIVE_BIN_S};
@@ -42,10 +44,15 @@ pub use lift_phasor::{lift_phasor_backprojection, lift_phasor_data, LiftPhasorPa
 pub use phasor_field::{
     hybrid_phasor_field, phasor_field, reconstruct_from_aperture, ApertureField, PhasorFieldParams,
 };
+pub use pipeline::{
+    reconstruct, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun, DEPTH_THRESHOLD,
+    NLOS_OUTPUT_FILES,
+};
 pub use scenario::{NlosScenario, ScenarioSize, SceneName, WallKind, SCENARIO_WALL_HALF_WIDTH};
 pub use transient_model::{Illumination, TimeAxis, TransientModel};
 pub use virtual_wave::{BandBin, VirtualWave};
 pub use volume::{NlosVolume, VolumeAxis};
+pub use wall_cube_input::MeasuredTransient;
 
 /// The speed of light of the published NLOS codes (LCT, f-k, LIFT), 3e8 m/s.
 pub const SPEED_OF_LIGHT: f64 = 3e8;

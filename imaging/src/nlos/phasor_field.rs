@@ -83,7 +83,7 @@ pub struct ApertureField {
     pub field: Vec<Complex<f64>>,
 }
 
-/// The band-limited spectra `P_j(p)` of the transient `data` (`[points, bins]`), `[band][points]`.
+/// The band-limited spectra `P_j(p)` of the transient `data` (`[points, bins]`), `[points][band]`.
 fn wall_spectra(data: &[f64], time: &TimeAxis, band: &[BandBin]) -> Vec<Complex<f64>> {
     let nt = time.bins;
     let points = data.len() / nt;
@@ -111,14 +111,56 @@ fn wall_spectra(data: &[f64], time: &TimeAxis, band: &[BandBin]) -> Vec<Complex<
                 }
             },
         );
-    // Transpose to [band][points].
-    let mut spectra = vec![Complex::new(0.0, 0.0); points * band.len()];
+    per_point
+}
+
+/// `[points][band]` to `[band][points]`.
+fn band_major(per_point: &[Complex<f64>], bands: usize) -> Vec<Complex<f64>> {
+    let points = per_point.len() / bands;
+    let mut out = vec![Complex::new(0.0, 0.0); per_point.len()];
     for p in 0..points {
-        for j in 0..band.len() {
-            spectra[j * points + p] = per_point[p * band.len() + j];
+        for j in 0..bands {
+            out[j * points + p] = per_point[p * bands + j];
         }
     }
-    spectra
+    out
+}
+
+/// The transient cut to the bins that hold signal (any point non-zero), widened by the wave's
+/// envelope (4 standard deviations) on each side and then to twice that length (zeros against
+/// the DFT's wrap-around): a shorter window has fewer frequencies in the wave's band, and the
+/// cut bins are zero, so nothing is lost.
+fn signal_window(data: &[f64], time: &TimeAxis, wave: &VirtualWave) -> (Vec<f64>, TimeAxis) {
+    let nt = time.bins;
+    let mut first = nt;
+    let mut last = 0;
+    for series in data.chunks_exact(nt) {
+        if let Some(f) = series.iter().position(|&v| v != 0.0) {
+            first = first.min(f);
+            last = last.max(series.iter().rposition(|&v| v != 0.0).unwrap_or(f));
+        }
+    }
+    if first > last {
+        return (data.to_vec(), *time);
+    }
+    let pad = (4.0 * wave.sigma_m() / time.bin_m).ceil() as usize;
+    let a = first.saturating_sub(pad);
+    // Twice the signal's length: the DFT is circular, and a voxel whose path falls outside a
+    // tight window would see the far end of the signal wrapped round.
+    let b = (a + 2 * (last + 1 + pad - a)).min(nt);
+    if b - a >= nt {
+        return (data.to_vec(), *time);
+    }
+    let mut cut = Vec::with_capacity(data.len() / nt * (b - a));
+    for series in data.chunks_exact(nt) {
+        cut.extend_from_slice(&series[a..b]);
+    }
+    let axis = TimeAxis {
+        bins: b - a,
+        bin_m: time.bin_m,
+        first_path_m: time.first_path_m + a as f64 * time.bin_m,
+    };
+    (cut, axis)
 }
 
 fn propagation_factor(illumination: Illumination) -> f64 {
@@ -187,8 +229,9 @@ pub fn phasor_field(
             "the RSD needs a regular grid on z = const with equal spacing; use the hybrid",
         ));
     }
-    let band = params.wave.band(time.bins, time.bin_m)?;
-    let field = wall_spectra(data, time, &band);
+    let (data, cut) = signal_window(data, time, &params.wave);
+    let band = params.wave.band(cut.bins, cut.bin_m)?;
+    let field = band_major(&wall_spectra(&data, &cut, &band), band.len());
     let aperture = ApertureField {
         z,
         origin: [pts[0][0], pts[0][1]],
@@ -213,8 +256,9 @@ pub fn hybrid_phasor_field(
     params: &PhasorFieldParams,
 ) -> Result<NlosVolume, NlosError> {
     check_data(data, wall.len(), time)?;
-    let band = params.wave.band(time.bins, time.bin_m)?;
-    let spectra = wall_spectra(data, time, &band);
+    let (data, cut) = signal_window(data, time, &params.wave);
+    let band = params.wave.band(cut.bins, cut.bin_m)?;
+    let spectra = wall_spectra(&data, &cut, &band);
     let spacing = params
         .aperture_spacing_m
         .unwrap_or(params.wave.wavelength_m / 4.0);
@@ -237,7 +281,6 @@ pub fn hybrid_phasor_field(
     }
     let kappa = propagation_factor(illumination);
     let points = wall.points();
-    let np = points.len();
     let nq = dims[0] * dims[1];
     let nb = band.len();
     // Uniform band: k_j = k_0 + j dk, so exp(-i kappa k_j r) follows by one rotation per bin.
@@ -261,8 +304,8 @@ pub fn hybrid_phasor_field(
                         .max(1e-9);
                 let mut phase = Complex::from_polar(1.0 / r, -kappa * k0 * r);
                 let step = Complex::from_polar(1.0, -kappa * dk * r);
-                for (j, a) in acc.iter_mut().enumerate() {
-                    *a += spectra[j * np + p] * phase;
+                for (a, s) in acc.iter_mut().zip(&spectra[p * nb..(p + 1) * nb]) {
+                    *a += s * phase;
                     phase *= step;
                 }
             }

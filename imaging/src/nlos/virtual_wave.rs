@@ -141,18 +141,70 @@ impl VirtualWave {
 }
 
 /// MATLAB's `conv(u, v, 'same')`: `out[t] = sum_k u[t + floor(P/2) - k] v[k]` (zero outside).
-pub(crate) fn convolve_same(out: &mut [f64], u: &[f64], v: &[f32]) {
-    let p = v.len();
+/// Each output is a dot product of two contiguous slices (`v` reversed beforehand by the caller:
+/// `reversed[m] = v[P - 1 - m]`), so it vectorises.
+pub(crate) fn convolve_same(out: &mut [f64], u: &[f64], reversed: &[f64]) {
+    let p = reversed.len();
     let offset = p / 2;
     let n = u.len();
     for (t, o) in out.iter_mut().enumerate() {
-        let mut acc = 0.0;
-        for (k, &vk) in v.iter().enumerate() {
-            let i = t + offset;
-            if i >= k && i - k < n {
-                acc += u[i - k] * f64::from(vk);
+        // k runs over max(0, i + 1 - n) ..= min(p - 1, i) with i = t + offset; u index i - k.
+        let i = t + offset;
+        let k_lo = (i + 1).saturating_sub(n);
+        let k_hi = i.min(p - 1);
+        if k_lo > k_hi {
+            *o = 0.0;
+            continue;
+        }
+        // u[i - k] for k = k_hi down to k_lo is u[i - k_hi ..= i - k_lo]; v[k] reversed is
+        // reversed[p - 1 - k], from p - 1 - k_hi to p - 1 - k_lo.
+        let us = &u[i - k_hi..=i - k_lo];
+        let vs = &reversed[p - 1 - k_hi..=p - 1 - k_lo];
+        *o = us.iter().zip(vs).map(|(a, b)| a * b).sum();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sliced convolution equals the definition term by term, for odd and even kernels
+    /// longer and shorter than the signal.
+    #[test]
+    fn convolve_same_matches_the_definition() {
+        for (n, p) in [(10, 3), (10, 4), (5, 8), (7, 7), (1, 2)] {
+            let u: Vec<f64> = (0..n).map(|i| ((i * 7 % 5) as f64) - 1.5).collect();
+            let v: Vec<f64> = (0..p).map(|k| 0.3 * k as f64 - 0.7).collect();
+            let reversed: Vec<f64> = v.iter().rev().copied().collect();
+            let mut out = vec![0.0; n];
+            convolve_same(&mut out, &u, &reversed);
+            for (t, &o) in out.iter().enumerate() {
+                let i = (t + p / 2) as i64;
+                let want: f64 = (0..p as i64)
+                    .filter(|&k| (0..n as i64).contains(&(i - k)))
+                    .map(|k| u[(i - k) as usize] * v[k as usize])
+                    .sum();
+                assert!((o - want).abs() < 1e-12, "n {n} p {p} t {t}: {o} vs {want}");
             }
         }
-        *o = acc;
+    }
+
+    /// LIFT's published kernel sizes (DATA.md 3.6): 4.6 ps bins give C = 35, P = 104; 10 ps
+    /// bins give C = 16, P = 48.
+    #[test]
+    fn lift_kernel_sizes_match_the_published_ones() {
+        let wave = VirtualWave::default();
+        let (cos, sin) = wave.lift_kernels(3e8 * 4.6e-12).unwrap();
+        assert_eq!((cos.len(), sin.len()), (104, 104));
+        let (cos, _) = wave.lift_kernels(3e8 * 10e-12).unwrap();
+        assert_eq!(cos.len(), 48);
+        // The envelope peaks mid-kernel: |cos| + |sin| is largest near P/2.
+        let (c, s) = wave.lift_kernels(3e8 * 4.6e-12).unwrap();
+        let mags: Vec<f32> = c.iter().zip(&s).map(|(a, b)| a.hypot(*b)).collect();
+        let peak = mags
+            .iter()
+            .enumerate()
+            .fold((0, 0.0f32), |a, (i, &m)| if m > a.1 { (i, m) } else { a });
+        assert!((peak.0 as i64 - 51).abs() <= 1, "peak at {}", peak.0);
     }
 }

@@ -1,0 +1,162 @@
+//! The LIFT NLOS real data (Feng et al. 2021; `../shared/data/lift/nlos`): LetterN and
+//! Circle_Square from their wall cubes (the LIFT pipeline, run here), through the measured wall,
+//! with the authors' phasor back-projection and with clip's hybrid, checked against the
+//! published geometry. Skips (printing why) when the data are absent; `CLIP_DATA` overrides
+//! `../shared/data`.
+
+use std::path::PathBuf;
+
+use clip_imaging::lift::{run_lift, LiftJob};
+use clip_imaging::nlos::*;
+
+fn data_file(name: &str) -> Option<PathBuf> {
+    let dir = std::env::var_os("CLIP_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
+    let path = dir.join("lift/nlos").join(name);
+    if path.is_file() {
+        Some(path)
+    } else {
+        eprintln!(
+            "skipped: no LIFT data at {} (set CLIP_DATA)",
+            path.display()
+        );
+        None
+    }
+}
+
+/// The wall cube of a LIFT snapshot by the published pipeline, as a transient.
+fn wall_transient(name: &str) -> Option<MeasuredTransient> {
+    let path = data_file(&format!("raw_data_{name}.mat"))?;
+    let run = run_lift(&LiftJob::new(&path), &mut |_, _| {}).unwrap();
+    let data: Vec<f64> = run.cube.iter().map(|&v| f64::from(v)).collect();
+    Some(MeasuredTransient::from_wall_cube(data, &run.sidecar, path).unwrap())
+}
+
+/// The authors' reconstruction at half their resolution: 50^3 voxels of 12 mm over their
+/// volume (x, y within 0.3 m of the laser spot, z from -0.06 to 0.53 m), their wave.
+fn authors(m: &MeasuredTransient) -> NlosVolume {
+    let params = LiftPhasorParams {
+        voxels: [50, 50, 50],
+        voxel_m: 0.012,
+        origin: [0.0, 0.0, -0.06],
+        ..LiftPhasorParams::default()
+    };
+    lift_phasor_backprojection(
+        &m.data,
+        m.time.bins,
+        &m.wall,
+        m.laser(),
+        m.time.bin_m,
+        m.receive_delay_bins,
+        &params,
+    )
+    .unwrap()
+}
+
+/// clip's hybrid with the authors' wave, the virtual plane sampled at 16 mm.
+fn hybrid(m: &MeasuredTransient) -> NlosVolume {
+    let params = PhasorFieldParams {
+        aperture_spacing_m: Some(0.016),
+        depth_m: Some(0.0..0.5),
+        depth_step_m: Some(0.012),
+        ..PhasorFieldParams::default()
+    };
+    hybrid_phasor_field(&m.data, &m.wall, m.illumination, &m.time, &params).unwrap()
+}
+
+/// The volume with the voxels outside `|x|, |y| <= half` and `z` in `depth` set to zero (the
+/// authors' box: the hybrid reconstructs under the whole wall).
+fn within(v: &NlosVolume, half: f64, depth: std::ops::Range<f64>) -> NlosVolume {
+    let [_, ny, nx] = v.grid.dims;
+    let mut out = v.clone();
+    for (i, x) in out.values.iter_mut().enumerate() {
+        let p = v.grid.position(i / (ny * nx), (i / nx) % ny, i % nx);
+        if p[0].abs() > half || p[1].abs() > half || !depth.contains(&p[2]) {
+            *x = 0.0;
+        }
+    }
+    out
+}
+
+/// The voxels above `fraction` of the maximum, as positions with their values.
+fn bright(v: &NlosVolume, fraction: f64) -> Vec<([f64; 3], f64)> {
+    let peak = v.max_value();
+    let [_, ny, nx] = v.grid.dims;
+    v.values
+        .iter()
+        .enumerate()
+        .filter(|(_, &x)| x > fraction * peak)
+        .map(|(i, &x)| (v.grid.position(i / (ny * nx), (i / nx) % ny, i % nx), x))
+        .collect()
+}
+
+/// The object's extent and orientation: the weighted mean position, the spread (2 sd) along
+/// x, y and z, and the tilt of the weighted least-squares line z = a x + b in degrees.
+fn shape(points: &[([f64; 3], f64)]) -> ([f64; 3], [f64; 3], f64) {
+    let w: f64 = points.iter().map(|p| p.1).sum();
+    let mean: [f64; 3] =
+        std::array::from_fn(|a| points.iter().map(|p| p.0[a] * p.1).sum::<f64>() / w);
+    let sd: [f64; 3] = std::array::from_fn(|a| {
+        2.0 * (points
+            .iter()
+            .map(|p| (p.0[a] - mean[a]).powi(2) * p.1)
+            .sum::<f64>()
+            / w)
+            .sqrt()
+    });
+    let sxz: f64 = points
+        .iter()
+        .map(|p| (p.0[0] - mean[0]) * (p.0[2] - mean[2]) * p.1)
+        .sum();
+    let sxx: f64 = points
+        .iter()
+        .map(|p| (p.0[0] - mean[0]).powi(2) * p.1)
+        .sum();
+    (mean, sd, (sxz / sxx).atan().to_degrees())
+}
+
+/// LetterN: the letter N, about 25 cm wide, 0.18-0.31 m behind the wall, tilted by about 27
+/// degrees (the LIFT paper). The authors' method (measured: z 0.180-0.312 m, tilt 27.4 degrees,
+/// 2 sd across 0.14 m, the 2 sd of a 25 cm wide uniform letter being 0.144 m) must put it there;
+/// clip's hybrid (no coherence factor, so a wider blur) must put its centre within a few
+/// centimetres of the authors' and lean the same way.
+#[test]
+fn letter_n_is_where_the_published_geometry_puts_it() {
+    let Some(m) = wall_transient("LetterN") else {
+        return;
+    };
+    let mut centres = Vec::new();
+    for (method, v) in [("authors", authors(&m)), ("hybrid", hybrid(&m))] {
+        let v = within(&v, 0.3, 0.1..0.5);
+        let pts = bright(&v, 0.3);
+        let (mean, spread, tilt) = shape(&pts);
+        let (zmin, zmax) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
+            (a.0.min(p.0[2]), a.1.max(p.0[2]))
+        });
+        eprintln!(
+            "LetterN {method}: {} bright voxels, centre {mean:.3?} m, extent (2 sd) {spread:.3?} m, \
+             z {zmin:.3}..{zmax:.3} m, tilt {tilt:.1} deg",
+            pts.len()
+        );
+        if method == "authors" {
+            assert!(zmin >= 0.15 && zmax <= 0.34, "z {zmin}..{zmax}");
+            assert!((17.0..37.0).contains(&tilt), "tilt {tilt}");
+            assert!((0.08..0.2).contains(&spread[0]), "width {}", spread[0]);
+            assert!(
+                mean[0].abs() < 0.1 && mean[1].abs() < 0.1,
+                "centre {mean:?}"
+            );
+        } else {
+            assert!((0.15..0.3).contains(&mean[2]), "hybrid depth {}", mean[2]);
+            assert!(tilt > 0.0, "hybrid tilt {tilt}");
+        }
+        centres.push(mean);
+    }
+    let (a, h) = (centres[0], centres[1]);
+    assert!(
+        (a[0] - h[0]).hypot(a[1] - h[1]) < 0.06,
+        "centres {a:?} {h:?}"
+    );
+    assert!((a[2] - h[2]).abs() < 0.08, "centres {a:?} {h:?}");
+}

@@ -1,0 +1,229 @@
+//! `clip nlos`: reconstruct a hidden scene from an LCT MAT-file, a LIFT wall cube, or a built-in
+//! simulated scene (`clip nlos simulate`), writing the volume, its projections, a depth map and
+//! report.json into a folder that appears whole or not at all.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand, ValueEnum};
+
+use crate::cli_values::{at_least_one, non_negative, positive};
+use crate::progress;
+use clip::imaging::nlos::{
+    reconstruct, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun, NlosScenario,
+    ScenarioSize, SceneName, VirtualWave, WallKind,
+};
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum MethodArg {
+    /// Back-projection (ellipsoids, no falloff).
+    Bp,
+    /// Filtered back-projection (Laplacian along depth).
+    Fbp,
+    /// The light-cone transform (confocal planar scans: the LCT data).
+    Lct,
+    /// f-k migration (confocal planar scans).
+    Fk,
+    /// Phasor field: RSD on a planar wall; the LIFT authors' phasor back-projection with
+    /// coherence factor on a wall cube.
+    Phasor,
+    /// Migration to a virtual plane, then the RSD (any wall).
+    Hybrid,
+    /// FISTA with L1 and non-negativity through the transient model.
+    Iterative,
+}
+
+impl MethodArg {
+    fn method(self) -> NlosMethod {
+        match self {
+            MethodArg::Bp => NlosMethod::Bp,
+            MethodArg::Fbp => NlosMethod::Fbp,
+            MethodArg::Lct => NlosMethod::Lct,
+            MethodArg::Fk => NlosMethod::Fk,
+            MethodArg::Phasor => NlosMethod::Phasor,
+            MethodArg::Hybrid => NlosMethod::Hybrid,
+            MethodArg::Iterative => NlosMethod::Iterative,
+        }
+    }
+}
+
+/// The reconstruction options shared by `clip nlos` and `clip nlos simulate`.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct MethodOptions {
+    /// The reconstruction.
+    #[arg(long, value_enum, default_value_t = MethodArg::Lct)]
+    pub(crate) method: MethodArg,
+    /// The phasor field's virtual wavelength, metres (LIFT: 0.048).
+    #[arg(long, default_value_t = 0.048, allow_negative_numbers = true, value_parser = positive)]
+    pub(crate) wavelength: f64,
+    /// Cycles of the virtual wave (LIFT: 3).
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true, value_parser = positive)]
+    pub(crate) cycles: f64,
+    /// Voxel of bp, fbp and iterative, metres (default: 2 cm; the built-in grid when simulated).
+    #[arg(long, allow_negative_numbers = true, value_parser = positive)]
+    pub(crate) voxel: Option<f64>,
+    /// Iterations of --method iterative.
+    #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = at_least_one)]
+    pub(crate) iters: usize,
+    /// The L1 weight of --method iterative, as a fraction of max |A^T y|.
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true, value_parser = non_negative)]
+    pub(crate) l1: f64,
+    /// LCT's Wiener SNR (published: 0.8).
+    #[arg(long, default_value_t = 0.8, allow_negative_numbers = true, value_parser = positive)]
+    pub(crate) snr: f64,
+    /// No progress display.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+}
+
+/// `clip nlos`.
+#[derive(Debug, Clone, Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub(crate) struct NlosArgs {
+    /// Simulate a built-in scene instead of reading a file.
+    #[command(subcommand)]
+    pub(crate) simulate: Option<NlosSubcommand>,
+    /// An LCT MAT-file (`data_s_u.mat`: rect_data and width), or a LIFT wall cube written by
+    /// `clip lift` (its `wall_cube.json` or `wall_cube.npy`).
+    #[arg(long, required = false)]
+    pub(crate) input: Option<PathBuf>,
+    /// Output folder (created; files of the same name replaced).
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
+    #[command(flatten)]
+    pub(crate) options: MethodOptions,
+}
+
+/// `clip nlos simulate`.
+#[derive(Debug, Clone, Subcommand)]
+pub(crate) enum NlosSubcommand {
+    /// Simulate a built-in hidden scene behind a built-in wall and reconstruct it.
+    Simulate(SimulateArgs),
+}
+
+/// `--scene`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum SceneArg {
+    /// The letter N, 0.4 m tall, 0.6 m away, turned by 20 degrees.
+    Letter,
+    /// Two 0.2 m patches at 0.5 and 0.8 m.
+    Patches,
+    /// Three points.
+    Points,
+}
+
+/// `--wall`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum WallArg {
+    /// A plane (confocal scan, so every method applies).
+    Planar,
+    /// A cylinder section (laser spot).
+    Curved,
+    /// Two panels with a gap (laser spot).
+    Disconnected,
+}
+
+/// The options of `clip nlos simulate`.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct SimulateArgs {
+    /// The hidden scene.
+    #[arg(long, value_enum, default_value_t = SceneArg::Letter)]
+    pub(crate) scene: SceneArg,
+    /// The relay wall.
+    #[arg(long, value_enum, default_value_t = WallArg::Planar)]
+    pub(crate) wall: WallArg,
+    /// Wall points per side.
+    #[arg(long, default_value_t = 32, allow_negative_numbers = true, value_parser = at_least_one)]
+    pub(crate) wall_points: usize,
+    /// Photons per unit of the brightest clean sample (Poisson noise; 0: noise-free).
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true, value_parser = non_negative)]
+    pub(crate) photons: f64,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+    /// Output folder (created; files of the same name replaced).
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    #[command(flatten)]
+    pub(crate) options: MethodOptions,
+}
+
+fn job(o: &MethodOptions) -> Result<NlosJob> {
+    Ok(NlosJob {
+        method: o.method.method(),
+        wave: VirtualWave::new(o.wavelength, o.cycles)?,
+        voxel_m: o.voxel,
+        iterations: o.iters,
+        l1_weight: o.l1,
+        snr: o.snr,
+    })
+}
+
+fn run(input: &NlosInput, o: &MethodOptions, out: &std::path::Path) -> Result<String> {
+    let job = job(o)?;
+    let spinner = progress::spinner(
+        o.quiet,
+        format!("reconstructing with {}", job.method.name()),
+    );
+    let result = reconstruct(input, &job);
+    spinner.finish_and_clear();
+    let run: NlosRun = result?;
+    let dir = write_nlos_outputs(&run, &job, out)
+        .with_context(|| format!("writing {}", out.display()))?;
+    let v = &run.volume;
+    let p = v.argmax_position();
+    Ok(format!(
+        "{}: {} in {:.3} s; volume {} x {} x {} (z, y, x), brightest voxel at ({:.3}, {:.3}, {:.3}) m; wrote {}",
+        run.method.name(),
+        run.input,
+        run.seconds,
+        v.grid.dims[0],
+        v.grid.dims[1],
+        v.grid.dims[2],
+        p[0],
+        p[1],
+        p[2],
+        dir.display()
+    ))
+}
+
+/// Runs `clip nlos` (or `clip nlos simulate`) and returns the summary line.
+pub(crate) fn run_nlos(args: &NlosArgs) -> Result<String> {
+    match &args.simulate {
+        Some(NlosSubcommand::Simulate(s)) => {
+            let scene = match s.scene {
+                SceneArg::Letter => SceneName::Letter,
+                SceneArg::Patches => SceneName::Patches,
+                SceneArg::Points => SceneName::Points,
+            };
+            let wall = match s.wall {
+                WallArg::Planar => WallKind::Planar,
+                WallArg::Curved => WallKind::Curved,
+                WallArg::Disconnected => WallKind::Disconnected,
+            };
+            let size = ScenarioSize {
+                wall_side: s.wall_points,
+                ..ScenarioSize::default()
+            };
+            let scenario = NlosScenario::builtin(scene, wall, size)?;
+            let photons = (s.photons > 0.0).then_some(s.photons);
+            let y = scenario.simulate(photons, s.seed)?;
+            run(
+                &NlosInput::Simulated(Box::new(scenario), y),
+                &s.options,
+                &s.out,
+            )
+        }
+        None => {
+            let input = args
+                .input
+                .as_ref()
+                .context("--input FILE is required (or use `clip nlos simulate`)")?;
+            let out = args.out.as_ref().context("--out DIR is required")?;
+            let data =
+                NlosInput::read(input).with_context(|| format!("reading {}", input.display()))?;
+            run(&data, &args.options, out)
+        }
+    }
+}

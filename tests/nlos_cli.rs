@@ -1,0 +1,158 @@
+//! `clip nlos`: a built-in simulated scene through the planar and curved walls, the LCT data
+//! from the command line, and bad input failing cleanly without writing anything.
+
+mod common;
+
+use std::path::PathBuf;
+
+use common::run_clip;
+use serde_json::Value;
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("clip-nlos-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn report(dir: &std::path::Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn simulated_points_reconstruct_with_every_planar_method() {
+    for method in ["lct", "fk", "bp", "fbp", "phasor"] {
+        let out = out_dir(method);
+        let (code, text) = run_clip(&[
+            "nlos",
+            "simulate",
+            "--scene",
+            "points",
+            "--wall",
+            "planar",
+            "--wall-points",
+            "12",
+            "--photons",
+            "0",
+            "--wavelength",
+            "0.25",
+            "--method",
+            method,
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{method}: {text}");
+        for f in [
+            "volume.npy",
+            "mip_z.png",
+            "mip_y.png",
+            "mip_x.png",
+            "depth.npy",
+            "depth.png",
+        ] {
+            assert!(out.join(f).is_file(), "{method}: {f} missing");
+        }
+        let r = report(&out);
+        assert_eq!(r["method"], method);
+        // The brightest voxel is one of the three points (x, y within 0.12 m, z within 0.1 m).
+        let b: Vec<f64> = r["volume"]["brightest_xyz_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let points = [[-0.2, 0.15, 0.45], [0.15, -0.1, 0.6], [0.05, 0.2, 0.8]];
+        assert!(
+            points
+                .iter()
+                .any(|p| (p[0] - b[0]).hypot(p[1] - b[1]) < 0.12 && (p[2] - b[2]).abs() < 0.1),
+            "{method}: brightest at {b:?}"
+        );
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
+#[test]
+fn the_curved_wall_takes_the_hybrid_and_refuses_lct() {
+    let out = out_dir("hybrid");
+    let args = |method: &'static str, out: &PathBuf| {
+        vec![
+            "nlos".to_string(),
+            "simulate".into(),
+            "--scene".into(),
+            "points".into(),
+            "--wall".into(),
+            "curved".into(),
+            "--wall-points".into(),
+            "12".into(),
+            "--wavelength".into(),
+            "0.25".into(),
+            "--method".into(),
+            method.into(),
+            "--quiet".into(),
+            "--out".into(),
+            out.to_str().unwrap().into(),
+        ]
+    };
+    let a = args("hybrid", &out);
+    let (code, text) = run_clip(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 0, "{text}");
+    assert!(out.join("report.json").is_file());
+    let bad = out_dir("lct-curved");
+    let a = args("lct", &bad);
+    let (code, text) = run_clip(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("confocal scan of a planar wall"), "{text}");
+    assert!(!bad.exists());
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn bad_input_fails_cleanly_and_writes_nothing() {
+    let out = out_dir("bad");
+    let o = out.to_str().unwrap();
+    let (code, text) = run_clip(&["nlos", "--input", "/no/such/file.mat", "--out", o]);
+    assert_eq!(code, 1, "{text}");
+    assert!(!out.exists());
+    let (code, text) = run_clip(&["nlos", "--input", "notes.txt", "--out", o]);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("LCT .mat file or a wall cube"), "{text}");
+    let (code, _) = run_clip(&["nlos", "--input", "x.mat", "--method", "nope", "--out", o]);
+    assert_eq!(code, 2);
+    let (code, _) = run_clip(&["nlos", "simulate", "--wavelength", "-1", "--out", o]);
+    assert_eq!(code, 2);
+    let (code, text) = run_clip(&["nlos", "--out", o]);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("--input"), "{text}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn lct_data_from_the_command_line() {
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/lct/data_s_u.mat");
+    let data = std::env::var_os("CLIP_DATA")
+        .map(|d| PathBuf::from(d).join("lct/data_s_u.mat"))
+        .unwrap_or(data);
+    if !data.is_file() {
+        eprintln!("skipped: no {}", data.display());
+        return;
+    }
+    let out = out_dir("su");
+    let (code, text) = run_clip(&[
+        "nlos",
+        "--input",
+        data.to_str().unwrap(),
+        "--method",
+        "lct",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let r = report(&out);
+    assert_eq!(r["volume"]["dims_zyx"][0], 512);
+    // The brightest voxel is on the S, about 0.6 m from the wall.
+    let z = r["volume"]["brightest_xyz_m"][2].as_f64().unwrap();
+    assert!((0.5..0.75).contains(&z), "brightest at z {z}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -161,7 +161,7 @@ impl RelayWall {
     /// As [`planar`](Self::planar), or a tilt of 80 degrees or more.
     pub fn tilted(n: usize, half_width: f64, tilt_deg: f64) -> Result<Self, NlosError> {
         Self::check_side(n)?;
-        if !(tilt_deg.abs() < 80.0) {
+        if tilt_deg.is_nan() || tilt_deg.abs() >= 80.0 {
             return Err(NlosError::invalid(
                 "wall tilt",
                 tilt_deg,
@@ -325,7 +325,7 @@ impl VolumeGrid {
     /// # Errors
     /// An empty axis, a non-positive or non-finite spacing, or a non-finite origin.
     pub fn new(dims: [usize; 3], origin: [f64; 3], spacing: [f64; 3]) -> Result<Self, NlosError> {
-        if dims.iter().any(|&d| d == 0) {
+        if dims.contains(&0) {
             return Err(NlosError::invalid(
                 "volume dims",
                 format!("{dims:?}"),

@@ -29,6 +29,13 @@ unsafe impl<T: Send> Send for DisjointWrites<T> {}
 // SAFETY: as above.
 unsafe impl<T: Send> Sync for DisjointWrites<T> {}
 
+impl<T> DisjointWrites<T> {
+    /// The pointer (a method, so closures capture the whole `Send + Sync` wrapper).
+    fn get(&self) -> *mut T {
+        self.0
+    }
+}
+
 /// Plans for the padded transforms of an `[m, n, n]` cube.
 pub(crate) struct PaddedFft3<T: FftNum> {
     m: usize,
@@ -158,7 +165,6 @@ impl<T: FftNum> PaddedFft3<T> {
                 )
             },
             |(scratch, lines, spare), &(ky, x0)| {
-                let base = base;
                 let w = COLUMN_BLOCK.min(n2 - x0);
                 let first = ky * n2 + x0;
                 // SAFETY: task (ky, x0) reads and writes exactly the elements
@@ -170,7 +176,7 @@ impl<T: FftNum> PaddedFft3<T> {
                 let at = |t: usize, b: usize| {
                     let i = t * slab + first + b;
                     debug_assert!(i < len);
-                    unsafe { base.0.add(i) }
+                    unsafe { base.get().add(i) }
                 };
                 for b in 0..w {
                     let line = &mut lines[b * 2 * m..(b + 1) * 2 * m];

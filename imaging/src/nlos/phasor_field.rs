@@ -40,8 +40,9 @@ use super::{
     BandBin, Illumination, NlosError, NlosVolume, RelayWall, TimeAxis, VirtualWave, VolumeGrid,
 };
 
-/// Parameters of [`phasor_field`] and [`hybrid_phasor_field`].
-#[derive(Debug, Clone, PartialEq)]
+/// Parameters of [`phasor_field`] and [`hybrid_phasor_field`] (the default: LIFT's wave, the
+/// aperture at a quarter wavelength, depths from the time window).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct PhasorFieldParams {
     /// The virtual wave.
     pub wave: VirtualWave,
@@ -53,17 +54,6 @@ pub struct PhasorFieldParams {
     pub depth_m: Option<std::ops::Range<f64>>,
     /// The depth step, metres (`None`: the aperture spacing).
     pub depth_step_m: Option<f64>,
-}
-
-impl Default for PhasorFieldParams {
-    fn default() -> Self {
-        PhasorFieldParams {
-            wave: VirtualWave::default(),
-            aperture_spacing_m: None,
-            depth_m: None,
-            depth_step_m: None,
-        }
-    }
 }
 
 /// A planar aperture parallel to `z = 0` carrying the phasor field, frequency by frequency.

@@ -224,7 +224,7 @@ impl TransientModel {
             }
         };
         let b = (path - self.time.first_path_m) / self.time.bin_m;
-        if !(b >= 0.0) || b >= self.time.bins as f64 {
+        if b.is_nan() || b < 0.0 || b >= self.time.bins as f64 {
             return None;
         }
         let k = b.floor();

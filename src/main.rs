@@ -7,6 +7,7 @@ mod cli_values;
 mod demo_command;
 mod denoise_command;
 mod lift_command;
+mod nlos_bench_command;
 mod nlos_command;
 mod progress;
 mod tof_command;
@@ -19,6 +20,7 @@ use clip::operators::testing::{format_table, verify_builtin};
 use demo_command::{run_demo, DemoArgs};
 use denoise_command::{run_denoise, DenoiseArgs};
 use lift_command::{run_lift_command, LiftArgs};
+use nlos_bench_command::{run_nlos_bench, NlosBenchArgs};
 use nlos_command::{run_nlos, NlosArgs};
 use tof_command::{run_tof_reconstruct, run_tof_simulate, TofCommand};
 use tradeoff_command::{run_tradeoff, TradeoffArgs};
@@ -73,6 +75,9 @@ enum BenchCommand {
     /// Time versus error of solver x prior x iterations x precision (and the adjoint) on two
     /// CLIP problems: writes tradeoff.csv and tradeoff.png into --out.
     Tradeoff(TradeoffArgs),
+    /// Time versus error of every NLOS method (and FISTA through the transient model) on the
+    /// built-in scenes with ground truth: nlos_tradeoff.csv and nlos_tradeoff.png into --out.
+    Nlos(NlosBenchArgs),
 }
 
 /// Exit status after SIGINT or SIGTERM (128 + SIGINT, as shells report an interrupted job).
@@ -135,6 +140,7 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
+        Command::Bench(BenchCommand::Nlos(args)) => finish(run_nlos_bench(&args)),
         Command::Tof(TofCommand::Simulate(args)) => finish(run_tof_simulate(&args)),
         Command::Tof(TofCommand::Reconstruct(args)) => finish(run_tof_reconstruct(&args)),
         Command::Demo(args) => {

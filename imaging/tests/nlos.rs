@@ -399,3 +399,38 @@ fn phasor_methods_find_simulated_points() {
             .unwrap();
     near(&v, &s.truth, "lift phasor curved", [0.06, 0.06]);
 }
+
+/// The trade runner: every applicable method on each scenario, finite figures; the truth
+/// scores perfectly against itself and an empty volume badly.
+#[test]
+fn tradeoff_rows_cover_every_method_and_scenario() {
+    let size = ScenarioSize {
+        wall_side: 8,
+        bins: 128,
+        bin_s: 64e-12,
+        voxels: 8,
+    };
+    let wave = VirtualWave::new(0.4, 3.0).unwrap();
+    let mut seen = Vec::new();
+    let rows = run_nlos_tradeoff(size, Some(500.0), wave, &[3], &mut |m| {
+        seen.push(m.to_string())
+    })
+    .unwrap();
+    // Planar: 6 direct methods + FISTA; curved: 3 + FISTA; two planar scenes, one curved.
+    assert_eq!(rows.len(), 7 + 7 + 4);
+    assert_eq!(seen.len(), rows.len());
+    for r in &rows {
+        assert!(
+            r.seconds >= 0.0 && r.depth_rmse_m.is_finite() && r.front_psnr_db.is_finite(),
+            "{r:?}"
+        );
+        assert!(r.voxels > 0);
+    }
+    nlos_tradeoff_figure(&rows).unwrap();
+    let s = NlosScenario::builtin(SceneName::Letter, WallKind::Planar, size).unwrap();
+    let (rmse, psnr) = volume_errors(&s.truth, &s.truth);
+    assert!(rmse == 0.0 && psnr > 100.0, "{rmse} {psnr}");
+    let empty = NlosVolume::new(s.truth.grid, vec![0.0; s.truth.values.len()]);
+    let (_, psnr_empty) = volume_errors(&empty, &s.truth);
+    assert!(psnr_empty < 20.0, "{psnr_empty}");
+}

@@ -28,6 +28,7 @@ mod padded_fft;
 mod phasor_field;
 mod pipeline;
 mod scenario;
+mod tradeoff;
 mod transient_model;
 mod virtual_wave;
 mod volume;
@@ -49,6 +50,9 @@ pub use pipeline::{
     NLOS_OUTPUT_FILES,
 };
 pub use scenario::{NlosScenario, ScenarioSize, SceneName, WallKind, SCENARIO_WALL_HALF_WIDTH};
+pub use tradeoff::{
+    nlos_tradeoff_figure, run_nlos_tradeoff, volume_errors, NlosTradeRow, TRADE_SCENARIOS,
+};
 pub use transient_model::{Illumination, TimeAxis, TransientModel};
 pub use virtual_wave::{BandBin, VirtualWave};
 pub use volume::{NlosVolume, VolumeAxis};

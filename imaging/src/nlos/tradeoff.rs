@@ -1,0 +1,244 @@
+//! The speed-accuracy trade of the NLOS methods on the built-in scenes with their ground truth:
+//! every applicable method's time and error (depth RMSE over the object's columns, PSNR of the
+//! normalised front view), as rows for a table and a figure ([`nlos_tradeoff_figure`]).
+
+use std::time::Instant;
+
+use crate::plot::{pareto_front, scatter_figure, Figure, Point, ScatterPanel};
+
+use super::{
+    reconstruct, NlosError, NlosInput, NlosJob, NlosMethod, NlosScenario, NlosVolume, ScenarioSize,
+    SceneName, VirtualWave, VolumeAxis, WallKind,
+};
+
+/// One row of the trade table.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct NlosTradeRow {
+    /// The scene.
+    pub scene: &'static str,
+    /// The wall.
+    pub wall: &'static str,
+    /// The method (with its iterations for `iterative`).
+    pub method: String,
+    /// Seconds of the reconstruction.
+    pub seconds: f64,
+    /// RMS of the depth error over the columns that hold the object, metres.
+    pub depth_rmse_m: f64,
+    /// PSNR of the front view (both normalised to 1) against the truth's, dB.
+    pub front_psnr_db: f64,
+    /// Voxels reconstructed.
+    pub voxels: usize,
+}
+
+/// The scenarios of the table: the letter and the patches behind the planar wall (confocal), the
+/// letter behind the curved wall (laser spot).
+pub const TRADE_SCENARIOS: [(SceneName, WallKind); 3] = [
+    (SceneName::Letter, WallKind::Planar),
+    (SceneName::Patches, WallKind::Planar),
+    (SceneName::Letter, WallKind::Curved),
+];
+
+/// The truth's columns that hold the object, and the errors of `v` there: depth RMSE and the
+/// front view's PSNR, `v` sampled at the truth's `(x, y)` (nearest column) over the truth's depths.
+pub fn volume_errors(v: &NlosVolume, truth: &NlosVolume) -> (f64, f64) {
+    let [tz, ty, tx] = truth.grid.dims;
+    let [vz, vy, vx] = v.grid.dims;
+    let (z_lo, z_hi) = (
+        truth.grid.origin[2] - 0.5 * truth.grid.spacing[2],
+        truth.grid.origin[2] + (tz as f64 - 0.5) * truth.grid.spacing[2],
+    );
+    let (_, _, truth_front) = truth.max_projection(VolumeAxis::Z);
+    let truth_depth = truth.depth_map(1e-9);
+    let mut front = vec![0.0; ty * tx];
+    let mut depth = vec![f64::NAN; ty * tx];
+    for iy in 0..ty {
+        for ix in 0..tx {
+            let p = truth.grid.position(0, iy, ix);
+            let jx = ((p[0] - v.grid.origin[0]) / v.grid.spacing[0]).round();
+            let jy = ((p[1] - v.grid.origin[1]) / v.grid.spacing[1]).round();
+            if jx < 0.0 || jy < 0.0 || jx >= vx as f64 || jy >= vy as f64 {
+                continue;
+            }
+            let (jx, jy) = (jx as usize, jy as usize);
+            let mut best = (f64::NEG_INFINITY, f64::NAN);
+            for iz in 0..vz {
+                let z = v.grid.origin[2] + iz as f64 * v.grid.spacing[2];
+                if z < z_lo || z > z_hi {
+                    continue;
+                }
+                let val = v.values[(iz * vy + jy) * vx + jx];
+                if val > best.0 {
+                    best = (val, z);
+                }
+            }
+            front[iy * tx + ix] = best.0.max(0.0);
+            depth[iy * tx + ix] = best.1;
+        }
+    }
+    let peak = front
+        .iter()
+        .copied()
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let tpeak = truth_front
+        .iter()
+        .copied()
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let mse: f64 = front
+        .iter()
+        .zip(&truth_front)
+        .map(|(a, b)| (a / peak - b / tpeak).powi(2))
+        .sum::<f64>()
+        / front.len() as f64;
+    let (mut se, mut count) = (0.0, 0usize);
+    for (d, t) in depth.iter().zip(&truth_depth) {
+        if t.is_finite() {
+            // A column the method does not cover counts as the full depth range off.
+            let e = if d.is_finite() { d - t } else { z_hi - z_lo };
+            se += e * e;
+            count += 1;
+        }
+    }
+    let rmse = if count > 0 {
+        (se / count as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    (rmse, -10.0 * mse.max(1e-300).log10())
+}
+
+/// Runs every applicable method on every scenario of [`TRADE_SCENARIOS`] at `size`, with photon
+/// noise of `photons` per unit of the brightest sample, the virtual wave `wave`, and FISTA at
+/// each count of `iterations`. `progress` is told each row as it starts.
+///
+/// # Errors
+/// A scenario or reconstruction error.
+pub fn run_nlos_tradeoff(
+    size: ScenarioSize,
+    photons: Option<f64>,
+    wave: VirtualWave,
+    iterations: &[usize],
+    progress: &mut dyn FnMut(&str),
+) -> Result<Vec<NlosTradeRow>, NlosError> {
+    let mut rows = Vec::new();
+    for (scene, wall) in TRADE_SCENARIOS {
+        let s = NlosScenario::builtin(scene, wall, size)?;
+        let y = s.simulate(photons, 7)?;
+        let truth = s.truth.clone();
+        let input = NlosInput::Simulated(Box::new(s), y);
+        let mut jobs: Vec<(String, NlosJob)> = Vec::new();
+        let methods: &[NlosMethod] = if wall == WallKind::Planar {
+            &[
+                NlosMethod::Bp,
+                NlosMethod::Fbp,
+                NlosMethod::Lct,
+                NlosMethod::Fk,
+                NlosMethod::Phasor,
+                NlosMethod::Hybrid,
+            ]
+        } else {
+            &[NlosMethod::Bp, NlosMethod::Fbp, NlosMethod::Hybrid]
+        };
+        for &method in methods {
+            jobs.push((
+                method.name().to_string(),
+                NlosJob {
+                    method,
+                    wave,
+                    ..NlosJob::default()
+                },
+            ));
+        }
+        for &it in iterations {
+            jobs.push((
+                format!("iterative ({it} it.)"),
+                NlosJob {
+                    method: NlosMethod::Iterative,
+                    wave,
+                    iterations: it,
+                    ..NlosJob::default()
+                },
+            ));
+        }
+        for (name, job) in jobs {
+            progress(&format!("{} / {} / {name}", scene.name(), wall.name()));
+            let start = Instant::now();
+            let run = reconstruct(&input, &job)?;
+            let seconds = start.elapsed().as_secs_f64();
+            let (depth_rmse_m, front_psnr_db) = volume_errors(&run.volume, &truth);
+            rows.push(NlosTradeRow {
+                scene: scene.name(),
+                wall: wall.name(),
+                method: name,
+                seconds,
+                depth_rmse_m,
+                front_psnr_db,
+                voxels: run.volume.grid.len(),
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// The trade figure: one panel per scenario, time (log) against the front view's PSNR, the
+/// Pareto front ringed.
+///
+/// # Errors
+/// A drawing failure.
+pub fn nlos_tradeoff_figure(rows: &[NlosTradeRow]) -> Result<Figure, NlosError> {
+    let methods: Vec<String> = {
+        let mut m: Vec<String> = rows.iter().map(|r| r.method.clone()).collect();
+        m.dedup();
+        let mut seen = Vec::new();
+        for x in m {
+            if !seen.contains(&x) {
+                seen.push(x);
+            }
+        }
+        seen
+    };
+    let palette: [[u8; 3]; 8] = [
+        [31, 119, 180],
+        [255, 127, 14],
+        [44, 160, 44],
+        [214, 39, 40],
+        [148, 103, 189],
+        [140, 86, 75],
+        [227, 119, 194],
+        [23, 190, 207],
+    ];
+    let colour = |m: &str| palette[methods.iter().position(|x| x == m).unwrap_or(0) % 8];
+    let mut panels = Vec::new();
+    for (scene, wall) in TRADE_SCENARIOS {
+        let sel: Vec<&NlosTradeRow> = rows
+            .iter()
+            .filter(|r| r.scene == scene.name() && r.wall == wall.name())
+            .collect();
+        let pairs: Vec<(f64, f64)> = sel.iter().map(|r| (r.seconds, r.front_psnr_db)).collect();
+        let front = pareto_front(&pairs);
+        panels.push(ScatterPanel {
+            title: format!("{} behind the {} wall", scene.name(), wall.name()),
+            x_label: "reconstruction time (s)".into(),
+            y_label: "front-view PSNR (dB)".into(),
+            points: sel
+                .iter()
+                .enumerate()
+                .map(|(i, r)| Point {
+                    seconds: r.seconds.max(1e-6),
+                    value: r.front_psnr_db,
+                    colour: colour(&r.method),
+                    square: r.method.starts_with("iterative"),
+                    filled: true,
+                    pareto: front.contains(&i),
+                })
+                .collect(),
+        });
+    }
+    let legend: Vec<(String, [u8; 3])> = methods.iter().map(|m| (m.clone(), colour(m))).collect();
+    Ok(scatter_figure(
+        &panels,
+        &legend,
+        "squares: FISTA through the transient model; discs: direct methods; ringed: Pareto front",
+    )?)
+}

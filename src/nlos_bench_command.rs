@@ -1,0 +1,94 @@
+//! `clip bench nlos`: the NLOS methods' speed-accuracy trade on the built-in scenes, as a table
+//! (stdout and nlos_tradeoff.csv) and a figure (nlos_tradeoff.png).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use crate::cli_values::{at_least_one, non_negative, positive};
+use crate::progress;
+use clip::imaging::io::{write_atomically, OutputFolder};
+use clip::imaging::nlos::{
+    nlos_tradeoff_figure, run_nlos_tradeoff, NlosTradeRow, ScenarioSize, VirtualWave,
+};
+
+/// The options of `clip bench nlos`.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct NlosBenchArgs {
+    /// Output folder (created; files of the same name replaced).
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    /// Wall points (and truth voxels) per side.
+    #[arg(long, default_value_t = 24, allow_negative_numbers = true, value_parser = at_least_one)]
+    pub(crate) wall_points: usize,
+    /// Photons per unit of the brightest clean sample (0: noise-free).
+    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true, value_parser = non_negative)]
+    pub(crate) photons: f64,
+    /// The phasor methods' wavelength, metres (at least twice the wall spacing).
+    #[arg(long, default_value_t = 0.12, allow_negative_numbers = true, value_parser = positive)]
+    pub(crate) wavelength: f64,
+    /// FISTA iteration counts, comma-separated.
+    #[arg(long, default_value = "10,50", value_delimiter = ',')]
+    pub(crate) iters: Vec<usize>,
+    /// No progress display.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+}
+
+/// The table as Markdown.
+pub(crate) fn table(rows: &[NlosTradeRow]) -> String {
+    let mut s = String::from(
+        "| scene | wall | method | seconds | depth RMSE (m) | front PSNR (dB) | voxels |\n|---|---|---|---:|---:|---:|---:|\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.3} | {:.4} | {:.2} | {} |",
+            r.scene, r.wall, r.method, r.seconds, r.depth_rmse_m, r.front_psnr_db, r.voxels
+        );
+    }
+    s
+}
+
+/// Runs `clip bench nlos`; returns the table and where it wrote.
+pub(crate) fn run_nlos_bench(args: &NlosBenchArgs) -> Result<String> {
+    let size = ScenarioSize {
+        wall_side: args.wall_points,
+        voxels: args.wall_points,
+        ..ScenarioSize::default()
+    };
+    let iters: Vec<usize> = args.iters.iter().copied().filter(|&i| i > 0).collect();
+    let spinner = progress::spinner(args.quiet, "NLOS trade".into());
+    let rows = run_nlos_tradeoff(
+        size,
+        (args.photons > 0.0).then_some(args.photons),
+        VirtualWave::new(args.wavelength, 3.0)?,
+        &iters,
+        &mut |m| spinner.set_message(m.to_string()),
+    );
+    spinner.finish_and_clear();
+    let rows = rows?;
+    let folder = OutputFolder::new(&args.out)?;
+    let dir = folder.path().to_path_buf();
+    let mut csv = String::from("scene,wall,method,seconds,depth_rmse_m,front_psnr_db,voxels\n");
+    for r in &rows {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{}",
+            r.scene, r.wall, r.method, r.seconds, r.depth_rmse_m, r.front_psnr_db, r.voxels
+        );
+    }
+    write_atomically(&dir.join("nlos_tradeoff.csv"), |w| {
+        w.write_all(csv.as_bytes())
+    })?;
+    nlos_tradeoff_figure(&rows)?.write_png(&dir.join("nlos_tradeoff.png"))?;
+    let out = folder.commit().context("writing the trade folder")?;
+    Ok(format!(
+        "{}wrote {} and {}",
+        table(&rows),
+        out.join("nlos_tradeoff.csv").display(),
+        out.join("nlos_tradeoff.png").display()
+    ))
+}

@@ -160,3 +160,66 @@ fn letter_n_is_where_the_published_geometry_puts_it() {
     );
     assert!((a[2] - h[2]).abs() < 0.08, "centres {a:?} {h:?}");
 }
+
+/// Circle_Square (10 ps bins, ~1 m scale): the authors' method on a grid twice as coarse and
+/// twice as wide as theirs (50^3 voxels of 24 mm: LIFT's readme says the ~1 m scenes need a
+/// larger grid) shows the two objects apart: two depth clusters with nothing between them.
+/// Measured: the brightest slabs at z = 0.588 m (1.0) and 1.020 m (0.44), every slab between
+/// them below 0.06 of the maximum.
+#[test]
+fn circle_and_square_are_apart() {
+    let Some(m) = wall_transient("Circle_Square") else {
+        return;
+    };
+    let params = LiftPhasorParams {
+        voxels: [50, 50, 50],
+        voxel_m: 0.024,
+        origin: [0.0, 0.0, -0.06],
+        ..LiftPhasorParams::default()
+    };
+    let v = lift_phasor_backprojection(
+        &m.data,
+        m.time.bins,
+        &m.wall,
+        m.laser(),
+        m.time.bin_m,
+        m.receive_delay_bins,
+        &params,
+    )
+    .unwrap();
+    let [nz, ny, nx] = v.grid.dims;
+    let peak = v.max_value();
+    let zs = v.grid.axis(0);
+    let slab: Vec<f64> = (0..nz)
+        .map(|iz| {
+            v.values[iz * ny * nx..(iz + 1) * ny * nx]
+                .iter()
+                .copied()
+                .fold(0.0, f64::max)
+                / peak
+        })
+        .collect();
+    // Clusters: runs of slabs above 0.1 of the maximum.
+    let mut clusters: Vec<(usize, usize)> = Vec::new();
+    for (iz, &s) in slab.iter().enumerate() {
+        if s > 0.1 {
+            match clusters.last_mut() {
+                Some(c) if c.1 + 1 == iz => c.1 = iz,
+                _ => clusters.push((iz, iz)),
+            }
+        }
+    }
+    let peaks: Vec<(f64, f64)> = clusters
+        .iter()
+        .map(|&(a, b)| {
+            let iz = (a..=b)
+                .max_by(|&i, &j| slab[i].total_cmp(&slab[j]))
+                .unwrap();
+            (zs[iz], slab[iz])
+        })
+        .collect();
+    eprintln!("Circle_Square: depth clusters {clusters:?}, peaks (z m, of max) {peaks:?}");
+    assert_eq!(clusters.len(), 2, "{peaks:?}");
+    assert!(peaks.iter().all(|p| p.1 > 0.2), "{peaks:?}");
+    assert!(peaks[1].0 - peaks[0].0 > 0.25, "{peaks:?}");
+}

@@ -5,6 +5,7 @@
 
 use std::path::PathBuf;
 
+use clip_imaging::metrics::correlation;
 use clip_imaging::nlos::*;
 
 fn data_dir() -> Option<PathBuf> {
@@ -25,15 +26,6 @@ fn front_view(v: &NlosVolume) -> Vec<f64> {
     let (_, _, mip) = v.max_projection(VolumeAxis::Z);
     let peak = mip.iter().copied().fold(0.0, f64::max);
     mip.iter().map(|x| x / peak).collect()
-}
-
-fn correlation(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len() as f64;
-    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
-    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
-    let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
-    let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
-    cov / (va * vb).sqrt()
 }
 
 /// A block letter rasterised in a `rows x cols` box (1 on the strokes, 0 off): `S` (three bars,

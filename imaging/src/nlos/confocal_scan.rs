@@ -223,6 +223,16 @@ impl ConfocalScan {
         z0..(z0 + len.max(1)).min(self.nt)
     }
 
+    /// The scan's size, half-width and bin.
+    pub fn geometry(&self) -> ScanGeometry {
+        ScanGeometry {
+            n: self.n,
+            nt: self.nt,
+            half_width: self.half_width,
+            bin_s: self.bin_s,
+        }
+    }
+
     /// Path length per bin, `c bin_s` metres (round trip).
     pub fn bin_m(&self) -> f64 {
         SPEED_OF_LIGHT * self.bin_s
@@ -245,6 +255,42 @@ impl ConfocalScan {
     pub fn series(&self, iy: usize, ix: usize) -> &[f64] {
         let p = iy * self.n + ix;
         &self.data[p * self.nt..(p + 1) * self.nt]
+    }
+}
+
+/// What a planned LCT or f-k migration is built for: the scan's size, half-width and bin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScanGeometry {
+    /// Points per side.
+    pub n: usize,
+    /// Time bins.
+    pub nt: usize,
+    /// Half the side of the scanned square, metres.
+    pub half_width: f64,
+    /// Bin width, seconds.
+    pub bin_s: f64,
+}
+
+impl ScanGeometry {
+    /// `Ok` when `scan` has this geometry (`what` names the planned transform in the error).
+    ///
+    /// # Errors
+    /// A scan of another geometry, naming both.
+    pub fn check(&self, scan: &ConfocalScan, what: &str) -> Result<(), NlosError> {
+        if scan.geometry() == *self {
+            return Ok(());
+        }
+        Err(NlosError::invalid(
+            "scan",
+            format!(
+                "{} x {} x {}, width {} m, bin {} s",
+                scan.n, scan.n, scan.nt, scan.half_width, scan.bin_s
+            ),
+            format!(
+                "this {what} is for {} x {} x {}, width {} m, bin {} s",
+                self.n, self.n, self.nt, self.half_width, self.bin_s
+            ),
+        ))
     }
 }
 

@@ -21,23 +21,18 @@ use rayon::prelude::*;
 
 use super::lct::{confocal_grid, matlab_linspace};
 use super::padded_fft::PaddedFft3;
-use super::{ConfocalScan, NlosError, NlosVolume};
+use super::{ConfocalScan, NlosError, NlosVolume, ScanGeometry};
 
 /// f-k migration of one scan geometry, planned once (the FFT plans).
 pub struct FkMigration {
-    n: usize,
-    m: usize,
-    half_width: f64,
-    bin_s: f64,
+    geometry: ScanGeometry,
     fft: PaddedFft3<f64>,
 }
 
 impl std::fmt::Debug for FkMigration {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("FkMigration")
-            .field("n", &self.n)
-            .field("m", &self.m)
-            .field("half_width", &self.half_width)
+            .field("geometry", &self.geometry)
             .finish()
     }
 }
@@ -57,10 +52,7 @@ impl FkMigration {
     /// The migration for scans like `scan`.
     pub fn for_scan(scan: &ConfocalScan) -> Self {
         FkMigration {
-            n: scan.n,
-            m: scan.nt,
-            half_width: scan.half_width,
-            bin_s: scan.bin_s,
+            geometry: scan.geometry(),
             fft: PaddedFft3::new(scan.nt, scan.n),
         }
     }
@@ -70,21 +62,8 @@ impl FkMigration {
     /// # Errors
     /// A scan of another geometry than this migration's.
     pub fn reconstruct(&self, scan: &ConfocalScan) -> Result<NlosVolume, NlosError> {
-        if scan.n != self.n
-            || scan.nt != self.m
-            || scan.half_width != self.half_width
-            || scan.bin_s != self.bin_s
-        {
-            return Err(NlosError::invalid(
-                "scan",
-                format!("{} x {} x {}", scan.n, scan.n, scan.nt),
-                format!(
-                    "this migration is for {} x {} x {}, width {} m, bin {} s",
-                    self.n, self.n, self.m, self.half_width, self.bin_s
-                ),
-            ));
-        }
-        let (n, m) = (self.n, self.m);
+        self.geometry.check(scan, "migration")?;
+        let (n, m) = (self.geometry.n, self.geometry.nt);
         let (n2, m2) = (2 * n, 2 * m);
         let z = matlab_linspace(0.0, 1.0, m);
         let mut work = vec![Complex::new(0.0, 0.0); self.fft.work_len()];
@@ -99,7 +78,7 @@ impl FkMigration {
                 }
             });
         let range = scan.range_m();
-        let a = n as f64 * range / (m as f64 * self.half_width * 4.0);
+        let a = n as f64 * range / (m as f64 * self.geometry.half_width * 4.0);
         let a2 = a * a;
         self.fft.filter(&mut work, |ky, kx, line, source| {
             source.copy_from_slice(line);
@@ -140,10 +119,7 @@ impl FkMigration {
                     }
                 }
             });
-        Ok(NlosVolume::new(
-            confocal_grid(n, m, self.half_width, self.bin_s),
-            values,
-        ))
+        Ok(NlosVolume::new(confocal_grid(&self.geometry), values))
     }
 }
 

@@ -8,6 +8,7 @@
 
 use std::ops::Range;
 
+use super::lct::matlab_linspace;
 use super::NlosError;
 
 /// The relay wall: the points the detector sees (and, confocally, the laser scans), each with
@@ -42,14 +43,13 @@ fn cross3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// `n` samples from `-half` to `half` inclusive (MATLAB's `linspace(-half, half, n)`).
-pub(crate) fn centred_linspace(n: usize, half: f64) -> Vec<f64> {
-    if n == 1 {
-        return vec![0.0];
+/// `n` turned to the hidden side (`z >= 0`).
+fn towards_scene(n: [f64; 3]) -> [f64; 3] {
+    if n[2] < 0.0 {
+        [-n[0], -n[1], -n[2]]
+    } else {
+        n
     }
-    (0..n)
-        .map(|i| -half + 2.0 * half * i as f64 / (n - 1) as f64)
-        .collect()
 }
 
 impl RelayWall {
@@ -122,8 +122,8 @@ impl RelayWall {
                 "must be positive and finite (metres)",
             ));
         }
-        let us = centred_linspace(cols, half_width);
-        let vs = centred_linspace(rows, half_width);
+        let us = matlab_linspace(-half_width, half_width, cols);
+        let vs = matlab_linspace(-half_width, half_width, rows);
         let h = 1e-6 * half_width;
         let mut points = Vec::with_capacity(rows * cols);
         let mut normals = Vec::with_capacity(rows * cols);
@@ -132,11 +132,7 @@ impl RelayWall {
                 points.push(point(u, v));
                 let du = sub3(point(u + h, v), point(u - h, v));
                 let dv = sub3(point(u, v + h), point(u, v - h));
-                let mut n = cross3(du, dv);
-                if n[2] < 0.0 {
-                    n = [-n[0], -n[1], -n[2]];
-                }
-                normals.push(n);
+                normals.push(towards_scene(cross3(du, dv)));
             }
         }
         let mut wall = RelayWall::new(points, normals)?;
@@ -246,11 +242,10 @@ impl RelayWall {
             for c in 0..cols {
                 let (c0, c1) = (c.saturating_sub(1), (c + 1).min(cols - 1));
                 let (r0, r1) = (r.saturating_sub(1), (r + 1).min(rows - 1));
-                let mut n = cross3(sub3(at(r, c1), at(r, c0)), sub3(at(r1, c), at(r0, c)));
-                if n[2] < 0.0 {
-                    n = [-n[0], -n[1], -n[2]];
-                }
-                normals.push(n);
+                normals.push(towards_scene(cross3(
+                    sub3(at(r, c1), at(r, c0)),
+                    sub3(at(r1, c), at(r0, c)),
+                )));
             }
         }
         let mut wall = RelayWall::new(points, normals)?;

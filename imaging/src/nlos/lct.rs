@@ -27,7 +27,7 @@ use num_complex::Complex;
 use rayon::prelude::*;
 
 use super::padded_fft::PaddedFft3;
-use super::{ConfocalScan, NlosError, NlosVolume, VolumeGrid};
+use super::{ConfocalScan, NlosError, NlosVolume, ScanGeometry, VolumeGrid};
 
 /// Parameters of [`LightConeTransform`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,10 +119,7 @@ impl SquaredTimeResampling {
 /// The LCT of one scan geometry (`n x n` points, `m` bins, width, bin), with its Wiener filter
 /// and resampling built once, so a series of scans (a video) pays for them once.
 pub struct LightConeTransform {
-    n: usize,
-    m: usize,
-    half_width: f64,
-    bin_s: f64,
+    geometry: ScanGeometry,
     params: LctParams,
     resampling: SquaredTimeResampling,
     fft: PaddedFft3<f64>,
@@ -133,9 +130,7 @@ pub struct LightConeTransform {
 impl std::fmt::Debug for LightConeTransform {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LightConeTransform")
-            .field("n", &self.n)
-            .field("m", &self.m)
-            .field("half_width", &self.half_width)
+            .field("geometry", &self.geometry)
             .field("params", &self.params)
             .finish()
     }
@@ -157,10 +152,7 @@ impl LightConeTransform {
         let (n, m) = (scan.n, scan.nt);
         let slope = scan.half_width / scan.range_m();
         Ok(LightConeTransform {
-            n,
-            m,
-            half_width: scan.half_width,
-            bin_s: scan.bin_s,
+            geometry: scan.geometry(),
             params,
             resampling: SquaredTimeResampling::new(m),
             fft: PaddedFft3::new(m, n),
@@ -170,7 +162,7 @@ impl LightConeTransform {
 
     /// The volume's grid: `z = linspace(0, range/2, m)`, `x, y = linspace(-width, width, n)`.
     pub fn grid(&self) -> VolumeGrid {
-        confocal_grid(self.n, self.m, self.half_width, self.bin_s)
+        confocal_grid(&self.geometry)
     }
 
     /// Reconstructs `scan`.
@@ -184,21 +176,8 @@ impl LightConeTransform {
     /// # Errors
     /// A scan of another size, width or bin than this transform's.
     pub fn reconstruct(&self, scan: &ConfocalScan) -> Result<NlosVolume, NlosError> {
-        if scan.n != self.n || scan.nt != self.m {
-            return Err(NlosError::invalid(
-                "scan",
-                format!("{} x {} x {}", scan.n, scan.n, scan.nt),
-                format!("this LCT is for {} x {} x {}", self.n, self.n, self.m),
-            ));
-        }
-        if scan.half_width != self.half_width || scan.bin_s != self.bin_s {
-            return Err(NlosError::invalid(
-                "scan",
-                format!("width {} m, bin {} s", scan.half_width, scan.bin_s),
-                "differs from this LCT's geometry",
-            ));
-        }
-        let (n, m) = (self.n, self.m);
+        self.geometry.check(scan, "LCT")?;
+        let (n, m) = (self.geometry.n, self.geometry.nt);
         let n2 = 2 * n;
         let power = if self.params.diffuse { 4 } else { 2 };
         let z = matlab_linspace(0.0, 1.0, m);
@@ -271,8 +250,9 @@ impl LightConeTransform {
 
 /// The grid of a confocal reconstruction: `z = linspace(0, range/2, m)`, `x, y =
 /// linspace(-width, width, n)`.
-pub(crate) fn confocal_grid(n: usize, m: usize, half_width: f64, bin_s: f64) -> VolumeGrid {
-    let range = m as f64 * super::SPEED_OF_LIGHT * bin_s;
+pub(crate) fn confocal_grid(g: &ScanGeometry) -> VolumeGrid {
+    let (n, m, half_width) = (g.n, g.nt, g.half_width);
+    let range = m as f64 * super::SPEED_OF_LIGHT * g.bin_s;
     let dxy = 2.0 * half_width / (n - 1) as f64;
     let dz = if m > 1 {
         0.5 * range / (m - 1) as f64

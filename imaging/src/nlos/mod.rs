@@ -35,7 +35,7 @@ mod volume;
 mod wall_cube_input;
 
 pub use backprojection::{back_project, depth_laplacian, filtered_back_project};
-pub use confocal_scan::{ConfocalScan, LCT_NATIVE_BIN_S};
+pub use confocal_scan::{ConfocalScan, ScanGeometry, LCT_NATIVE_BIN_S};
 pub use error::NlosError;
 pub use fk_migration::{fk_migration, FkMigration};
 pub use geometry::{RelayWall, VolumeGrid};

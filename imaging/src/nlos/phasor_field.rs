@@ -32,6 +32,7 @@
 
 use std::sync::Arc;
 
+use clip_operators::ParameterError;
 use num_complex::Complex;
 use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
@@ -160,6 +161,21 @@ fn propagation_factor(illumination: Illumination) -> f64 {
     }
 }
 
+/// Checks `data` and returns the wave's band of its signal window with the spectra there,
+/// `[points][band]`: the first steps of both [`phasor_field`] and [`hybrid_phasor_field`].
+fn band_spectra(
+    data: &[f64],
+    points: usize,
+    time: &TimeAxis,
+    wave: &VirtualWave,
+) -> Result<(Vec<BandBin>, Vec<Complex<f64>>), NlosError> {
+    check_data(data, points, time)?;
+    let (data, cut) = signal_window(data, time, wave);
+    let band = wave.band(cut.bins, cut.bin_m)?;
+    let spectra = wall_spectra(&data, &cut, &band);
+    Ok((band, spectra))
+}
+
 fn check_data(data: &[f64], points: usize, time: &TimeAxis) -> Result<(), NlosError> {
     if data.len() != points * time.bins {
         return Err(NlosError::invalid(
@@ -194,7 +210,6 @@ pub fn phasor_field(
     time: &TimeAxis,
     params: &PhasorFieldParams,
 ) -> Result<NlosVolume, NlosError> {
-    check_data(data, wall.len(), time)?;
     let Some([ny, nx]) = wall.grid() else {
         return Err(NlosError::invalid(
             "wall",
@@ -219,9 +234,8 @@ pub fn phasor_field(
             "the RSD needs a regular grid on z = const with equal spacing; use the hybrid",
         ));
     }
-    let (data, cut) = signal_window(data, time, &params.wave);
-    let band = params.wave.band(cut.bins, cut.bin_m)?;
-    let field = band_major(&wall_spectra(&data, &cut, &band), band.len());
+    let (band, spectra) = band_spectra(data, wall.len(), time, &params.wave)?;
+    let field = band_major(&spectra, band.len());
     let aperture = ApertureField {
         z,
         origin: [pts[0][0], pts[0][1]],
@@ -245,14 +259,11 @@ pub fn hybrid_phasor_field(
     time: &TimeAxis,
     params: &PhasorFieldParams,
 ) -> Result<NlosVolume, NlosError> {
-    check_data(data, wall.len(), time)?;
-    let (data, cut) = signal_window(data, time, &params.wave);
-    let band = params.wave.band(cut.bins, cut.bin_m)?;
-    let spectra = wall_spectra(&data, &cut, &band);
+    let (band, spectra) = band_spectra(data, wall.len(), time, &params.wave)?;
     let spacing = params
         .aperture_spacing_m
         .unwrap_or(params.wave.wavelength_m / 4.0);
-    check_positive("aperture spacing", spacing)?;
+    ParameterError::positive("aperture spacing", spacing)?;
     let b = wall.bounds();
     let margin = 0.05;
     let z = b[2][0] - margin;
@@ -323,18 +334,6 @@ pub fn hybrid_phasor_field(
     reconstruct_from_aperture(&aperture, illumination, time, &p)
 }
 
-fn check_positive(name: &'static str, v: f64) -> Result<(), NlosError> {
-    if v > 0.0 && v.is_finite() {
-        Ok(())
-    } else {
-        Err(NlosError::invalid(
-            name,
-            v,
-            "must be positive and finite (metres)",
-        ))
-    }
-}
-
 fn default_depths(z0: f64, time: &TimeAxis) -> Result<std::ops::Range<f64>, NlosError> {
     let z1 = 0.5 * time.path_window().end;
     if z1 <= z0 {
@@ -359,7 +358,7 @@ pub fn reconstruct_from_aperture(
 ) -> Result<NlosVolume, NlosError> {
     let [ny, nx] = aperture.dims;
     let step = params.depth_step_m.unwrap_or(aperture.spacing);
-    check_positive("depth step", step)?;
+    ParameterError::positive("depth step", step)?;
     let depths = match &params.depth_m {
         Some(r) => r.clone(),
         None => default_depths(aperture.z + step, time)?,
@@ -399,7 +398,13 @@ pub fn reconstruct_from_aperture(
                     &aperture.field[j * ny * nx + y * nx..j * ny * nx + (y + 1) * nx],
                 );
             }
-            fft2(&mut buf, my, mx, fy.as_ref(), fx.as_ref());
+            Fft2Work::new(my, fy.as_ref(), fx.as_ref()).transform(
+                &mut buf,
+                my,
+                mx,
+                fy.as_ref(),
+                fx.as_ref(),
+            );
             buf
         })
         .collect();
@@ -423,6 +428,17 @@ pub fn reconstruct_from_aperture(
             let d = zv - aperture.z;
             let mut acc = vec![Complex::new(0.0, 0.0); ny * nx];
             let mut buf = vec![Complex::new(0.0, 0.0); my * mx];
+            let mut work = Fft2Work::new(my, iy_.as_ref(), ix_.as_ref());
+            // The laser leg of each voxel of the slab: the same for every frequency.
+            let laser_leg: Option<Vec<f64>> = laser.map(|l| {
+                (0..ny * nx)
+                    .map(|i| {
+                        let v = grid.position(iz, i / nx, i % nx);
+                        ((v[0] - l[0]).powi(2) + (v[1] - l[1]).powi(2) + (v[2] - l[2]).powi(2))
+                            .sqrt()
+                    })
+                    .collect()
+            });
             for (j, spec) in spectra.iter().enumerate() {
                 let k = kappa * aperture.band[j].wavenumber;
                 for (y, ky) in kys.iter().enumerate() {
@@ -436,19 +452,12 @@ pub fn reconstruct_from_aperture(
                         };
                     }
                 }
-                fft2(&mut buf, my, mx, iy_.as_ref(), ix_.as_ref());
+                work.transform(&mut buf, my, mx, iy_.as_ref(), ix_.as_ref());
                 let kl = aperture.band[j].wavenumber;
                 for y in 0..ny {
                     for x in 0..nx {
-                        let phase = match laser {
-                            Some(l) => {
-                                let v = grid.position(iz, y, x);
-                                let rl = ((v[0] - l[0]).powi(2)
-                                    + (v[1] - l[1]).powi(2)
-                                    + (v[2] - l[2]).powi(2))
-                                .sqrt();
-                                Complex::from_polar(1.0, kl * rl)
-                            }
+                        let phase = match &laser_leg {
+                            Some(rl) => Complex::from_polar(1.0, kl * rl[y * nx + x]),
                             None => Complex::new(1.0, 0.0),
                         };
                         acc[y * nx + x] += buf[y * mx + x] * phase;
@@ -471,22 +480,41 @@ fn signed(i: usize, n: usize) -> f64 {
     }
 }
 
-/// In-place 2-D transform of a `[my, mx]` array (rows, then columns).
-fn fft2(buf: &mut [Complex<f64>], my: usize, mx: usize, fy: &dyn Fft<f64>, fx: &dyn Fft<f64>) {
-    let mut scratch = vec![
-        Complex::new(0.0, 0.0);
-        fx.get_inplace_scratch_len()
-            .max(fy.get_inplace_scratch_len())
-    ];
-    fx.process_with_scratch(buf, &mut scratch);
-    let mut col = vec![Complex::new(0.0, 0.0); my];
-    for x in 0..mx {
-        for y in 0..my {
-            col[y] = buf[y * mx + x];
+/// The scratch of in-place 2-D transforms of `[my, mx]` arrays, sized once per task.
+struct Fft2Work {
+    scratch: Vec<Complex<f64>>,
+    column: Vec<Complex<f64>>,
+}
+
+impl Fft2Work {
+    fn new(my: usize, fy: &dyn Fft<f64>, fx: &dyn Fft<f64>) -> Self {
+        let len = fx
+            .get_inplace_scratch_len()
+            .max(fy.get_inplace_scratch_len());
+        Fft2Work {
+            scratch: vec![Complex::new(0.0, 0.0); len],
+            column: vec![Complex::new(0.0, 0.0); my],
         }
-        fy.process_with_scratch(&mut col, &mut scratch);
-        for y in 0..my {
-            buf[y * mx + x] = col[y];
+    }
+
+    /// Transforms `buf` in place (rows, then columns).
+    fn transform(
+        &mut self,
+        buf: &mut [Complex<f64>],
+        my: usize,
+        mx: usize,
+        fy: &dyn Fft<f64>,
+        fx: &dyn Fft<f64>,
+    ) {
+        fx.process_with_scratch(buf, &mut self.scratch);
+        for x in 0..mx {
+            for y in 0..my {
+                self.column[y] = buf[y * mx + x];
+            }
+            fy.process_with_scratch(&mut self.column, &mut self.scratch);
+            for y in 0..my {
+                buf[y * mx + x] = self.column[y];
+            }
         }
     }
 }

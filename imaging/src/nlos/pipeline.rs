@@ -2,6 +2,7 @@
 //! built-in scenario), reconstruct with one method, and write the volume, its projections, a
 //! depth map and a report into a folder that appears whole or not at all.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -181,10 +182,11 @@ fn time_domain_grid(
 pub fn reconstruct(input: &NlosInput, job: &NlosJob) -> Result<NlosRun, NlosError> {
     let start = Instant::now();
     let (wall, illumination, time, data) = input.transient()?;
-    let confocal_scan = || -> Result<ConfocalScan, NlosError> {
+    // The file's scan is borrowed; a simulated transient becomes a scan (a copy of its data).
+    let confocal_scan = || -> Result<Cow<'_, ConfocalScan>, NlosError> {
         match input {
-            NlosInput::Confocal(scan) => Ok(scan.clone()),
-            NlosInput::Simulated(s, y) => s.confocal_scan(y.clone()),
+            NlosInput::Confocal(scan) => Ok(Cow::Borrowed(scan)),
+            NlosInput::Simulated(s, y) => Ok(Cow::Owned(s.confocal_scan(y.clone())?)),
             NlosInput::Measured(_) => Err(NlosError::invalid(
                 "method",
                 job.method.name(),
@@ -198,13 +200,13 @@ pub fn reconstruct(input: &NlosInput, job: &NlosJob) -> Result<NlosRun, NlosErro
     };
     let volume = match job.method {
         NlosMethod::Lct => lct(
-            &confocal_scan()?,
+            &*confocal_scan()?,
             LctParams {
                 snr: job.snr,
                 diffuse: false,
             },
         )?,
-        NlosMethod::Fk => fk_migration(&confocal_scan()?)?,
+        NlosMethod::Fk => fk_migration(&*confocal_scan()?)?,
         NlosMethod::Bp | NlosMethod::Fbp => {
             let grid = time_domain_grid(input, &wall, &time, job.voxel_m)?;
             let model = TransientModel::new(Arc::new(wall), grid, illumination, time, false)?;

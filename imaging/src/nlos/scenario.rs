@@ -243,19 +243,9 @@ impl NlosScenario {
         if self.pulse_sigma_bins <= 0.0 {
             return Ok(model);
         }
-        let reach = (4.0 * self.pulse_sigma_bins).ceil() as usize;
-        let kernel: Vec<f64> = (0..=2 * reach)
-            .map(|k| {
-                let d = k as f64 - reach as f64;
-                (-0.5 * (d / self.pulse_sigma_bins).powi(2)).exp()
-            })
-            .collect();
-        let total: f64 = kernel.iter().sum();
-        let kernel: Vec<f64> = kernel.iter().map(|k| k / total).collect();
-        let response: SharedOperator<f64> = Arc::new(TemporalResponse::new(
+        let response: SharedOperator<f64> = Arc::new(TemporalResponse::gaussian(
             model.range().clone(),
-            &kernel,
-            reach,
+            self.pulse_sigma_bins,
         )?);
         Ok(Arc::new(Compose::new(response, model)?))
     }

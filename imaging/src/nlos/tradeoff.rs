@@ -187,17 +187,13 @@ pub fn run_nlos_tradeoff(
 /// # Errors
 /// A drawing failure.
 pub fn nlos_tradeoff_figure(rows: &[NlosTradeRow]) -> Result<Figure, NlosError> {
-    let methods: Vec<String> = {
-        let mut m: Vec<String> = rows.iter().map(|r| r.method.clone()).collect();
-        m.dedup();
-        let mut seen = Vec::new();
-        for x in m {
-            if !seen.contains(&x) {
-                seen.push(x);
-            }
+    // The methods in order of first appearance.
+    let mut methods: Vec<String> = Vec::new();
+    for r in rows {
+        if !methods.contains(&r.method) {
+            methods.push(r.method.clone());
         }
-        seen
-    };
+    }
     let palette: [[u8; 3]; 8] = [
         [31, 119, 180],
         [255, 127, 14],

@@ -255,18 +255,22 @@ impl<T: RealScalar> LinearOperator<T> for TransientModel {
                 })
             })
             .collect();
-        out.par_chunks_mut(nt).enumerate().for_each(|(p, line)| {
-            let mut acc = vec![0.0f64; nt + 1];
-            for &(vi, v, a) in &active {
-                if let Some((k, w0, w1)) = self.contribution(p, vi, v) {
-                    acc[k] += a * w0;
-                    acc[k + 1] += a * w1;
+        // One accumulator per task (cleared per wall point), not one per wall point.
+        out.par_chunks_mut(nt).enumerate().for_each_init(
+            || vec![0.0f64; nt + 1],
+            |acc, (p, line)| {
+                acc.fill(0.0);
+                for &(vi, v, a) in &active {
+                    if let Some((k, w0, w1)) = self.contribution(p, vi, v) {
+                        acc[k] += a * w0;
+                        acc[k + 1] += a * w1;
+                    }
                 }
-            }
-            for (o, &v) in line.iter_mut().zip(&acc) {
-                *o = T::from_f64_lossy(v);
-            }
-        });
+                for (o, &v) in line.iter_mut().zip(acc.iter()) {
+                    *o = T::from_f64_lossy(v);
+                }
+            },
+        );
     }
 
     fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {

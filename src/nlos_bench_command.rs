@@ -37,16 +37,28 @@ pub(crate) struct NlosBenchArgs {
     pub(crate) quiet: bool,
 }
 
+/// Bytes as megabytes with one decimal, or `n/a`.
+fn megabytes(bytes: Option<u64>) -> String {
+    bytes.map_or("n/a".into(), |b| format!("{:.1}", b as f64 / 1e6))
+}
+
 /// The table as Markdown.
 pub(crate) fn table(rows: &[NlosTradeRow]) -> String {
     let mut s = String::from(
-        "| scene | wall | method | seconds | depth RMSE (m) | front PSNR (dB) | voxels |\n|---|---|---|---:|---:|---:|---:|\n",
+        "| scene | wall | method | seconds | peak memory (MB) | depth RMSE (m) | front PSNR (dB) | voxels |\n|---|---|---|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.3} | {:.4} | {:.2} | {} |",
-            r.scene, r.wall, r.method, r.seconds, r.depth_rmse_m, r.front_psnr_db, r.voxels
+            "| {} | {} | {} | {:.3} | {} | {:.4} | {:.2} | {} |",
+            r.scene,
+            r.wall,
+            r.method,
+            r.seconds,
+            megabytes(r.peak_memory_bytes),
+            r.depth_rmse_m,
+            r.front_psnr_db,
+            r.voxels
         );
     }
     s
@@ -72,12 +84,21 @@ pub(crate) fn run_nlos_bench(args: &NlosBenchArgs) -> Result<String> {
     let rows = rows?;
     let folder = OutputFolder::new(&args.out)?;
     let dir = folder.path().to_path_buf();
-    let mut csv = String::from("scene,wall,method,seconds,depth_rmse_m,front_psnr_db,voxels\n");
+    let mut csv = String::from(
+        "scene,wall,method,seconds,peak_memory_bytes,depth_rmse_m,front_psnr_db,voxels\n",
+    );
     for r in &rows {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{}",
-            r.scene, r.wall, r.method, r.seconds, r.depth_rmse_m, r.front_psnr_db, r.voxels
+            "{},{},{},{},{},{},{},{}",
+            r.scene,
+            r.wall,
+            r.method,
+            r.seconds,
+            r.peak_memory_bytes.map_or(String::new(), |b| b.to_string()),
+            r.depth_rmse_m,
+            r.front_psnr_db,
+            r.voxels
         );
     }
     write_atomically(&dir.join("nlos_tradeoff.csv"), |w| {

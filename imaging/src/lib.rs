@@ -28,6 +28,7 @@ pub mod map_figure;
 pub mod metrics;
 pub mod nlos;
 pub mod noise;
+pub mod peak_memory;
 pub mod plot;
 pub mod point_cloud;
 pub mod polyphase_resample;

@@ -434,3 +434,188 @@ fn tradeoff_rows_cover_every_method_and_scenario() {
     let (_, psnr_empty) = volume_errors(&empty, &s.truth);
     assert!(psnr_empty < 20.0, "{psnr_empty}");
 }
+
+/// The phasor-field volume by its definition (the `phasor_field` module's equation), at the
+/// given voxels: `|sum_j exp(i k_j |l - v|) sum_p P_j(p) exp(i kappa k_j |v - p|) / |v - p||`,
+/// the wall spectra `P_j(p) = w_j DFT[h_p](bin_j) exp(-i k_j d0)` by direct sums.
+fn rsd_by_definition(
+    data: &[f64],
+    wall: &RelayWall,
+    illumination: Illumination,
+    time: &TimeAxis,
+    wave: &VirtualWave,
+    voxels: &[[f64; 3]],
+) -> Vec<f64> {
+    use num_complex::Complex;
+    let nt = time.bins;
+    let band = wave.band(nt, time.bin_m).unwrap();
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let spectra: Vec<Vec<Complex<f64>>> = band
+        .iter()
+        .map(|b| {
+            data.chunks_exact(nt)
+                .map(|h| {
+                    let dft: Complex<f64> = h
+                        .iter()
+                        .enumerate()
+                        .map(|(t, &x)| {
+                            x * Complex::from_polar(1.0, -two_pi * (b.bin * t) as f64 / nt as f64)
+                        })
+                        .sum();
+                    dft * b.weight * Complex::from_polar(1.0, -b.wavenumber * time.first_path_m)
+                })
+                .collect()
+        })
+        .collect();
+    let (kappa, laser) = match illumination {
+        Illumination::Confocal => (2.0, None),
+        Illumination::Spot { position, .. } => (1.0, Some(position)),
+    };
+    let dist = |a: [f64; 3], b: [f64; 3]| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    voxels
+        .iter()
+        .map(|&v| {
+            let leg = laser.map_or(0.0, |l| dist(l, v));
+            band.iter()
+                .zip(&spectra)
+                .map(|(b, p)| {
+                    let field: Complex<f64> = wall
+                        .points()
+                        .iter()
+                        .zip(p)
+                        .map(|(&q, &pj)| {
+                            let r = dist(v, q);
+                            pj * Complex::from_polar(1.0 / r, kappa * b.wavenumber * r)
+                        })
+                        .sum();
+                    field * Complex::from_polar(1.0, b.wavenumber * leg)
+                })
+                .sum::<Complex<f64>>()
+                .norm()
+        })
+        .collect()
+}
+
+/// The RSD (planar confocal wall) and the hybrid (a curved wall, laser spot: migrated to the
+/// virtual plane by the non-uniform FFT) against the definition, voxel by voxel, with the
+/// angular spectrum's constant: `IDFT[DFT[a] exp(i d kz) / kz]` is `s^2 / (2 pi)` times the
+/// spherical-wave sum (Weyl's integral `(i / 2 pi) int ... d^2k` as a Riemann sum over the
+/// padded grid's `dk = 2 pi / (m s)`, `s` the aperture's spacing). The error is the Riemann
+/// sum of the `1 / kz` singularity at the propagation circle and the dropped evanescent
+/// components, plus (hybrid) the 1e-3 kernel and the voxels off the wall's sampling: measured
+/// 3.2 % (RSD) and 5.8 % (hybrid) of the brightest voxel. On the planar wall at the wall's own
+/// spacing the hybrid (rank-1 depth separation) must equal the RSD: measured 0.8 % of the peak.
+#[test]
+fn phasor_methods_equal_the_rayleigh_sommerfeld_sum() {
+    let size = ScenarioSize {
+        wall_side: 16,
+        bins: 256,
+        bin_s: 32e-12,
+        voxels: 15,
+    };
+    let wave = VirtualWave::new(0.2, 3.0).unwrap();
+    let params = PhasorFieldParams {
+        wave,
+        aperture_spacing_m: Some(0.04),
+        depth_m: Some(0.3..1.0),
+        depth_step_m: Some(0.05),
+    };
+    let transient = |wall| {
+        let s = NlosScenario::builtin(SceneName::Points, wall, size).unwrap();
+        let mut y = s.simulate(None, 3).unwrap();
+        // Non-zero first and last bins: the methods keep the whole time axis (no window cut),
+        // as the definition does.
+        let peak = y.iter().copied().fold(0.0, f64::max);
+        y[0] += 1e-6 * peak;
+        y[size.bins - 1] += 1e-6 * peak;
+        (s, y)
+    };
+    let (planar, yp) = transient(WallKind::Planar);
+    let rsd = phasor_field(
+        &yp,
+        &planar.wall,
+        planar.illumination,
+        &planar.time,
+        &params,
+    )
+    .unwrap();
+    let (curved, yc) = transient(WallKind::Curved);
+    let hybrid = hybrid_phasor_field(
+        &yc,
+        &curved.wall,
+        curved.illumination,
+        &curved.time,
+        &params,
+    )
+    .unwrap();
+    for (name, v, s, y, tol) in [
+        ("rsd", &rsd, &planar, &yp, 0.05),
+        ("hybrid", &hybrid, &curved, &yc, 0.08),
+    ] {
+        // The 24 brightest voxels and every 97th.
+        let mut order: Vec<usize> = (0..v.values.len()).collect();
+        order.sort_by(|&a, &b| v.values[b].total_cmp(&v.values[a]));
+        let mut picked: Vec<usize> = order[..24].to_vec();
+        picked.extend((0..v.values.len()).step_by(97));
+        let [_, ny, nx] = v.grid.dims;
+        let voxels: Vec<[f64; 3]> = picked
+            .iter()
+            .map(|&i| v.grid.position(i / (ny * nx), (i / nx) % ny, i % nx))
+            .collect();
+        let sv = v.grid.spacing[0];
+        let scale = sv * sv / (2.0 * std::f64::consts::PI);
+        let direct: Vec<f64> =
+            rsd_by_definition(y, &s.wall, s.illumination, &s.time, &wave, &voxels)
+                .iter()
+                .map(|x| x * scale)
+                .collect();
+        let top = direct.iter().copied().fold(0.0, f64::max);
+        let worst = picked
+            .iter()
+            .zip(&direct)
+            .map(|(&i, d)| (v.values[i] - d).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{name}: worst |method - definition| {:.4} of the brightest",
+            worst / top
+        );
+        assert!(worst < tol * top, "{name}: {worst} of {top}");
+    }
+    // The hybrid on the planar wall, its virtual plane on the wall's own samples (a margin of
+    // whole samples): the RSD's volume, scaled by nothing (same spacing).
+    let spacing = planar.wall.points()[1][0] - planar.wall.points()[0][0];
+    let aligned = PhasorFieldParams {
+        aperture_spacing_m: Some(spacing),
+        ..params.clone()
+    };
+    let h = hybrid_phasor_field(
+        &yp,
+        &planar.wall,
+        planar.illumination,
+        &planar.time,
+        &aligned,
+    )
+    .unwrap();
+    let peak = rsd.max_value();
+    let [nz, ny, nx] = rsd.grid.dims;
+    let [_, hy, hx] = h.grid.dims;
+    let mut worst: f64 = 0.0;
+    for iz in 0..nz {
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let p = rsd.grid.position(iz, iy, ix);
+                let jx = ((p[0] - h.grid.origin[0]) / spacing).round() as usize;
+                let jy = ((p[1] - h.grid.origin[1]) / spacing).round() as usize;
+                let a = rsd.values[(iz * ny + iy) * nx + ix];
+                worst = worst.max((a - h.values[(iz * hy + jy) * hx + jx]).abs());
+            }
+        }
+    }
+    eprintln!(
+        "hybrid on the planar wall: worst {:.4} of the RSD's peak",
+        worst / peak
+    );
+    assert!(worst < 0.02 * peak, "{worst} of {peak}");
+}

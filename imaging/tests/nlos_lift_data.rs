@@ -119,8 +119,8 @@ fn shape(points: &[([f64; 3], f64)]) -> ([f64; 3], [f64; 3], f64) {
 /// LetterN: the letter N, about 25 cm wide, 0.18-0.31 m behind the wall, tilted by about 27
 /// degrees (the LIFT paper). The authors' method (measured: z 0.180-0.312 m, tilt 27.4 degrees,
 /// 2 sd across 0.14 m, the 2 sd of a 25 cm wide uniform letter being 0.144 m) must put it there;
-/// clip's hybrid (no coherence factor, so a wider blur) must put its centre within a few
-/// centimetres of the authors' and lean the same way.
+/// so must clip's hybrid (no coherence factor; measured: z 0.156-0.312 m, tilt 28.0 degrees,
+/// 2 sd across 0.136 m), its centre within a few centimetres of the authors'.
 #[test]
 fn letter_n_is_where_the_published_geometry_puts_it() {
     let Some(m) = wall_transient("LetterN") else {
@@ -139,18 +139,17 @@ fn letter_n_is_where_the_published_geometry_puts_it() {
              z {zmin:.3}..{zmax:.3} m, tilt {tilt:.1} deg",
             pts.len()
         );
-        if method == "authors" {
-            assert!(zmin >= 0.15 && zmax <= 0.34, "z {zmin}..{zmax}");
-            assert!((17.0..37.0).contains(&tilt), "tilt {tilt}");
-            assert!((0.08..0.2).contains(&spread[0]), "width {}", spread[0]);
-            assert!(
-                mean[0].abs() < 0.1 && mean[1].abs() < 0.1,
-                "centre {mean:?}"
-            );
-        } else {
-            assert!((0.15..0.3).contains(&mean[2]), "hybrid depth {}", mean[2]);
-            assert!(tilt > 0.0, "hybrid tilt {tilt}");
-        }
+        assert!(zmin >= 0.15 && zmax <= 0.34, "{method}: z {zmin}..{zmax}");
+        assert!((17.0..37.0).contains(&tilt), "{method}: tilt {tilt}");
+        assert!(
+            (0.08..0.2).contains(&spread[0]),
+            "{method}: width {}",
+            spread[0]
+        );
+        assert!(
+            mean[0].abs() < 0.1 && mean[1].abs() < 0.1,
+            "{method}: centre {mean:?}"
+        );
         centres.push(mean);
     }
     let (a, h) = (centres[0], centres[1]);

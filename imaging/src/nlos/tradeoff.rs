@@ -4,6 +4,8 @@
 
 use std::time::Instant;
 
+use crate::peak_memory::with_peak_memory;
+
 use crate::plot::{pareto_front, scatter_figure, Figure, Point, ScatterPanel};
 
 use super::{
@@ -28,6 +30,9 @@ pub struct NlosTradeRow {
     pub front_psnr_db: f64,
     /// Voxels reconstructed.
     pub voxels: usize,
+    /// How far the resident memory rose during the reconstruction, at its peak, bytes (`None`
+    /// where the operating system does not say; see [`crate::peak_memory`]).
+    pub peak_memory_bytes: Option<u64>,
 }
 
 /// The scenarios of the table: the letter and the patches behind the planar wall (confocal), the
@@ -164,7 +169,8 @@ pub fn run_nlos_tradeoff(
         for (name, job) in jobs {
             progress(&format!("{} / {} / {name}", scene.name(), wall.name()));
             let start = Instant::now();
-            let run = reconstruct(&input, &job)?;
+            let (run, peak_memory_bytes) = with_peak_memory(|| reconstruct(&input, &job));
+            let run = run?;
             let seconds = start.elapsed().as_secs_f64();
             let (depth_rmse_m, front_psnr_db) = volume_errors(&run.volume, &truth);
             rows.push(NlosTradeRow {
@@ -175,6 +181,7 @@ pub fn run_nlos_tradeoff(
                 depth_rmse_m,
                 front_psnr_db,
                 voxels: run.volume.grid.len(),
+                peak_memory_bytes,
             });
         }
     }

@@ -1,0 +1,369 @@
+//! The Rayleigh-Sommerfeld step of the phasor-field methods: from the field on a planar
+//! aperture to the hidden volume, frequency by frequency, by the angular spectrum.
+//!
+//! For frequency `j` (wavenumber `k_j` per metre of path, propagation wavenumber
+//! `K = kappa k_j`) the aperture field `a_j` on the plane `z = z_a` reaches the slab at depth
+//! `d = z - z_a` as
+//!
+//! ```text
+//! U_j(x, y, d) = IDFT[ DFT[a_j](k) exp(i d kz) / kz ],   kz = sqrt(K^2 - |k|^2),
+//! ```
+//!
+//! the evanescent components (`|k| >= K`) dropped and `kz` floored at `1e-3 K` (the grazing
+//! components' `1 / kz` would otherwise blow up). The aperture is zero-padded to twice its size
+//! (the DFT's product is then the linear convolution with the RSD kernel). A voxel is the
+//! magnitude of the frequencies' sum with the laser leg's phase,
+//! `I(v) = | sum_j exp(i k_j |l - v|) U_j(v) |` for a laser spot `l` (`1` for confocal data).
+//!
+//! The computation runs in single precision (the phases are reduced modulo `2 pi` in double
+//! precision first). Frequencies are shared out among the threads, each accumulating its own
+//! complex volume; depth by depth, `exp(i d kz)` and the laser leg `exp(i k_j |l - v|)` advance
+//! by one multiplication (the depths are equally spaced and so are the frequencies), so no
+//! sine is evaluated in the inner loops. The inverse 2-D DFTs are pruned: the first pass runs
+//! only over the columns that hold propagating components, the second only over the rows of
+//! the volume (the padding's half is not computed).
+
+use num_complex::Complex;
+use rayon::prelude::*;
+use rustfft::{Fft, FftPlanner};
+use std::sync::Arc;
+
+use clip_operators::ParameterError;
+
+use super::{ApertureField, Illumination, NlosError, PhasorFieldParams, VolumeGrid};
+
+type C32 = Complex<f32>;
+
+/// `exp(i phase)` in single precision, the phase reduced in double precision.
+fn unit(phase: f64) -> C32 {
+    let p = phase.rem_euclid(2.0 * std::f64::consts::PI) as f32;
+    let (s, c) = p.sin_cos();
+    C32::new(c, s)
+}
+
+/// The smallest `m >= n` of the form `2^a 3^b`: the lengths rustfft transforms fastest.
+pub(super) fn smooth_len(n: usize) -> usize {
+    let mut m = n.max(1);
+    loop {
+        let mut r = m;
+        for p in [2, 3] {
+            while r.is_multiple_of(p) {
+                r /= p;
+            }
+        }
+        if r == 1 {
+            return m;
+        }
+        m += 1;
+    }
+}
+
+/// `dst[c * rows + i] = src[offset + i * stride + cols[c]]` for `i < rows`: the columns `cols`
+/// of a row-major array, gathered into contiguous lines. Eight rows at a time, so that the
+/// cache lines of those rows serve every column before they are evicted.
+pub(super) fn gather_columns<T: Copy>(
+    src: &[T],
+    offset: usize,
+    stride: usize,
+    rows: usize,
+    cols: &[usize],
+    dst: &mut [T],
+) {
+    const BLOCK: usize = 8;
+    for r0 in (0..rows).step_by(BLOCK) {
+        let r1 = (r0 + BLOCK).min(rows);
+        for (c, &col) in cols.iter().enumerate() {
+            let line = &mut dst[c * rows..(c + 1) * rows];
+            for i in r0..r1 {
+                line[i] = src[offset + i * stride + col];
+            }
+        }
+    }
+}
+
+/// The signed index of DFT bin `i` of `n`.
+fn signed(i: usize, n: usize) -> f64 {
+    if i < n.div_ceil(2) {
+        i as f64
+    } else {
+        i as f64 - n as f64
+    }
+}
+
+/// The padded transform size `[my, mx]` of an aperture of `[ny, nx]` samples.
+pub(super) fn padded_dims([ny, nx]: [usize; 2]) -> [usize; 2] {
+    [smooth_len(2 * ny), smooth_len(2 * nx)]
+}
+
+/// The RSD from `aperture` onto `grid` (its `x, y` the aperture's samples, its depths beyond
+/// the aperture), for `kappa = 2` (confocal) or `1` with the laser at `laser`. With `modes`
+/// (`[band][my * mx]`, the padded grid of [`padded_dims`]), those are the aperture's spectra and
+/// its `field` is not read.
+pub(super) fn rsd_volume(
+    aperture: &ApertureField,
+    modes: Option<&[C32]>,
+    grid: &VolumeGrid,
+    kappa: f64,
+    laser: Option<[f64; 3]>,
+) -> Vec<f64> {
+    let [nz, ny, nx] = grid.dims;
+    let [my, mx] = padded_dims([ny, nx]);
+    let s = aperture.spacing;
+    let step = grid.spacing[2];
+    let first = grid.origin[2] - aperture.z;
+    let nb = aperture.band.len();
+    let mut planner = FftPlanner::<f32>::new();
+    let fwd: [Arc<dyn Fft<f32>>; 2] = [planner.plan_fft_forward(mx), planner.plan_fft_forward(my)];
+    let inv: [Arc<dyn Fft<f32>>; 2] = [planner.plan_fft_inverse(mx), planner.plan_fft_inverse(my)];
+    let scratch_len = fwd
+        .iter()
+        .chain(&inv)
+        .map(|f| f.get_inplace_scratch_len())
+        .max()
+        .unwrap_or(0);
+    // The inverse DFT's 1 / (my mx) (rustfft's is unnormalised).
+    let norm = (my * mx) as f64;
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let kxs: Vec<f64> = (0..mx)
+        .map(|i| two_pi * signed(i, mx) / (mx as f64 * s))
+        .collect();
+    let kys: Vec<f64> = (0..my)
+        .map(|i| two_pi * signed(i, my) / (my as f64 * s))
+        .collect();
+    // The laser leg's distance per voxel.
+    let laser_leg: Option<Vec<f64>> = laser.map(|l| {
+        (0..grid.len())
+            .into_par_iter()
+            .map(|i| {
+                let v = grid.position(i / (ny * nx), (i / nx) % ny, i % nx);
+                ((v[0] - l[0]).powi(2) + (v[1] - l[1]).powi(2) + (v[2] - l[2]).powi(2)).sqrt()
+            })
+            .collect()
+    });
+    // The frequencies in contiguous runs, one per task (the laser leg advances by one
+    // multiplication from one frequency to the next).
+    let tasks = rayon::current_num_threads().clamp(1, nb.max(1));
+    let runs: Vec<std::ops::Range<usize>> = (0..tasks)
+        .map(|t| t * nb / tasks..(t + 1) * nb / tasks)
+        .filter(|r| !r.is_empty())
+        .collect();
+    let sums: Vec<Vec<C32>> = runs
+        .into_par_iter()
+        .map(|run| {
+            // sum_j exp(i k_j r) U_j = exp(i k_first r) sum_j z^(j - first) U_j with
+            // z = exp(i dk r): Horner's scheme, the run's frequencies taken from the last.
+            let mut acc = vec![C32::new(0.0, 0.0); grid.len()];
+            let z: Vec<C32> = match &laser_leg {
+                Some(r) if run.len() > 1 => {
+                    let dk = aperture.band[run.start + 1].wavenumber
+                        - aperture.band[run.start].wavenumber;
+                    r.iter().map(|&d| unit(dk * d)).collect()
+                }
+                _ => Vec::new(),
+            };
+            let mut w = Work::new(my, mx, ny, scratch_len);
+            for j in run.clone().rev() {
+                let k = kappa * aperture.band[j].wavenumber;
+                match modes {
+                    Some(m) => {
+                        w.nx = nx;
+                        w.slab.resize(ny * nx, C32::new(0.0, 0.0));
+                        w.padded.copy_from_slice(&m[j * my * mx..(j + 1) * my * mx]);
+                    }
+                    None => w.load_spectrum(aperture, j, [my, mx], &fwd),
+                }
+                // Transposed `[ix][iy]`: (spectrum / kz) exp(i d kz) at the first depth and its
+                // per-depth step, over each column's propagating rows `0..p` and `my - q..my`.
+                w.columns.clear();
+                w.half.fill(C32::new(0.0, 0.0));
+                for (ix, kx) in kxs.iter().enumerate() {
+                    let room = k * k - kx * kx;
+                    if room <= 0.0 {
+                        continue;
+                    }
+                    let p = kys[..my.div_ceil(2)]
+                        .iter()
+                        .take_while(|ky| *ky * *ky < room)
+                        .count();
+                    let q = kys[my.div_ceil(2)..]
+                        .iter()
+                        .rev()
+                        .take_while(|ky| *ky * *ky < room)
+                        .count();
+                    w.columns.push((ix, p, q));
+                    for iy in (0..p).chain(my - q..my) {
+                        let kz = (room - kys[iy] * kys[iy]).sqrt().max(1e-3 * k);
+                        let t = ix * my + iy;
+                        let a = w.padded[iy * mx + ix] / (kz * norm) as f32;
+                        w.propagated[t] = a * unit(first * kz);
+                        w.phase_step[t] = unit(step * kz);
+                    }
+                }
+                for iz in 0..nz {
+                    w.propagate_slab(my, mx, ny, &inv);
+                    let slab = iz * ny * nx..(iz + 1) * ny * nx;
+                    if z.is_empty() {
+                        for (a, o) in acc[slab].iter_mut().zip(&w.slab) {
+                            *a += o;
+                        }
+                    } else {
+                        for ((a, o), z) in acc[slab.clone()].iter_mut().zip(&w.slab).zip(&z[slab]) {
+                            *a = *a * z + o;
+                        }
+                    }
+                }
+            }
+            if let Some(r) = &laser_leg {
+                let k0 = aperture.band[run.start].wavenumber;
+                for (a, &d) in acc.iter_mut().zip(r) {
+                    *a *= unit(k0 * d);
+                }
+            }
+            acc
+        })
+        .collect();
+    let mut total = vec![0.0; grid.len()];
+    total.par_iter_mut().enumerate().for_each(|(i, t)| {
+        let sum: C32 = sums.iter().map(|s| s[i]).sum();
+        *t = f64::from(sum.norm());
+    });
+    total
+}
+
+/// One task's buffers, sized once.
+struct Work {
+    /// The padded aperture's spectrum, `[iy][ix]`.
+    padded: Vec<C32>,
+    /// The propagating modes, transposed `[ix][iy]`: the running
+    /// `(spectrum / kz) exp(i d kz)` and its per-depth step `exp(i step kz)`.
+    propagated: Vec<C32>,
+    phase_step: Vec<C32>,
+    /// The columns holding propagating modes: `ix` and the counts of propagating rows at the
+    /// start (`0..p`) and end (`my - q..my`) of the column.
+    columns: Vec<(usize, usize, usize)>,
+    /// The first pass's output, `[ix][iy < ny]`.
+    half: Vec<C32>,
+    /// The same, `[iy][ix]`, for the second pass.
+    rows_major: Vec<C32>,
+    /// `0..ny`.
+    rows: Vec<usize>,
+    line: Vec<C32>,
+    /// One slab of the volume, `[iy][ix]` for `ix < nx`.
+    slab: Vec<C32>,
+    scratch: Vec<C32>,
+    /// The volume's `nx`.
+    nx: usize,
+}
+
+impl Work {
+    fn new(my: usize, mx: usize, ny: usize, scratch: usize) -> Self {
+        let zero = C32::new(0.0, 0.0);
+        Work {
+            padded: vec![zero; my * mx],
+            propagated: vec![zero; my * mx],
+            phase_step: vec![zero; my * mx],
+            columns: Vec::new(),
+            half: vec![zero; mx * ny],
+            rows_major: vec![zero; mx * ny],
+            rows: (0..ny).collect(),
+            line: vec![zero; my.max(mx)],
+            slab: Vec::new(),
+            scratch: vec![zero; scratch],
+            nx: 0,
+        }
+    }
+
+    /// The 2-D DFT of aperture frequency `j`, zero-padded to `[my, mx]`.
+    fn load_spectrum(
+        &mut self,
+        aperture: &ApertureField,
+        j: usize,
+        [my, mx]: [usize; 2],
+        fwd: &[Arc<dyn Fft<f32>>; 2],
+    ) {
+        let [ny, nx] = aperture.dims;
+        self.nx = nx;
+        self.slab.resize(ny * nx, C32::new(0.0, 0.0));
+        self.padded.fill(C32::new(0.0, 0.0));
+        let field = &aperture.field[j * ny * nx..(j + 1) * ny * nx];
+        for (row, src) in self.padded.chunks_exact_mut(mx).zip(field.chunks_exact(nx)) {
+            for (d, s) in row.iter_mut().zip(src) {
+                *d = C32::new(s.re as f32, s.im as f32);
+            }
+            fwd[0].process_with_scratch(row, &mut self.scratch);
+        }
+        for ix in 0..mx {
+            for iy in 0..my {
+                self.line[iy] = self.padded[iy * mx + ix];
+            }
+            fwd[1].process_with_scratch(&mut self.line[..my], &mut self.scratch);
+            for iy in 0..my {
+                self.padded[iy * mx + ix] = self.line[iy];
+            }
+        }
+    }
+
+    /// One depth: `slab = IDFT[spectrum exp(i d kz)]` on the volume's rows and columns, then
+    /// the phase advanced to the next depth.
+    fn propagate_slab(&mut self, my: usize, mx: usize, ny: usize, inv: &[Arc<dyn Fft<f32>>; 2]) {
+        let nx = self.nx;
+        for &(ix, p, q) in &self.columns {
+            let line = &mut self.line[..my];
+            line.fill(C32::new(0.0, 0.0));
+            for range in [ix * my..ix * my + p, (ix + 1) * my - q..(ix + 1) * my] {
+                let first = range.start - ix * my;
+                for ((l, u), st) in line[first..first + range.len()]
+                    .iter_mut()
+                    .zip(&mut self.propagated[range.clone()])
+                    .zip(&self.phase_step[range])
+                {
+                    *l = *u;
+                    *u *= st;
+                }
+            }
+            inv[1].process_with_scratch(line, &mut self.scratch);
+            self.half[ix * ny..(ix + 1) * ny].copy_from_slice(&line[..ny]);
+        }
+        gather_columns(&self.half, 0, ny, mx, &self.rows, &mut self.rows_major);
+        for (iy, row) in self.rows_major.chunks_exact_mut(mx).enumerate() {
+            inv[0].process_with_scratch(row, &mut self.scratch);
+            self.slab[iy * nx..(iy + 1) * nx].copy_from_slice(&row[..nx]);
+        }
+    }
+}
+
+/// The volume's grid for the RSD from `aperture`: its `x, y` the aperture's, its depths those
+/// of `params` (default: from one step beyond `z0` to half the longest path of `time`).
+pub(super) fn rsd_grid(
+    aperture: &ApertureField,
+    depths: std::ops::Range<f64>,
+    params: &PhasorFieldParams,
+) -> Result<VolumeGrid, NlosError> {
+    let [ny, nx] = aperture.dims;
+    let step = params.depth_step_m.unwrap_or(aperture.spacing);
+    ParameterError::positive("depth step", step)?;
+    if !(depths.end > depths.start && depths.start > aperture.z) {
+        return Err(NlosError::invalid(
+            "depth range",
+            format!("{depths:?} m"),
+            format!(
+                "must be non-empty and beyond the aperture at z = {} m",
+                aperture.z
+            ),
+        ));
+    }
+    let nz = ((depths.end - depths.start) / step).floor() as usize + 1;
+    VolumeGrid::new(
+        [nz, ny, nx],
+        [aperture.origin[0], aperture.origin[1], depths.start],
+        [aperture.spacing, aperture.spacing, step],
+    )
+}
+
+/// `kappa` and the laser of `illumination`.
+pub(super) fn propagation(illumination: Illumination) -> (f64, Option<[f64; 3]>) {
+    match illumination {
+        Illumination::Confocal => (2.0, None),
+        Illumination::Spot { position, .. } => (1.0, Some(position)),
+    }
+}

@@ -75,8 +75,10 @@ enum BenchCommand {
     /// Time versus error of solver x prior x iterations x precision (and the adjoint) on two
     /// CLIP problems: writes tradeoff.csv and tradeoff.png into --out.
     Tradeoff(TradeoffArgs),
-    /// Time versus error of every NLOS method (and FISTA through the transient model) on the
-    /// built-in scenes with ground truth: nlos_tradeoff.csv and nlos_tradeoff.png into --out.
+    /// Time, peak memory and error of every NLOS method (and FISTA through the transient model)
+    /// on the built-in scenes with ground truth: nlos_tradeoff.csv and nlos_tradeoff.png into
+    /// --out (for memory figures independent of the order, run with
+    /// MALLOC_MMAP_THRESHOLD_=65536).
     Nlos(NlosBenchArgs),
 }
 

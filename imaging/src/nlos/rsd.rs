@@ -21,7 +21,9 @@
 //! by one multiplication (the depths are equally spaced and so are the frequencies), so no
 //! sine is evaluated in the inner loops. The inverse 2-D DFTs are pruned: the first pass runs
 //! only over the columns that hold propagating components, the second only over the rows of
-//! the volume (the padding's half is not computed).
+//! the volume (the padding's half is not computed). Confocal data have no laser leg, so their
+//! frequencies are summed before the inverse DFT: one transform per depth, not one per depth
+//! and frequency.
 
 use num_complex::Complex;
 use rayon::prelude::*;
@@ -130,6 +132,19 @@ pub(super) fn rsd_volume(
     let kys: Vec<f64> = (0..my)
         .map(|i| two_pi * signed(i, my) / (my as f64 * s))
         .collect();
+    if laser.is_none() {
+        return confocal_volume(
+            aperture,
+            modes,
+            grid,
+            kappa,
+            &kxs,
+            &kys,
+            &fwd,
+            &inv,
+            scratch_len,
+        );
+    }
     // The laser leg's distance per voxel.
     let laser_leg: Option<Vec<f64>> = laser.map(|l| {
         (0..grid.len())
@@ -164,35 +179,16 @@ pub(super) fn rsd_volume(
             let mut w = Work::new(my, mx, ny, scratch_len);
             for j in run.clone().rev() {
                 let k = kappa * aperture.band[j].wavenumber;
-                match modes {
-                    Some(m) => {
-                        w.nx = nx;
-                        w.slab.resize(ny * nx, C32::new(0.0, 0.0));
-                        w.padded.copy_from_slice(&m[j * my * mx..(j + 1) * my * mx]);
-                    }
-                    None => w.load_spectrum(aperture, j, [my, mx], &fwd),
-                }
+                w.spectrum_of(aperture, modes, j, [my, mx], [ny, nx], &fwd);
                 // Transposed `[ix][iy]`: (spectrum / kz) exp(i d kz) at the first depth and its
                 // per-depth step, over each column's propagating rows `0..p` and `my - q..my`.
-                w.columns.clear();
+                w.columns = circle_columns(&kxs, &kys, k);
                 w.half.fill(C32::new(0.0, 0.0));
-                for (ix, kx) in kxs.iter().enumerate() {
-                    let room = k * k - kx * kx;
-                    if room <= 0.0 {
-                        continue;
-                    }
-                    let p = kys[..my.div_ceil(2)]
-                        .iter()
-                        .take_while(|ky| *ky * *ky < room)
-                        .count();
-                    let q = kys[my.div_ceil(2)..]
-                        .iter()
-                        .rev()
-                        .take_while(|ky| *ky * *ky < room)
-                        .count();
-                    w.columns.push((ix, p, q));
+                for &(ix, p, q) in &w.columns {
                     for iy in (0..p).chain(my - q..my) {
-                        let kz = (room - kys[iy] * kys[iy]).sqrt().max(1e-3 * k);
+                        let kz = (k * k - kxs[ix] * kxs[ix] - kys[iy] * kys[iy])
+                            .sqrt()
+                            .max(1e-3 * k);
                         let t = ix * my + iy;
                         let a = w.padded[iy * mx + ix] / (kz * norm) as f32;
                         w.propagated[t] = a * unit(first * kz);
@@ -228,6 +224,117 @@ pub(super) fn rsd_volume(
         *t = f64::from(sum.norm());
     });
     total
+}
+
+/// The columns of the padded grid that hold modes inside the circle `|k| < k`, with the counts
+/// of their propagating rows at the start (`0..p`) and end (`my - q..my`).
+fn circle_columns(kxs: &[f64], kys: &[f64], k: f64) -> Vec<(usize, usize, usize)> {
+    let my = kys.len();
+    let half = my.div_ceil(2);
+    kxs.iter()
+        .enumerate()
+        .filter_map(|(ix, kx)| {
+            let room = k * k - kx * kx;
+            if room <= 0.0 {
+                return None;
+            }
+            let p = kys[..half].iter().take_while(|ky| *ky * *ky < room).count();
+            let q = kys[half..]
+                .iter()
+                .rev()
+                .take_while(|ky| *ky * *ky < room)
+                .count();
+            Some((ix, p, q))
+        })
+        .collect()
+}
+
+/// Confocal data have no laser leg, so the frequencies' fields sum before the inverse DFT:
+/// `sum_j IDFT[X_j] = IDFT[sum_j X_j]`, one transform per depth instead of one per depth and
+/// frequency. Depths are shared out in runs; each run holds, per frequency and propagating
+/// mode, the running `(spectrum / kz) exp(i d kz)` and its step.
+#[allow(clippy::too_many_arguments)]
+fn confocal_volume(
+    aperture: &ApertureField,
+    modes: Option<&[C32]>,
+    grid: &VolumeGrid,
+    kappa: f64,
+    kxs: &[f64],
+    kys: &[f64],
+    fwd: &[Arc<dyn Fft<f32>>; 2],
+    inv: &[Arc<dyn Fft<f32>>; 2],
+    scratch_len: usize,
+) -> Vec<f64> {
+    let [nz, ny, nx] = grid.dims;
+    let [my, mx] = [kys.len(), kxs.len()];
+    let norm = (my * mx) as f64;
+    let step = grid.spacing[2];
+    let first = grid.origin[2] - aperture.z;
+    // Per frequency: (transposed index, spectrum / (kz norm), kz) of the propagating modes.
+    let entries: Vec<Vec<(usize, C32, f64)>> = (0..aperture.band.len())
+        .into_par_iter()
+        .map_init(
+            || Work::new(my, mx, ny, scratch_len),
+            |w, j| {
+                w.spectrum_of(aperture, modes, j, [my, mx], [ny, nx], fwd);
+                let k = kappa * aperture.band[j].wavenumber;
+                let mut e = Vec::new();
+                for (ix, p, q) in circle_columns(kxs, kys, k) {
+                    for iy in (0..p).chain(my - q..my) {
+                        let kz = (k * k - kxs[ix] * kxs[ix] - kys[iy] * kys[iy])
+                            .sqrt()
+                            .max(1e-3 * k);
+                        let a = w.padded[iy * mx + ix] / (kz * norm) as f32;
+                        e.push((ix * my + iy, a, kz));
+                    }
+                }
+                e
+            },
+        )
+        .collect();
+    let k_max = kappa
+        * aperture
+            .band
+            .iter()
+            .map(|b| b.wavenumber)
+            .fold(0.0, f64::max);
+    let columns = circle_columns(kxs, kys, k_max);
+    let runs = (2 * rayon::current_num_threads()).clamp(1, nz);
+    let per_run = nz.div_ceil(runs);
+    let mut values = vec![0.0; grid.len()];
+    values
+        .par_chunks_mut(per_run * ny * nx)
+        .enumerate()
+        .for_each(|(run, out)| {
+            let d0 = first + (run * per_run) as f64 * step;
+            let mut running: Vec<Vec<C32>> = entries
+                .iter()
+                .map(|e| e.iter().map(|&(_, a, kz)| a * unit(d0 * kz)).collect())
+                .collect();
+            let steps: Vec<Vec<C32>> = entries
+                .iter()
+                .map(|e| e.iter().map(|&(_, _, kz)| unit(step * kz)).collect())
+                .collect();
+            let mut w = Work::new(my, mx, ny, scratch_len);
+            w.nx = nx;
+            w.slab.resize(ny * nx, C32::new(0.0, 0.0));
+            w.columns.clone_from(&columns);
+            w.phase_step.fill(C32::new(1.0, 0.0));
+            for slab in out.chunks_mut(ny * nx) {
+                w.propagated.fill(C32::new(0.0, 0.0));
+                for ((e, r), st) in entries.iter().zip(&mut running).zip(&steps) {
+                    for ((&(t, _, _), u), s) in e.iter().zip(r.iter_mut()).zip(st) {
+                        w.propagated[t] += *u;
+                        *u *= s;
+                    }
+                }
+                w.propagate_slab(my, mx, ny, inv);
+                for (o, v) in slab.iter_mut().zip(&w.slab) {
+                    *o = f64::from(v.norm());
+                }
+            }
+        });
+    values
 }
 
 /// One task's buffers, sized once.
@@ -271,6 +378,27 @@ impl Work {
             scratch: vec![zero; scratch],
             nx: 0,
         }
+    }
+
+    /// The padded spectrum of frequency `j`: `modes`' slice, or the DFT of the aperture field.
+    fn spectrum_of(
+        &mut self,
+        aperture: &ApertureField,
+        modes: Option<&[C32]>,
+        j: usize,
+        [my, mx]: [usize; 2],
+        [ny, nx]: [usize; 2],
+        fwd: &[Arc<dyn Fft<f32>>; 2],
+    ) {
+        match modes {
+            Some(m) => {
+                self.nx = nx;
+                self.padded
+                    .copy_from_slice(&m[j * my * mx..(j + 1) * my * mx]);
+            }
+            None => self.load_spectrum(aperture, j, [my, mx], fwd),
+        }
+        self.slab.resize(ny * nx, C32::new(0.0, 0.0));
     }
 
     /// The 2-D DFT of aperture frequency `j`, zero-padded to `[my, mx]`.

@@ -316,26 +316,36 @@ fn volume_for_a_path_window_holds_the_reachable_depths() {
     assert!((g.origin[0] + 0.6).abs() < 1e-12 && g.dims[2] == 25);
 }
 
-/// The phasor-field methods put the simulated points where they are: the RSD on the planar
-/// confocal wall, the hybrid on the curved and disconnected walls (laser spot), and the LIFT
-/// authors' back-projection on the curved wall.
-#[test]
-fn phasor_methods_find_simulated_points() {
+/// The phasor tests' scenes (`wall_side`^2 wall points, 256 bins of 32 ps), their 0.2 m wave of
+/// 3 cycles, and the methods' parameters (a 4 cm virtual plane, depths 0.3-1.0 m).
+fn phasor_setup(
+    wall_side: usize,
+    depth_step: f64,
+) -> (ScenarioSize, VirtualWave, PhasorFieldParams) {
     let size = ScenarioSize {
-        wall_side: 24,
+        wall_side,
         bins: 256,
         bin_s: 32e-12,
         voxels: 15,
     };
-    // The wave's envelope (sigma = 3 x 0.2 / 6 = 0.1 m) sets the depth resolution: the
-    // tolerances are 0.06 m.
     let wave = VirtualWave::new(0.2, 3.0).unwrap();
     let params = PhasorFieldParams {
         wave,
         aperture_spacing_m: Some(0.04),
         depth_m: Some(0.3..1.0),
-        depth_step_m: Some(0.02),
+        depth_step_m: Some(depth_step),
     };
+    (size, wave, params)
+}
+
+/// The phasor-field methods put the simulated points where they are: the RSD on the planar
+/// confocal wall, the hybrid on the curved and disconnected walls (laser spot), and the LIFT
+/// authors' back-projection on the curved wall.
+#[test]
+fn phasor_methods_find_simulated_points() {
+    // The wave's envelope (sigma = 3 x 0.2 / 6 = 0.1 m) sets the depth resolution: the
+    // tolerances are 0.06 m.
+    let (size, wave, params) = phasor_setup(24, 0.02);
     let near = |v: &NlosVolume, truth: &NlosVolume, name: &str, tol: [f64; 2]| {
         // The brightest voxel within 0.1 m laterally and 0.15 m in depth of each point is within
         // `tol` of it (a nearer point is up to 10x brighter, so its sidelobes may outshine a
@@ -509,19 +519,7 @@ fn rsd_by_definition(
 /// spacing the hybrid (rank-1 depth separation) must equal the RSD: measured 0.8 % of the peak.
 #[test]
 fn phasor_methods_equal_the_rayleigh_sommerfeld_sum() {
-    let size = ScenarioSize {
-        wall_side: 16,
-        bins: 256,
-        bin_s: 32e-12,
-        voxels: 15,
-    };
-    let wave = VirtualWave::new(0.2, 3.0).unwrap();
-    let params = PhasorFieldParams {
-        wave,
-        aperture_spacing_m: Some(0.04),
-        depth_m: Some(0.3..1.0),
-        depth_step_m: Some(0.05),
-    };
+    let (size, wave, params) = phasor_setup(16, 0.05);
     let transient = |wall| {
         let s = NlosScenario::builtin(SceneName::Points, wall, size).unwrap();
         let mut y = s.simulate(None, 3).unwrap();

@@ -33,12 +33,13 @@ fn wall_transient(name: &str) -> Option<MeasuredTransient> {
     Some(MeasuredTransient::from_wall_cube(data, &run.sidecar, path).unwrap())
 }
 
-/// The authors' reconstruction at half their resolution: 50^3 voxels of 12 mm over their
-/// volume (x, y within 0.3 m of the laser spot, z from -0.06 to 0.53 m), their wave.
-fn authors(m: &MeasuredTransient) -> NlosVolume {
+/// The authors' reconstruction on 50^3 voxels of `voxel_m` from their origin (`0.012`: half
+/// their resolution over their volume, x, y within 0.3 m of the laser spot, z from -0.06 to
+/// 0.53 m), their wave.
+fn authors(m: &MeasuredTransient, voxel_m: f64) -> NlosVolume {
     let params = LiftPhasorParams {
         voxels: [50, 50, 50],
-        voxel_m: 0.012,
+        voxel_m,
         origin: [0.0, 0.0, -0.06],
         ..LiftPhasorParams::default()
     };
@@ -127,7 +128,7 @@ fn letter_n_is_where_the_published_geometry_puts_it() {
         return;
     };
     let mut centres = Vec::new();
-    for (method, v) in [("authors", authors(&m)), ("hybrid", hybrid(&m))] {
+    for (method, v) in [("authors", authors(&m, 0.012)), ("hybrid", hybrid(&m))] {
         let v = within(&v, 0.3, 0.1..0.5);
         let pts = bright(&v, 0.3);
         let (mean, spread, tilt) = shape(&pts);
@@ -170,22 +171,7 @@ fn circle_and_square_are_apart() {
     let Some(m) = wall_transient("Circle_Square") else {
         return;
     };
-    let params = LiftPhasorParams {
-        voxels: [50, 50, 50],
-        voxel_m: 0.024,
-        origin: [0.0, 0.0, -0.06],
-        ..LiftPhasorParams::default()
-    };
-    let v = lift_phasor_backprojection(
-        &m.data,
-        m.time.bins,
-        &m.wall,
-        m.laser(),
-        m.time.bin_m,
-        m.receive_delay_bins,
-        &params,
-    )
-    .unwrap();
+    let v = authors(&m, 0.024);
     let [nz, ny, nx] = v.grid.dims;
     let peak = v.max_value();
     let zs = v.grid.axis(0);

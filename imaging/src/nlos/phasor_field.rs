@@ -317,27 +317,10 @@ pub fn hybrid_phasor_field(
         band,
         field: Vec::new(),
     };
-    // The depths default from the wall, not from the virtual plane behind it.
-    let step = params.depth_step_m.unwrap_or(spacing);
-    let depths = match &params.depth_m {
-        Some(r) => r.clone(),
-        None => default_depths(b[2][1] + step, time)?,
-    };
-    let grid = rsd_grid(&aperture, depths, params)?;
+    // The depths default from the wall's far side, not from the virtual plane at its back.
+    let grid = rsd_grid(&aperture, params, time, b[2][1])?;
     let values = rsd_volume(&aperture, Some(&modes), &grid, kappa, laser);
     Ok(NlosVolume::new(grid, values))
-}
-
-fn default_depths(z0: f64, time: &TimeAxis) -> Result<std::ops::Range<f64>, NlosError> {
-    let z1 = 0.5 * time.path_window().end;
-    if z1 <= z0 {
-        return Err(NlosError::invalid(
-            "time window",
-            format!("{:?} m", time.path_window()),
-            "no path in the window reaches beyond the wall",
-        ));
-    }
-    Ok(z0..z1)
 }
 
 /// The RSD from `aperture` onto the depths of `params` (the volume's `x, y` are the aperture's;
@@ -351,12 +334,7 @@ pub fn reconstruct_from_aperture(
     time: &TimeAxis,
     params: &PhasorFieldParams,
 ) -> Result<NlosVolume, NlosError> {
-    let step = params.depth_step_m.unwrap_or(aperture.spacing);
-    let depths = match &params.depth_m {
-        Some(r) => r.clone(),
-        None => default_depths(aperture.z + step, time)?,
-    };
-    let grid = rsd_grid(aperture, depths, params)?;
+    let grid = rsd_grid(aperture, params, time, aperture.z)?;
     let (kappa, laser) = propagation(illumination);
     let values = rsd_volume(aperture, None, &grid, kappa, laser);
     Ok(NlosVolume::new(grid, values))

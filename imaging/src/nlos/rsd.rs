@@ -32,7 +32,7 @@ use std::sync::Arc;
 
 use clip_operators::ParameterError;
 
-use super::{ApertureField, Illumination, NlosError, PhasorFieldParams, VolumeGrid};
+use super::{ApertureField, Illumination, NlosError, PhasorFieldParams, TimeAxis, VolumeGrid};
 
 type C32 = Complex<f32>;
 
@@ -83,12 +83,12 @@ pub(super) fn gather_columns<T: Copy>(
     }
 }
 
-/// The signed index of DFT bin `i` of `n`.
-fn signed(i: usize, n: usize) -> f64 {
+/// The signed frequency of DFT index `i` of `n`: `i` below `n/2`, `i - n` from it.
+pub(super) fn signed(i: usize, n: usize) -> i64 {
     if i < n.div_ceil(2) {
-        i as f64
+        i as i64
     } else {
-        i as f64 - n as f64
+        i as i64 - n as i64
     }
 }
 
@@ -127,12 +127,12 @@ pub(super) fn rsd_volume(
     let norm = (my * mx) as f64;
     let two_pi = 2.0 * std::f64::consts::PI;
     let kxs: Vec<f64> = (0..mx)
-        .map(|i| two_pi * signed(i, mx) / (mx as f64 * s))
+        .map(|i| two_pi * signed(i, mx) as f64 / (mx as f64 * s))
         .collect();
     let kys: Vec<f64> = (0..my)
-        .map(|i| two_pi * signed(i, my) / (my as f64 * s))
+        .map(|i| two_pi * signed(i, my) as f64 / (my as f64 * s))
         .collect();
-    if laser.is_none() {
+    let Some(l) = laser else {
         return confocal_volume(
             aperture,
             modes,
@@ -144,17 +144,15 @@ pub(super) fn rsd_volume(
             &inv,
             scratch_len,
         );
-    }
+    };
     // The laser leg's distance per voxel.
-    let laser_leg: Option<Vec<f64>> = laser.map(|l| {
-        (0..grid.len())
-            .into_par_iter()
-            .map(|i| {
-                let v = grid.position(i / (ny * nx), (i / nx) % ny, i % nx);
-                ((v[0] - l[0]).powi(2) + (v[1] - l[1]).powi(2) + (v[2] - l[2]).powi(2)).sqrt()
-            })
-            .collect()
-    });
+    let laser_leg: Vec<f64> = (0..grid.len())
+        .into_par_iter()
+        .map(|i| {
+            let v = grid.position(i / (ny * nx), (i / nx) % ny, i % nx);
+            ((v[0] - l[0]).powi(2) + (v[1] - l[1]).powi(2) + (v[2] - l[2]).powi(2)).sqrt()
+        })
+        .collect();
     // The frequencies in contiguous runs, one per task (the laser leg advances by one
     // multiplication from one frequency to the next).
     let tasks = rayon::current_num_threads().clamp(1, nb.max(1));
@@ -168,14 +166,12 @@ pub(super) fn rsd_volume(
             // sum_j exp(i k_j r) U_j = exp(i k_first r) sum_j z^(j - first) U_j with
             // z = exp(i dk r): Horner's scheme, the run's frequencies taken from the last.
             let mut acc = vec![C32::new(0.0, 0.0); grid.len()];
-            let z: Vec<C32> = match &laser_leg {
-                Some(r) if run.len() > 1 => {
-                    let dk = aperture.band[run.start + 1].wavenumber
-                        - aperture.band[run.start].wavenumber;
-                    r.iter().map(|&d| unit(dk * d)).collect()
-                }
-                _ => Vec::new(),
+            let dk = if run.len() > 1 {
+                aperture.band[run.start + 1].wavenumber - aperture.band[run.start].wavenumber
+            } else {
+                0.0
             };
+            let z: Vec<C32> = laser_leg.iter().map(|&d| unit(dk * d)).collect();
             let mut w = Work::new(my, mx, ny, scratch_len);
             for j in run.clone().rev() {
                 let k = kappa * aperture.band[j].wavenumber;
@@ -198,22 +194,14 @@ pub(super) fn rsd_volume(
                 for iz in 0..nz {
                     w.propagate_slab(my, mx, ny, &inv);
                     let slab = iz * ny * nx..(iz + 1) * ny * nx;
-                    if z.is_empty() {
-                        for (a, o) in acc[slab].iter_mut().zip(&w.slab) {
-                            *a += o;
-                        }
-                    } else {
-                        for ((a, o), z) in acc[slab.clone()].iter_mut().zip(&w.slab).zip(&z[slab]) {
-                            *a = *a * z + o;
-                        }
+                    for ((a, o), z) in acc[slab.clone()].iter_mut().zip(&w.slab).zip(&z[slab]) {
+                        *a = *a * z + o;
                     }
                 }
             }
-            if let Some(r) = &laser_leg {
-                let k0 = aperture.band[run.start].wavenumber;
-                for (a, &d) in acc.iter_mut().zip(r) {
-                    *a *= unit(k0 * d);
-                }
+            let k0 = aperture.band[run.start].wavenumber;
+            for (a, &d) in acc.iter_mut().zip(&laser_leg) {
+                *a *= unit(k0 * d);
             }
             acc
         })
@@ -270,8 +258,9 @@ fn confocal_volume(
     let norm = (my * mx) as f64;
     let step = grid.spacing[2];
     let first = grid.origin[2] - aperture.z;
-    // Per frequency: (transposed index, spectrum / (kz norm), kz) of the propagating modes.
-    let entries: Vec<Vec<(usize, C32, f64)>> = (0..aperture.band.len())
+    // Per frequency: (transposed index, spectrum / (kz norm), kz, exp(i step kz)) of the
+    // propagating modes.
+    let entries: Vec<Vec<(usize, C32, f64, C32)>> = (0..aperture.band.len())
         .into_par_iter()
         .map_init(
             || Work::new(my, mx, ny, scratch_len),
@@ -285,7 +274,7 @@ fn confocal_volume(
                             .sqrt()
                             .max(1e-3 * k);
                         let a = w.padded[iy * mx + ix] / (kz * norm) as f32;
-                        e.push((ix * my + iy, a, kz));
+                        e.push((ix * my + iy, a, kz, unit(step * kz)));
                     }
                 }
                 e
@@ -309,11 +298,7 @@ fn confocal_volume(
             let d0 = first + (run * per_run) as f64 * step;
             let mut running: Vec<Vec<C32>> = entries
                 .iter()
-                .map(|e| e.iter().map(|&(_, a, kz)| a * unit(d0 * kz)).collect())
-                .collect();
-            let steps: Vec<Vec<C32>> = entries
-                .iter()
-                .map(|e| e.iter().map(|&(_, _, kz)| unit(step * kz)).collect())
+                .map(|e| e.iter().map(|&(_, a, kz, _)| a * unit(d0 * kz)).collect())
                 .collect();
             let mut w = Work::new(my, mx, ny, scratch_len);
             w.nx = nx;
@@ -322,8 +307,8 @@ fn confocal_volume(
             w.phase_step.fill(C32::new(1.0, 0.0));
             for slab in out.chunks_mut(ny * nx) {
                 w.propagated.fill(C32::new(0.0, 0.0));
-                for ((e, r), st) in entries.iter().zip(&mut running).zip(&steps) {
-                    for ((&(t, _, _), u), s) in e.iter().zip(r.iter_mut()).zip(st) {
+                for (e, r) in entries.iter().zip(&mut running) {
+                    for (&(t, _, _, s), u) in e.iter().zip(r.iter_mut()) {
                         w.propagated[t] += *u;
                         *u *= s;
                     }
@@ -461,15 +446,31 @@ impl Work {
 }
 
 /// The volume's grid for the RSD from `aperture`: its `x, y` the aperture's, its depths those
-/// of `params` (default: from one step beyond `z0` to half the longest path of `time`).
+/// of `params` (default: from one step beyond `nearest_z`, the wall's far side, to half the
+/// longest path of `time`).
 pub(super) fn rsd_grid(
     aperture: &ApertureField,
-    depths: std::ops::Range<f64>,
     params: &PhasorFieldParams,
+    time: &TimeAxis,
+    nearest_z: f64,
 ) -> Result<VolumeGrid, NlosError> {
     let [ny, nx] = aperture.dims;
     let step = params.depth_step_m.unwrap_or(aperture.spacing);
     ParameterError::positive("depth step", step)?;
+    let depths = match &params.depth_m {
+        Some(r) => r.clone(),
+        None => {
+            let (z0, z1) = (nearest_z + step, 0.5 * time.path_window().end);
+            if z1 <= z0 {
+                return Err(NlosError::invalid(
+                    "time window",
+                    format!("{:?} m", time.path_window()),
+                    "no path in the window reaches beyond the wall",
+                ));
+            }
+            z0..z1
+        }
+    };
     if !(depths.end > depths.start && depths.start > aperture.z) {
         return Err(NlosError::invalid(
             "depth range",

@@ -42,7 +42,7 @@ use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
-use super::rsd::gather_columns;
+use super::rsd::{gather_columns, signed};
 use super::{BandBin, NlosError};
 
 type C64 = Complex<f64>;
@@ -202,15 +202,6 @@ fn taps(g: f64, len: usize) -> ([usize; TAPS], [f64; TAPS]) {
         idx[a] = (i as i64).rem_euclid(len as i64) as usize;
     }
     (idx, w)
-}
-
-/// The signed frequency of DFT index `i` of `n`.
-fn signed(i: usize, n: usize) -> i64 {
-    if i < n.div_ceil(2) {
-        i as i64
-    } else {
-        i as i64 - n as i64
-    }
 }
 
 /// The angular spectra `A_j` of the module's equation, `[band][my * mx]` on the DFT grid of

@@ -83,6 +83,14 @@ pub(super) fn gather_columns<T: Copy>(
     }
 }
 
+/// The wavenumbers `2 pi signed(i) / (n s)` of the DFT of `n` samples `s` metres apart, rad/m.
+pub(super) fn wavenumbers(n: usize, s: f64) -> Vec<f64> {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    (0..n)
+        .map(|i| two_pi * signed(i, n) as f64 / (n as f64 * s))
+        .collect()
+}
+
 /// The signed frequency of DFT index `i` of `n`: `i` below `n/2`, `i - n` from it.
 pub(super) fn signed(i: usize, n: usize) -> i64 {
     if i < n.div_ceil(2) {
@@ -125,13 +133,7 @@ pub(super) fn rsd_volume(
         .unwrap_or(0);
     // The inverse DFT's 1 / (my mx) (rustfft's is unnormalised).
     let norm = (my * mx) as f64;
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let kxs: Vec<f64> = (0..mx)
-        .map(|i| two_pi * signed(i, mx) as f64 / (mx as f64 * s))
-        .collect();
-    let kys: Vec<f64> = (0..my)
-        .map(|i| two_pi * signed(i, my) as f64 / (my as f64 * s))
-        .collect();
+    let (kxs, kys) = (wavenumbers(mx, s), wavenumbers(my, s));
     let Some(l) = laser else {
         return confocal_volume(
             aperture,

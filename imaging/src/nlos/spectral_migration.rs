@@ -42,7 +42,7 @@ use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
-use super::rsd::{gather_columns, signed};
+use super::rsd::{gather_columns, signed, wavenumbers};
 use super::{BandBin, NlosError};
 
 type C64 = Complex<f64>;
@@ -274,13 +274,7 @@ pub(super) fn migrated_spectra(
     let scratch_len = fgx
         .get_inplace_scratch_len()
         .max(fgy.get_inplace_scratch_len());
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let kxs: Vec<f64> = (0..mx)
-        .map(|i| two_pi * signed(i, mx) as f64 / (mx as f64 * s))
-        .collect();
-    let kys: Vec<f64> = (0..my)
-        .map(|i| two_pi * signed(i, my) as f64 / (my as f64 * s))
-        .collect();
+    let (kxs, kys) = (wavenumbers(mx, s), wavenumbers(my, s));
     let mut out = vec![C32::new(0.0, 0.0); nb * my * mx];
     out.par_chunks_mut(my * mx).enumerate().for_each_init(
         || Work::new(gy * gx, rank, my * mx, gy * mx, scratch_len),

@@ -5,6 +5,7 @@
 
 use rayon::prelude::*;
 
+use crate::prefetch::prefetch;
 use crate::{OperatorError, RealScalar, Scalar};
 
 use super::simd_dispatch::{dispatch, KernelPath};
@@ -17,25 +18,6 @@ const CHUNK: usize = 64;
 /// How many pixels ahead the forward prefetches its input rows: consecutive pixels of a chunk sit
 /// `batch` elements apart (a new page each for long batches), beyond the hardware prefetchers.
 const PREFETCH_AHEAD: usize = 8;
-
-/// Hints the CPU to bring the cache lines of `data` into L1 (no effect on other targets).
-#[inline(always)]
-fn prefetch<T>(data: &[T]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let bytes = std::mem::size_of_val(data);
-        let base = data.as_ptr() as *const i8;
-        for offset in (0..bytes).step_by(64) {
-            // SAFETY: `_mm_prefetch` needs SSE, which every x86-64 CPU has (it is in the target's
-            // baseline). A prefetch is only a hint: it never faults and never reads into the
-            // program, so any address is sound, and `base + offset` lies inside `data` anyway.
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(base.wrapping_add(offset)) };
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = data;
-}
 
 /// Batches up to this size run the direct gather of the forward (single images, short stacks).
 const SMALL_BATCH: usize = 16;

@@ -10,6 +10,10 @@ use num_complex::Complex;
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator::new();
 
+/// The allocator counts every thread: the tests take turns so one's setup is not counted in
+/// another's window.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn allocations_of(op: &dyn LinearOperator<Complex<f64>>) -> usize {
     let x: Vec<Complex<f64>> = random_vector(op.domain().len(), &mut seeded_rng(1));
     let y: Vec<Complex<f64>> = random_vector(op.range().len(), &mut seeded_rng(2));
@@ -26,6 +30,7 @@ fn allocations_of(op: &dyn LinearOperator<Complex<f64>>) -> usize {
 
 #[test]
 fn applying_every_catalogue_operator_allocates_nothing() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -55,5 +60,46 @@ fn applying_every_catalogue_operator_allocates_nothing() {
             checked += 1;
         }
         assert!(checked >= 50, "only {checked} operators checked");
+    });
+}
+
+/// The real-only entries, and a 3-D `Fft` large enough for its slab pass (two trailing axes
+/// grouped) and its parallel split: neither allocates once scratch is sized.
+#[test]
+fn real_ffts_and_the_slab_pass_allocate_nothing() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    use clip_operators::catalogue::builtin_real;
+    use clip_operators::transforms::{Fft, FftNorm};
+    fn allocations_of_real(op: &dyn LinearOperator<f64>) -> usize {
+        let x: Vec<f64> = random_vector(op.domain().len(), &mut seeded_rng(1));
+        let y: Vec<f64> = random_vector(op.range().len(), &mut seeded_rng(2));
+        let mut out = vec![0.0; op.range().len()];
+        let mut back = vec![0.0; op.domain().len()];
+        let mut scratch = vec![0.0; op.scratch_len()];
+        op.apply(&mut out, &x, &mut scratch);
+        op.apply_adjoint(&mut back, &y, &mut scratch);
+        let before = ALLOCATOR.count();
+        op.apply(&mut out, &x, &mut scratch);
+        op.apply_adjoint(&mut back, &y, &mut scratch);
+        ALLOCATOR.count() - before
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let sizes = CatalogueSizes {
+            image: [16, 24],
+            bins: 72,
+        };
+        let entries = builtin_real::<f64>(&sizes);
+        assert!(!entries.is_empty());
+        for entry in entries {
+            let op = entry.operator.expect("catalogue sizes are valid");
+            assert_eq!(allocations_of_real(&*op), 0, "{} allocated", entry.label);
+        }
+        // 2^16 values (above the parallel threshold), trailing 32 x 64 slab of 32 KiB.
+        let fft = Fft::<f64>::all_axes([32, 32, 64], FftNorm::Unitary).unwrap();
+        assert_eq!(allocations_of(&fft), 0, "3-D Fft allocated");
     });
 }

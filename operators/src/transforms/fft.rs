@@ -2,10 +2,11 @@ use std::fmt;
 use std::sync::Arc;
 
 use num_complex::Complex;
-use rayon::prelude::*;
 use rustfft::FftPlanner;
 
-use crate::layout::transpose_blocks;
+use super::fft_lines::{
+    tile_len, transform_axis, transform_slabs, AxisLines, PassIo, SlabAxis, SLAB_BYTES,
+};
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
 /// Scaling convention of [`Fft`].
@@ -22,17 +23,28 @@ pub enum FftNorm {
 ///
 /// `(F x)[k] = s sum_n x[n] exp(-2 pi i sum_a k_a n_a / N_a)` over the transformed axes `a`, with
 /// `s = 1/sqrt(prod N_a)` ([`FftNorm::Unitary`]) or `s = 1` ([`FftNorm::Unnormalised`]); the adjoint
-/// is the same sum with `exp(+2 pi i ..)`. Lines along the last axis are transformed in place,
-/// other axes through a blocked transpose into scratch; lines run in parallel (rayon) with
-/// per-task scratch sized at construction, so `apply` never allocates.
+/// is the same sum with `exp(+2 pi i ..)`. Lines along the last axis are transformed in place;
+/// strided lines are gathered a tile of neighbouring columns at a time into a cache-sized buffer,
+/// transformed there and scattered back, so every axis costs one read and one write of the array.
+/// The operator's copy `out <- x` is fused into the first axis's pass and the unitary scale into
+/// the last's. Work runs in parallel (rayon) above 2^15 values with per-task scratch sized at
+/// construction (independent of the array's size), so `apply` never allocates.
 pub struct Fft<R: RealScalar> {
     shape: Shape,
     axes: Vec<usize>,
     norm: FftNorm,
     plans: Vec<AxisPlan<R>>,
-    tasks: usize,
-    task_scratch: usize,
-    needs_transpose: bool,
+    /// Runs of work with their own scratch (four per thread of the pool at construction).
+    slots: usize,
+    /// Scratch per slot: the largest FFT scratch plus the largest column tile.
+    slot_len: usize,
+    /// The first of the trailing axes transformed slab by slab, if any ([`slab_start`]).
+    slab_from: Option<usize>,
+    /// The slab group's axes, forward and inverse, built once so that `apply` does not allocate.
+    slab_forward: Vec<SlabAxis<R>>,
+    slab_inverse: Vec<SlabAxis<R>>,
+    /// The plans of the axes outside the slab group, in order.
+    whole: Vec<usize>,
 }
 
 struct AxisPlan<R: RealScalar> {
@@ -90,7 +102,7 @@ impl<R: RealScalar> Fft<R> {
                 }
             })
             .collect();
-        let task_scratch = plans
+        let fft_scratch = plans
             .iter()
             .map(|p| {
                 p.forward
@@ -99,17 +111,36 @@ impl<R: RealScalar> Fft<R> {
             })
             .max()
             .unwrap_or(0);
-        let needs_transpose = axes
+        let tile = plans
             .iter()
-            .any(|&a| a + 1 < shape.ndim() && shape.split_at_axis(a).2 > 1);
+            .map(|p| tile_len::<R>(lines_of(&shape, p.axis)))
+            .max()
+            .unwrap_or(0);
+        let slab_from = slab_start::<R>(&shape, axes);
+        let in_slab = |p: &AxisPlan<R>| slab_from.is_some_and(|a| p.axis >= a);
+        let slab_axes = |inverse: bool| -> Vec<SlabAxis<R>> {
+            plans
+                .iter()
+                .filter(|p| in_slab(p))
+                .map(|p| SlabAxis {
+                    lines: slab_lines(&shape, slab_from.unwrap_or(0), p.axis),
+                    fft: Arc::clone(if inverse { &p.inverse } else { &p.forward }),
+                })
+                .collect()
+        };
+        let (slab_forward, slab_inverse) = (slab_axes(false), slab_axes(true));
+        let whole = (0..plans.len()).filter(|&k| !in_slab(&plans[k])).collect();
         Ok(Fft {
-            tasks: 4 * rayon::current_num_threads().max(1),
+            slab_from,
+            slab_forward,
+            slab_inverse,
+            whole,
+            slots: 4 * rayon::current_num_threads().max(1),
             shape,
             axes: axes.to_vec(),
             norm,
             plans,
-            task_scratch,
-            needs_transpose,
+            slot_len: fft_scratch + tile,
         })
     }
     /// The DFT over every axis of `shape`.
@@ -126,14 +157,10 @@ impl<R: RealScalar> Fft<R> {
     pub fn norm(&self) -> FftNorm {
         self.norm
     }
-    /// Scratch needed by [`transform_in_place`](Self::transform_in_place), in complex values.
+    /// Scratch needed by [`transform_in_place`](Self::transform_in_place), in complex values:
+    /// one tile and one FFT scratch per task, independent of the array's size.
     pub fn complex_scratch_len(&self) -> usize {
-        let t = if self.needs_transpose {
-            self.shape.len()
-        } else {
-            0
-        };
-        t + self.tasks * self.task_scratch
+        self.slots * self.slot_len
     }
 
     /// Transforms `data` in place without any normalisation: `inverse = false` applies the
@@ -144,59 +171,68 @@ impl<R: RealScalar> Fft<R> {
         scratch: &mut [Complex<R>],
         inverse: bool,
     ) {
+        self.check(data.len(), scratch.len());
+        self.passes(data, None, None, scratch, inverse);
+    }
+
+    fn check(&self, data: usize, scratch: usize) {
         assert_eq!(
-            data.len(),
+            data,
             self.shape.len(),
             "Fft: data length vs shape {}",
             self.shape
         );
         assert!(
-            scratch.len() >= self.complex_scratch_len(),
+            scratch >= self.complex_scratch_len(),
             "Fft: scratch too short"
         );
-        let n = self.shape.len();
-        for plan in &self.plans {
-            let fft = if inverse {
-                &plan.inverse
-            } else {
-                &plan.forward
-            };
-            let (_, len, inner) = self.shape.split_at_axis(plan.axis);
-            if inner == 1 {
-                self.lines(data, len, fft, scratch);
-            } else {
-                let (tbuf, rest) = scratch.split_at_mut(n);
-                let blocks = n / (len * inner);
-                transpose_blocks(tbuf, data, blocks, len, inner);
-                self.lines(tbuf, len, fft, rest);
-                transpose_blocks(data, tbuf, blocks, inner, len);
-            }
-        }
     }
 
-    fn lines(
+    /// Every axis's pass over `data`: first the slab group (the trailing axes, slab by slab),
+    /// then the other axes one pass each. `src` (the input, when it is not already in `data`) is
+    /// read by the first pass, and `scale` applied by the last.
+    fn passes(
         &self,
-        buf: &mut [Complex<R>],
-        len: usize,
-        fft: &Arc<dyn rustfft::Fft<R>>,
+        data: &mut [Complex<R>],
+        src: Option<&[Complex<R>]>,
+        scale: Option<R>,
         scratch: &mut [Complex<R>],
+        inverse: bool,
     ) {
-        if len <= 1 || buf.is_empty() {
-            return;
+        let mut src = src;
+        let whole = &self.whole;
+        if let Some(a) = self.slab_from {
+            let axes = if inverse {
+                &self.slab_inverse
+            } else {
+                &self.slab_forward
+            };
+            let io = PassIo {
+                src: src.take(),
+                scale: scale.filter(|_| whole.is_empty()),
+            };
+            let slab_len = self.shape.dims()[a..].iter().product();
+            transform_slabs(data, io, slab_len, axes, scratch, self.slots, self.slot_len);
         }
-        let count = buf.len() / len;
-        let per_task = count.div_ceil(self.tasks).max(1);
-        let s = self.task_scratch;
-        if s == 0 {
-            buf.par_chunks_mut(per_task * len)
-                .for_each(|chunk| fft.process_with_scratch(chunk, &mut []));
-            return;
+        let last = whole.len().saturating_sub(1);
+        for (k, &p) in whole.iter().enumerate() {
+            let plan = &self.plans[p];
+            let io = PassIo {
+                src: src.take(),
+                scale: scale.filter(|_| k == last),
+            };
+            let lines = lines_of(&self.shape, plan.axis);
+            let f = if inverse {
+                &*plan.inverse
+            } else {
+                &*plan.forward
+            };
+            transform_axis(data, io, lines, f, scratch, self.slots, self.slot_len);
         }
-        buf.par_chunks_mut(per_task * len)
-            .zip(scratch[..self.tasks * s].par_chunks_mut(s))
-            .for_each(|(chunk, sc)| fft.process_with_scratch(chunk, sc));
     }
 
+    /// `out = s F x` (or its adjoint): the copy fused into the first pass, the scale into the
+    /// last.
     fn run(
         &self,
         out: &mut [Complex<R>],
@@ -204,16 +240,46 @@ impl<R: RealScalar> Fft<R> {
         scratch: &mut [Complex<R>],
         inverse: bool,
     ) {
-        out.copy_from_slice(x);
-        self.transform_in_place(out, scratch, inverse);
-        if self.norm == FftNorm::Unitary {
-            let total: usize = self.axes.iter().map(|&a| self.shape.dims()[a]).product();
-            let s = R::from_f64_lossy(1.0 / (total as f64).sqrt());
-            out.par_iter_mut()
-                .with_min_len(1 << 14)
-                .for_each(|v| *v = *v * s);
+        let scale = match self.norm {
+            FftNorm::Unitary => {
+                let total: usize = self.axes.iter().map(|&a| self.shape.dims()[a]).product();
+                Some(R::from_f64_lossy(1.0 / (total as f64).sqrt()))
+            }
+            FftNorm::Unnormalised => None,
+        };
+        if self.plans.is_empty() {
+            out.copy_from_slice(x);
+            return;
         }
+        self.passes(out, Some(x), scale, scratch, inverse);
     }
+}
+
+/// The first axis of the slab group of `shape` transformed along `axes`: the smallest `a >= 1`
+/// whose trailing block `dims[a..]` fits [`SLAB_BYTES`], if at least two transformed axes lie in
+/// it (one axis alone gains nothing from the grouping).
+fn slab_start<R: RealScalar>(shape: &Shape, axes: &[usize]) -> Option<usize> {
+    let dims = shape.dims();
+    let a = (1..dims.len()).find(|&a| {
+        dims[a..].iter().product::<usize>() * std::mem::size_of::<Complex<R>>() <= SLAB_BYTES
+    })?;
+    (axes.iter().filter(|&&x| x >= a).count() >= 2).then_some(a)
+}
+
+/// The lines of `axis` inside one slab `dims[from..]` of `shape`.
+fn slab_lines(shape: &Shape, from: usize, axis: usize) -> AxisLines {
+    let dims = shape.dims();
+    AxisLines {
+        outer: dims[from..axis].iter().product(),
+        len: dims[axis],
+        inner: dims[axis + 1..].iter().product(),
+    }
+}
+
+/// The `[outer, len, inner]` split of `shape` at `axis`.
+fn lines_of(shape: &Shape, axis: usize) -> AxisLines {
+    let (outer, len, inner) = shape.split_at_axis(axis);
+    AxisLines { outer, len, inner }
 }
 
 impl<R: RealScalar> LinearOperator<Complex<R>> for Fft<R>

@@ -1,5 +1,6 @@
-//! Criterion benchmarks of the transforms (forward + adjoint per iteration), beside the bare
-//! rustfft transforms the FFT-based operators contain.
+//! Criterion benchmarks of the transforms (forward + adjoint per iteration), the figures compared
+//! with the peers. The FFT operators beside the bare rustfft transforms they contain, at 1 and 2
+//! threads, are in `benches/fft.rs`.
 //!
 //! `cargo bench --bench transforms`; ids are `family/precision/size[/variant]`. Run with
 //! `RAYON_NUM_THREADS=1` for single-thread figures.
@@ -10,10 +11,9 @@ use std::time::Duration;
 
 use clip_operators::testing::{random_vector, seeded_rng};
 use clip_operators::transforms::*;
-use clip_operators::{LinearOperator, RealScalar, Scalar};
+use clip_operators::{LinearOperator, Scalar};
 use criterion::{criterion_group, criterion_main, Criterion};
 use num_complex::Complex;
-use rustfft::FftPlanner;
 
 fn fwd_adj<T: Scalar>(op: &dyn LinearOperator<T>) -> impl FnMut() + '_ {
     let x: Vec<T> = random_vector(op.domain().len(), &mut seeded_rng(1));
@@ -27,36 +27,6 @@ fn fwd_adj<T: Scalar>(op: &dyn LinearOperator<T>) -> impl FnMut() + '_ {
     }
 }
 
-/// The bare transforms a 2-D FFT of `rows x cols` contains: forward and inverse rustfft over every
-/// row and every column (columns on a pre-transposed copy, so no strided access), one thread.
-fn bare_fft2d<R: RealScalar>(rows: usize, cols: usize, passes: usize) -> impl FnMut() {
-    let mut planner = FftPlanner::<R>::new();
-    let plans = [
-        planner.plan_fft_forward(cols),
-        planner.plan_fft_forward(rows),
-        planner.plan_fft_inverse(cols),
-        planner.plan_fft_inverse(rows),
-    ];
-    let zero = Complex::new(R::zero(), R::zero());
-    let mut a = vec![Complex::new(R::one(), R::zero()); rows * cols];
-    let mut t = vec![Complex::new(R::one(), R::zero()); rows * cols];
-    let s = plans
-        .iter()
-        .map(|p| p.get_inplace_scratch_len())
-        .max()
-        .unwrap_or(0);
-    let mut scratch = vec![zero; s];
-    move || {
-        for _ in 0..passes {
-            plans[0].process_with_scratch(&mut a, &mut scratch);
-            plans[1].process_with_scratch(&mut t, &mut scratch);
-            plans[2].process_with_scratch(&mut a, &mut scratch);
-            plans[3].process_with_scratch(&mut t, &mut scratch);
-        }
-        black_box(&a);
-    }
-}
-
 fn bench_fft(c: &mut Criterion) {
     let mut g = c.benchmark_group("fft2d");
     let n = 512;
@@ -64,12 +34,6 @@ fn bench_fft(c: &mut Criterion) {
     let f64op = Fft::<f64>::all_axes([n, n], FftNorm::Unitary).unwrap();
     g.bench_function("c32/512x512", |b| b.iter(fwd_adj::<Complex<f32>>(&f32op)));
     g.bench_function("c64/512x512", |b| b.iter(fwd_adj::<Complex<f64>>(&f64op)));
-    g.bench_function("c32/512x512/bare-rustfft-1thread", |b| {
-        b.iter(bare_fft2d::<f32>(n, n, 1))
-    });
-    g.bench_function("c64/512x512/bare-rustfft-1thread", |b| {
-        b.iter(bare_fft2d::<f64>(n, n, 1))
-    });
     g.finish();
     let mut g = c.benchmark_group("fft3d");
     let cube = [128, 128, 512];
@@ -90,18 +54,8 @@ fn bench_conv(c: &mut Criterion) {
     let k32: Vec<f32> = k64.iter().map(|&v| v as f32).collect();
     let op32 = Convolution::new([n, n], &k32, [15, 15], ConvMode::Same).unwrap();
     let op64 = Convolution::new([n, n], &k64, [15, 15], ConvMode::Same).unwrap();
-    let grid = op64.grid().dims().to_vec();
     g.bench_function("f32/512x512", |b| b.iter(fwd_adj::<f32>(&op32)));
     g.bench_function("f64/512x512", |b| b.iter(fwd_adj::<f64>(&op64)));
-    // forward + adjoint contain two forward and two inverse 2-D FFTs of the padded grid
-    g.bench_function(
-        format!("f32/512x512/bare-rustfft-{}x{}-1thread", grid[0], grid[1]),
-        |b| b.iter(bare_fft2d::<f32>(grid[0], grid[1], 2)),
-    );
-    g.bench_function(
-        format!("f64/512x512/bare-rustfft-{}x{}-1thread", grid[0], grid[1]),
-        |b| b.iter(bare_fft2d::<f64>(grid[0], grid[1], 2)),
-    );
     g.finish();
 }
 

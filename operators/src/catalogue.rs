@@ -30,7 +30,7 @@ use crate::embodiments::{
 };
 use crate::random::Xoshiro256PlusPlus;
 use crate::transforms::{
-    Boundary, ConvMode, Convolution, Divergence, Fft, FftNorm, FiniteDifference, Gradient,
+    Boundary, ConvMode, Convolution, Divergence, Fft, FftNorm, FiniteDifference, Gradient, RealFft,
     SymmetricWaveletTransform, Wavelet, WaveletTransform,
 };
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, SharedOperator};
@@ -149,7 +149,7 @@ fn window(image: [usize; 2]) -> ([usize; 2], [usize; 2]) {
 
 /// Every built-in operator over a real or complex scalar, at `sizes`, with random parameters
 /// (kernels, codes, diagonals) drawn from `seed`. The FFTs act on complex vectors only: see
-/// [`builtin_complex`].
+/// [`builtin_complex`]; the real-input FFT on real vectors only: see [`builtin_real`].
 pub fn builtin<T: Scalar + ComplexField>(sizes: &CatalogueSizes, seed: u64) -> Vec<Entry<T>> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut b = Builder {
@@ -564,6 +564,28 @@ where
         "Fft cube",
         t,
         Fft::<R>::all_axes(cube, FftNorm::Unitary),
+    );
+    b.entries
+}
+
+/// The real-only operators (the real-input FFT, whose range is a half spectrum) at `sizes`.
+pub fn builtin_real<R: RealScalar>(sizes: &CatalogueSizes) -> Vec<Entry<R>> {
+    let (img, cube) = (sizes.image, sizes.cube());
+    let mut b = Builder {
+        entries: Vec::new(),
+    };
+    let t = Family::Transform;
+    b.add(
+        "RealFft",
+        "RealFft unitary",
+        t,
+        RealFft::<R>::new(img, FftNorm::Unitary),
+    );
+    b.add(
+        "RealFft",
+        "RealFft cube unnormalised",
+        t,
+        RealFft::<R>::new(cube, FftNorm::Unnormalised),
     );
     b.entries
 }

@@ -5,7 +5,7 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use clip_operators::catalogue::{builtin, builtin_complex, CatalogueSizes, Entry};
+use clip_operators::catalogue::{builtin, builtin_complex, builtin_real, CatalogueSizes, Entry};
 use clip_operators::testing::{try_check_operator, CheckOptions};
 use clip_operators::Scalar;
 use num_complex::Complex;
@@ -68,6 +68,11 @@ fn every_operator_type_has_a_catalogue_entry() {
                 .iter()
                 .map(|e| e.kind.to_string()),
         )
+        .chain(
+            builtin_real::<f64>(&sizes)
+                .iter()
+                .map(|e| e.kind.to_string()),
+        )
         .collect();
     let types = operator_types_in_sources();
     // The scan must see the crate's operators (a broken scan must not pass vacuously).
@@ -115,13 +120,15 @@ fn every_entry_passes_the_operator_check_in_every_precision() {
         ..CheckOptions::default()
     };
     let real = check_all(builtin::<f32>(&sizes, 7), &options).unwrap()
-        + check_all(builtin::<f64>(&sizes, 7), &options).unwrap();
+        + check_all(builtin::<f64>(&sizes, 7), &options).unwrap()
+        + check_all(builtin_real::<f32>(&sizes), &options).unwrap()
+        + check_all(builtin_real::<f64>(&sizes), &options).unwrap();
     let complex = check_all(builtin::<Complex<f32>>(&sizes, 7), &options).unwrap()
         + check_all(builtin::<Complex<f64>>(&sizes, 7), &options).unwrap()
         + check_all(builtin_complex::<f32>(&sizes), &options).unwrap()
         + check_all(builtin_complex::<f64>(&sizes), &options).unwrap();
-    // 49 entries in each of the four precisions, and the 4 FFTs in two.
-    assert_eq!((real, complex), (98, 106));
+    // 49 entries in each of the four precisions, the 4 FFTs in two, the 2 real FFTs in two.
+    assert_eq!((real, complex), (102, 106));
 }
 
 proptest! {
@@ -136,5 +143,6 @@ proptest! {
         let options = CheckOptions { trials: 2, dense_limit: 1 << 12, ..CheckOptions::default() };
         check_all(builtin::<f64>(&sizes, seed), &options).map_err(TestCaseError::fail)?;
         check_all(builtin_complex::<f32>(&sizes), &options).map_err(TestCaseError::fail)?;
+        check_all(builtin_real::<f64>(&sizes), &options).map_err(TestCaseError::fail)?;
     }
 }

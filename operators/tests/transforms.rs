@@ -84,6 +84,143 @@ fn fft_matches_the_naive_dft_on_chosen_axes() {
     assert_eq!(fast_len(11), 12);
 }
 
+/// The DFT along `axes`, one axis at a time, each line copied out, transformed by rustfft alone
+/// and copied back: the plain reference the operator's tiled, fused, slab-grouped passes must
+/// reproduce on arrays large enough for its parallel paths.
+fn line_by_line_dft(x: &[C64], dims: &[usize], axes: &[usize], inverse: bool) -> Vec<C64> {
+    let mut planner = rustfft::FftPlanner::<f64>::new();
+    let mut y = x.to_vec();
+    for &a in axes {
+        let fft = if inverse {
+            planner.plan_fft_inverse(dims[a])
+        } else {
+            planner.plan_fft_forward(dims[a])
+        };
+        let inner: usize = dims[a + 1..].iter().product();
+        let outer: usize = dims[..a].iter().product();
+        let mut line = vec![C64::new(0.0, 0.0); dims[a]];
+        for o in 0..outer {
+            for i in 0..inner {
+                let at = |r: usize| (o * dims[a] + r) * inner + i;
+                for (r, v) in line.iter_mut().enumerate() {
+                    *v = y[at(r)];
+                }
+                fft.process(&mut line);
+                for (r, v) in line.iter().enumerate() {
+                    y[at(r)] = *v;
+                }
+            }
+        }
+    }
+    y
+}
+
+#[test]
+fn fft_matches_line_by_line_transforms_on_parallel_sizes() {
+    let mut rng = seeded_rng(11);
+    // above the operator's 2^15-value parallel threshold; 3-D and 4-D shapes take the slab path
+    for (dims, axes) in [
+        (vec![300, 130], vec![0, 1]),
+        (vec![300, 130], vec![0]),
+        (vec![3, 40, 300], vec![0, 1, 2]),
+        (vec![3, 40, 300], vec![2, 0]),
+        (vec![5, 7, 9, 110], vec![3, 1, 2]),
+        (vec![70, 1, 513], vec![0, 1, 2]),
+    ] {
+        let x: Vec<C64> = random_vector(dims.iter().product(), &mut rng);
+        let n: usize = axes.iter().map(|&a| dims[a]).product();
+        let expect = line_by_line_dft(&x, &dims, &axes, false);
+        let expect_back = line_by_line_dft(&x, &dims, &axes, true);
+        let peak = expect.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let f = Fft::<f64>::new(dims.clone(), &axes, FftNorm::Unnormalised).unwrap();
+                // same butterflies in another axis order: rounding of a few ulps of the peak
+                let tol = 1e-13 * peak;
+                assert!(
+                    max_abs_diff(&f.apply_alloc(&x), &expect) < tol,
+                    "{dims:?} {axes:?}"
+                );
+                assert!(max_abs_diff(&f.apply_adjoint_alloc(&x), &expect_back) < tol);
+                let mut inplace = x.clone();
+                let mut scratch = vec![C64::new(0.0, 0.0); f.complex_scratch_len()];
+                f.transform_in_place(&mut inplace, &mut scratch, false);
+                assert!(max_abs_diff(&inplace, &expect) < tol);
+                let u = Fft::<f64>::new(dims.clone(), &axes, FftNorm::Unitary).unwrap();
+                let scaled: Vec<C64> = expect.iter().map(|v| v / (n as f64).sqrt()).collect();
+                assert!(max_abs_diff(&u.apply_alloc(&x), &scaled) < tol);
+            });
+        }
+    }
+}
+
+#[test]
+fn real_fft_is_the_complex_fft_on_its_half_spectrum_with_an_exact_adjoint() {
+    let mut rng = seeded_rng(13);
+    for dims in [
+        vec![1],
+        vec![2],
+        vec![9],
+        vec![8],
+        vec![6, 10],
+        vec![4, 5, 7],
+        vec![3, 40, 300],
+        vec![2, 3, 2, 5],
+    ] {
+        let x: Vec<f64> = random_vector(dims.iter().product(), &mut rng);
+        let xc: Vec<C64> = x.iter().map(|&v| C64::new(v, 0.0)).collect();
+        let n = dims[dims.len() - 1];
+        let h = n / 2 + 1;
+        for norm in [FftNorm::Unnormalised, FftNorm::Unitary] {
+            let full = Fft::<f64>::all_axes(dims.clone(), norm)
+                .unwrap()
+                .apply_alloc(&xc);
+            let half = RealFft::<f64>::new(dims.clone(), norm).unwrap();
+            assert_eq!(half.half_len(), h);
+            let y = half.apply_alloc(&x);
+            let peak = full.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            let worst = (0..full.len() / n)
+                .flat_map(|line| (0..h).map(move |j| (line, j)))
+                .map(|(line, j)| {
+                    let got = C64::new(y[2 * (line * h + j)], y[2 * (line * h + j) + 1]);
+                    (got - full[line * n + j]).norm()
+                })
+                .fold(0.0, f64::max);
+            // two exact algorithms for the same sums: rounding of a few ulps of the peak
+            assert!(worst < 1e-13 * peak.max(1.0), "{dims:?} {norm:?}: {worst}");
+            // Parseval with the weights 2 w_j (1 at the self-conjugate bins)
+            let unitary_energy: f64 = (0..y.len() / 2)
+                .map(|b| {
+                    let j = b % h;
+                    let twice = j != 0 && !(n % 2 == 0 && j == h - 1);
+                    let w = if twice { 2.0 } else { 1.0 };
+                    w * (y[2 * b] * y[2 * b] + y[2 * b + 1] * y[2 * b + 1])
+                })
+                .sum::<f64>();
+            let energy: f64 = x.iter().map(|v| v * v).sum();
+            let expect = match norm {
+                FftNorm::Unitary => energy,
+                FftNorm::Unnormalised => energy * x.len() as f64,
+            };
+            assert!((unitary_energy - expect).abs() < 1e-12 * expect, "{dims:?}");
+            let mut back = vec![0.0; x.len()];
+            let mut scratch = vec![0.0; half.scratch_len()];
+            half.invert(&mut back, &y, &mut scratch).unwrap();
+            assert!(max_abs_diff(&back, &x) < 1e-13, "inverse {dims:?}");
+            check_operator(&half);
+            check_operator(&RealFft::<f32>::new(dims.clone(), norm).unwrap());
+        }
+    }
+    assert!(RealFft::<f64>::new([0, 4], FftNorm::Unitary).is_err());
+    let f = RealFft::<f64>::new([4, 6], FftNorm::Unitary).unwrap();
+    let mut scratch = vec![0.0; f.scratch_len()];
+    assert!(f.invert(&mut [0.0; 24], &[0.0; 10], &mut scratch).is_err());
+}
+
 /// Direct `y[i] = sum_j h[j] x[i + c - j]` (zero outside, or periodic).
 fn direct_conv<T: Scalar>(
     x: &[T],

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use num_complex::Complex;
 
-use crate::catalogue::{builtin, builtin_complex, CatalogueSizes, Entry};
+use crate::catalogue::{builtin, builtin_complex, builtin_real, CatalogueSizes, Entry};
 use crate::testing::{random_vector, seeded_rng, try_check_operator, CheckOptions};
 use crate::{LinearOperator, OperatorError, Scalar};
 
@@ -90,7 +90,7 @@ pub fn verify_all<T: Scalar>(entries: Vec<Entry<T>>) -> Result<Vec<VerifyRow>, O
 }
 
 /// Every entry of the [`catalogue`](crate::catalogue) at `sizes`, in every precision it supports
-/// (f32, f64, c32, c64; the FFTs in c32 and c64), checked and timed: what `clip verify` prints.
+/// (f32, f64, c32, c64; the FFTs in c32 and c64, the real FFT in f32 and f64), checked and timed: what `clip verify` prints.
 ///
 /// # Errors
 /// An entry that refuses the sizes (at the catalogue's own sizes none does).
@@ -98,6 +98,8 @@ pub fn verify_builtin(sizes: &CatalogueSizes) -> Result<Vec<VerifyRow>, Operator
     let seed = 42;
     let mut rows = verify_all(builtin::<f32>(sizes, seed))?;
     rows.extend(verify_all(builtin::<f64>(sizes, seed))?);
+    rows.extend(verify_all(builtin_real::<f32>(sizes))?);
+    rows.extend(verify_all(builtin_real::<f64>(sizes))?);
     rows.extend(verify_all(builtin_complex::<f32>(sizes))?);
     rows.extend(verify_all(builtin_complex::<f64>(sizes))?);
     rows.extend(verify_all(builtin::<Complex<f32>>(sizes, seed))?);

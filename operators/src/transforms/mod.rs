@@ -3,8 +3,10 @@
 
 mod convolution;
 mod fft;
+mod fft_lines;
 mod finite_difference;
 mod gradient;
+mod real_fft;
 mod symmetric_wavelet;
 mod wavelet;
 mod wavelet_filters;
@@ -13,6 +15,7 @@ pub use convolution::{ConvMode, Convolution};
 pub use fft::{fast_len, Fft, FftNorm};
 pub use finite_difference::{Boundary, FiniteDifference};
 pub use gradient::{Divergence, Gradient};
+pub use real_fft::RealFft;
 pub use symmetric_wavelet::{dwt_max_level, SymmetricWaveletTransform, WaveletBand};
 pub use wavelet::WaveletTransform;
 pub use wavelet_filters::Wavelet;

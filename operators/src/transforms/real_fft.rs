@@ -1,0 +1,269 @@
+use std::fmt;
+use std::sync::Arc;
+
+use num_complex::Complex;
+use rayon::prelude::*;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+
+use super::fft::{Fft, FftNorm};
+use super::fft_lines::serial;
+use crate::{LinearOperator, OperatorError, RealScalar, Shape};
+
+/// The DFT of a real array over all its axes, kept on its half spectrum: real input, half the
+/// work and memory of the complex [`Fft`].
+///
+/// For a real `x` of shape `[d_0, .., d_{m-1}, n]` the spectrum is Hermitian,
+/// `X[-k] = conj(X[k])`, so only the bins `k_last = 0 ..= n/2` are kept:
+///
+/// ```text
+/// (A x)[k_0, .., k_{m-1}, j] = s sum_p x[p] exp(-2 pi i (sum_a k_a p_a / d_a + j p_last / n)),
+///     j = 0 ..= n/2 (h = n/2 + 1 bins),
+/// ```
+///
+/// with `s = 1/sqrt(n prod d_a)` ([`FftNorm::Unitary`]) or `s = 1` ([`FftNorm::Unnormalised`]).
+/// The range is stored as real pairs, shape `[d_0, .., d_{m-1}, h, 2]` (`(re, im)` of each bin), so
+/// the operator is a real linear map `R^N -> R^{2 N h / n}` and its inner product on the range is
+/// `Re <y, y'>`: exactly the one solvers and the dot tests use.
+///
+/// **The adjoint.** Under that inner product,
+/// `A^T y = s Re( sum_k y[k] exp(+2 pi i k . p / N) )` over the kept bins only. A complex-to-real
+/// inverse transform sums the full Hermitian spectrum, where every bin with `0 < j < n/2` appears
+/// twice (as itself and as its conjugate mirror) and the self-conjugate bins `j = 0` and
+/// `j = n/2` (`n` even) once. So the adjoint halves the doubled bins, drops the imaginary parts
+/// the mirror sum cannot see at `j = 0, n/2` (along the last axis only those bins are real-
+/// valued in a Hermitian spectrum), and runs the inverse transform:
+///
+/// ```text
+/// A^T y = s C2R(w . y),  w_j = 1 for j = 0 and j = n/2 (n even), 1/2 otherwise.
+/// ```
+///
+/// The half spectrum is therefore not an isometry even when unitary: `A^T A != I`. Parseval holds
+/// with the weights `2 w`: `sum_k 2 w_j |(A x)_k|^2 = ||x||^2` (unitary). [`invert`](Self::invert)
+/// is the inverse transform, `A^{-1} y = C2R(y) / (s N)`.
+///
+/// Lines along the last axis go through `realfft` (the rustfft companion); the other axes are a
+/// complex [`Fft`] of the `[d_0, .., d_{m-1}, h]` half spectrum. `apply` never allocates.
+pub struct RealFft<R: RealScalar> {
+    shape: Shape,
+    range: Shape,
+    norm: FftNorm,
+    forward: Arc<dyn RealToComplex<R>>,
+    inverse: Arc<dyn ComplexToReal<R>>,
+    leading: Option<Fft<R>>,
+    slots: usize,
+    /// Real values of scratch per slot: a copy of one line, and the larger of the two transforms'
+    /// scratch (complex, so twice that many reals).
+    slot_len: usize,
+}
+
+impl<R: RealScalar> fmt::Debug for RealFft<R> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("RealFft")
+            .field("shape", &self.shape)
+            .field("norm", &self.norm)
+            .finish()
+    }
+}
+
+impl<R: RealScalar> RealFft<R> {
+    /// The real DFT over every axis of `shape`, halved along the last axis.
+    pub fn new(shape: impl Into<Shape>, norm: FftNorm) -> Result<Self, OperatorError> {
+        let shape = shape.into();
+        if shape.is_empty() || shape.ndim() == 0 {
+            return Err(OperatorError::invalid(
+                "shape",
+                &shape,
+                "a real FFT needs at least one axis and one sample along every axis",
+            ));
+        }
+        let dims = shape.dims();
+        let n = dims[dims.len() - 1];
+        let h = n / 2 + 1;
+        let mut half = dims[..dims.len() - 1].to_vec();
+        half.push(h);
+        let leading = if dims.len() > 1 {
+            let axes: Vec<usize> = (0..dims.len() - 1).collect();
+            Some(Fft::new(half.clone(), &axes, FftNorm::Unnormalised)?)
+        } else {
+            None
+        };
+        let mut range = half;
+        range.push(2);
+        let mut planner = RealFftPlanner::<R>::new();
+        let forward = planner.plan_fft_forward(n);
+        let inverse = planner.plan_fft_inverse(n);
+        let complex_scratch = forward
+            .get_scratch_len()
+            .max(inverse.get_scratch_len())
+            .max(1);
+        Ok(RealFft {
+            range: Shape::new(range),
+            slots: 4 * rayon::current_num_threads().max(1),
+            slot_len: n + 2 * complex_scratch,
+            shape,
+            norm,
+            forward,
+            inverse,
+            leading,
+        })
+    }
+
+    /// The scaling convention.
+    pub fn norm(&self) -> FftNorm {
+        self.norm
+    }
+
+    /// Bins kept along the last axis, `n/2 + 1`.
+    pub fn half_len(&self) -> usize {
+        self.range.dims()[self.range.ndim() - 2]
+    }
+
+    /// `s` of the definition.
+    fn scale(&self) -> R {
+        match self.norm {
+            FftNorm::Unitary => R::from_f64_lossy(1.0 / (self.shape.len() as f64).sqrt()),
+            FftNorm::Unnormalised => R::one(),
+        }
+    }
+
+    /// The inverse transform, `x = A^{-1} y`, for a `y` in the operator's range (the half spectrum
+    /// of a real array; imaginary parts that no real array has, at the self-conjugate bins, are
+    /// ignored). `scratch` as for `apply_adjoint`.
+    pub fn invert(&self, out: &mut [R], y: &[R], scratch: &mut [R]) -> Result<(), OperatorError> {
+        if out.len() != self.shape.len() || y.len() != self.range.len() {
+            return Err(OperatorError::invalid(
+                "lengths",
+                format!("out {}, y {}", out.len(), y.len()),
+                format!(
+                    "must be {} and {} (domain {}, range {})",
+                    self.shape.len(),
+                    self.range.len(),
+                    self.shape,
+                    self.range
+                ),
+            ));
+        }
+        if scratch.len() < self.scratch_len() {
+            return Err(OperatorError::invalid(
+                "scratch",
+                scratch.len(),
+                format!("must hold at least {}", self.scratch_len()),
+            ));
+        }
+        let s = self.scale();
+        let unscale = R::one() / (s * R::from_f64_lossy(self.shape.len() as f64));
+        self.backward(out, y, scratch, false, unscale);
+        Ok(())
+    }
+
+    /// `out = scale C2R(w y)` after the leading axes' inverse transforms; `w` halves the doubled
+    /// bins when `halve`.
+    fn backward(&self, out: &mut [R], y: &[R], scratch: &mut [R], halve: bool, scale: R) {
+        let n = self.shape.dims()[self.shape.ndim() - 1];
+        let h = self.half_len();
+        let spectrum_len = 2 * (y.len() / 2);
+        let (spectrum, rest) = scratch.split_at_mut(spectrum_len);
+        spectrum.copy_from_slice(y);
+        let spectrum = R::as_complex_mut(spectrum);
+        let (fft_scratch, slots) = rest.split_at_mut(self.leading_scratch_len());
+        if let Some(f) = &self.leading {
+            f.transform_in_place(spectrum, R::as_complex_mut(fft_scratch), true);
+        }
+        let c2r = &self.inverse;
+        let run = |outs: &mut [R], bins: &mut [Complex<R>], slot: &mut [R]| {
+            let (_, sc) = slot.split_at_mut(n);
+            let sc = R::as_complex_mut(sc);
+            for (line, z) in outs.chunks_mut(n).zip(bins.chunks_mut(h)) {
+                let zero = R::zero();
+                z[0].im = zero;
+                if n.is_multiple_of(2) {
+                    z[h - 1].im = zero;
+                }
+                if halve {
+                    let half = R::from_f64_lossy(0.5);
+                    let upper = if n.is_multiple_of(2) { h - 1 } else { h };
+                    z[1..upper].iter_mut().for_each(|v| *v = *v * half);
+                }
+                // The input was just made Hermitian-consistent (real first and Nyquist bins), the
+                // only condition under which realfft reports an error; the lengths are the plan's.
+                let done = c2r.process_with_scratch(z, line, sc);
+                debug_assert!(done.is_ok());
+                line.iter_mut().for_each(|v| *v *= scale);
+            }
+        };
+        if serial(out.len(), self.slots) {
+            run(out, spectrum, &mut slots[..self.slot_len]);
+            return;
+        }
+        let lines = out.len() / n;
+        let per = lines.div_ceil(self.slots).max(1);
+        out.par_chunks_mut(per * n)
+            .zip(spectrum.par_chunks_mut(per * h))
+            .zip(slots[..self.slots * self.slot_len].par_chunks_mut(self.slot_len))
+            .for_each(|((o, z), slot)| run(o, z, slot));
+    }
+
+    fn leading_scratch_len(&self) -> usize {
+        self.leading
+            .as_ref()
+            .map_or(0, |f| 2 * f.complex_scratch_len())
+    }
+}
+
+impl<R: RealScalar> LinearOperator<R> for RealFft<R> {
+    fn domain(&self) -> &Shape {
+        &self.shape
+    }
+    fn range(&self) -> &Shape {
+        &self.range
+    }
+    fn scratch_len(&self) -> usize {
+        self.range.len() + self.leading_scratch_len() + self.slots * self.slot_len
+    }
+    fn apply_unchecked(&self, out: &mut [R], x: &[R], scratch: &mut [R]) {
+        let n = self.shape.dims()[self.shape.ndim() - 1];
+        let h = self.half_len();
+        let s = self.scale();
+        let (_, rest) = scratch.split_at_mut(self.range.len());
+        let (fft_scratch, slots) = rest.split_at_mut(self.leading_scratch_len());
+        let r2c = &self.forward;
+        let unitary = self.norm == FftNorm::Unitary && self.leading.is_none();
+        let run = |bins: &mut [Complex<R>], xs: &[R], slot: &mut [R]| {
+            let (line, sc) = slot.split_at_mut(n);
+            let sc = R::as_complex_mut(sc);
+            for (z, x) in bins.chunks_mut(h).zip(xs.chunks(n)) {
+                line.copy_from_slice(x);
+                // Lengths are the plan's (`n` in, `n/2 + 1` out): realfft cannot fail here.
+                let done = r2c.process_with_scratch(line, z, sc);
+                debug_assert!(done.is_ok());
+                if unitary {
+                    z.iter_mut().for_each(|v| *v = *v * s);
+                }
+            }
+        };
+        let bins = R::as_complex_mut(out);
+        if serial(x.len(), self.slots) {
+            run(bins, x, &mut slots[..self.slot_len]);
+        } else {
+            let per = (x.len() / n).div_ceil(self.slots).max(1);
+            bins.par_chunks_mut(per * h)
+                .zip(x.par_chunks(per * n))
+                .zip(slots[..self.slots * self.slot_len].par_chunks_mut(self.slot_len))
+                .for_each(|((z, xs), slot)| run(z, xs, slot));
+        }
+        if let Some(f) = &self.leading {
+            f.transform_in_place(bins, R::as_complex_mut(fft_scratch), false);
+            if self.norm == FftNorm::Unitary {
+                bins.par_iter_mut()
+                    .with_min_len(1 << 14)
+                    .for_each(|v| *v = *v * s);
+            }
+        }
+    }
+    fn apply_adjoint_unchecked(&self, out: &mut [R], y: &[R], scratch: &mut [R]) {
+        self.backward(out, y, scratch, true, self.scale());
+    }
+    fn name(&self) -> String {
+        format!("RealFft{}", self.shape)
+    }
+}

@@ -351,46 +351,11 @@ impl TotalVariation {
                             here
                         }
                     });
-                    let mut acc = 0.0;
-                    let pb = &mut pb[..nd * row];
-                    for j in 0..row {
-                        let uc = here[j];
-                        let g: [R; ND] = std::array::from_fn(|a| {
-                            if a + 1 < nd {
-                                next[a][j] - uc
-                            } else if j + 1 < row {
-                                here[j + 1] - uc
-                            } else {
-                                R::zero()
-                            }
-                        });
-                        // Norms and denominators in f64 (no underflow of |g|^2 in f32), the
-                        // update in the data's precision.
-                        match norm {
-                            TvNorm::Isotropic => {
-                                let m = g
-                                    .iter()
-                                    .map(|v| v.to_f64_lossy().powi(2))
-                                    .sum::<f64>()
-                                    .sqrt();
-                                let inv = R::from_f64_lossy(1.0 / (1.0 + tau_w * m));
-                                for (a, &ga) in g.iter().enumerate() {
-                                    let pv = &mut pb[a * row + j];
-                                    *pv = (*pv - tau_r * ga) * inv;
-                                }
-                                acc += m;
-                            }
-                            TvNorm::Anisotropic => {
-                                for (a, &ga) in g.iter().enumerate() {
-                                    let pv = &mut pb[a * row + j];
-                                    let abs = ga.to_f64_lossy().abs();
-                                    *pv = (*pv - tau_r * ga) / R::from_f64_lossy(1.0 + tau_w * abs);
-                                    acc += abs;
-                                }
-                            }
-                        }
-                    }
-                    acc
+                    let mut comps = pb[..nd * row].chunks_exact_mut(row);
+                    let pa: [&mut [R]; ND] = std::array::from_fn(|_| {
+                        comps.next().expect("the block holds nd components")
+                    });
+                    dual_update(pa, here, next, norm, tau_r, tau_w)
                 })
                 .sum();
             let e = (fit + w * tv) / n as f64;
@@ -511,6 +476,104 @@ impl TotalVariation {
             converged,
         }
     }
+}
+
+/// Pixels per block of [`dual_update`]: its gradients, norms and factors live in stack arrays of
+/// this length, filled and used by straight loops over slices the compiler can vectorise.
+const BLOCK: usize = 64;
+
+/// Lanes of the partial sums of `|g|` in [`dual_update`] (independent accumulators, so that the
+/// sum has no serial dependency).
+const SUM_LANES: usize = 8;
+
+/// Chambolle's dual step on one image row: `g = D u` (forward differences; `next[a]` is the
+/// neighbour row along axis `a`, the row itself where the difference is zero; the last axis runs
+/// along the row and its difference is zero at the row's end), then per pixel
+/// `p_a <- (p_a - tau g_a) / (1 + tau |g| / w)` (isotropic: one denominator from `|g|_2`;
+/// anisotropic: one per component from `|g_a|`). Returns `sum |g|`.
+///
+/// Written for the compiler's vectoriser: blocks of [`BLOCK`] pixels, each step a branch-free
+/// loop over equal-length slices, the norm chosen outside the loops, and `sum |g|` in
+/// [`SUM_LANES`] partial sums. Norms and denominators are computed in f64 (no underflow of `|g|^2`
+/// in f32) and the update in the data's precision, with the same operations in the same order per
+/// pixel as the scalar loop this replaced, so `p` is bitwise the same.
+#[inline(always)]
+fn dual_update<R: RealScalar, const ND: usize>(
+    mut p: [&mut [R]; ND],
+    here: &[R],
+    next: [&[R]; ND],
+    norm: TvNorm,
+    tau: R,
+    tau_w: f64,
+) -> f64 {
+    let row = here.len();
+    let mut lanes = [0.0f64; SUM_LANES];
+    let mut g = [[R::zero(); BLOCK]; ND];
+    let mut m = [0.0f64; BLOCK];
+    let mut factor = [R::zero(); BLOCK];
+    for j0 in (0..row).step_by(BLOCK) {
+        let len = BLOCK.min(row - j0);
+        let h = &here[j0..j0 + len];
+        for a in 0..ND {
+            let ga = &mut g[a][..len];
+            if a + 1 < ND {
+                for ((gv, &x), &y) in ga.iter_mut().zip(&next[a][j0..j0 + len]).zip(h) {
+                    *gv = x - y;
+                }
+            } else {
+                // the right neighbour exists for all but the row's last pixel
+                let with_right = len.min(row - 1 - j0);
+                let right = &here[j0 + 1..j0 + 1 + with_right];
+                for ((gv, &x), &y) in ga[..with_right].iter_mut().zip(right).zip(h) {
+                    *gv = x - y;
+                }
+                ga[with_right..].iter_mut().for_each(|v| *v = R::zero());
+            }
+        }
+        let m = &mut m[..len];
+        match norm {
+            TvNorm::Isotropic => {
+                m.iter_mut().for_each(|v| *v = 0.0);
+                for ga in &g {
+                    for (mv, &gv) in m.iter_mut().zip(&ga[..len]) {
+                        *mv += gv.to_f64_lossy().powi(2);
+                    }
+                }
+                let factor = &mut factor[..len];
+                for (fv, mv) in factor.iter_mut().zip(m.iter_mut()) {
+                    *mv = mv.sqrt();
+                    *fv = R::from_f64_lossy(1.0 / (1.0 + tau_w * *mv));
+                }
+                for (pa, ga) in p.iter_mut().zip(&g) {
+                    let pa = &mut pa[j0..j0 + len];
+                    for ((pv, &gv), &fv) in pa.iter_mut().zip(&ga[..len]).zip(&*factor) {
+                        *pv = (*pv - tau * gv) * fv;
+                    }
+                }
+            }
+            TvNorm::Anisotropic => {
+                m.iter_mut().for_each(|v| *v = 0.0);
+                for (pa, ga) in p.iter_mut().zip(&g) {
+                    let pa = &mut pa[j0..j0 + len];
+                    for ((pv, &gv), mv) in pa.iter_mut().zip(&ga[..len]).zip(m.iter_mut()) {
+                        let abs = gv.to_f64_lossy().abs();
+                        *pv = (*pv - tau * gv) / R::from_f64_lossy(1.0 + tau_w * abs);
+                        *mv += abs;
+                    }
+                }
+            }
+        }
+        let mut chunks = m.chunks_exact(SUM_LANES);
+        for c in &mut chunks {
+            for (l, &v) in lanes.iter_mut().zip(c) {
+                *l += v;
+            }
+        }
+        for (l, &v) in lanes.iter_mut().zip(chunks.remainder()) {
+            *l += v;
+        }
+    }
+    lanes.iter().sum()
 }
 
 impl<T: Scalar> Prox<T> for TotalVariation {

@@ -2,10 +2,14 @@
 //! very same single-pixel problem (`spc-pd` and `spc-fista-wavelet` of `../shared/peers`).
 //!
 //! ```text
-//! $PY ../shared/peers/peers.py run spc-pd --save OUT/spc-pd
-//! $PY ../shared/peers/peers.py run spc-fista-wavelet --save OUT/spc-fista-wavelet
+//! for w in spc-pd spc-fista-wavelet; do for t in 1 2; do
+//!     $PY ../shared/peers/peers.py run $w --threads $t --save OUT/$w-t$t; done; done
 //! cargo run --release --example spc_compare -- OUT
 //! ```
+//!
+//! Ratios are fair: clip on 1 thread against the peer on 1 thread, and clip on 2 threads against
+//! the peer's best run (the faster of its 1- and 2-thread runs, BLAS pinned by `--threads`; the
+//! table names the winner). A plain `OUT/WORKLOAD` (the peer's defaults) is also read.
 //!
 //! The peers' `A.npy` (1024 x 4096 of +-1) becomes a bit-packed [`SinglePixel`] operator (exact:
 //! the same matrix), and also a dense faer matrix for the like-for-like row. Both solvers run the
@@ -209,27 +213,77 @@ fn run<T: Scalar + faer::traits::ComplexField>(
     }))
 }
 
+/// The peer's runs of `workload` under `root`: `WORKLOAD-t1` and `WORKLOAD-t2` (the peer run with
+/// `--threads 1` and `--threads 2`, its BLAS pinned), or a plain `WORKLOAD` (its defaults), each
+/// as (median seconds, threads it reported, problem).
+fn peer_runs(root: &Path, workload: &str) -> Result<Vec<(f64, f64, Problem)>> {
+    let mut runs = Vec::new();
+    for dir in [
+        format!("{workload}-t1"),
+        format!("{workload}-t2"),
+        workload.to_string(),
+    ] {
+        let dir = root.join(dir);
+        if dir.join("result.json").exists() {
+            let p = load(&dir)?;
+            let s = number(&p.meta, &["median_s"])?;
+            let threads = number(&p.meta, &["threads"]).unwrap_or(f64::NAN);
+            runs.push((s, threads, p));
+        }
+    }
+    if runs.is_empty() {
+        bail!(
+            "{}: no peer run of {workload}; run the peer with --save first",
+            root.display()
+        );
+    }
+    Ok(runs)
+}
+
 fn main() -> Result<()> {
     let root = PathBuf::from(
         std::env::args()
             .nth(1)
             .unwrap_or_else(|| "target/peers".into()),
     );
-    println!("| workload | operator | precision | peer s | clip s | speed-up | peer dB | clip dB | clip - peer |");
-    println!("|---|---|---|---:|---:|---:|---:|---:|---:|");
+    let pools = [1, 2].map(|t| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .expect("a rayon pool")
+    });
+    println!(
+        "Peer: best of its runs (threads in brackets); 1 vs 1 = clip 1 thread / peer 1 thread."
+    );
+    println!();
+    println!("| workload | operator | precision | peer 1 thr s | peer best s | clip 1 thr s | clip 2 thr s | 1 vs 1 | 2 vs best | peer dB | clip dB | clip - peer |");
+    println!("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for (workload, tv) in [("spc-pd", true), ("spc-fista-wavelet", false)] {
-        let p = load(&root.join(workload))?;
+        let runs = peer_runs(&root, workload)?;
+        let one = runs.iter().find(|r| r.1 == 1.0).map(|r| r.0);
+        let (best_s, best_threads, p) = runs
+            .iter()
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .expect("at least one run");
+        let (best_s, best_threads) = (*best_s, *best_threads);
         let n = (p.clean.len() as f64).sqrt().round() as usize;
-        let peer_s = number(&p.meta, &["median_s"])?;
         let peer_db = psnr(&p.peer_output, &p.clean);
+        let one_text = one.map_or("-".to_string(), |s| format!("{s:.3}"));
         for (label, dense) in [("bit-packed codes", false), ("dense faer", true)] {
-            let run64 = run::<f64>(&p, n, dense, tv)?;
-            let run32 = run::<f32>(&p, n, dense, tv)?;
-            for (prec, (s, x)) in [("f64", run64), ("f32", run32)] {
-                let db = psnr(&x, &p.clean);
+            for prec in ["f64", "f32"] {
+                let mut clip = Vec::new();
+                for pool in &pools {
+                    clip.push(pool.install(|| match prec {
+                        "f64" => run::<f64>(p, n, dense, tv),
+                        _ => run::<f32>(p, n, dense, tv),
+                    })?);
+                }
+                let (s1, s2) = (clip[0].0, clip[1].0);
+                let db = psnr(&clip[1].1, &p.clean);
+                let one_ratio = one.map_or("-".to_string(), |o| format!("{:.1}x", o / s1));
                 println!(
-                    "| {workload} | {label} | {prec} | {peer_s:.3} | {s:.4} | {:.1}x | {peer_db:.3} | {db:.3} | {:+.3} |",
-                    peer_s / s,
+                    "| {workload} | {label} | {prec} | {one_text} | {best_s:.3} ({best_threads}) | {s1:.4} | {s2:.4} | {one_ratio} | {:.1}x | {peer_db:.3} | {db:.3} | {:+.3} |",
+                    best_s / s2,
                     db - peer_db
                 );
             }

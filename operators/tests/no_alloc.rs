@@ -69,7 +69,7 @@ fn applying_every_catalogue_operator_allocates_nothing() {
 fn real_ffts_and_the_slab_pass_allocate_nothing() {
     let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     use clip_operators::catalogue::builtin_real;
-    use clip_operators::transforms::{Fft, FftNorm};
+    use clip_operators::transforms::{ConvMode, Convolution, Fft, FftNorm};
     fn allocations_of_real(op: &dyn LinearOperator<f64>) -> usize {
         let x: Vec<f64> = random_vector(op.domain().len(), &mut seeded_rng(1));
         let y: Vec<f64> = random_vector(op.range().len(), &mut seeded_rng(2));
@@ -101,5 +101,9 @@ fn real_ffts_and_the_slab_pass_allocate_nothing() {
         // 2^16 values (above the parallel threshold), trailing 32 x 64 slab of 32 KiB.
         let fft = Fft::<f64>::all_axes([32, 32, 64], FftNorm::Unitary).unwrap();
         assert_eq!(allocations_of(&fft), 0, "3-D Fft allocated");
+        // A real convolution runs on the real FFT's half spectrum.
+        let kernel: Vec<f64> = (0..15).map(|i| 1.0 / (1.0 + i as f64)).collect();
+        let conv = Convolution::new([40, 64], &kernel, [3, 5], ConvMode::Same).unwrap();
+        assert_eq!(allocations_of_real(&conv), 0, "real Convolution allocated");
     });
 }

@@ -295,6 +295,10 @@ fn convolution_matches_direct_sums_in_1d_2d_3d() {
     conv_case::<Complex<f32>>(&[4, 6, 8], &[3, 3, 3], 6, 1e-4);
     // kernel wider than the image: periodic wrap-around sums several taps onto one sample
     conv_case::<f64>(&[4, 3], &[7, 5], 7, 1e-12);
+    // Above the parallel threshold (2^15 values): the real half-spectrum path split over tasks,
+    // its last axis even (a Nyquist bin) and the grid 184 x 260.
+    conv_case::<f64>(&[180, 256], &[5, 4], 8, 1e-11);
+    conv_case::<f32>(&[180, 256], &[5, 4], 9, 1e-3);
 }
 
 #[test]

@@ -1,8 +1,9 @@
 use num_complex::Complex;
-use num_traits::Zero;
+use num_traits::{One, Zero};
 use rayon::prelude::*;
 
 use super::fft::{fast_len, Fft, FftNorm};
+use super::real_fft::RealFft;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
 
 /// Boundary handling of [`Convolution`].
@@ -20,8 +21,12 @@ pub enum ConvMode {
 ///
 /// Forward `y[i] = sum_j h[j] x[i + c - j]` (per axis, `c` the kernel centre, `k/2` by default, PyLops'
 /// `offset`); adjoint `x[j] = sum_i conj(h[i + c - j]) y[i]`, i.e. correlation with `conj(h)`, computed
-/// as `F^-1(conj(H) F y)` on the same grid. Works for 1-D, 2-D and 3-D (any rank); real `T` use a
-/// complex FFT internally (scratch counted in `T` units).
+/// as `F^-1(conj(H) F y)` on the same grid. Works for 1-D, 2-D and 3-D (any rank).
+///
+/// Real `T` (with a real kernel) go through the real-input [`RealFft`]: the spectra of real arrays
+/// are Hermitian, so only the half spectrum `k_last = 0 ..= n/2` of the grid is transformed,
+/// multiplied and inverted (`y = C2R(H . R2C(x)) / N`), half the work and memory of a complex
+/// transform; complex `T` use the complex [`Fft`]. Scratch is counted in `T` units.
 pub struct Convolution<T: Scalar> {
     shape: Shape,
     kernel_shape: Shape,
@@ -31,8 +36,22 @@ pub struct Convolution<T: Scalar> {
     grid_strides: Vec<usize>,
     window_offset: Vec<usize>,
     origin: Vec<usize>,
-    spectrum: Vec<Complex<T::Real>>,
-    fft: Fft<T::Real>,
+    engine: Engine<T::Real>,
+}
+
+/// The transform behind a [`Convolution`] and the kernel's spectrum on its grid, scaled by `1/N`
+/// (`N` the grid's size) so that the inverse transforms need no scaling.
+enum Engine<R: RealScalar> {
+    /// Complex data: the full spectrum.
+    Complex {
+        fft: Fft<R>,
+        spectrum: Vec<Complex<R>>,
+    },
+    /// Real data: the half spectrum along the last axis.
+    Real {
+        fft: RealFft<R>,
+        spectrum: Vec<Complex<R>>,
+    },
 }
 
 impl<T: Scalar> std::fmt::Debug for Convolution<T> {
@@ -125,8 +144,8 @@ impl<T: Scalar> Convolution<T> {
                     .collect::<Vec<_>>(),
             ),
         };
-        let fft = Fft::<T::Real>::all_axes(grid.clone(), FftNorm::Unnormalised)?;
-        let mut spectrum = vec![Complex::new(T::Real::zero(), T::Real::zero()); grid.len()];
+        // The kernel on the grid, rolled (circular) or placed at the origin (same).
+        let mut placed = vec![Complex::new(T::Real::zero(), T::Real::zero()); grid.len()];
         let gstrides = grid.strides();
         let gd = grid.dims().to_vec();
         for_each_index(kernel_shape.dims(), |flat, idx| {
@@ -142,13 +161,31 @@ impl<T: Scalar> Convolution<T> {
                     p * gstrides[a]
                 })
                 .sum();
-            spectrum[pos] = spectrum[pos] + kernel[flat].to_complex();
+            placed[pos] = placed[pos] + kernel[flat].to_complex();
         });
-        let mut scratch =
-            vec![Complex::new(T::Real::zero(), T::Real::zero()); fft.complex_scratch_len()];
-        fft.transform_in_place(&mut spectrum, &mut scratch, false);
         let inv = T::Real::from_f64_lossy(1.0 / grid.len() as f64);
-        spectrum.iter_mut().for_each(|v| *v = *v * inv);
+        let engine = if T::IS_COMPLEX {
+            let fft = Fft::<T::Real>::all_axes(grid.clone(), FftNorm::Unnormalised)?;
+            let mut scratch =
+                vec![Complex::new(T::Real::zero(), T::Real::zero()); fft.complex_scratch_len()];
+            fft.transform_in_place(&mut placed, &mut scratch, false);
+            placed.iter_mut().for_each(|v| *v = *v * inv);
+            Engine::Complex {
+                fft,
+                spectrum: placed,
+            }
+        } else {
+            let fft = RealFft::<T::Real>::new(grid.clone(), FftNorm::Unnormalised)?;
+            let real: Vec<T::Real> = placed.iter().map(|v| v.re).collect();
+            let mut half = vec![T::Real::zero(); fft.range().len()];
+            let mut work = vec![T::Real::zero(); fft.work_len()];
+            fft.forward_into(&mut half, &real, &mut work);
+            let spectrum = half
+                .chunks_exact(2)
+                .map(|p| Complex::new(p[0] * inv, p[1] * inv))
+                .collect();
+            Engine::Real { fft, spectrum }
+        };
         let window_offset = match mode {
             ConvMode::Circular => vec![0; shape.ndim()],
             ConvMode::Same => centre.clone(),
@@ -162,8 +199,7 @@ impl<T: Scalar> Convolution<T> {
             centre,
             mode,
             grid,
-            spectrum,
-            fft,
+            engine,
         })
     }
 
@@ -172,78 +208,121 @@ impl<T: Scalar> Convolution<T> {
         &self.grid
     }
 
-    /// Copies `src` (of `self.shape`) into the zeroed grid at `offset`, or the window back out.
-    fn window(
-        &self,
-        grid: &mut [Complex<T::Real>],
-        arr_in: Option<&[T]>,
-        arr_out: Option<&mut [T]>,
-        offset: &[usize],
-    ) {
+    /// Calls `f(array_start, grid_start, row_len)` for every row (along the last axis) of the
+    /// array placed in the grid at `offset`.
+    fn for_each_row(&self, offset: &[usize], mut f: impl FnMut(usize, usize, usize)) {
         let dims = self.shape.dims();
         let nd = dims.len();
         let row = dims[nd - 1];
         let gstr = &self.grid_strides;
         let rows = self.shape.len() / row;
         let outer_dims = &dims[..nd - 1];
-        let start_of = |r: usize| -> usize {
+        for r in 0..rows {
             let mut rem = r;
-            let mut pos = offset[nd - 1];
+            let mut g = offset[nd - 1];
             for a in (0..nd - 1).rev() {
                 let i = rem % outer_dims[a];
                 rem /= outer_dims[a];
-                pos += (i + offset[a]) * gstr[a];
+                g += (i + offset[a]) * gstr[a];
             }
-            pos
-        };
-        match (arr_in, arr_out) {
-            (Some(src), None) => {
-                for r in 0..rows {
-                    let g = start_of(r);
-                    for (d, &s) in grid[g..g + row]
-                        .iter_mut()
-                        .zip(&src[r * row..(r + 1) * row])
-                    {
-                        *d = s.to_complex();
-                    }
-                }
-            }
-            (None, Some(dst)) => {
-                for r in 0..rows {
-                    let g = start_of(r);
-                    for (d, &s) in dst[r * row..(r + 1) * row]
-                        .iter_mut()
-                        .zip(&grid[g..g + row])
-                    {
-                        *d = T::from_complex(s);
-                    }
-                }
-            }
-            _ => unreachable!("window copies one way"),
+            f(r * row, g, row);
         }
     }
 
-    fn run(&self, out: &mut [T], input: &[T], scratch: &mut [T], adjoint: bool) {
-        let cs = T::as_complex_mut(scratch);
-        let (grid, fft_scratch) = cs.split_at_mut(self.grid.len());
-        let (offset, origin) = (&self.window_offset, &self.origin);
-        let (in_off, out_off) = if adjoint {
+    /// The input and output windows of the grid: `(in, out)` offsets.
+    fn offsets(&self, adjoint: bool) -> (&[usize], &[usize]) {
+        let (offset, origin) = (&self.window_offset[..], &self.origin[..]);
+        if adjoint {
             (offset, origin)
         } else {
             (origin, offset)
-        };
-        grid.par_iter_mut()
-            .with_min_len(1 << 15)
-            .for_each(|v| *v = Complex::new(T::Real::zero(), T::Real::zero()));
-        self.window(grid, Some(input), None, in_off);
-        self.fft.transform_in_place(grid, fft_scratch, false);
-        grid.par_iter_mut()
-            .zip(self.spectrum.par_iter())
-            .with_min_len(1 << 14)
-            .for_each(|(g, &h)| *g = if adjoint { *g * h.conj() } else { *g * h });
-        self.fft.transform_in_place(grid, fft_scratch, true);
-        self.window(grid, None, Some(out), out_off);
+        }
     }
+
+    fn run_complex(
+        &self,
+        out: &mut [T],
+        input: &[T],
+        scratch: &mut [T],
+        adjoint: bool,
+        fft: &Fft<T::Real>,
+        spectrum: &[Complex<T::Real>],
+    ) {
+        let cs = T::as_complex_mut(scratch);
+        let (grid, fft_scratch) = cs.split_at_mut(self.grid.len());
+        let (in_off, out_off) = self.offsets(adjoint);
+        zero(grid);
+        self.for_each_row(in_off, |a, g, n| {
+            for (d, &v) in grid[g..g + n].iter_mut().zip(&input[a..a + n]) {
+                *d = v.to_complex();
+            }
+        });
+        fft.transform_in_place(grid, fft_scratch, false);
+        multiply(grid, spectrum, adjoint);
+        fft.transform_in_place(grid, fft_scratch, true);
+        self.for_each_row(out_off, |a, g, n| {
+            for (d, &v) in out[a..a + n].iter_mut().zip(&grid[g..g + n]) {
+                *d = T::from_complex(v);
+            }
+        });
+    }
+
+    fn run_real(
+        &self,
+        out: &mut [T],
+        input: &[T],
+        scratch: &mut [T],
+        adjoint: bool,
+        fft: &RealFft<T::Real>,
+        spectrum: &[Complex<T::Real>],
+    ) {
+        // Only built for real `T`, whose `Real` is `T` itself: the casts are between one type
+        // and itself (same size and alignment), so `bytemuck` cannot refuse them.
+        let out: &mut [T::Real] = bytemuck::cast_slice_mut(out);
+        let input: &[T::Real] = bytemuck::cast_slice(input);
+        let scratch: &mut [T::Real] = bytemuck::cast_slice_mut(scratch);
+        let (grid, rest) = scratch.split_at_mut(self.grid.len());
+        let (half, work) = rest.split_at_mut(fft.range().len());
+        let (in_off, out_off) = self.offsets(adjoint);
+        zero(grid);
+        self.for_each_row(in_off, |a, g, n| {
+            grid[g..g + n].copy_from_slice(&input[a..a + n]);
+        });
+        fft.forward_into(half, grid, work);
+        let half = <T::Real as Scalar>::as_complex_mut(half);
+        multiply(half, spectrum, adjoint);
+        fft.backward_in_place(grid, half, work, false, T::Real::one());
+        self.for_each_row(out_off, |a, g, n| {
+            out[a..a + n].copy_from_slice(&grid[g..g + n]);
+        });
+    }
+
+    fn run(&self, out: &mut [T], input: &[T], scratch: &mut [T], adjoint: bool) {
+        match &self.engine {
+            Engine::Complex { fft, spectrum } => {
+                self.run_complex(out, input, scratch, adjoint, fft, spectrum)
+            }
+            Engine::Real { fft, spectrum } => {
+                self.run_real(out, input, scratch, adjoint, fft, spectrum)
+            }
+        }
+    }
+}
+
+/// `v = 0` for every value, in parallel on large arrays.
+fn zero<V: Zero + Send>(values: &mut [V]) {
+    values
+        .par_iter_mut()
+        .with_min_len(1 << 15)
+        .for_each(|v| *v = V::zero());
+}
+
+/// `g = g h` (or `g conj(h)` for the adjoint), value by value.
+fn multiply<R: RealScalar>(g: &mut [Complex<R>], h: &[Complex<R>], adjoint: bool) {
+    g.par_iter_mut()
+        .zip(h.par_iter())
+        .with_min_len(1 << 14)
+        .for_each(|(g, &h)| *g = if adjoint { *g * h.conj() } else { *g * h });
 }
 
 impl<T: Scalar> LinearOperator<T> for Convolution<T> {
@@ -254,7 +333,12 @@ impl<T: Scalar> LinearOperator<T> for Convolution<T> {
         &self.shape
     }
     fn scratch_len(&self) -> usize {
-        T::PER_COMPLEX * (self.grid.len() + self.fft.complex_scratch_len())
+        match &self.engine {
+            Engine::Complex { fft, .. } => {
+                T::PER_COMPLEX * (self.grid.len() + fft.complex_scratch_len())
+            }
+            Engine::Real { fft, .. } => self.grid.len() + fft.range().len() + fft.work_len(),
+        }
     }
     fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
         self.run(out, x, scratch, false);

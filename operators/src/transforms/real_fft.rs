@@ -157,15 +157,31 @@ impl<R: RealScalar> RealFft<R> {
     }
 
     /// `out = scale C2R(w y)` after the leading axes' inverse transforms; `w` halves the doubled
-    /// bins when `halve`.
+    /// bins when `halve`. `y` is copied into `scratch` first.
     fn backward(&self, out: &mut [R], y: &[R], scratch: &mut [R], halve: bool, scale: R) {
+        let (spectrum, work) = scratch.split_at_mut(self.range.len());
+        spectrum.copy_from_slice(y);
+        self.backward_in_place(out, R::as_complex_mut(spectrum), work, halve, scale);
+    }
+
+    /// Scratch of [`forward_into`](Self::forward_into) and
+    /// [`backward_in_place`](Self::backward_in_place), in real values.
+    pub(crate) fn work_len(&self) -> usize {
+        self.leading_scratch_len() + self.slots * self.slot_len
+    }
+
+    /// [`backward`](Self::backward) on a half spectrum the caller lets it overwrite.
+    pub(crate) fn backward_in_place(
+        &self,
+        out: &mut [R],
+        spectrum: &mut [Complex<R>],
+        work: &mut [R],
+        halve: bool,
+        scale: R,
+    ) {
         let n = self.shape.dims()[self.shape.ndim() - 1];
         let h = self.half_len();
-        let spectrum_len = 2 * (y.len() / 2);
-        let (spectrum, rest) = scratch.split_at_mut(spectrum_len);
-        spectrum.copy_from_slice(y);
-        let spectrum = R::as_complex_mut(spectrum);
-        let (fft_scratch, slots) = rest.split_at_mut(self.leading_scratch_len());
+        let (fft_scratch, slots) = work.split_at_mut(self.leading_scratch_len());
         if let Some(f) = &self.leading {
             f.transform_in_place(spectrum, R::as_complex_mut(fft_scratch), true);
         }
@@ -203,29 +219,12 @@ impl<R: RealScalar> RealFft<R> {
             .for_each(|((o, z), slot)| run(o, z, slot));
     }
 
-    fn leading_scratch_len(&self) -> usize {
-        self.leading
-            .as_ref()
-            .map_or(0, |f| 2 * f.complex_scratch_len())
-    }
-}
-
-impl<R: RealScalar> LinearOperator<R> for RealFft<R> {
-    fn domain(&self) -> &Shape {
-        &self.shape
-    }
-    fn range(&self) -> &Shape {
-        &self.range
-    }
-    fn scratch_len(&self) -> usize {
-        self.range.len() + self.leading_scratch_len() + self.slots * self.slot_len
-    }
-    fn apply_unchecked(&self, out: &mut [R], x: &[R], scratch: &mut [R]) {
+    /// `out = A x` (the half spectrum as real pairs) with `work` of [`work_len`](Self::work_len).
+    pub(crate) fn forward_into(&self, out: &mut [R], x: &[R], work: &mut [R]) {
         let n = self.shape.dims()[self.shape.ndim() - 1];
         let h = self.half_len();
         let s = self.scale();
-        let (_, rest) = scratch.split_at_mut(self.range.len());
-        let (fft_scratch, slots) = rest.split_at_mut(self.leading_scratch_len());
+        let (fft_scratch, slots) = work.split_at_mut(self.leading_scratch_len());
         let r2c = &self.forward;
         let unitary = self.norm == FftNorm::Unitary && self.leading.is_none();
         let run = |bins: &mut [Complex<R>], xs: &[R], slot: &mut [R]| {
@@ -259,6 +258,27 @@ impl<R: RealScalar> LinearOperator<R> for RealFft<R> {
                     .for_each(|v| *v = *v * s);
             }
         }
+    }
+
+    fn leading_scratch_len(&self) -> usize {
+        self.leading
+            .as_ref()
+            .map_or(0, |f| 2 * f.complex_scratch_len())
+    }
+}
+
+impl<R: RealScalar> LinearOperator<R> for RealFft<R> {
+    fn domain(&self) -> &Shape {
+        &self.shape
+    }
+    fn range(&self) -> &Shape {
+        &self.range
+    }
+    fn scratch_len(&self) -> usize {
+        self.range.len() + self.work_len()
+    }
+    fn apply_unchecked(&self, out: &mut [R], x: &[R], scratch: &mut [R]) {
+        self.forward_into(out, x, &mut scratch[self.range.len()..]);
     }
     fn apply_adjoint_unchecked(&self, out: &mut [R], y: &[R], scratch: &mut [R]) {
         self.backward(out, y, scratch, true, self.scale());

@@ -209,6 +209,73 @@ fn bench_conv(c: &mut Criterion) {
     g.finish();
 }
 
+/// The real-input transform beside the complex one on the same (real) data: what a real volume
+/// or a real convolution saves.
+fn bench_real(c: &mut Criterion) {
+    fn both<R: RealScalar>(
+        g: &mut Group,
+        p: &rayon::ThreadPool,
+        id: &str,
+        dims: &[usize],
+        adj: bool,
+    ) where
+        Complex<R>: Scalar<Real = R>,
+    {
+        let norm = if adj {
+            FftNorm::Unitary
+        } else {
+            FftNorm::Unnormalised
+        };
+        let real = p
+            .install(|| RealFft::<R>::new(dims.to_vec(), norm))
+            .expect("a real FFT");
+        let complex = p
+            .install(|| Fft::<R>::all_axes(dims.to_vec(), norm))
+            .expect("an FFT");
+        g.bench_function(format!("{id}/real"), |b| {
+            b.iter_custom(timed_in(p, apply::<R>(&real, adj)))
+        });
+        g.bench_function(format!("{id}/complex"), |b| {
+            b.iter_custom(timed_in(p, apply::<Complex<R>>(&complex, adj)))
+        });
+    }
+    let mut g = c.benchmark_group("real");
+    g.sample_size(10);
+    for threads in [1, 2] {
+        let p = pool(threads);
+        both::<f32>(
+            &mut g,
+            &p,
+            &format!("{threads}thr/f32/512x512/fwd+adj"),
+            &[512, 512],
+            true,
+        );
+        both::<f64>(
+            &mut g,
+            &p,
+            &format!("{threads}thr/f64/512x512/fwd+adj"),
+            &[512, 512],
+            true,
+        );
+        let cube = [128, 128, 512];
+        both::<f32>(
+            &mut g,
+            &p,
+            &format!("{threads}thr/f32/128x128x512/forward"),
+            &cube,
+            false,
+        );
+        both::<f64>(
+            &mut g,
+            &p,
+            &format!("{threads}thr/f64/128x128x512/forward"),
+            &cube,
+            false,
+        );
+    }
+    g.finish();
+}
+
 fn bench_scaling(c: &mut Criterion) {
     let mut g = c.benchmark_group("fft_scaling");
     g.sample_size(10);
@@ -239,6 +306,6 @@ fn criterion() -> Criterion {
 criterion_group! {
     name = benches;
     config = criterion();
-    targets = bench_fft2d, bench_fft3d, bench_conv, bench_scaling
+    targets = bench_fft2d, bench_fft3d, bench_conv, bench_real, bench_scaling
 }
 criterion_main!(benches);

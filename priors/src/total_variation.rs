@@ -287,77 +287,31 @@ impl TotalVariation {
         // Component a is zero on the last index of axis a (it starts at zero and its gradient is
         // zero there), so reads across a block edge see zeros.
         let mut p = vec![R::zero(); nd * n];
-        // Rows between neighbours along each axis but the last.
-        let row_step: [usize; ND] = std::array::from_fn(|a| strides[a] / row);
+        let layout = RowLayout {
+            dims,
+            strides,
+            row,
+            // Rows between neighbours along each axis but the last.
+            row_step: std::array::from_fn(|a| strides[a] / row),
+            chunk_rows: chunk_rows(n / row, if ND > 1 { strides[0] / row } else { 0 }),
+        };
+        let mut halo = vec![R::zero(); layout.halo_len(n / row)];
+        let wide = wide_available();
         let (mut e_init, mut e_prev) = (0.0, 0.0);
         let mut iterations = 0;
         let mut converged = false;
         for i in 0..max_iter {
-            // Pass 1: u = f + D^T p, (D^T p)[i] = sum_a p_a[i - s_a] - p_a[i], row by row.
-            let pr = &p;
-            let fit: f64 = out
-                .par_chunks_mut(row)
-                .zip(f.par_chunks(row))
-                .enumerate()
-                .with_min_len(8)
-                .map(|(r, (ob, fb))| {
-                    let block = &pr[r * nd * row..(r + 1) * nd * row];
-                    ob.copy_from_slice(fb);
-                    for a in 0..nd {
-                        let pa = &block[a * row..(a + 1) * row];
-                        for (o, &v) in ob.iter_mut().zip(pa) {
-                            *o -= v;
-                        }
-                        if a + 1 < nd {
-                            if r >= row_step[a] {
-                                let above = (r - row_step[a]) * nd + a;
-                                let pb = &pr[above * row..(above + 1) * row];
-                                for (o, &v) in ob.iter_mut().zip(pb) {
-                                    *o += v;
-                                }
-                            }
-                        } else {
-                            for (o, &v) in ob[1..].iter_mut().zip(pa) {
-                                *o += v;
-                            }
-                        }
-                    }
-                    ob.iter()
-                        .zip(fb)
-                        .map(|(&u, &f)| {
-                            let d = (u - f).to_f64_lossy();
-                            d * d
-                        })
-                        .sum::<f64>()
-                })
-                .sum();
-            // Pass 2: g = D u, p <- (p - tau g) / (1 + tau |g| / w), sum of |g|, row by row.
-            let u = &*out;
-            let norm = self.norm;
-            let tau_w = tau / w;
-            let tv: f64 = p
-                .par_chunks_mut(row * nd)
-                .enumerate()
-                .with_min_len(8)
-                .map(|(r, pb)| {
-                    let start = r * row;
-                    let here = &u[start..start + row];
-                    // The neighbour row along each axis but the last; the row itself where the
-                    // row sits on that axis' last index (so its difference is zero).
-                    let next: [&[R]; ND] = std::array::from_fn(|a| {
-                        if a + 1 < nd && (start / strides[a]) % dims[a] + 1 < dims[a] {
-                            &u[start + strides[a]..start + strides[a] + row]
-                        } else {
-                            here
-                        }
-                    });
-                    let mut comps = pb[..nd * row].chunks_exact_mut(row);
-                    let pa: [&mut [R]; ND] = std::array::from_fn(|_| {
-                        comps.next().expect("the block holds nd components")
-                    });
-                    dual_update(pa, here, next, norm, tau_r, tau_w)
-                })
-                .sum();
+            let (fit, tv) = iteration(
+                &layout,
+                out,
+                f,
+                &mut p,
+                &mut halo,
+                self.norm,
+                tau_r,
+                tau / w,
+                wide,
+            );
             let e = (fit + w * tv) / n as f64;
             iterations = i + 1;
             if i == 0 {
@@ -474,6 +428,267 @@ impl TotalVariation {
             duality_gap,
             objective,
             converged,
+        }
+    }
+}
+
+/// The row-blocked grid of [`TotalVariation::chambolle_nd`]: rows along the last axis, and how
+/// the iteration is cut into runs of rows.
+struct RowLayout<const ND: usize> {
+    dims: [usize; ND],
+    strides: [usize; ND],
+    row: usize,
+    /// Rows between neighbours along each axis (meaningful for all but the last).
+    row_step: [usize; ND],
+    /// Rows per run of the fused iteration (the last run may be shorter, never below `lag`).
+    chunk_rows: usize,
+}
+
+impl<const ND: usize> RowLayout<ND> {
+    /// The largest row step, between a row and its neighbour along axis 0 (none in 1-D): the
+    /// primal rows the dual update of a row needs ahead of it.
+    fn lag(&self) -> usize {
+        if ND > 1 {
+            self.row_step[0]
+        } else {
+            0
+        }
+    }
+
+    /// Values of the halo buffer: the first `lag` primal rows of every run.
+    fn halo_len(&self, rows: usize) -> usize {
+        rows.div_ceil(self.chunk_rows) * self.lag() * self.row
+    }
+}
+
+/// Rows per run: about four runs per thread, each at least `lag` rows (so a run's dual update
+/// reaches only into the next run's first `lag` rows; only the last run may be shorter, and past
+/// it lies the image's edge) and at least 8 rows.
+fn chunk_rows(rows: usize, lag: usize) -> usize {
+    let runs = 4 * rayon::current_num_threads().max(1);
+    rows.div_ceil(runs).max(lag).max(8)
+}
+
+/// One Chambolle iteration, fused: for each row `r`, the primal row `u[r + lag] = f + D^T p`
+/// (from the dual before this iteration's update), then the dual update of row `r`, which needs
+/// `u` on rows `r ..= r + lag`. Each array is read and written once per iteration, while its
+/// rows are in cache, instead of once per pass.
+///
+/// Runs of rows go in parallel in two phases: first every run's first `lag` primal rows into
+/// `halo` (reading the old dual only), then each run slides over its rows, taking the primal
+/// rows it needs past its end from the next run's halo. The dual of a row is only updated after
+/// the last primal row that reads it, so every `u` sees the old dual, as in the two-pass form;
+/// per pixel the operations are the same, so `u` and `p` are bitwise those of the two passes.
+/// Returns `(||u - f||^2, sum |D u|)`.
+#[allow(clippy::too_many_arguments)]
+fn iteration<R: RealScalar, const ND: usize>(
+    layout: &RowLayout<ND>,
+    u: &mut [R],
+    f: &[R],
+    p: &mut [R],
+    halo: &mut [R],
+    norm: TvNorm,
+    tau: R,
+    tau_w: f64,
+    wide: bool,
+) -> (f64, f64) {
+    let (row, lag, chunk) = (layout.row, layout.lag(), layout.chunk_rows);
+    let halo_run = lag * row;
+    if halo_run > 0 {
+        let pr = &*p;
+        halo.par_chunks_mut(halo_run)
+            .enumerate()
+            .for_each(|(k, h)| {
+                for (j, hb) in h.chunks_exact_mut(row).enumerate() {
+                    let r = k * chunk + j;
+                    if r * row >= f.len() {
+                        break; // a last run shorter than `lag`
+                    }
+                    primal_row(layout, hb, &f[r * row..(r + 1) * row], pr, 0, r);
+                }
+            });
+    }
+    let halo = &*halo;
+    let runs = u.len().div_ceil(chunk * row);
+    let run = RunInputs {
+        layout,
+        f,
+        halo,
+        runs,
+        norm,
+        tau,
+        tau_w,
+    };
+    u.par_chunks_mut(chunk * row)
+        .zip(p.par_chunks_mut(chunk * row * ND))
+        .enumerate()
+        .map(|(k, (uc, pc))| {
+            #[cfg(target_arch = "x86_64")]
+            if wide {
+                // SAFETY: the only precondition of a `#[target_feature]` function is that the CPU
+                // has the features; `wide` is true only where AVX2 was detected (see
+                // `wide_available`).
+                return unsafe { run_rows_wide(&run, k, uc, pc) };
+            }
+            run_rows(&run, k, uc, pc)
+        })
+        .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1))
+}
+
+/// What every run of [`iteration`] reads.
+struct RunInputs<'a, R: RealScalar, const ND: usize> {
+    layout: &'a RowLayout<ND>,
+    f: &'a [R],
+    halo: &'a [R],
+    runs: usize,
+    norm: TvNorm,
+    tau: R,
+    tau_w: f64,
+}
+
+/// Whether this CPU runs the AVX2 build of the iteration (detected once by the standard
+/// library, then cached).
+pub(crate) fn wide_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// [`run_rows`] compiled with AVX2 (four f64 or eight f32 lanes instead of SSE2's two and four).
+/// IEEE operations in the same order, and no fused multiply-adds (Rust never contracts), so the
+/// result is bitwise that of the baseline build.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn run_rows_wide<R: RealScalar, const ND: usize>(
+    run: &RunInputs<'_, R, ND>,
+    k: usize,
+    uc: &mut [R],
+    pc: &mut [R],
+) -> (f64, f64) {
+    run_rows(run, k, uc, pc)
+}
+
+/// Run `k` of the fused iteration: its first `lag` primal rows from the halo, then for each row
+/// the primal row `lag` ahead and the row's dual update. Returns the run's `(fit, tv)`.
+#[inline(always)]
+fn run_rows<R: RealScalar, const ND: usize>(
+    run: &RunInputs<'_, R, ND>,
+    k: usize,
+    uc: &mut [R],
+    pc: &mut [R],
+) -> (f64, f64) {
+    let RunInputs {
+        layout,
+        f,
+        halo,
+        runs,
+        norm,
+        tau,
+        tau_w,
+    } = *run;
+    let (row, lag, chunk) = (layout.row, layout.lag(), layout.chunk_rows);
+    let halo_run = lag * row;
+    let first = k * chunk;
+    let rows = uc.len() / row;
+    let next_halo = (k + 1 < runs).then(|| &halo[(k + 1) * halo_run..(k + 2) * halo_run]);
+    let fc = &f[first * row..(first + rows) * row];
+    let sq = |a: &[R], b: &[R]| -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(&x, &y)| {
+                let d = (x - y).to_f64_lossy();
+                d * d
+            })
+            .sum::<f64>()
+    };
+    let mut fit = 0.0;
+    for j in 0..lag.min(rows) {
+        let ub = &mut uc[j * row..(j + 1) * row];
+        ub.copy_from_slice(&halo[k * halo_run + j * row..k * halo_run + (j + 1) * row]);
+        fit += sq(ub, &fc[j * row..(j + 1) * row]);
+    }
+    let mut tv = 0.0;
+    for j in 0..rows {
+        if j + lag < rows {
+            let q = j + lag;
+            let ub = &mut uc[q * row..(q + 1) * row];
+            primal_row(
+                layout,
+                ub,
+                &fc[q * row..(q + 1) * row],
+                pc,
+                first,
+                first + q,
+            );
+            fit += sq(ub, &fc[q * row..(q + 1) * row]);
+        }
+        let uc = &*uc;
+        let here = &uc[j * row..(j + 1) * row];
+        let start = (first + j) * row;
+        let next: [&[R]; ND] = std::array::from_fn(|a| {
+            let s = layout.row_step[a];
+            if a + 1 < ND && (start / layout.strides[a]) % layout.dims[a] + 1 < layout.dims[a] {
+                let q = j + s;
+                if q < rows {
+                    &uc[q * row..(q + 1) * row]
+                } else {
+                    // Inside the image, so past this run only when a next run exists.
+                    let h = next_halo.unwrap_or(&[]);
+                    &h[(q - rows) * row..(q - rows + 1) * row]
+                }
+            } else {
+                here
+            }
+        });
+        let block = &mut pc[j * ND * row..(j + 1) * ND * row];
+        let mut comps = block.chunks_exact_mut(row);
+        let pa: [&mut [R]; ND] =
+            std::array::from_fn(|_| comps.next().expect("the block holds ND components"));
+        tv += dual_update(pa, here, next, norm, tau, tau_w);
+    }
+    (fit, tv)
+}
+
+/// `u[r] = f[r] + (D^T p)[r]` for global row `r`, `(D^T p)[i] = sum_a p_a[i - s_a] - p_a[i]`;
+/// `p` holds the dual blocks from global row `origin` on (every block `r` reads lies there).
+#[inline(always)]
+fn primal_row<R: RealScalar, const ND: usize>(
+    layout: &RowLayout<ND>,
+    ub: &mut [R],
+    fb: &[R],
+    p: &[R],
+    origin: usize,
+    r: usize,
+) {
+    let row = layout.row;
+    let block_of = |q: usize| &p[(q - origin) * ND * row..(q - origin + 1) * ND * row];
+    let block = block_of(r);
+    ub.copy_from_slice(fb);
+    for a in 0..ND {
+        let pa = &block[a * row..(a + 1) * row];
+        for (o, &v) in ub.iter_mut().zip(pa) {
+            *o -= v;
+        }
+        if a + 1 < ND {
+            let step = layout.row_step[a];
+            if r >= step {
+                let pb = &block_of(r - step)[a * row..(a + 1) * row];
+                for (o, &v) in ub.iter_mut().zip(pb) {
+                    *o += v;
+                }
+            }
+        } else {
+            for (o, &v) in ub[1..].iter_mut().zip(pa) {
+                *o += v;
+            }
         }
     }
 }
@@ -605,5 +820,76 @@ impl<T: Scalar> Prox<T> for TotalVariation {
             *o = T::from_real(v);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 build of the fused iteration is bitwise the baseline build, on a 3-D grid cut into
+    /// several runs (so the halos between runs are used) and in f32 and f64.
+    #[test]
+    fn wide_and_baseline_iterations_agree_bitwise() {
+        fn case<R: RealScalar>() {
+            let dims = [6usize, 10, 13];
+            let n: usize = dims.iter().product();
+            let strides = [130, 13, 1];
+            let row = 13;
+            let layout = RowLayout {
+                dims,
+                strides,
+                row,
+                row_step: std::array::from_fn(|a| strides[a] / row),
+                chunk_rows: chunk_rows(n / row, strides[0] / row),
+            };
+            assert!(
+                n / row > 2 * layout.chunk_rows,
+                "the case must span several runs"
+            );
+            let f: Vec<R> = (0..n)
+                .map(|i| R::from_f64_lossy(((i * 7919 % 1013) as f64 / 101.3).sin()))
+                .collect();
+            let results: Vec<(Vec<R>, Vec<R>, f64, f64)> = [false, true]
+                .into_iter()
+                .map(|wide| {
+                    let (mut u, mut p) = (vec![R::zero(); n], vec![R::zero(); 3 * n]);
+                    let mut halo = vec![R::zero(); layout.halo_len(n / row)];
+                    let mut last = (0.0, 0.0);
+                    for _ in 0..20 {
+                        last = iteration(
+                            &layout,
+                            &mut u,
+                            &f,
+                            &mut p,
+                            &mut halo,
+                            TvNorm::Isotropic,
+                            R::from_f64_lossy(1.0 / 6.0),
+                            0.5,
+                            wide && wide_available(),
+                        );
+                    }
+                    (u, p, last.0, last.1)
+                })
+                .collect();
+            let (a, b) = (&results[0], &results[1]);
+            assert!(a
+                .0
+                .iter()
+                .zip(&b.0)
+                .all(|(x, y)| x.to_f64_lossy().to_bits() == y.to_f64_lossy().to_bits()));
+            assert!(a
+                .1
+                .iter()
+                .zip(&b.1)
+                .all(|(x, y)| x.to_f64_lossy().to_bits() == y.to_f64_lossy().to_bits()));
+            assert_eq!(
+                (a.2.to_bits(), a.3.to_bits()),
+                (b.2.to_bits(), b.3.to_bits())
+            );
+            assert!(a.1.iter().any(|v| *v != R::zero()), "the dual moved");
+        }
+        case::<f64>();
+        case::<f32>();
     }
 }

@@ -99,7 +99,8 @@ pub struct TvInfo {
 /// (Chambolle or FGP, see [`TvSolver`]), in the precision of the data (f32 or f64; energies and
 /// gaps accumulate in f64). scikit-image's `denoise_tv_chambolle(image, weight)` solves the same
 /// problem with `w = weight`. FGP and the duality gaps apply [`Gradient`] and its adjoint; the
-/// Chambolle iteration fuses the same two stencils into two passes over the image.
+/// Chambolle iteration fuses the same two stencils into one pass over the image per iteration,
+/// compiled for the x86-64 baseline and for AVX2 (chosen at run time; bitwise the same result).
 #[derive(Debug, Clone)]
 pub struct TotalVariation {
     shape: Shape,

@@ -1,5 +1,6 @@
-//! Transforms as operators: FFTs, FFT convolution, finite differences, orthogonal (periodized) wavelets and
-//! symmetric-extension wavelet frames.
+//! Transforms as operators: FFTs (complex, and real-input on the half spectrum), FFT
+//! convolution, finite differences, orthogonal (periodized) wavelets and symmetric-extension
+//! wavelet frames.
 
 mod convolution;
 mod fft;

@@ -143,6 +143,18 @@ impl<R: RealScalar> Fft<R> {
             slot_len: fft_scratch + tile,
         })
     }
+    /// As [`new`](Self::new), run on the calling thread only: one slot of scratch, for callers
+    /// that transform many small arrays in parallel themselves.
+    pub(crate) fn serial(
+        shape: impl Into<Shape>,
+        axes: &[usize],
+        norm: FftNorm,
+    ) -> Result<Self, OperatorError> {
+        let mut fft = Fft::new(shape, axes, norm)?;
+        fft.slots = 1;
+        Ok(fft)
+    }
+
     /// The DFT over every axis of `shape`.
     pub fn all_axes(shape: impl Into<Shape>, norm: FftNorm) -> Result<Self, OperatorError> {
         let shape = shape.into();

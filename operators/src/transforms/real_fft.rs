@@ -49,10 +49,16 @@ pub struct RealFft<R: RealScalar> {
     norm: FftNorm,
     forward: Arc<dyn RealToComplex<R>>,
     inverse: Arc<dyn ComplexToReal<R>>,
+    /// Axis 0 of the half spectrum (arrays of two axes or more).
     leading: Option<Fft<R>>,
+    /// Axes `1 ..= m-1` of one slab `[d_1, .., d_{m-1}, h]` of the half spectrum (three axes or
+    /// more), run serially inside each slab's task while the slab is in cache.
+    inner: Option<Fft<R>>,
     slots: usize,
-    /// Real values of scratch per slot: a copy of one line, and the larger of the two transforms'
-    /// scratch (complex, so twice that many reals).
+    /// Complex scratch of the line transforms (the larger of the two).
+    line_scratch: usize,
+    /// Real values of scratch per slot: a copy of one line, the line transforms' scratch and the
+    /// inner transform's (complex, so twice that many reals).
     slot_len: usize,
 }
 
@@ -82,8 +88,17 @@ impl<R: RealScalar> RealFft<R> {
         let mut half = dims[..dims.len() - 1].to_vec();
         half.push(h);
         let leading = if dims.len() > 1 {
-            let axes: Vec<usize> = (0..dims.len() - 1).collect();
-            Some(Fft::new(half.clone(), &axes, FftNorm::Unnormalised)?)
+            Some(Fft::new(half.clone(), &[0], FftNorm::Unnormalised)?)
+        } else {
+            None
+        };
+        let inner = if dims.len() > 2 {
+            let axes: Vec<usize> = (0..dims.len() - 2).collect();
+            Some(Fft::serial(
+                half[1..].to_vec(),
+                &axes,
+                FftNorm::Unnormalised,
+            )?)
         } else {
             None
         };
@@ -99,7 +114,11 @@ impl<R: RealScalar> RealFft<R> {
         Ok(RealFft {
             range: Shape::new(range),
             slots: 4 * rayon::current_num_threads().max(1),
-            slot_len: n + 2 * complex_scratch,
+            line_scratch: complex_scratch,
+            slot_len: n
+                + 2 * complex_scratch
+                + inner.as_ref().map_or(0, |f| 2 * f.complex_scratch_len()),
+            inner,
             shape,
             norm,
             forward,
@@ -187,39 +206,40 @@ impl<R: RealScalar> RealFft<R> {
         }
         let c2r = &self.inverse;
         let run = |outs: &mut [R], bins: &mut [Complex<R>], slot: &mut [R]| {
-            let (_, sc) = slot.split_at_mut(n);
-            let sc = R::as_complex_mut(sc);
-            for (line, z) in outs.chunks_mut(n).zip(bins.chunks_mut(h)) {
-                let zero = R::zero();
-                z[0].im = zero;
-                if n.is_multiple_of(2) {
-                    z[h - 1].im = zero;
+            let (line_sc, inner_sc) = self.split_slot(slot);
+            for (slab_out, slab) in outs
+                .chunks_mut(self.slab_len())
+                .zip(bins.chunks_mut(self.slab_half_len()))
+            {
+                if let Some(f) = &self.inner {
+                    f.transform_in_place(slab, inner_sc, true);
                 }
-                if halve {
-                    let half = R::from_f64_lossy(0.5);
-                    let upper = if n.is_multiple_of(2) { h - 1 } else { h };
-                    z[1..upper].iter_mut().for_each(|v| *v = *v * half);
+                for (line, z) in slab_out.chunks_mut(n).zip(slab.chunks_mut(h)) {
+                    let zero = R::zero();
+                    z[0].im = zero;
+                    if n.is_multiple_of(2) {
+                        z[h - 1].im = zero;
+                    }
+                    if halve {
+                        let half = R::from_f64_lossy(0.5);
+                        let upper = if n.is_multiple_of(2) { h - 1 } else { h };
+                        z[1..upper].iter_mut().for_each(|v| *v = *v * half);
+                    }
+                    // The input was just made Hermitian-consistent (real first and Nyquist
+                    // bins), the only condition under which realfft reports an error; the
+                    // lengths are the plan's.
+                    let done = c2r.process_with_scratch(z, line, line_sc);
+                    debug_assert!(done.is_ok());
+                    line.iter_mut().for_each(|v| *v *= scale);
                 }
-                // The input was just made Hermitian-consistent (real first and Nyquist bins), the
-                // only condition under which realfft reports an error; the lengths are the plan's.
-                let done = c2r.process_with_scratch(z, line, sc);
-                debug_assert!(done.is_ok());
-                line.iter_mut().for_each(|v| *v *= scale);
             }
         };
-        if serial(out.len(), self.slots) {
-            run(out, spectrum, &mut slots[..self.slot_len]);
-            return;
-        }
-        let lines = out.len() / n;
-        let per = lines.div_ceil(self.slots).max(1);
-        out.par_chunks_mut(per * n)
-            .zip(spectrum.par_chunks_mut(per * h))
-            .zip(slots[..self.slots * self.slot_len].par_chunks_mut(self.slot_len))
-            .for_each(|((o, z), slot)| run(o, z, slot));
+        self.over_slabs(out, spectrum, slots, run);
     }
 
-    /// `out = A x` (the half spectrum as real pairs) with `work` of [`work_len`](Self::work_len).
+    /// `out = A x` (the half spectrum as real pairs) with `work` of [`work_len`](Self::work_len):
+    /// slab by slab (`dims[1..]`), the real lines and then the inner axes while the slab is in
+    /// cache; then axis 0 over the whole half spectrum.
     pub(crate) fn forward_into(&self, out: &mut [R], x: &[R], work: &mut [R]) {
         let n = self.shape.dims()[self.shape.ndim() - 1];
         let h = self.half_len();
@@ -227,29 +247,30 @@ impl<R: RealScalar> RealFft<R> {
         let (fft_scratch, slots) = work.split_at_mut(self.leading_scratch_len());
         let r2c = &self.forward;
         let unitary = self.norm == FftNorm::Unitary && self.leading.is_none();
-        let run = |bins: &mut [Complex<R>], xs: &[R], slot: &mut [R]| {
-            let (line, sc) = slot.split_at_mut(n);
-            let sc = R::as_complex_mut(sc);
-            for (z, x) in bins.chunks_mut(h).zip(xs.chunks(n)) {
-                line.copy_from_slice(x);
-                // Lengths are the plan's (`n` in, `n/2 + 1` out): realfft cannot fail here.
-                let done = r2c.process_with_scratch(line, z, sc);
-                debug_assert!(done.is_ok());
-                if unitary {
-                    z.iter_mut().for_each(|v| *v = *v * s);
+        let bins = R::as_complex_mut(out);
+        // Reads `x` through the closure's own copy of each line (realfft overwrites its input).
+        let run = |xs: &[R], bins: &mut [Complex<R>], slot: &mut [R]| {
+            let (line, rest) = slot.split_at_mut(n);
+            let (line_sc, inner_sc) = self.split_slot(rest);
+            for (slab_x, slab) in xs
+                .chunks(self.slab_len())
+                .zip(bins.chunks_mut(self.slab_half_len()))
+            {
+                for (z, x) in slab.chunks_mut(h).zip(slab_x.chunks(n)) {
+                    line.copy_from_slice(x);
+                    // Lengths are the plan's (`n` in, `n/2 + 1` out): realfft cannot fail here.
+                    let done = r2c.process_with_scratch(line, z, line_sc);
+                    debug_assert!(done.is_ok());
+                    if unitary {
+                        z.iter_mut().for_each(|v| *v = *v * s);
+                    }
+                }
+                if let Some(f) = &self.inner {
+                    f.transform_in_place(slab, inner_sc, false);
                 }
             }
         };
-        let bins = R::as_complex_mut(out);
-        if serial(x.len(), self.slots) {
-            run(bins, x, &mut slots[..self.slot_len]);
-        } else {
-            let per = (x.len() / n).div_ceil(self.slots).max(1);
-            bins.par_chunks_mut(per * h)
-                .zip(x.par_chunks(per * n))
-                .zip(slots[..self.slots * self.slot_len].par_chunks_mut(self.slot_len))
-                .for_each(|((z, xs), slot)| run(z, xs, slot));
-        }
+        self.over_slabs_from(x, bins, slots, run);
         if let Some(f) = &self.leading {
             f.transform_in_place(bins, R::as_complex_mut(fft_scratch), false);
             if self.norm == FftNorm::Unitary {
@@ -258,6 +279,70 @@ impl<R: RealScalar> RealFft<R> {
                     .for_each(|v| *v = *v * s);
             }
         }
+    }
+
+    /// Real values of one slab `dims[1..]` (the whole array in 1-D).
+    fn slab_len(&self) -> usize {
+        let d = self.shape.dims();
+        if d.len() == 1 {
+            d[0]
+        } else {
+            d[1..].iter().product()
+        }
+    }
+
+    /// Complex values of one slab of the half spectrum.
+    fn slab_half_len(&self) -> usize {
+        let n = self.shape.dims()[self.shape.ndim() - 1];
+        self.slab_len() / n * self.half_len()
+    }
+
+    /// A slot's scratch past its line copy: the line transforms' and the inner transform's.
+    fn split_slot<'s>(&self, rest: &'s mut [R]) -> (&'s mut [Complex<R>], &'s mut [Complex<R>]) {
+        let (line_sc, inner_sc) = rest.split_at_mut(2 * self.line_scratch);
+        (R::as_complex_mut(line_sc), R::as_complex_mut(inner_sc))
+    }
+
+    /// Runs `run(out_slabs, spectrum_slabs, slot)` over runs of whole slabs, in parallel above
+    /// the threshold (the backward direction: the spectrum is read and overwritten).
+    fn over_slabs(
+        &self,
+        out: &mut [R],
+        spectrum: &mut [Complex<R>],
+        slots: &mut [R],
+        run: impl Fn(&mut [R], &mut [Complex<R>], &mut [R]) + Sync,
+    ) {
+        let n = self.shape.dims()[self.shape.ndim() - 1];
+        if serial(out.len(), self.slots) {
+            // the slot's line copy is not used backwards
+            run(out, spectrum, &mut slots[n..self.slot_len]);
+            return;
+        }
+        let per = (out.len() / self.slab_len()).div_ceil(self.slots).max(1);
+        out.par_chunks_mut(per * self.slab_len())
+            .zip(spectrum.par_chunks_mut(per * self.slab_half_len()))
+            .zip(slots[..self.slots * self.slot_len].par_chunks_mut(self.slot_len))
+            .for_each(|((o, z), slot)| run(o, z, &mut slot[n..]));
+    }
+
+    /// As [`over_slabs`](Self::over_slabs) in the forward direction: `x` read, the spectrum
+    /// written; `run` gets whole slots (it needs the line copy).
+    fn over_slabs_from(
+        &self,
+        x: &[R],
+        spectrum: &mut [Complex<R>],
+        slots: &mut [R],
+        run: impl Fn(&[R], &mut [Complex<R>], &mut [R]) + Sync,
+    ) {
+        if serial(x.len(), self.slots) {
+            run(x, spectrum, &mut slots[..self.slot_len]);
+            return;
+        }
+        let per = (x.len() / self.slab_len()).div_ceil(self.slots).max(1);
+        x.par_chunks(per * self.slab_len())
+            .zip(spectrum.par_chunks_mut(per * self.slab_half_len()))
+            .zip(slots[..self.slots * self.slot_len].par_chunks_mut(self.slot_len))
+            .for_each(|((xs, z), slot)| run(xs, z, slot));
     }
 
     fn leading_scratch_len(&self) -> usize {

@@ -49,7 +49,7 @@ enum Engine<R: RealScalar> {
     },
     /// Real data: the half spectrum along the last axis.
     Real {
-        fft: RealFft<R>,
+        fft: Box<RealFft<R>>,
         spectrum: Vec<Complex<R>>,
     },
 }
@@ -184,7 +184,10 @@ impl<T: Scalar> Convolution<T> {
                 .chunks_exact(2)
                 .map(|p| Complex::new(p[0] * inv, p[1] * inv))
                 .collect();
-            Engine::Real { fft, spectrum }
+            Engine::Real {
+                fft: Box::new(fft),
+                spectrum,
+            }
         };
         let window_offset = match mode {
             ConvMode::Circular => vec![0; shape.ndim()],

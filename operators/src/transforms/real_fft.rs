@@ -41,8 +41,11 @@ use crate::{LinearOperator, OperatorError, RealScalar, Shape};
 /// with the weights `2 w`: `sum_k 2 w_j |(A x)_k|^2 = ||x||^2` (unitary). [`invert`](Self::invert)
 /// is the inverse transform, `A^{-1} y = C2R(y) / (s N)`.
 ///
-/// Lines along the last axis go through `realfft` (the rustfft companion); the other axes are a
-/// complex [`Fft`] of the `[d_0, .., d_{m-1}, h]` half spectrum. `apply` never allocates.
+/// Lines along the last axis go through `realfft` (the rustfft companion); the other axes are
+/// complex [`Fft`]s of the `[d_0, .., d_{m-1}, h]` half spectrum: axes `1 ..= m-1` slab by slab
+/// (`dims[1..]`, together with the slab's real lines, while it is in cache), then axis 0 over the
+/// whole array, so the array is read and written twice whatever its rank. `apply` never
+/// allocates.
 pub struct RealFft<R: RealScalar> {
     shape: Shape,
     range: Shape,

@@ -4,7 +4,7 @@
 
 use clip_operators::catalogue::{builtin, builtin_complex, CatalogueSizes};
 use clip_operators::testing::{random_vector, seeded_rng, CountingAllocator};
-use clip_operators::LinearOperator;
+use clip_operators::{LinearOperator, Scalar};
 use num_complex::Complex;
 
 #[global_allocator]
@@ -14,12 +14,12 @@ static ALLOCATOR: CountingAllocator = CountingAllocator::new();
 /// another's window.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-fn allocations_of(op: &dyn LinearOperator<Complex<f64>>) -> usize {
-    let x: Vec<Complex<f64>> = random_vector(op.domain().len(), &mut seeded_rng(1));
-    let y: Vec<Complex<f64>> = random_vector(op.range().len(), &mut seeded_rng(2));
-    let mut out = vec![Complex::new(0.0, 0.0); op.range().len()];
-    let mut back = vec![Complex::new(0.0, 0.0); op.domain().len()];
-    let mut scratch = vec![Complex::new(0.0, 0.0); op.scratch_len()];
+fn allocations_of<T: Scalar>(op: &dyn LinearOperator<T>) -> usize {
+    let x: Vec<T> = random_vector(op.domain().len(), &mut seeded_rng(1));
+    let y: Vec<T> = random_vector(op.range().len(), &mut seeded_rng(2));
+    let mut out = vec![T::zero(); op.range().len()];
+    let mut back = vec![T::zero(); op.domain().len()];
+    let mut scratch = vec![T::zero(); op.scratch_len()];
     op.apply(&mut out, &x, &mut scratch); // warm-up (rayon, planners)
     op.apply_adjoint(&mut back, &y, &mut scratch);
     let before = ALLOCATOR.count();
@@ -70,19 +70,6 @@ fn real_ffts_and_the_slab_pass_allocate_nothing() {
     let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     use clip_operators::catalogue::builtin_real;
     use clip_operators::transforms::{ConvMode, Convolution, Fft, FftNorm};
-    fn allocations_of_real(op: &dyn LinearOperator<f64>) -> usize {
-        let x: Vec<f64> = random_vector(op.domain().len(), &mut seeded_rng(1));
-        let y: Vec<f64> = random_vector(op.range().len(), &mut seeded_rng(2));
-        let mut out = vec![0.0; op.range().len()];
-        let mut back = vec![0.0; op.domain().len()];
-        let mut scratch = vec![0.0; op.scratch_len()];
-        op.apply(&mut out, &x, &mut scratch);
-        op.apply_adjoint(&mut back, &y, &mut scratch);
-        let before = ALLOCATOR.count();
-        op.apply(&mut out, &x, &mut scratch);
-        op.apply_adjoint(&mut back, &y, &mut scratch);
-        ALLOCATOR.count() - before
-    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -96,7 +83,7 @@ fn real_ffts_and_the_slab_pass_allocate_nothing() {
         assert!(!entries.is_empty());
         for entry in entries {
             let op = entry.operator.expect("catalogue sizes are valid");
-            assert_eq!(allocations_of_real(&*op), 0, "{} allocated", entry.label);
+            assert_eq!(allocations_of(&*op), 0, "{} allocated", entry.label);
         }
         // 2^16 values (above the parallel threshold), trailing 32 x 64 slab of 32 KiB.
         let fft = Fft::<f64>::all_axes([32, 32, 64], FftNorm::Unitary).unwrap();
@@ -104,6 +91,6 @@ fn real_ffts_and_the_slab_pass_allocate_nothing() {
         // A real convolution runs on the real FFT's half spectrum.
         let kernel: Vec<f64> = (0..15).map(|i| 1.0 / (1.0 + i as f64)).collect();
         let conv = Convolution::new([40, 64], &kernel, [3, 5], ConvMode::Same).unwrap();
-        assert_eq!(allocations_of_real(&conv), 0, "real Convolution allocated");
+        assert_eq!(allocations_of(&conv), 0, "real Convolution allocated");
     });
 }

@@ -131,14 +131,28 @@ pub(crate) fn transform_slabs<R: RealScalar>(
             }
         }
     };
+    in_runs(data, io.src, slab_len, scratch, slots, slot_len, run);
+}
+
+/// Calls `run(chunk, src_chunk, slot_scratch)` on the calling thread for the whole of `data`, or
+/// in parallel over `slots` runs of whole units of `unit` values (lines or slabs), each with its
+/// own `slot_len` values of `scratch` and the matching part of `src`.
+fn in_runs<R: RealScalar>(
+    data: &mut [Complex<R>],
+    src: Option<&[Complex<R>]>,
+    unit: usize,
+    scratch: &mut [Complex<R>],
+    slots: usize,
+    slot_len: usize,
+    run: impl Fn(&mut [Complex<R>], Option<&[Complex<R>]>, &mut [Complex<R>]) + Sync,
+) {
     if serial(data.len(), slots) {
-        run(data, io.src, &mut scratch[..slot_len]);
+        run(data, src, &mut scratch[..slot_len]);
         return;
     }
-    let slabs = data.len() / slab_len;
-    let per_slot = slabs.div_ceil(slots.max(1)).max(1) * slab_len;
+    let per_slot = (data.len() / unit).div_ceil(slots.max(1)).max(1) * unit;
     let scratch = &mut scratch[..slots * slot_len];
-    match io.src {
+    match src {
         Some(src) => data
             .par_chunks_mut(per_slot)
             .zip(src.par_chunks(per_slot))
@@ -195,7 +209,6 @@ fn contiguous_pass<R: RealScalar>(
     slots: usize,
     slot_len: usize,
 ) {
-    let lines = data.len() / len;
     let group = (TILE_BYTES / (len * size_of::<Complex<R>>()).max(1)).max(1) * len;
     let run = |chunk: &mut [Complex<R>], src: Option<&[Complex<R>]>, sc: &mut [Complex<R>]| {
         for (k, part) in chunk.chunks_mut(group).enumerate() {
@@ -208,23 +221,7 @@ fn contiguous_pass<R: RealScalar>(
             }
         }
     };
-    if serial(data.len(), slots) {
-        run(data, io.src, &mut scratch[..slot_len]);
-        return;
-    }
-    let per_slot = lines.div_ceil(slots.max(1)).max(1) * len;
-    let scratch = &mut scratch[..slots * slot_len];
-    match io.src {
-        Some(src) => data
-            .par_chunks_mut(per_slot)
-            .zip(src.par_chunks(per_slot))
-            .zip(scratch.par_chunks_mut(slot_len))
-            .for_each(|((chunk, s), sc)| run(chunk, Some(s), sc)),
-        None => data
-            .par_chunks_mut(per_slot)
-            .zip(scratch.par_chunks_mut(slot_len))
-            .for_each(|(chunk, sc)| run(chunk, None, sc)),
-    }
+    in_runs(data, io.src, len, scratch, slots, slot_len, run);
 }
 
 /// Strided lines: tiles of `width` columns of one `[len, inner]` block, gathered, transformed and

@@ -1,6 +1,8 @@
 //! `apply` and `apply_adjoint` of every operator of the catalogue (composites, transforms,
 //! embodiments) allocate nothing once scratch is sized: a counting global allocator observes a
-//! second application on a one-thread rayon pool.
+//! second application on a one-thread rayon pool, counting the allocations of that pool's one
+//! worker (where all of the application runs), so that what the test harness allocates meanwhile
+//! on its own threads is not counted.
 
 use clip_operators::catalogue::{builtin, builtin_complex, CatalogueSizes};
 use clip_operators::testing::{random_vector, seeded_rng, CountingAllocator};
@@ -10,10 +12,6 @@ use num_complex::Complex;
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator::new();
 
-/// The allocator counts every thread: the tests take turns so one's setup is not counted in
-/// another's window.
-static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
 fn allocations_of<T: Scalar>(op: &dyn LinearOperator<T>) -> usize {
     let x: Vec<T> = random_vector(op.domain().len(), &mut seeded_rng(1));
     let y: Vec<T> = random_vector(op.range().len(), &mut seeded_rng(2));
@@ -22,15 +20,14 @@ fn allocations_of<T: Scalar>(op: &dyn LinearOperator<T>) -> usize {
     let mut scratch = vec![T::zero(); op.scratch_len()];
     op.apply(&mut out, &x, &mut scratch); // warm-up (rayon, planners)
     op.apply_adjoint(&mut back, &y, &mut scratch);
-    let before = ALLOCATOR.count();
+    let before = ALLOCATOR.count_on_this_thread();
     op.apply(&mut out, &x, &mut scratch);
     op.apply_adjoint(&mut back, &y, &mut scratch);
-    ALLOCATOR.count() - before
+    ALLOCATOR.count_on_this_thread() - before
 }
 
 #[test]
 fn applying_every_catalogue_operator_allocates_nothing() {
-    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -67,7 +64,6 @@ fn applying_every_catalogue_operator_allocates_nothing() {
 /// grouped) and its parallel split: neither allocates once scratch is sized.
 #[test]
 fn real_ffts_and_the_slab_pass_allocate_nothing() {
-    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     use clip_operators::catalogue::builtin_real;
     use clip_operators::transforms::{ConvMode, Convolution, Fft, FftNorm};
     let pool = rayon::ThreadPoolBuilder::new()
@@ -93,4 +89,47 @@ fn real_ffts_and_the_slab_pass_allocate_nothing() {
         let conv = Convolution::new([40, 64], &kernel, [3, 5], ConvMode::Same).unwrap();
         assert_eq!(allocations_of(&conv), 0, "real Convolution allocated");
     });
+}
+
+/// The per-thread counter sees this thread's allocations and not another thread's (which the
+/// total sees): the reason the tests above read it.
+#[test]
+fn the_counter_sees_this_threads_allocations_only() {
+    use std::hint::black_box;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let (go, done) = (
+        Arc::new(AtomicBool::new(false)),
+        Arc::new(AtomicBool::new(false)),
+    );
+    let worker = {
+        let (go, done) = (go.clone(), done.clone());
+        std::thread::spawn(move || {
+            while !go.load(Ordering::SeqCst) {
+                std::thread::yield_now();
+            }
+            for i in 0..100u64 {
+                black_box(Box::new(i));
+            }
+            done.store(true, Ordering::SeqCst);
+        })
+    };
+    let (local, total) = (ALLOCATOR.count_on_this_thread(), ALLOCATOR.count());
+    go.store(true, Ordering::SeqCst);
+    while !done.load(Ordering::SeqCst) {
+        std::thread::yield_now();
+    }
+    assert_eq!(
+        ALLOCATOR.count_on_this_thread(),
+        local,
+        "another thread's allocations counted"
+    );
+    assert!(
+        ALLOCATOR.count() >= total + 100,
+        "the total missed the other thread"
+    );
+    let here = ALLOCATOR.count_on_this_thread();
+    black_box(vec![1u8; 64]);
+    assert_eq!(ALLOCATOR.count_on_this_thread(), here + 1);
+    worker.join().expect("the worker thread");
 }

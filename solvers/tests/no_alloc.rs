@@ -35,7 +35,7 @@ fn solvers_allocate_nothing_per_iteration() {
                 tol: 0.0,
                 max_iter: 5,
             });
-            let before = ALLOCATOR.count();
+            let before = ALLOCATOR.count_on_this_thread();
             admm(
                 Some((&id, &b, 1.0)),
                 &terms,
@@ -50,7 +50,7 @@ fn solvers_allocate_nothing_per_iteration() {
                 &mut Monitor::new().objective_every(0),
             )
             .unwrap();
-            ALLOCATOR.count() - before
+            ALLOCATOR.count_on_this_thread() - before
         };
         allocations(2); // warm-up (rayon, planners)
         let (few, many) = (allocations(5), allocations(40));
@@ -59,7 +59,7 @@ fn solvers_allocate_nothing_per_iteration() {
         let m = NormalSystem::new(Some((&id as _, 1.0)), vec![&id as _], 0.5).unwrap();
         let mut workspace = CgWorkspace::for_system(&m, None);
         let mut x = vec![0.0; 120];
-        let before = ALLOCATOR.count();
+        let before = ALLOCATOR.count_on_this_thread();
         cg_in(
             &m,
             &b,
@@ -73,6 +73,10 @@ fn solvers_allocate_nothing_per_iteration() {
             &mut workspace,
         )
         .unwrap();
-        assert_eq!(ALLOCATOR.count() - before, 0, "cg_in allocated");
+        assert_eq!(
+            ALLOCATOR.count_on_this_thread() - before,
+            0,
+            "cg_in allocated"
+        );
     });
 }

@@ -51,14 +51,14 @@ impl CountingAllocator {
     pub fn count_on_this_thread(&self) -> usize {
         ON_THIS_THREAD.with(Cell::get)
     }
-}
 
-/// Counts one allocation on both counters.
-fn note(total: &AtomicUsize) {
-    total.fetch_add(1, Ordering::SeqCst);
-    // `try_with`: during the thread's teardown the slot may be gone; that allocation is then
-    // only in the total.
-    let _ = ON_THIS_THREAD.try_with(|c| c.set(c.get() + 1));
+    /// Counts one allocation on both counters.
+    fn note(&self) {
+        self.allocations.fetch_add(1, Ordering::SeqCst);
+        // `try_with`: during the thread's teardown the slot may be gone; that allocation is then
+        // only in the total.
+        let _ = ON_THIS_THREAD.try_with(|c| c.set(c.get() + 1));
+    }
 }
 
 impl Default for CountingAllocator {
@@ -71,7 +71,7 @@ impl Default for CountingAllocator {
 // `GlobalAlloc` contract; the counter touches no memory the allocator hands out.
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note(&self.allocations);
+        self.note();
         // SAFETY: the caller's guarantees on `layout` are passed on as they are.
         unsafe { System.alloc(layout) }
     }
@@ -80,7 +80,7 @@ unsafe impl GlobalAlloc for CountingAllocator {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note(&self.allocations);
+        self.note();
         // SAFETY: as for `dealloc`; `new_size` is the caller's, passed on.
         unsafe { System.realloc(ptr, layout, new_size) }
     }

@@ -43,6 +43,7 @@ mod shape;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
 pub mod transforms;
+mod vector_space;
 
 pub use error::{OperatorError, ParameterError};
 pub use num_complex::Complex;
@@ -53,3 +54,4 @@ pub use scalar::{
     REDUCTION_BLOCKS, SUM_LANES,
 };
 pub use shape::Shape;
+pub use vector_space::{LocalSpace, VectorSpace};

@@ -12,7 +12,7 @@
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use crate::{Scalar, Shape};
+use crate::{LocalSpace, Scalar, Shape, VectorSpace};
 
 /// A linear map `A : K^domain -> K^range` given by its action and the action of its adjoint `A^H`.
 ///
@@ -48,6 +48,18 @@ pub trait LinearOperator<T: Scalar>: Send + Sync + Debug {
     /// A short human-readable name (type name without module path by default).
     fn name(&self) -> String {
         short_type_name(std::any::type_name::<Self>())
+    }
+    /// How the domain vectors spread over processes ([`LocalSpace`], one process, by default):
+    /// the solvers take their inner products and norms over `x` through it. Only operators
+    /// whose vectors span processes (the `clip-distributed` crate) and composites that pass
+    /// their factors' spaces on override it.
+    fn domain_space(&self) -> &dyn VectorSpace {
+        &LocalSpace
+    }
+    /// How the range vectors spread over processes ([`LocalSpace`] by default); see
+    /// [`domain_space`](Self::domain_space).
+    fn range_space(&self) -> &dyn VectorSpace {
+        &LocalSpace
     }
 
     /// The kernel of [`apply`](Self::apply): `out = A x`, lengths already checked.
@@ -167,6 +179,14 @@ pub type SharedOperator<T> = Arc<dyn LinearOperator<T>>;
 /// outer operator check once, then the inner kernels run.
 macro_rules! forward_kernels {
     ($s:ident => $inner:expr) => {
+        fn domain_space(&self) -> &dyn $crate::VectorSpace {
+            let $s = self;
+            ($inner).domain_space()
+        }
+        fn range_space(&self) -> &dyn $crate::VectorSpace {
+            let $s = self;
+            ($inner).range_space()
+        }
         fn scratch_len(&self) -> usize {
             let $s = self;
             ($inner).scratch_len()

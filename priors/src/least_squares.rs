@@ -4,7 +4,7 @@ use std::sync::OnceLock;
 
 use clip_operators::analysis::{opnorm, OpNormParams};
 use clip_operators::{
-    for_each_chunk_mut, norm_sq_f64, LinearOperator, ParameterError, RealScalar, Scalar,
+    for_each_chunk_mut, LinearOperator, ParameterError, RealScalar, Scalar, VectorSpace,
 };
 
 use crate::error::check_finite;
@@ -108,17 +108,20 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> Smooth<T> for LeastSquares<'_, T,
     fn len(&self) -> usize {
         self.op.domain().len()
     }
+    fn domain_space(&self) -> &dyn VectorSpace {
+        self.op.domain_space()
+    }
     fn scratch_len(&self) -> usize {
         // A x - y (or A d), then d = x - z, then the operator's scratch.
         self.y.len() + self.op.domain().len() + self.op.scratch_len()
     }
     fn value(&self, x: &[T], scratch: &mut [T]) -> f64 {
         let (r, _) = self.residual(x, scratch);
-        0.5 * self.weight * norm_sq_f64(r)
+        0.5 * self.weight * self.op.range_space().norm_sq(r)
     }
     fn value_and_gradient(&self, grad: &mut [T], x: &[T], scratch: &mut [T]) -> f64 {
         let (r, rest) = self.residual(x, scratch);
-        let f = 0.5 * self.weight * norm_sq_f64(r);
+        let f = 0.5 * self.weight * self.op.range_space().norm_sq(r);
         self.op
             .apply_adjoint(grad, r, &mut rest[..self.op.scratch_len()]);
         if self.weight != 1.0 {
@@ -150,6 +153,6 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> Smooth<T> for LeastSquares<'_, T,
             *di = a - b;
         }
         self.op.apply(ad, d, &mut rest[..self.op.scratch_len()]);
-        0.5 * self.weight * norm_sq_f64(ad)
+        0.5 * self.weight * self.op.range_space().norm_sq(ad)
     }
 }

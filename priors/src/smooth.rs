@@ -1,6 +1,6 @@
 //! [`Smooth`]: a convex function with a Lipschitz gradient, the `f` of FISTA and RED.
 
-use clip_operators::Scalar;
+use clip_operators::{LocalSpace, Scalar, VectorSpace};
 
 /// A convex function with an `L`-Lipschitz gradient.
 pub trait Smooth<T: Scalar>: Send + Sync + std::fmt::Debug {
@@ -13,6 +13,12 @@ pub trait Smooth<T: Scalar>: Send + Sync + std::fmt::Debug {
     /// Scratch length that [`value`](Self::value), [`value_and_gradient`](Self::value_and_gradient)
     /// and [`bregman_distance`](Self::bregman_distance) need.
     fn scratch_len(&self) -> usize;
+    /// How `x` spreads over processes ([`LocalSpace`] by default; a least-squares term gives its
+    /// operator's domain space): the solvers take norms of `x` over it, and the value of `f`
+    /// is a sum over the whole vector.
+    fn domain_space(&self) -> &dyn VectorSpace {
+        &LocalSpace
+    }
     /// `f(x)`.
     fn value(&self, x: &[T], scratch: &mut [T]) -> f64;
     /// `grad = nabla f(x)`, returning `f(x)` (which the gradient computes on the way).
@@ -39,6 +45,6 @@ pub trait Smooth<T: Scalar>: Send + Sync + std::fmt::Debug {
                 g.re * d.re + g.im * d.im
             })
             .sum();
-        f_x - f_z - lin
+        f_x - f_z - self.domain_space().sum(lin)
     }
 }

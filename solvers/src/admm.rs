@@ -2,7 +2,7 @@
 //! `min_x w/2 ||A x - y||^2 + sum_i g_i(K_i x)`.
 
 use clip_operators::algebra::VStack;
-use clip_operators::{norm_f64, norm_sq_f64, LinearOperator, RealScalar, Scalar};
+use clip_operators::{LinearOperator, RealScalar, Scalar, VectorSpace};
 use clip_priors::{Prox, SeparableSum};
 
 use crate::driver::{run, Iteration, Progress};
@@ -92,14 +92,18 @@ pub fn admm<T: Scalar>(
             a.range().len(),
         )?;
         check_positive("data weight", w)?;
-        check_finite("admm: measurements", y)?;
+        check_finite(a.range_space(), "admm: measurements", y)?;
     }
-    check_finite("admm: warm start", x)?;
+    let (domain, range) = (
+        terms.operator().domain_space(),
+        terms.operator().range_space(),
+    );
+    check_finite(domain, "admm: warm start", x)?;
     let total = terms.range_len();
     let mut u = vec![T::zero(); total];
     if let Some(d) = dual.as_deref() {
         check_len("admm: dual warm start vs stacked K range", d.len(), total)?;
-        check_finite("admm: dual warm start", d)?;
+        check_finite(range, "admm: dual warm start", d)?;
         u.copy_from_slice(d);
     }
     let parts: Vec<&dyn LinearOperator<T>> = terms.parts().iter().map(|k| k.as_ref()).collect();
@@ -160,6 +164,10 @@ struct AdmmIteration<'a, 'x, T: Scalar> {
 }
 
 impl<T: Scalar> Iteration<T> for AdmmIteration<'_, '_, T> {
+    fn space(&self) -> &dyn VectorSpace {
+        self.k_op.domain_space()
+    }
+
     fn start(&mut self, x: &mut [T]) -> Result<Progress, SolverError> {
         if let Some((a, y, w)) = self.data {
             a.apply_adjoint(&mut self.aty, y, &mut self.scratch[..a.scratch_len()]);
@@ -171,6 +179,7 @@ impl<T: Scalar> Iteration<T> for AdmmIteration<'_, '_, T> {
     }
 
     fn step(&mut self, k: usize, x: &mut [T], _x_prev: &[T]) -> Result<Progress, SolverError> {
+        let (domain, range) = (self.k_op.domain_space(), self.k_op.range_space());
         let rho_r = T::Real::from_f64_lossy(self.rho);
         let inv_rho = T::Real::from_f64_lossy(1.0 / self.rho);
         // rhs = w A^H y + rho K^H (z - u)
@@ -183,7 +192,7 @@ impl<T: Scalar> Iteration<T> for AdmmIteration<'_, '_, T> {
             *r = r.scale_add(rho_r, a);
         }
         self.x_update.solve(self.system, x, &self.rhs)?;
-        let x_norm = norm_f64(x);
+        let x_norm = domain.norm(x);
         if !x_norm.is_finite() {
             return Err(SolverError::Diverged {
                 iteration: k,
@@ -204,8 +213,10 @@ impl<T: Scalar> Iteration<T> for AdmmIteration<'_, '_, T> {
             r_sq += d.abs_sqr_f64();
             *ui += d;
         }
-        let scale_p = norm_f64(&self.kx)
-            .max(norm_f64(&self.z))
+        let r_sq = range.sum(r_sq);
+        let scale_p = range
+            .norm(&self.kx)
+            .max(range.norm(&self.z))
             .max(f64::MIN_POSITIVE);
         let primal = r_sq.sqrt() / scale_p;
         for (vi, &zi) in self.v.iter_mut().zip(&self.z) {
@@ -213,12 +224,12 @@ impl<T: Scalar> Iteration<T> for AdmmIteration<'_, '_, T> {
         }
         self.k_op
             .apply_adjoint(&mut self.rhs, &self.v, &mut self.scratch);
-        let s_norm = norm_f64(&self.rhs);
+        let s_norm = domain.norm(&self.rhs);
         self.k_op
             .apply_adjoint(&mut self.rhs, &self.u, &mut self.scratch);
-        let scale_d = norm_f64(&self.rhs).max(f64::MIN_POSITIVE);
+        let scale_d = domain.norm(&self.rhs).max(f64::MIN_POSITIVE);
         let dual = s_norm / scale_d;
-        if !(primal.is_finite() && norm_sq_f64(&self.u).is_finite()) {
+        if !(primal.is_finite() && range.norm_sq(&self.u).is_finite()) {
             return Err(SolverError::Diverged {
                 iteration: k,
                 quantity: "primal residual",
@@ -235,7 +246,7 @@ impl<T: Scalar> Iteration<T> for AdmmIteration<'_, '_, T> {
 
     fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
         self.k_op.apply(&mut self.kx, x, &mut self.scratch);
-        let mut s = value_or_nan(self.g, &self.kx)?;
+        let mut s = value_or_nan(self.k_op.range_space(), self.g, &self.kx)?;
         if let Some((a, y, w)) = self.data {
             a.apply(&mut self.residual, x, &mut self.scratch[..a.scratch_len()]);
             let fit: f64 = self
@@ -244,7 +255,7 @@ impl<T: Scalar> Iteration<T> for AdmmIteration<'_, '_, T> {
                 .zip(y)
                 .map(|(&p, &q)| (p - q).abs_sqr_f64())
                 .sum();
-            s += 0.5 * w * fit;
+            s += 0.5 * w * a.range_space().sum(fit);
         }
         Ok(s)
     }

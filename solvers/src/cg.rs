@@ -1,8 +1,6 @@
 //! [`cg`]: preconditioned conjugate gradients for Hermitian positive-definite systems.
 
-use clip_operators::{
-    axpy, norm_f64, norm_sq_f64, real_inner_f64, LinearOperator, RealScalar, Scalar,
-};
+use clip_operators::{axpy, real_inner_f64, LinearOperator, RealScalar, Scalar, VectorSpace};
 
 use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative};
@@ -154,8 +152,9 @@ where
     }
     check_non_negative("tol", params.tol)?;
     check_iterations("max_iter", params.max_iter)?;
-    check_finite("cg: right-hand side", b)?;
-    check_finite("cg: warm start", x)?;
+    let space = m.domain_space();
+    check_finite(space, "cg: right-hand side", b)?;
+    check_finite(space, "cg: warm start", x)?;
     let scratch = m
         .scratch_len()
         .max(preconditioner.map_or(0, |p| p.scratch_len()));
@@ -224,33 +223,39 @@ impl<T: Scalar, M: LinearOperator<T> + ?Sized> CgIteration<'_, T, M> {
 }
 
 impl<T: Scalar, M: LinearOperator<T> + ?Sized> Iteration<T> for CgIteration<'_, T, M> {
+    fn space(&self) -> &dyn VectorSpace {
+        self.m.domain_space()
+    }
+
     fn start(&mut self, x: &mut [T]) -> Result<Progress, SolverError> {
+        let space = self.m.domain_space();
         self.m
             .apply(self.r, x, &mut self.scratch[..self.m.scratch_len()]);
         for (ri, &bi) in self.r.iter_mut().zip(self.b) {
             *ri = bi - *ri;
         }
-        self.b_norm = norm_f64(self.b);
+        self.b_norm = space.norm(self.b);
         if self.b_norm == 0.0 {
             x.iter_mut().for_each(|v| *v = T::zero());
             self.r.iter_mut().for_each(|v| *v = T::zero());
             return Ok(Progress::done(0.0));
         }
-        let rel = norm_f64(self.r) / self.b_norm;
+        let rel = space.norm(self.r) / self.b_norm;
         if rel <= self.tol {
             return Ok(Progress::done(rel));
         }
         self.precondition();
         self.p.copy_from_slice(self.z);
-        self.rz = real_inner_f64(self.r, self.z);
+        self.rz = space.real_inner(self.r, self.z);
         self.new_direction = false;
         Ok(Progress::running())
     }
 
     fn step(&mut self, k: usize, x: &mut [T], _x_prev: &[T]) -> Result<Progress, SolverError> {
+        let space = self.m.domain_space();
         if self.new_direction {
             self.precondition();
-            let rz_new = real_inner_f64(self.r, self.z);
+            let rz_new = space.real_inner(self.r, self.z);
             if rz_new <= 0.0 || !rz_new.is_finite() {
                 return Err(SolverError::Breakdown {
                     iteration: k - 1,
@@ -267,7 +272,7 @@ impl<T: Scalar, M: LinearOperator<T> + ?Sized> Iteration<T> for CgIteration<'_, 
         }
         self.m
             .apply(self.mp, self.p, &mut self.scratch[..self.m.scratch_len()]);
-        let pmp = real_inner_f64(self.p, self.mp);
+        let pmp = space.real_inner(self.p, self.mp);
         if !pmp.is_finite() {
             return Err(SolverError::Diverged {
                 iteration: k,
@@ -276,9 +281,9 @@ impl<T: Scalar, M: LinearOperator<T> + ?Sized> Iteration<T> for CgIteration<'_, 
             });
         }
         if pmp <= 0.0 {
-            if norm_sq_f64(self.p) == 0.0 {
+            if space.norm_sq(self.p) == 0.0 {
                 // No direction left: the residual is zero and x is exact.
-                return Ok(Progress::done(norm_f64(self.r) / self.b_norm));
+                return Ok(Progress::done(space.norm(self.r) / self.b_norm));
             }
             return Err(SolverError::Breakdown {
                 iteration: k,
@@ -288,7 +293,7 @@ impl<T: Scalar, M: LinearOperator<T> + ?Sized> Iteration<T> for CgIteration<'_, 
         let alpha = self.rz / pmp;
         axpy(x, alpha, self.p);
         axpy(self.r, -alpha, self.mp);
-        let r_norm = norm_f64(self.r);
+        let r_norm = space.norm(self.r);
         if !r_norm.is_finite() {
             return Err(SolverError::Diverged {
                 iteration: k,
@@ -307,6 +312,8 @@ impl<T: Scalar, M: LinearOperator<T> + ?Sized> Iteration<T> for CgIteration<'_, 
     }
 
     fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
-        Ok(-0.5 * (real_inner_f64(x, self.b) + real_inner_f64(x, self.r)))
+        let (xb, xr) = (real_inner_f64(x, self.b), real_inner_f64(x, self.r));
+        let (xb, xr) = self.m.domain_space().sum2(xb, xr);
+        Ok(-0.5 * (xb + xr))
     }
 }

@@ -1,6 +1,6 @@
 //! [`cgls`]: conjugate gradients on the normal equations for (damped) least squares.
 
-use clip_operators::{axpy, norm_f64, norm_sq_f64, LinearOperator, RealScalar, Scalar};
+use clip_operators::{axpy, LinearOperator, RealScalar, Scalar, VectorSpace};
 
 use crate::driver::{run, Iteration, Progress};
 use crate::error::{check_iterations, check_len, check_non_negative};
@@ -70,8 +70,8 @@ where
     let lambda = check_non_negative("damping", params.damping)?;
     check_non_negative("tol", params.tol)?;
     check_iterations("max_iter", params.max_iter)?;
-    check_finite("cgls: measurements", y)?;
-    check_finite("cgls: warm start", x)?;
+    check_finite(a.range_space(), "cgls: measurements", y)?;
+    check_finite(a.domain_space(), "cgls: warm start", x)?;
     let mut state = CglsIteration {
         a,
         y,
@@ -90,7 +90,7 @@ where
     let summary = run(&mut state, x, &mut x_prev, params.max_iter, monitor)?;
     Ok(CglsInfo {
         summary,
-        residual_norm: norm_f64(&state.r),
+        residual_norm: a.range_space().norm(&state.r),
     })
 }
 
@@ -124,16 +124,21 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> CglsIteration<'_, T, A> {
 }
 
 impl<T: Scalar, A: LinearOperator<T> + ?Sized> Iteration<T> for CglsIteration<'_, T, A> {
+    fn space(&self) -> &dyn VectorSpace {
+        self.a.domain_space()
+    }
+
     fn start(&mut self, x: &mut [T]) -> Result<Progress, SolverError> {
+        let domain = self.a.domain_space();
         self.a.apply(&mut self.r, x, &mut self.scratch);
         for (ri, &yi) in self.r.iter_mut().zip(self.y) {
             *ri = yi - *ri;
         }
         // A^H y, held in p until the first direction is set.
         self.a.apply_adjoint(&mut self.p, self.y, &mut self.scratch);
-        let scale = norm_f64(&self.p);
+        let scale = domain.norm(&self.p);
         self.normal_residual(x);
-        self.gamma = norm_sq_f64(&self.s);
+        self.gamma = domain.norm_sq(&self.s);
         if scale == 0.0 && self.lambda == 0.0 && self.gamma == 0.0 {
             return Ok(Progress::done(0.0));
         }
@@ -147,6 +152,7 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> Iteration<T> for CglsIteration<'_
     }
 
     fn step(&mut self, k: usize, x: &mut [T], _x_prev: &[T]) -> Result<Progress, SolverError> {
+        let (domain, range) = (self.a.domain_space(), self.a.range_space());
         if let Some(beta) = self.beta.take() {
             let beta = T::Real::from_f64_lossy(beta);
             for (pi, &si) in self.p.iter_mut().zip(&self.s) {
@@ -154,7 +160,11 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> Iteration<T> for CglsIteration<'_
             }
         }
         self.a.apply(&mut self.q, &self.p, &mut self.scratch);
-        let delta = norm_sq_f64(&self.q) + self.lambda * norm_sq_f64(&self.p);
+        let delta = if self.lambda > 0.0 {
+            range.norm_sq(&self.q) + self.lambda * domain.norm_sq(&self.p)
+        } else {
+            range.norm_sq(&self.q)
+        };
         if delta == 0.0 {
             return Ok(Progress::done(self.gamma.sqrt() / self.denom));
         }
@@ -169,7 +179,7 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> Iteration<T> for CglsIteration<'_
         axpy(x, alpha, &self.p);
         axpy(&mut self.r, -alpha, &self.q);
         self.normal_residual(x);
-        let gamma_new = norm_sq_f64(&self.s);
+        let gamma_new = domain.norm_sq(&self.s);
         if !gamma_new.is_finite() {
             return Err(SolverError::Diverged {
                 iteration: k,
@@ -189,6 +199,7 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> Iteration<T> for CglsIteration<'_
     }
 
     fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
-        Ok(0.5 * norm_sq_f64(&self.r) + 0.5 * self.lambda * norm_sq_f64(x))
+        let data = 0.5 * self.a.range_space().norm_sq(&self.r);
+        Ok(data + 0.5 * self.lambda * self.a.domain_space().norm_sq(x))
     }
 }

@@ -2,7 +2,7 @@
 //! loop, the [`Monitor`], the stopping rules and the divergence guard (argmin's `Solver` and
 //! `Executor` split).
 
-use clip_operators::{norm_f64, Scalar};
+use clip_operators::{LocalSpace, Scalar, VectorSpace};
 
 use crate::monitor::{Monitor, SolveSummary, StopReason};
 use crate::SolverError;
@@ -59,6 +59,13 @@ pub trait Iteration<T: Scalar> {
     /// Called once with the warm start before the first step; a method whose start already meets
     /// its rule (CG with `b = 0`) returns `converged` and no step runs.
     ///
+    /// How the iterate spreads over processes ([`LocalSpace`] by default; a solver gives its
+    /// operator's domain space): the driver's norm of `x` and the monitor's reference error
+    /// are taken over it, so every process takes the same stopping decision.
+    fn space(&self) -> &dyn VectorSpace {
+        &LocalSpace
+    }
+
     /// # Errors
     /// Whatever the method refuses at its start.
     fn start(&mut self, _x: &mut [T]) -> Result<Progress, SolverError> {
@@ -117,7 +124,7 @@ pub fn run<T: Scalar, I: Iteration<T> + ?Sized>(
         x_prev.len(),
         x.len(),
     )?;
-    monitor.begin(x.len(), max_iter)?;
+    monitor.begin(iteration.space(), x.len(), max_iter)?;
     let start = iteration.start(x)?;
     if start.converged {
         let objective = iteration.objective(x)?;
@@ -152,7 +159,9 @@ pub fn run<T: Scalar, I: Iteration<T> + ?Sized>(
         // The step wrote into `x`, unless it alternated from an iterate held in `x`.
         let new_in_x = !(alternate && current_in_x);
         let new = if new_in_x { &*x } else { &*x_prev };
-        let x_norm = progress.x_norm.unwrap_or_else(|| norm_f64(new));
+        let x_norm = progress
+            .x_norm
+            .unwrap_or_else(|| iteration.space().norm(new));
         if !x_norm.is_finite() {
             break Some(SolverError::Diverged {
                 iteration: k,
@@ -162,9 +171,10 @@ pub fn run<T: Scalar, I: Iteration<T> + ?Sized>(
         }
         current_in_x = new_in_x;
         last = progress;
+        let reference_error = monitor.reference_error(iteration.space(), new);
         let flow = monitor.observe(
+            reference_error,
             k,
-            new,
             || iteration.objective(new),
             progress.primal_residual,
             progress.dual_residual,

@@ -30,6 +30,13 @@ pub enum SolverError {
         /// Flat index of the first non-finite value.
         index: usize,
     },
+    /// In a distributed solve, another process's part of an array holds a NaN or an infinity
+    /// (that process reports [`NonFinite`](Self::NonFinite) with the index).
+    #[error("non-finite value in {context} on another process")]
+    NonFiniteElsewhere {
+        /// Which array.
+        context: &'static str,
+    },
     /// The iteration produced a non-finite or exploding quantity (a step larger than `1/L`, an
     /// indefinite system, a denoiser that is not non-expansive).
     #[error("diverged at iteration {iteration}: {quantity} = {value}")]

@@ -1,6 +1,6 @@
 //! [`fista`]: accelerated proximal gradient for `min_x f(x) + h(x)`.
 
-use clip_operators::{distance_f64, norm_f64, RealScalar, Scalar};
+use clip_operators::{RealScalar, Scalar, VectorSpace};
 use clip_priors::{Prox, Smooth};
 
 use crate::driver::{run, Iteration, Progress};
@@ -108,7 +108,7 @@ where
         Some(s) => check_positive("step", s)?,
         None => 1.0 / check_positive("lipschitz constant of grad f", f.lipschitz())?,
     };
-    check_finite("fista: warm start", x)?;
+    check_finite(f.domain_space(), "fista: warm start", x)?;
     let mut state = FistaIteration {
         f,
         h,
@@ -152,7 +152,12 @@ struct FistaIteration<'a, T: Scalar, F: ?Sized> {
 }
 
 impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F> {
+    fn space(&self) -> &dyn VectorSpace {
+        self.f.domain_space()
+    }
+
     fn step(&mut self, k: usize, x: &mut [T], x_prev: &[T]) -> Result<Progress, SolverError> {
+        let space = self.f.domain_space();
         let fz = self
             .f
             .value_and_gradient(&mut self.g, &self.z, &mut self.scratch);
@@ -174,6 +179,7 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
                 &mut self.v,
             )?;
             self.t = t_next;
+            let (xx, dd) = space.sum2(xx, dd);
             return Ok(norms_progress(xx, dd, self.params.tol));
         }
         loop {
@@ -191,7 +197,7 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
             let bregman = self
                 .f
                 .bregman_distance(x, &self.z, fz, &self.g, &mut self.scratch);
-            let quad = distance_f64(x, &self.z).powi(2);
+            let quad = space.distance(x, &self.z).powi(2);
             let slack = BACKTRACKING_SLACK_ULPS * self.eps;
             let bound = (1.0 + slack) * quad / (2.0 * self.step) + slack * fz.abs();
             if bregman.is_finite() && bregman <= bound {
@@ -211,16 +217,17 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
             // No restart test: the norms and the extrapolation share one pass over memory.
             let (xx, dd) = extrapolate_with_norms(&mut self.z, x, x_prev, (self.t - 1.0) / t_next);
             self.t = t_next;
+            let (xx, dd) = space.sum2(xx, dd);
             return Ok(norms_progress(xx, dd, self.params.tol));
         }
-        let x_norm = norm_f64(x);
-        let rel = crate::vector::relative_change(x, x_prev, x_norm);
+        let x_norm = space.norm(x);
+        let rel = crate::vector::relative_change(space, x, x_prev, x_norm);
         // <z - x, x - x_prev> > 0: the momentum points uphill.
         let mut c = 0.0;
         for ((&zi, &xi), &pi) in self.z.iter().zip(x.iter()).zip(x_prev) {
             c += re_conj_mul(zi - xi, xi - pi);
         }
-        if c > 0.0 {
+        if space.sum(c) > 0.0 {
             self.restarts += 1;
             self.t = 1.0;
             t_next = 1.0;
@@ -231,7 +238,7 @@ impl<T: Scalar, F: Smooth<T> + ?Sized> Iteration<T> for FistaIteration<'_, T, F>
     }
 
     fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
-        Ok(self.f.value(x, &mut self.scratch) + value_or_nan(self.h, x)?)
+        Ok(self.f.value(x, &mut self.scratch) + value_or_nan(self.f.domain_space(), self.h, x)?)
     }
 
     /// The prox writes all of `x` from `z` and `g`: the driver may alternate buffers.

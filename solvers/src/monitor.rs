@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use clip_operators::Scalar;
 
-use clip_operators::{distance_f64, norm_f64};
+use clip_operators::VectorSpace;
 
 use crate::vector::check_finite;
 use crate::SolverError;
@@ -144,9 +144,12 @@ impl<'a, T: Scalar> Monitor<'a, T> {
     }
 
     /// Also record `||x_k - reference|| / ||reference||` (the absolute error when the reference is zero).
+    ///
+    /// On vectors spread over processes (a distributed solve) the reference is this process's
+    /// part, and the error is over the whole vector.
     pub fn with_reference(mut self, reference: &'a [T]) -> Self {
-        let n = norm_f64(reference);
-        self.reference = Some((reference, if n > 0.0 { n } else { 1.0 }));
+        // Its norm is taken when the solve begins, over the solution's space.
+        self.reference = Some((reference, 1.0));
         self
     }
 
@@ -180,8 +183,8 @@ impl<'a, T: Scalar> Monitor<'a, T> {
     /// Whatever the objective's evaluation returns (a denoiser failing inside RED's energy).
     pub(crate) fn observe(
         &mut self,
+        reference_error: Option<f64>,
         k: usize,
-        x: &[T],
         objective: impl FnOnce() -> Result<f64, SolverError>,
         primal_residual: f64,
         dual_residual: f64,
@@ -191,16 +194,29 @@ impl<'a, T: Scalar> Monitor<'a, T> {
         } else {
             f64::NAN
         };
-        Ok(self.record(k, x, objective, primal_residual, dual_residual))
+        Ok(self.record(
+            reference_error,
+            k,
+            objective,
+            primal_residual,
+            dual_residual,
+        ))
     }
 
     /// Checks the reference against the problem size; restarts the clock, clears the history and
     /// reserves room for `max_iter` records (up to a cap), so recording allocates nothing per
     /// iteration.
-    pub(crate) fn begin(&mut self, n: usize, max_iter: usize) -> Result<(), SolverError> {
-        if let Some((r, _)) = self.reference {
+    pub(crate) fn begin(
+        &mut self,
+        space: &dyn VectorSpace,
+        n: usize,
+        max_iter: usize,
+    ) -> Result<(), SolverError> {
+        if let Some((r, norm)) = self.reference.as_mut() {
             crate::error::check_len("monitor: reference vs solution", r.len(), n)?;
-            check_finite("reference", r)?;
+            check_finite(space, "reference", r)?;
+            let n = space.norm(r);
+            *norm = if n > 0.0 { n } else { 1.0 };
         }
         self.start = Instant::now();
         self.history.clear();
@@ -208,6 +224,11 @@ impl<'a, T: Scalar> Monitor<'a, T> {
             self.history.reserve(max_iter.min(1 << 16));
         }
         Ok(())
+    }
+
+    /// `||x - reference|| / ||reference||` over the whole vector, when a reference was given.
+    pub(crate) fn reference_error(&self, space: &dyn VectorSpace, x: &[T]) -> Option<f64> {
+        self.reference.map(|(r, n)| space.distance(x, r) / n)
     }
 
     /// Seconds since [`begin`](Self::begin).
@@ -218,13 +239,12 @@ impl<'a, T: Scalar> Monitor<'a, T> {
     /// Records iteration `k` at iterate `x`; `Break` when the observer asks to stop.
     fn record(
         &mut self,
+        reference_error: Option<f64>,
         k: usize,
-        x: &[T],
         objective: f64,
         primal_residual: f64,
         dual_residual: f64,
     ) -> ControlFlow<()> {
-        let reference_error = self.reference.map(|(r, n)| distance_f64(x, r) / n);
         let rec = IterationRecord {
             iteration: k,
             objective,

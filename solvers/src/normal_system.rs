@@ -1,7 +1,7 @@
 //! [`NormalSystem`]: the Hermitian positive-(semi)definite operator of ADMM's x-update,
 //! `M = w A^H A + rho sum_i K_i^H K_i`, applied lazily.
 
-use clip_operators::{LinearOperator, RealScalar, Scalar, Shape};
+use clip_operators::{LinearOperator, LocalSpace, RealScalar, Scalar, Shape, VectorSpace};
 
 use crate::SolverError;
 
@@ -105,6 +105,17 @@ impl<T: Scalar> LinearOperator<T> for NormalSystem<'_, T> {
     }
     fn range(&self) -> &Shape {
         &self.shape
+    }
+    /// The data operator's domain space (the first term's without one).
+    fn domain_space(&self) -> &dyn VectorSpace {
+        match (self.data, self.terms.first()) {
+            (Some((a, _)), _) => a.domain_space(),
+            (None, Some(k)) => k.domain_space(),
+            (None, None) => &LocalSpace,
+        }
+    }
+    fn range_space(&self) -> &dyn VectorSpace {
+        self.domain_space()
     }
     fn scratch_len(&self) -> usize {
         self.range_len + self.shape.len() + self.op_scratch

@@ -3,7 +3,7 @@
 
 use clip_operators::algebra::VStack;
 use clip_operators::analysis::{opnorm, OpNormParams};
-use clip_operators::{axpy, norm_f64, LinearOperator, RealScalar, Scalar};
+use clip_operators::{axpy, LinearOperator, RealScalar, Scalar, VectorSpace};
 use clip_priors::{Prox, SeparableSum};
 
 use crate::driver::{run, Iteration, Progress};
@@ -105,7 +105,7 @@ pub fn pdhg<T: Scalar>(
         ));
     }
     check_positive("ratio", params.ratio)?;
-    check_finite("pdhg: warm start", x)?;
+    check_finite(k_op.domain_space(), "pdhg: warm start", x)?;
     let mut operator_norm = None;
     let mut norm_k = || -> Result<f64, SolverError> {
         let est = opnorm(k_op, &OpNormParams::default()).norm * NORM_INFLATION;
@@ -135,7 +135,7 @@ pub fn pdhg<T: Scalar>(
     let mut y = vec![T::zero(); m];
     if let Some(d) = dual.as_deref() {
         check_len("pdhg: dual warm start vs K range", d.len(), m)?;
-        check_finite("pdhg: dual warm start", d)?;
+        check_finite(k_op.range_space(), "pdhg: dual warm start", d)?;
         y.copy_from_slice(d);
     }
     let mut state = PdhgIteration {
@@ -189,8 +189,14 @@ struct PdhgIteration<'a, T: Scalar> {
 }
 
 impl<T: Scalar> Iteration<T> for PdhgIteration<'_, T> {
+    fn space(&self) -> &dyn VectorSpace {
+        self.k_op.domain_space()
+    }
+
     fn start(&mut self, _x: &mut [T]) -> Result<Progress, SolverError> {
-        if self.y.iter().any(|v| *v != T::zero()) {
+        // Decided alike on every process: the adjoint may be a collective call.
+        let nonzero = self.y.iter().any(|v| *v != T::zero());
+        if self.k_op.range_space().sum(f64::from(u8::from(nonzero))) > 0.0 {
             self.k_op
                 .apply_adjoint(&mut self.kty, &self.y, &mut self.scratch);
         }
@@ -214,8 +220,9 @@ impl<T: Scalar> Iteration<T> for PdhgIteration<'_, T> {
         self.g.prox_conjugate(&mut self.y, &self.w, sigma_r)?;
         self.k_op
             .apply_adjoint(&mut self.kty, &self.y, &mut self.scratch);
-        let x_norm = norm_f64(x);
-        let y_norm = norm_f64(&self.y);
+        let (domain, range) = (self.k_op.domain_space(), self.k_op.range_space());
+        let x_norm = domain.norm(x);
+        let y_norm = range.norm(&self.y);
         if x_norm.is_finite() && !y_norm.is_finite() {
             return Err(SolverError::Diverged {
                 iteration: k,
@@ -223,8 +230,8 @@ impl<T: Scalar> Iteration<T> for PdhgIteration<'_, T> {
                 value: y_norm,
             });
         }
-        let rel_x = relative_change(x, x_prev, x_norm);
-        let rel_y = relative_change(&self.y, &self.y_prev, y_norm);
+        let rel_x = relative_change(domain, x, x_prev, x_norm);
+        let rel_y = relative_change(range, &self.y, &self.y_prev, y_norm);
         Ok(Progress {
             primal_residual: rel_x,
             dual_residual: rel_y,
@@ -236,9 +243,9 @@ impl<T: Scalar> Iteration<T> for PdhgIteration<'_, T> {
     fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
         self.k_op.apply(&mut self.kx, x, &mut self.scratch);
         let fx = match self.f {
-            Some(f) => value_or_nan(f, x)?,
+            Some(f) => value_or_nan(self.k_op.domain_space(), f, x)?,
             None => 0.0,
         };
-        Ok(fx + value_or_nan(self.g, &self.kx)?)
+        Ok(fx + value_or_nan(self.k_op.range_space(), self.g, &self.kx)?)
     }
 }

@@ -2,9 +2,7 @@
 
 use clip_operators::algebra::Identity;
 use clip_operators::analysis::{opnorm, OpNormParams};
-use clip_operators::{
-    axpy, norm_f64, norm_sq_f64, real_inner_f64, LinearOperator, RealScalar, Scalar,
-};
+use clip_operators::{axpy, real_inner_f64, LinearOperator, RealScalar, Scalar, VectorSpace};
 use clip_priors::Denoiser;
 
 use crate::cg::{cg_in, CgParams, CgWorkspace};
@@ -109,8 +107,8 @@ where
     let sigma = T::Real::from_f64_lossy(check_positive("sigma", params.sigma)?);
     check_non_negative("tol", params.tol)?;
     check_iterations("max_iter", params.max_iter)?;
-    check_finite("red: measurements", y)?;
-    check_finite("red: warm start", x)?;
+    check_finite(a.range_space(), "red: measurements", y)?;
+    check_finite(a.domain_space(), "red: warm start", x)?;
     let step = match params.variant {
         RedVariant::SteepestDescent { step: Some(s) } => check_positive("step", s)?,
         RedVariant::SteepestDescent { step: None } => {
@@ -128,7 +126,7 @@ where
     let mut scratch = vec![T::zero(); a.scratch_len()];
     let mut aty = vec![T::zero(); n];
     a.apply_adjoint(&mut aty, y, &mut scratch);
-    let scale = norm_f64(&aty).max(f64::MIN_POSITIVE);
+    let scale = a.domain_space().norm(&aty).max(f64::MIN_POSITIVE);
     let inner = match params.variant {
         RedVariant::FixedPoint { .. } => Some(CgWorkspace::for_system(&system, None)),
         RedVariant::SteepestDescent { .. } => None,
@@ -154,7 +152,7 @@ where
     let mut x_prev = vec![T::zero(); n];
     let summary = run(&mut state, x, &mut x_prev, params.max_iter, monitor)?;
     // The final objective evaluation left the stationarity gradient at the returned x in grad.
-    let stationarity = norm_f64(&state.grad) / scale;
+    let stationarity = a.domain_space().norm(&state.grad) / scale;
     Ok(RedInfo {
         summary,
         stationarity,
@@ -197,11 +195,15 @@ impl<T: Scalar, A: LinearOperator<T>> RedIteration<'_, T, A> {
         for ((g, &xi), &di) in self.grad.iter_mut().zip(x).zip(&self.d) {
             *g = (xi - di).scale_add(l, *g);
         }
-        0.5 * norm_sq_f64(&self.r)
+        0.5 * self.a.range_space().norm_sq(&self.r)
     }
 }
 
 impl<T: Scalar, A: LinearOperator<T>> Iteration<T> for RedIteration<'_, T, A> {
+    fn space(&self) -> &dyn VectorSpace {
+        self.a.domain_space()
+    }
+
     fn step(&mut self, _k: usize, x: &mut [T], x_prev: &[T]) -> Result<Progress, SolverError> {
         self.denoiser.denoise(&mut self.d, x, self.sigma)?;
         match self.variant {
@@ -226,8 +228,9 @@ impl<T: Scalar, A: LinearOperator<T>> Iteration<T> for RedIteration<'_, T, A> {
                 axpy(x, -self.step, &self.grad);
             }
         }
-        let x_norm = norm_f64(x);
-        let rel = relative_change(x, x_prev, x_norm);
+        let space = self.a.domain_space();
+        let x_norm = space.norm(x);
+        let rel = relative_change(space, x, x_prev, x_norm);
         Ok(Progress::primal(rel, self.tol, Some(x_norm)))
     }
 
@@ -235,6 +238,8 @@ impl<T: Scalar, A: LinearOperator<T>> Iteration<T> for RedIteration<'_, T, A> {
     fn objective(&mut self, x: &[T]) -> Result<f64, SolverError> {
         self.denoiser.denoise(&mut self.d, x, self.sigma)?;
         let data = self.gradient(x);
-        Ok(data + 0.5 * self.lambda * (real_inner_f64(x, x) - real_inner_f64(x, &self.d)))
+        let (xx, xd) = (real_inner_f64(x, x), real_inner_f64(x, &self.d));
+        let (xx, xd) = self.a.domain_space().sum2(xx, xd);
+        Ok(data + 0.5 * self.lambda * (xx - xd))
     }
 }

@@ -3,7 +3,7 @@
 
 // The block split of `reduce_blocks_f64`, which FISTA's fused tail keeps so that its sums are
 // bit-identical to the separate reductions.
-use clip_operators::{distance_f64, LaneSum, RealScalar, Scalar, REDUCTION_BLOCKS, SUM_LANES};
+use clip_operators::{LaneSum, RealScalar, Scalar, VectorSpace, REDUCTION_BLOCKS, SUM_LANES};
 use clip_priors::{PriorError, Prox};
 
 use crate::SolverError;
@@ -170,17 +170,35 @@ pub(crate) fn prox_step_extrapolate_with_norms<T: Scalar>(
     Ok(add_pairs(&partials))
 }
 
-/// `Err(NonFinite)` naming `context` when `u` holds a NaN or an infinity.
-pub(crate) fn check_finite<T: Scalar>(context: &'static str, u: &[T]) -> Result<(), SolverError> {
-    match u.iter().position(|v| !v.is_finite_value()) {
-        Some(index) => Err(SolverError::NonFinite { context, index }),
-        None => Ok(()),
+/// `Err(NonFinite)` naming `context` when `u` holds a NaN or an infinity; on a distributed
+/// `space`, every process fails when any part does (`NonFiniteElsewhere` on the others), so no
+/// process is left waiting in a collective call.
+pub(crate) fn check_finite<T: Scalar>(
+    space: &dyn VectorSpace,
+    context: &'static str,
+    u: &[T],
+) -> Result<(), SolverError> {
+    let local = u.iter().position(|v| !v.is_finite_value());
+    let anywhere = if space.is_distributed() {
+        space.sum(f64::from(u8::from(local.is_some()))) > 0.0
+    } else {
+        local.is_some()
+    };
+    match (local, anywhere) {
+        (Some(index), _) => Err(SolverError::NonFinite { context, index }),
+        (None, true) => Err(SolverError::NonFiniteElsewhere { context }),
+        (None, false) => Ok(()),
     }
 }
 
-/// `||x - x_prev|| / ||x||` (the absolute change when `x` is zero).
-pub(crate) fn relative_change<T: Scalar>(x: &[T], x_prev: &[T], x_norm: f64) -> f64 {
-    let dx = distance_f64(x, x_prev);
+/// `||x - x_prev|| / ||x||` over the whole vector (the absolute change when `x` is zero).
+pub(crate) fn relative_change<T: Scalar>(
+    space: &dyn VectorSpace,
+    x: &[T],
+    x_prev: &[T],
+    x_norm: f64,
+) -> f64 {
+    let dx = space.distance(x, x_prev);
     if x_norm > 0.0 {
         dx / x_norm
     } else {
@@ -188,13 +206,15 @@ pub(crate) fn relative_change<T: Scalar>(x: &[T], x_prev: &[T], x_norm: f64) -> 
     }
 }
 
-/// `g(x)`, or NaN for a function without a value (a plug-and-play denoiser).
+/// `g(x)` summed over the processes of `space` (a separable `g` on a scattered vector), or NaN
+/// for a function without a value (a plug-and-play denoiser).
 pub(crate) fn value_or_nan<T: Scalar, P: Prox<T> + ?Sized>(
+    space: &dyn VectorSpace,
     g: &P,
     x: &[T],
 ) -> Result<f64, SolverError> {
     match g.value(x) {
-        Ok(v) => Ok(v),
+        Ok(v) => Ok(space.sum(v)),
         Err(PriorError::NoObjective(_)) => Ok(f64::NAN),
         Err(e) => Err(e.into()),
     }
@@ -204,7 +224,7 @@ pub(crate) fn value_or_nan<T: Scalar, P: Prox<T> + ?Sized>(
 mod tests {
     use super::*;
     use clip_operators::testing::{random_vector, seeded_rng};
-    use clip_operators::{norm_sq_f64, Complex};
+    use clip_operators::{distance_f64, norm_sq_f64, Complex};
 
     /// The fused tail's sums are the bits of the separate reductions (same blocks, same lanes),
     /// and its extrapolation is `x + a (x - x_prev)` exactly; below and above the parallel

@@ -41,6 +41,14 @@ impl<T: Scalar> LinearOperator<T> for BlockDiag<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
+    /// The first part's: distributed parts stack only with parts spread the same way.
+    fn domain_space(&self) -> &dyn crate::VectorSpace {
+        self.blocks[0].domain_space()
+    }
+    /// The first part's (see [`domain_space`](Self::domain_space)).
+    fn range_space(&self) -> &dyn crate::VectorSpace {
+        self.blocks[0].range_space()
+    }
     fn scratch_len(&self) -> usize {
         self.batch_scratch_len(1)
     }

@@ -38,6 +38,12 @@ impl<T: Scalar> LinearOperator<T> for Compose<T> {
     fn range(&self) -> &Shape {
         self.outer.range()
     }
+    fn domain_space(&self) -> &dyn crate::VectorSpace {
+        self.inner.domain_space()
+    }
+    fn range_space(&self) -> &dyn crate::VectorSpace {
+        self.outer.range_space()
+    }
     fn scratch_len(&self) -> usize {
         self.inner.range().len() + self.outer.scratch_len().max(self.inner.scratch_len())
     }

@@ -23,6 +23,12 @@ impl<T: Scalar> LinearOperator<T> for Scaled<T> {
     fn range(&self) -> &Shape {
         self.op.range()
     }
+    fn domain_space(&self) -> &dyn crate::VectorSpace {
+        self.op.domain_space()
+    }
+    fn range_space(&self) -> &dyn crate::VectorSpace {
+        self.op.range_space()
+    }
     fn scratch_len(&self) -> usize {
         self.op.scratch_len()
     }

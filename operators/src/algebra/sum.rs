@@ -40,6 +40,12 @@ impl<T: Scalar> LinearOperator<T> for Sum<T> {
     fn range(&self) -> &Shape {
         self.parts[0].range()
     }
+    fn domain_space(&self) -> &dyn crate::VectorSpace {
+        self.parts[0].domain_space()
+    }
+    fn range_space(&self) -> &dyn crate::VectorSpace {
+        self.parts[0].range_space()
+    }
     fn scratch_len(&self) -> usize {
         self.batch_scratch_len(1)
     }

@@ -1,6 +1,5 @@
 use crate::random::Xoshiro256PlusPlus;
-use crate::scalar::norm_f64;
-use crate::{LinearOperator, RealScalar, Scalar};
+use crate::{LinearOperator, RealScalar, Scalar, VectorSpace};
 
 /// Settings of the power iteration in [`opnorm`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,6 +39,9 @@ pub struct OpNorm {
 /// `s_k = ||A x_k||`, which increases to `sigma_max` at a rate set by `(sigma_2 / sigma_1)^2`.
 /// Stops when `|s_k - s_{k-1}| <= tol s_k`. Returns 0 (converged) for the zero operator or an empty
 /// domain. The iterations used are reported so a caller can tell a capped run from a converged one.
+/// Norms are taken over the operator's [`domain_space`](LinearOperator::domain_space) and
+/// [`range_space`](LinearOperator::range_space), so a distributed operator gets its whole norm
+/// (every process starting from the same seeded vector on its part).
 pub fn opnorm<T, L>(op: &L, params: &OpNormParams) -> OpNorm
 where
     T: Scalar,
@@ -58,11 +60,12 @@ where
     let mut scratch = vec![T::zero(); op.scratch_len()];
     let mut prev = 0.0;
     let mut iterations = 0;
-    normalise(&mut x);
+    let (domain, range) = (op.domain_space(), op.range_space());
+    normalise(domain, &mut x);
     while iterations < params.max_iter.max(1) {
         iterations += 1;
         op.apply(&mut ax, &x, &mut scratch);
-        let s = norm_f64(&ax);
+        let s = range.norm(&ax);
         if s == 0.0 || !s.is_finite() {
             return OpNorm {
                 norm: s,
@@ -71,7 +74,7 @@ where
             };
         }
         op.apply_adjoint(&mut x, &ax, &mut scratch);
-        if !normalise(&mut x) {
+        if !normalise(domain, &mut x) {
             return OpNorm {
                 norm: s,
                 iterations,
@@ -95,8 +98,8 @@ where
 }
 
 /// Scales `x` to unit norm; false when it is zero or not finite.
-fn normalise<T: Scalar>(x: &mut [T]) -> bool {
-    let n = norm_f64(x);
+fn normalise<T: Scalar>(space: &dyn VectorSpace, x: &mut [T]) -> bool {
+    let n = space.norm(x);
     if n == 0.0 || !n.is_finite() {
         return false;
     }

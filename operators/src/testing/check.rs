@@ -1,12 +1,11 @@
 use std::fmt;
 
 use crate::analysis::{opnorm, to_dense_row_major, OpNorm, OpNormParams};
-use crate::scalar::norm_f64;
-use crate::testing::dot::normalising_norm;
+use crate::testing::dot::{normalising_norm, RANGE_STREAM};
 use crate::testing::{
     dot_test_tolerance, dot_test_with_norm, random_scalar, random_vector, seeded_rng, TestRng,
 };
-use crate::{LinearOperator, RealScalar, Scalar, Shape};
+use crate::{LinearOperator, RealScalar, Scalar, Shape, VectorSpace};
 
 /// Settings of [`try_check_operator`].
 #[derive(Debug, Clone, PartialEq)]
@@ -91,7 +90,14 @@ fn batch_error<T: Scalar, L: LinearOperator<T> + ?Sized>(
         } else {
             (op.domain().len(), op.range().len())
         };
-        let xs: Vec<T> = random_vector(n_in * b, rng);
+        // A stream of its own for the inputs (see `dot_test_with_norm`).
+        let seed = rng.next_u64() ^ if adjoint { RANGE_STREAM } else { 0 };
+        let xs: Vec<T> = random_vector(n_in * b, &mut seeded_rng(seed));
+        let (space_in, space_out) = if adjoint {
+            (op.range_space(), op.domain_space())
+        } else {
+            (op.domain_space(), op.range_space())
+        };
         let mut batched = dirty::<T>(n_out * b);
         if adjoint {
             op.apply_adjoint_batch(&mut batched, &xs, b, &mut batch_scratch);
@@ -114,7 +120,8 @@ fn batch_error<T: Scalar, L: LinearOperator<T> + ?Sized>(
                 expect[q * b + k] = v;
             }
         }
-        worst = worst.max(rel_diff(&batched, &expect, scale_norm * norm_f64(&xs)));
+        let scale = scale_norm * space_in.norm(&xs);
+        worst = worst.max(rel_diff(space_out, &batched, &expect, scale));
     }
     worst
 }
@@ -199,13 +206,14 @@ fn dirty<T: Scalar>(n: usize) -> Vec<T> {
     vec![T::from_parts(nan, nan); n]
 }
 
-fn rel_diff<T: Scalar>(a: &[T], b: &[T], scale: f64) -> f64 {
+/// `||a - b|| / scale`, the norm over the whole vector of `space`.
+fn rel_diff<T: Scalar>(space: &dyn VectorSpace, a: &[T], b: &[T], scale: f64) -> f64 {
     let d: f64 = a
         .iter()
         .zip(b)
         .map(|(&u, &v)| (u.to_c64() - v.to_c64()).norm_sqr())
-        .sum::<f64>()
-        .sqrt();
+        .sum::<f64>();
+    let d = space.sum(d).sqrt();
     if d == 0.0 {
         0.0
     } else if d.is_nan() {
@@ -248,9 +256,13 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
         failures.push(format!("dot test error {dot_error:.3e} > {rtol:.1e}"));
     }
 
-    let x: Vec<T> = random_vector(n, &mut rng);
-    let z: Vec<T> = random_vector(n, &mut rng);
-    let y: Vec<T> = random_vector(m, &mut rng);
+    // Domain- and range-sized vectors from streams of their own (see `dot_test_with_norm`).
+    let (domain, range) = (op.domain_space(), op.range_space());
+    let seed = rng.next_u64();
+    let mut domain_rng = seeded_rng(seed);
+    let x: Vec<T> = random_vector(n, &mut domain_rng);
+    let z: Vec<T> = random_vector(n, &mut domain_rng);
+    let y: Vec<T> = random_vector(m, &mut seeded_rng(seed ^ RANGE_STREAM));
     let (a, b): (T, T) = (random_scalar(&mut rng), random_scalar(&mut rng));
     let mut scratch = vec![T::zero(); op.scratch_len()];
     let mut ax = vec![T::zero(); m];
@@ -262,8 +274,9 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
     op.apply(&mut comb, &xz, &mut scratch);
     let expect: Vec<T> = ax.iter().zip(&az).map(|(&u, &v)| a * u + b * v).collect();
     let lin_scale = scale_norm
-        * (a.modulus().to_f64_lossy() * norm_f64(&x) + b.modulus().to_f64_lossy() * norm_f64(&z));
-    let linearity_error = rel_diff(&comb, &expect, lin_scale);
+        * (a.modulus().to_f64_lossy() * domain.norm(&x)
+            + b.modulus().to_f64_lossy() * domain.norm(&z));
+    let linearity_error = rel_diff(range, &comb, &expect, lin_scale);
     if linearity_error > rtol {
         failures.push(format!(
             "linearity error {linearity_error:.3e} > {rtol:.1e}"
@@ -272,7 +285,8 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
 
     let mut aty = vec![T::zero(); n];
     op.apply_adjoint(&mut aty, &y, &mut scratch);
-    if !ax.iter().chain(&aty).all(|v| v.is_finite_value()) {
+    let finite = ax.iter().chain(&aty).all(|v| v.is_finite_value());
+    if range.sum(f64::from(u8::from(!finite))) > 0.0 {
         failures.push("non-finite output for finite input".to_string());
     }
     let mut dirty_scratch = dirty::<T>(op.scratch_len());
@@ -280,13 +294,13 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
     let mut aty2 = dirty::<T>(n);
     op.apply(&mut ax2, &x, &mut dirty_scratch);
     op.apply_adjoint(&mut aty2, &y, &mut dirty_scratch);
-    let fwd_scale = scale_norm * norm_f64(&x);
-    let adj_scale = scale_norm * norm_f64(&y);
+    let fwd_scale = scale_norm * domain.norm(&x);
+    let adj_scale = scale_norm * range.norm(&y);
     let rerun_error = [
-        rel_diff(&ax, &ax2, fwd_scale),
-        rel_diff(&aty, &aty2, adj_scale),
-        rel_diff(&ax, &op.apply_alloc(&x), fwd_scale),
-        rel_diff(&aty, &op.apply_adjoint_alloc(&y), adj_scale),
+        rel_diff(range, &ax, &ax2, fwd_scale),
+        rel_diff(domain, &aty, &aty2, adj_scale),
+        rel_diff(range, &ax, &op.apply_alloc(&x), fwd_scale),
+        rel_diff(domain, &aty, &op.apply_adjoint_alloc(&y), adj_scale),
     ]
     .into_iter()
     .fold(0.0, f64::max);
@@ -296,27 +310,28 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
         ));
     }
 
-    let dense_error = (n.saturating_mul(m) <= options.dense_limit).then(|| {
-        let fwd = to_dense_row_major(op, false); // m x n
-        let adj = to_dense_row_major(op, true); // n x m
-        let mut worst: f64 = 0.0;
-        for i in 0..m {
-            for j in 0..n {
-                let d = (adj[j * m + i].to_c64() - fwd[i * n + j].to_c64().conj()).norm();
-                worst = worst.max(if d.is_nan() { f64::INFINITY } else { d });
+    let dense_error =
+        (options.dense_limit > 0 && n.saturating_mul(m) <= options.dense_limit).then(|| {
+            let fwd = to_dense_row_major(op, false); // m x n
+            let adj = to_dense_row_major(op, true); // n x m
+            let mut worst: f64 = 0.0;
+            for i in 0..m {
+                for j in 0..n {
+                    let d = (adj[j * m + i].to_c64() - fwd[i * n + j].to_c64().conj()).norm();
+                    worst = worst.max(if d.is_nan() { f64::INFINITY } else { d });
+                }
             }
-        }
-        let dense_ax: Vec<T> = (0..m)
-            .map(|i| (0..n).map(|j| fwd[i * n + j] * x[j]).sum())
-            .collect();
-        let prod = rel_diff(&dense_ax, &ax, fwd_scale);
-        let entry = if worst == 0.0 {
-            0.0
-        } else {
-            worst / scale_norm
-        };
-        entry.max(prod)
-    });
+            let dense_ax: Vec<T> = (0..m)
+                .map(|i| (0..n).map(|j| fwd[i * n + j] * x[j]).sum())
+                .collect();
+            let prod = rel_diff(range, &dense_ax, &ax, fwd_scale);
+            let entry = if worst == 0.0 {
+                0.0
+            } else {
+                worst / scale_norm
+            };
+            entry.max(prod)
+        });
     if let Some(e) = dense_error {
         if e > rtol {
             failures.push(format!(

@@ -1,7 +1,8 @@
 use crate::analysis::{opnorm, OpNormParams};
-use crate::scalar::{inner_c64, norm_f64};
-use crate::testing::{random_vector, TestRng};
+use crate::scalar::inner_c64;
+use crate::testing::{random_vector, seeded_rng, TestRng};
 use crate::{LinearOperator, RealScalar, Scalar};
+use num_complex::Complex;
 
 /// The dot-test tolerance of a precision: about `1e-12` for f64 and `1e-5` for f32.
 ///
@@ -50,17 +51,26 @@ where
     T: Scalar,
     L: LinearOperator<T> + ?Sized,
 {
-    let x: Vec<T> = random_vector(op.domain().len(), rng);
-    let y: Vec<T> = random_vector(op.range().len(), rng);
+    // One draw from `rng` per test, whatever the sizes, and x and y from streams of their own:
+    // processes holding parts of different lengths stay in step, and a range held whole by every
+    // process gets the same y on each.
+    let seed = rng.next_u64();
+    let x: Vec<T> = random_vector(op.domain().len(), &mut seeded_rng(seed));
+    let y: Vec<T> = random_vector(op.range().len(), &mut seeded_rng(seed ^ RANGE_STREAM));
     let mut scratch = vec![T::zero(); op.scratch_len()];
     let mut ax = vec![T::zero(); op.range().len()];
     let mut ahy = vec![T::zero(); op.domain().len()];
     op.apply(&mut ax, &x, &mut scratch);
     op.apply_adjoint(&mut ahy, &y, &mut scratch);
+    let (domain, range) = (op.domain_space(), op.range_space());
     let lhs = inner_c64(&y, &ax); // <A x, y> = y^H A x
+    let (re, im) = range.sum2(lhs.re, lhs.im);
+    let lhs = Complex::new(re, im);
     let rhs = inner_c64(&ahy, &x); // <x, A^H y> = (A^H y)^H x
+    let (re, im) = domain.sum2(rhs.re, rhs.im);
+    let rhs = Complex::new(re, im);
     let diff = (lhs - rhs).norm();
-    let scale = normalising_norm::<T>(norm) * norm_f64(&x) * norm_f64(&y);
+    let scale = normalising_norm::<T>(norm) * domain.norm(&x) * range.norm(&y);
     if diff == 0.0 {
         0.0
     } else if scale > 0.0 {
@@ -69,3 +79,7 @@ where
         f64::INFINITY
     }
 }
+
+/// Mixed into a seed for the stream of range-sized vectors, so that it is independent of the
+/// domain-sized ones.
+pub(crate) const RANGE_STREAM: u64 = 0x9e37_79b9_7f4a_7c15;

@@ -20,6 +20,8 @@
 //! assert!(report.dot_error < 1e-12);
 //! ```
 
+#[cfg(feature = "mpi")]
+pub use clip_distributed as distributed;
 pub use clip_imaging as imaging;
 pub use clip_operators as operators;
 pub use clip_priors as priors;

@@ -115,6 +115,11 @@ pub(crate) struct LiftReport {
     tool: &'static str,
     version: &'static str,
     threads: usize,
+    /// Processes that shared the solve (MPI ranks; 1 without `mpirun`).
+    ranks: usize,
+    /// Whether this process wrote the outputs (rank 0); the others print nothing.
+    #[serde(skip)]
+    writer: bool,
     input: String,
     calibration: String,
     sidecar: String,
@@ -172,9 +177,11 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
         },
         ..WallCubeParams::default()
     };
-    let bar = progress::bar(args.quiet, args.iters, "iterations");
+    let ranks = Ranks::start()?;
+    // Only the writing rank shows progress.
+    let bar = progress::bar(args.quiet || !ranks.writes(), args.iters, "iterations");
     let mut last_stage = "";
-    let run = run_lift(&job, &mut |stage, k| {
+    let run = ranks.run(&job, &mut |stage, k| {
         if stage != last_stage {
             bar.set_message(stage);
             last_stage = stage;
@@ -190,6 +197,8 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
         tool: "clip lift",
         version: env!("CARGO_PKG_VERSION"),
         threads: rayon::current_num_threads(),
+        ranks: ranks.count(),
+        writer: ranks.writes(),
         input: args.input.display().to_string(),
         calibration: run.calibration_file.display().to_string(),
         sidecar: run.sidecar_file.display().to_string(),
@@ -233,15 +242,91 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
         seconds_total: total,
         files: LIFT_OUTPUT_FILES.to_vec(),
     };
-    let spinner = progress::spinner(args.quiet, "writing the cube and figures".into());
-    let written = write_lift_outputs(&run, &args.out, &report);
-    spinner.finish_and_clear();
+    let written = if ranks.writes() {
+        let spinner = progress::spinner(args.quiet, "writing the cube and figures".into());
+        let written = write_lift_outputs(&run, &args.out, &report).map(|_| ());
+        spinner.finish_and_clear();
+        written
+    } else {
+        Ok(())
+    };
+    // Every rank learns whether the one writer succeeded, so all exit with its status.
+    ranks.agree_on(written.is_ok())?;
     written?;
     Ok((run, report))
 }
 
+/// The processes of a `clip lift` run: this one alone, or (built with the feature `mpi`, started
+/// by `mpirun -np N`) the ranks of MPI's world, which share the solve's time bins; rank 0 writes.
+struct Ranks {
+    #[cfg(feature = "mpi")]
+    world: clip::distributed::Communicator,
+    // Finalises MPI when the command ends, after every use of `world`.
+    #[cfg(feature = "mpi")]
+    _session: clip::distributed::MpiSession,
+}
+
+impl Ranks {
+    #[cfg(not(feature = "mpi"))]
+    fn start() -> Result<Self> {
+        Ok(Ranks {})
+    }
+
+    #[cfg(feature = "mpi")]
+    fn start() -> Result<Self> {
+        let session = clip::distributed::MpiSession::init()?;
+        Ok(Ranks {
+            world: session.world(),
+            _session: session,
+        })
+    }
+
+    /// The number of processes.
+    fn count(&self) -> usize {
+        #[cfg(feature = "mpi")]
+        return self.world.size();
+        #[cfg(not(feature = "mpi"))]
+        1
+    }
+
+    /// Whether this process writes the outputs (rank 0).
+    fn writes(&self) -> bool {
+        #[cfg(feature = "mpi")]
+        return self.world.is_root();
+        #[cfg(not(feature = "mpi"))]
+        true
+    }
+
+    /// The run, its bins shared over the ranks when there are several.
+    fn run(
+        &self,
+        job: &LiftJob,
+        progress: &mut dyn FnMut(&'static str, usize),
+    ) -> Result<LiftRun, clip::imaging::lift::LiftError> {
+        #[cfg(feature = "mpi")]
+        if self.count() > 1 {
+            let sharing = clip::distributed::lift::MpiBinSharing::new(&self.world);
+            return clip::imaging::lift::run_lift_shared(job, &sharing, progress);
+        }
+        run_lift(job, progress)
+    }
+
+    /// Fails on every rank when `ok` is false on rank 0 (the writer).
+    fn agree_on(&self, ok: bool) -> Result<()> {
+        #[cfg(feature = "mpi")]
+        if self.world.broadcast_usize(usize::from(ok)) == 0 && !self.writes() {
+            anyhow::bail!("rank 0 could not write the outputs");
+        }
+        let _ = ok;
+        Ok(())
+    }
+}
+
 /// The lines `clip lift` prints.
 pub(crate) fn summary(run: &LiftRun, report: &LiftReport, args: &LiftArgs) -> String {
+    if !report.writer {
+        return String::new();
+    }
     let mut s = format!(
         "{}: {} cube {} x {} x {} ({} of {} bins solved), {} {} iterations, objective {:.6e}\n",
         run.name,
@@ -265,6 +350,9 @@ pub(crate) fn summary(run: &LiftRun, report: &LiftReport, args: &LiftArgs) -> St
         s += &format!("  {:<16} {:>8.3} s\n", st.stage, st.seconds);
     }
     s += &format!("  {:<16} {:>8.3} s\n", "total", report.seconds_total);
+    if report.ranks > 1 {
+        s += &format!("  time bins shared over {} MPI ranks\n", report.ranks);
+    }
     s += &format!(
         "wrote {}: {}",
         args.out.display(),

@@ -89,7 +89,11 @@ const INTERRUPTED: i32 = 130;
 fn finish(result: anyhow::Result<impl std::fmt::Display>) -> ExitCode {
     match result {
         Ok(summary) => {
-            println!("{summary}");
+            // Empty from the MPI ranks that do not write (`mpirun -np N clip lift`).
+            let summary = summary.to_string();
+            if !summary.is_empty() {
+                println!("{summary}");
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {

@@ -20,6 +20,7 @@
 //! [`write_lift_outputs`] run the whole chain on a file.
 
 mod bands;
+mod bin_sharing;
 mod error;
 pub mod model;
 mod output;
@@ -30,12 +31,13 @@ mod streak_transform;
 mod wall_cube;
 
 pub use bands::{normalise_like_lift, Band, BandLayout};
+pub use bin_sharing::{BinSharing, WholeCube};
 pub use error::LiftError;
 pub use model::lift_frame_model;
 pub use output::{WallCubeFiles, WallCubeSidecar, WALL_CUBE_SCHEMA};
 pub use pipeline::{
-    run_lift, write_lift_outputs, LiftJob, LiftRun, SnapshotKind, StageTime, LIFT_OUTPUT_FILES,
-    LIF_DEPTH_COLUMN_1_BASED, LIF_LAMBDA, LIF_ROWS_1_BASED,
+    run_lift, run_lift_shared, write_lift_outputs, LiftJob, LiftRun, SnapshotKind, StageTime,
+    LIFT_OUTPUT_FILES, LIF_DEPTH_COLUMN_1_BASED, LIF_LAMBDA, LIF_ROWS_1_BASED,
 };
 pub use rectify::{rectify, sample_bilinear_zero_fill};
 pub use snapshot::{LiftCalibration, LiftSnapshot, WallGeometry};
@@ -44,8 +46,9 @@ pub use streak_transform::{
     STREAK_TFORM_SCHEMA,
 };
 pub use wall_cube::{
-    crop_and_normalise, signal_bins, solve_wall_cube, solve_wall_cube_from, unwarp_to_wall_time,
-    BinSelection, Precision, WallCubeParams, WallCubeSolution, WallCubeSolver, LIFT_SPEED_OF_LIGHT,
+    crop_and_normalise, signal_bins, solve_wall_cube, solve_wall_cube_from, solve_wall_cube_shared,
+    unwarp_to_wall_time, BinSelection, Precision, WallCubeParams, WallCubeSolution, WallCubeSolver,
+    LIFT_SPEED_OF_LIGHT,
 };
 
 use crate::polyphase_resample::FilterDesign;

@@ -10,9 +10,9 @@ use crate::io::{MatFile, OutputFolder};
 use crate::polyphase_resample::FilterDesign;
 
 use super::{
-    crop_and_normalise, crop_half_size, default_sidecar_path, measure, solve_wall_cube,
-    unwarp_to_wall_time, LiftError, LiftSnapshot, StreakSidecar, WallCubeFiles, WallCubeParams,
-    WallCubeSidecar, WallCubeSolver,
+    crop_and_normalise, crop_half_size, default_sidecar_path, measure, solve_wall_cube_shared,
+    unwarp_to_wall_time, BinSharing, LiftError, LiftSnapshot, StreakSidecar, WallCubeFiles,
+    WallCubeParams, WallCubeSidecar, WallCubeSolver, WholeCube,
 };
 
 /// The light-in-flight script's time rows (`image_t(100:3:720, :)`, 1-based) as
@@ -149,6 +149,20 @@ pub fn run_lift(
     job: &LiftJob,
     progress: &mut dyn FnMut(&'static str, usize),
 ) -> Result<LiftRun, LiftError> {
+    run_lift_shared(job, &WholeCube, progress)
+}
+
+/// [`run_lift`] with the solve's time bins shared between processes ([`solve_wall_cube_shared`]):
+/// every process reads and cuts the snapshot itself (a shared file system, as on a cluster),
+/// solves its bins, and gets the whole run; one of them writes it ([`write_lift_outputs`]).
+///
+/// # Errors
+/// As [`run_lift`], and the sharing's.
+pub fn run_lift_shared<S: BinSharing + ?Sized>(
+    job: &LiftJob,
+    sharing: &S,
+    progress: &mut dyn FnMut(&'static str, usize),
+) -> Result<LiftRun, LiftError> {
     let mut stages = Vec::new();
     let mut clock = Instant::now();
     let lap = |stages: &mut Vec<StageTime>, stage: &'static str, clock: &mut Instant| {
@@ -216,7 +230,9 @@ pub fn run_lift(
         lambda,
         ..job.params
     };
-    let solution = solve_wall_cube(&measurement, &params, &mut |k| progress("solve", k))?;
+    let solution = solve_wall_cube_shared(&measurement, &params, sharing, &mut |k| {
+        progress("solve", k)
+    })?;
     stages.push(StageTime {
         stage: "operator_norm",
         seconds: solution.seconds_norm,

@@ -10,12 +10,13 @@ use clip_operators::algebra::Scaled;
 use clip_operators::analysis::{opnorm, OpNormParams};
 use clip_operators::embodiments::{PerTimeBin, Projector};
 use clip_operators::transforms::{Boundary, Gradient};
-use clip_operators::{LinearOperator, RealScalar, SharedOperator};
+use clip_operators::{RealScalar, SharedOperator};
 use clip_priors::{GroupL21, L2Data, LeastSquares, NonNegativeL1, Prox, Smooth};
 use clip_solvers::{
     fista, pdhg, FistaParams, IterationRecord, Monitor, PdhgParams, Restart, SplitTerms,
 };
 
+use super::bin_sharing::{BinSharing, WholeCube};
 use super::model::lift_frame_model;
 use super::{LiftError, LiftMeasurement, WallGeometry};
 
@@ -178,7 +179,24 @@ pub fn solve_wall_cube(
     params: &WallCubeParams,
     on_iteration: &mut dyn FnMut(usize),
 ) -> Result<WallCubeSolution, LiftError> {
-    solve_wall_cube_with_start(measurement, params, None, on_iteration)
+    solve_wall_cube_with_start(measurement, params, None, &WholeCube, on_iteration)
+}
+
+/// [`solve_wall_cube`] with the selected bins shared between processes as `sharing` says: each
+/// process solves its bins with the same solver (its sums completed across processes by the
+/// shared operator's spaces), and every process returns the whole cube and the objective and
+/// total variation over all bins. Every process of the sharing must call it with the same
+/// measurement and parameters. With [`WholeCube`] it is [`solve_wall_cube`].
+///
+/// # Errors
+/// As [`solve_wall_cube`], and the sharing's (fewer bins than processes).
+pub fn solve_wall_cube_shared<S: BinSharing + ?Sized>(
+    measurement: &LiftMeasurement,
+    params: &WallCubeParams,
+    sharing: &S,
+    on_iteration: &mut dyn FnMut(usize),
+) -> Result<WallCubeSolution, LiftError> {
+    solve_wall_cube_with_start(measurement, params, None, sharing, on_iteration)
 }
 
 /// [`solve_wall_cube`] warm-started: from `start`'s cube on the bins solved instead of from zero
@@ -219,14 +237,21 @@ pub fn solve_wall_cube_from(
             format!("must be finite (element {i})"),
         ));
     }
-    solve_wall_cube_with_start(measurement, params, Some(&start.cube), on_iteration)
+    solve_wall_cube_with_start(
+        measurement,
+        params,
+        Some(&start.cube),
+        &WholeCube,
+        on_iteration,
+    )
 }
 
 /// [`solve_wall_cube`] from `start` (`[n_img, n_img, nt]`, checked by the caller) or from zero.
-fn solve_wall_cube_with_start(
+fn solve_wall_cube_with_start<S: BinSharing + ?Sized>(
     measurement: &LiftMeasurement,
     params: &WallCubeParams,
     start: Option<&[f32]>,
+    sharing: &S,
     on_iteration: &mut dyn FnMut(usize),
 ) -> Result<WallCubeSolution, LiftError> {
     if !(params.lambda.is_finite() && params.lambda >= 0.0) {
@@ -259,21 +284,27 @@ fn solve_wall_cube_with_start(
         }
     };
     match params.precision {
-        Precision::F32 => solve_typed::<f32>(measurement, params, bins, start, on_iteration),
-        Precision::F64 => solve_typed::<f64>(measurement, params, bins, start, on_iteration),
+        Precision::F32 => {
+            solve_typed::<f32, S>(measurement, params, bins, start, sharing, on_iteration)
+        }
+        Precision::F64 => {
+            solve_typed::<f64, S>(measurement, params, bins, start, sharing, on_iteration)
+        }
     }
 }
 
-fn solve_typed<T: RealScalar>(
+/// The solve over the selected `bins`, of which this process solves `sharing.local_bins(bins)`
+/// (all of them for [`WholeCube`]).
+fn solve_typed<T: RealScalar, S: BinSharing + ?Sized>(
     measurement: &LiftMeasurement,
     params: &WallCubeParams,
-    bins: std::ops::Range<usize>,
+    selected: std::ops::Range<usize>,
     start: Option<&[f32]>,
+    sharing: &S,
     on_iteration: &mut dyn FnMut(usize),
 ) -> Result<WallCubeSolution, LiftError> {
     let n = measurement.n_img;
     let nt = measurement.nt;
-    let m = bins.len();
     let t0 = Instant::now();
     let frame: SharedOperator<T> = Arc::new(lift_frame_model::<T>(
         &measurement.angles_deg,
@@ -294,7 +325,7 @@ fn solve_typed<T: RealScalar>(
         cube: vec![0.0f32; n * n * nt],
         n_img: n,
         nt,
-        bins_solved: bins.clone(),
+        bins_solved: selected.clone(),
         lipschitz,
         power_iterations: norm.iterations,
         iterations: 0,
@@ -303,17 +334,21 @@ fn solve_typed<T: RealScalar>(
         seconds_norm,
         seconds_fista: 0.0,
     };
-    if m == 0 {
+    if selected.is_empty() {
         return Ok(solution);
     }
-    let op = PerTimeBin::new(frame, m)?;
+    // This process's bins: all of them, or its share.
+    let bins = sharing.local_bins(selected)?;
+    let m = bins.len();
+    let shared_op = sharing.share::<T>(Arc::new(PerTimeBin::new(frame, m)?))?;
+    let op = shared_op.as_ref();
     // b restricted to the bins: [k, u, t] with t in bins.
     let lines = measurement.b.len() / nt;
     let mut b = Vec::with_capacity(lines * m);
     for line in measurement.b.chunks(nt) {
         b.extend(line[bins.clone()].iter().map(|&v| T::from_f64_lossy(v)));
     }
-    let data = LeastSquares::new(&op, &b)?.with_lipschitz(lipschitz)?;
+    let data = LeastSquares::new(op, &b)?.with_lipschitz(lipschitz)?;
     let prior = NonNegativeL1::new(params.lambda)?;
     let mut x = vec![T::zero(); op.domain().len()];
     if let Some(start) = start {
@@ -355,10 +390,12 @@ fn solve_typed<T: RealScalar>(
             let s = norm_a / GRADIENT_NORM_BOUND_2D;
             let data_term = L2Data::new(b.clone(), 1.0)?;
             let tv_term = GroupL21::new(tv_weight / s, 2)?;
-            let op: SharedOperator<T> = Arc::new(op.clone());
+            let op: SharedOperator<T> = shared_op.clone();
             let gradient = Gradient::with_axes([n, n, m], &[0, 1], Boundary::Neumann)?;
-            let scaled_gradient: SharedOperator<T> =
-                Arc::new(Scaled::new(T::from_f64_lossy(s), Arc::new(gradient)));
+            let scaled_gradient: SharedOperator<T> = sharing.share::<T>(Arc::new(Scaled::new(
+                T::from_f64_lossy(s),
+                Arc::new(gradient),
+            )))?;
             let terms = SplitTerms::new(vec![
                 (&data_term as &dyn Prox<T>, op),
                 (&tv_term as &dyn Prox<T>, scaled_gradient),
@@ -383,7 +420,7 @@ fn solve_typed<T: RealScalar>(
             .summary;
             // PDHG's objective includes the TV term: LIFT's alone, so that the solvers compare.
             let mut scratch = vec![T::zero(); data.scratch_len()];
-            let lifts = data.value(&x, &mut scratch) + prior.value(&x)?;
+            let lifts = data.value(&x, &mut scratch) + sharing.sum(prior.value(&x)?);
             (summary.iterations, lifts)
         }
     };
@@ -391,13 +428,14 @@ fn solve_typed<T: RealScalar>(
     solution.seconds_fista = t1.elapsed().as_secs_f64();
     solution.iterations = iterations;
     solution.objective = objective;
-    solution.total_variation = total_variation(&x, n, m);
+    solution.total_variation = sharing.sum(total_variation(&x, n, m));
     for (pixel, line) in x.chunks(m).enumerate() {
         let out = &mut solution.cube[pixel * nt + bins.start..pixel * nt + bins.end];
         for (o, v) in out.iter_mut().zip(line) {
             *o = v.to_f64_lossy() as f32;
         }
     }
+    sharing.assemble(&mut solution.cube);
     Ok(solution)
 }
 

@@ -1,0 +1,68 @@
+//! [`MpiBinSharing`]: the time bins of a LIFT wall-cube solve shared over MPI ranks, plugged into
+//! [`clip_imaging::lift::solve_wall_cube_shared`] and [`clip_imaging::lift::run_lift_shared`]
+//! (what `mpirun -np N clip lift` runs, with `clip` built with the feature `mpi`).
+
+use std::ops::Range;
+use std::sync::Arc;
+
+use clip_imaging::lift::{BinSharing, LiftError};
+use clip_operators::{Scalar, SharedOperator};
+
+use crate::{AxisSplit, Communicator, DistributedSpace, RankBlockDiag};
+
+/// The selected bins split over the ranks of a communicator in balanced contiguous runs
+/// ([`AxisSplit::balanced`]); each rank's `PerTimeBin` becomes its block of a [`RankBlockDiag`],
+/// the objective's and TV's sums add over ranks, and the cube is assembled on every rank by a
+/// sum (reduction to rank 0 and broadcast: `4 |cube|` bytes per rank, once per solve).
+#[derive(Debug, Clone)]
+pub struct MpiBinSharing {
+    comm: Communicator,
+    space: DistributedSpace,
+}
+
+impl MpiBinSharing {
+    /// The bins shared over `comm`'s ranks.
+    pub fn new(comm: &Communicator) -> Self {
+        MpiBinSharing {
+            comm: comm.clone(),
+            space: DistributedSpace::new(comm),
+        }
+    }
+}
+
+impl BinSharing for MpiBinSharing {
+    fn local_bins(&self, selected: Range<usize>) -> Result<Range<usize>, LiftError> {
+        let ranks = self.comm.size();
+        if selected.len() < ranks {
+            return Err(LiftError::parameter(
+                "ranks",
+                ranks,
+                format!(
+                    "more ranks than the {} time bins to solve: run with at most {} ranks",
+                    selected.len(),
+                    selected.len()
+                ),
+            ));
+        }
+        let split = AxisSplit::balanced(clip_operators::Shape::vector(selected.len()), 0, ranks)
+            .map_err(|e| LiftError::parameter("ranks", ranks, e.to_string()))?;
+        let own = split.range_of(self.comm.rank());
+        Ok(selected.start + own.start..selected.start + own.end)
+    }
+
+    fn share<T: Scalar>(&self, local: SharedOperator<T>) -> Result<SharedOperator<T>, LiftError> {
+        let op = RankBlockDiag::new(local, &self.comm)
+            .map_err(|e| LiftError::parameter("ranks", self.comm.size(), e.to_string()))?;
+        Ok(Arc::new(op))
+    }
+
+    fn sum(&self, partial: f64) -> f64 {
+        let space: &dyn clip_operators::VectorSpace = &self.space;
+        space.sum(partial)
+    }
+
+    fn assemble(&self, cube: &mut [f32]) {
+        let mut send = vec![0.0f32; cube.len()];
+        self.comm.sum_vector_into_all(cube, &mut send);
+    }
+}

@@ -203,7 +203,7 @@ fn main() -> ExitCode {
             let partition = Partition::Scatter(
                 AxisSplit::balanced([6].into(), 0, comm.size()).map_err(|e| e.to_string())?,
             );
-            let short = vec![0.0f64; 5];
+            let short = [0.0f64; 5];
             match DistVector::scatter_from_root(
                 comm.is_root().then_some(&short[..]),
                 partition,
@@ -408,7 +408,6 @@ fn main() -> ExitCode {
             let params = CgParams {
                 max_iter: 30,
                 tol: 0.0,
-                ..Default::default()
             };
             let mut x = vec![0.0; 12];
             cg(&dist, &b_part, &mut x, None, &params, &mut Monitor::new())
@@ -520,7 +519,6 @@ fn main() -> ExitCode {
             let inner = CgParams {
                 max_iter: 50,
                 tol: 1e-12,
-                ..Default::default()
             };
             let mut x = vec![0.0; 8];
             admm(

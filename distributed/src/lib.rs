@@ -50,6 +50,8 @@
 //! ```
 
 #![warn(missing_docs)]
+// Without the feature the items the crate docs link to do not exist.
+#![cfg_attr(not(feature = "mpi"), allow(rustdoc::broken_intra_doc_links))]
 
 #[cfg(feature = "mpi")]
 mod check;

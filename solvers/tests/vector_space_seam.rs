@@ -107,7 +107,6 @@ fn cgls_and_cg_sum_through_the_spaces() {
     let params = CgParams {
         max_iter: 5,
         tol: 0.0,
-        ..Default::default()
     };
     let (mut x1, mut x2) = (vec![0.0; 8], vec![0.0; 8]);
     let one = cg(m.as_ref(), &b, &mut x1, None, &params, &mut Monitor::new()).unwrap();
@@ -182,7 +181,6 @@ fn pdhg_and_admm_sum_through_the_spaces() {
     let inner = CgParams {
         max_iter: 50,
         tol: 1e-12,
-        ..Default::default()
     };
     let run_admm = |a: &dyn LinearOperator<f64>, k: SharedOperator<f64>| {
         let terms = SplitTerms::single(&l1, k).unwrap();

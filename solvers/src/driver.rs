@@ -56,9 +56,6 @@ impl Progress {
 /// An iterative method as its step: the state it carries between iterations and what one
 /// iteration does to `x`. [`run`] drives it.
 pub trait Iteration<T: Scalar> {
-    /// Called once with the warm start before the first step; a method whose start already meets
-    /// its rule (CG with `b = 0`) returns `converged` and no step runs.
-    ///
     /// How the iterate spreads over processes ([`LocalSpace`] by default; a solver gives its
     /// operator's domain space): the driver's norm of `x` and the monitor's reference error
     /// are taken over it, so every process takes the same stopping decision.
@@ -66,6 +63,9 @@ pub trait Iteration<T: Scalar> {
         &LocalSpace
     }
 
+    /// Called once with the warm start before the first step; a method whose start already meets
+    /// its rule (CG with `b = 0`) returns `converged` and no step runs.
+    ///
     /// # Errors
     /// Whatever the method refuses at its start.
     fn start(&mut self, _x: &mut [T]) -> Result<Progress, SolverError> {

@@ -15,11 +15,13 @@ pub struct BlockDiag<T: Scalar> {
 }
 
 impl<T: Scalar> BlockDiag<T> {
-    /// The block-diagonal operator of `blocks` (any shapes).
+    /// The block-diagonal operator of `blocks` (any shapes), all spread over processes as the
+    /// first is (its spaces are the composite's).
     pub fn new(blocks: Vec<SharedOperator<T>>) -> Result<Self, OperatorError> {
         if blocks.is_empty() {
             return Err(OperatorError::Empty("BlockDiag"));
         }
+        super::stacking::check_same_spread("BlockDiag", &blocks)?;
         let domain = stacked_shape(blocks.iter().map(|b| b.domain()));
         let range = stacked_shape(blocks.iter().map(|b| b.range()));
         Ok(BlockDiag {

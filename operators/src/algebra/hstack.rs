@@ -14,7 +14,8 @@ pub struct HStack<T: Scalar> {
 }
 
 impl<T: Scalar> HStack<T> {
-    /// Stacks `parts` side by side; all must share the first part's range.
+    /// Stacks `parts` side by side; all must share the first part's range, and be spread over
+    /// processes as the first is (its spaces are the stack's).
     pub fn new(parts: Vec<SharedOperator<T>>) -> Result<Self, OperatorError> {
         let first = parts.first().ok_or(OperatorError::Empty("HStack"))?;
         for p in &parts[1..] {
@@ -27,6 +28,7 @@ impl<T: Scalar> HStack<T> {
             }
         }
         let domain = stacked_shape(parts.iter().map(|p| p.domain()));
+        super::stacking::check_same_spread("HStack", &parts)?;
         Ok(HStack { parts, domain })
     }
 }

@@ -1,6 +1,33 @@
 //! Shared plumbing of the stacked composites (BlockDiag, VStack, HStack, Sum).
 
-use crate::{LinearOperator, Scalar, Shape, SharedOperator};
+use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
+
+/// `Err` when a part's domain or range is spread over processes differently from the first
+/// part's (one distributed, the other held whole): the composite reports the first part's
+/// spaces, so its sums would be wrong for the others.
+pub fn check_same_spread<T: Scalar>(
+    composite: &'static str,
+    parts: &[SharedOperator<T>],
+) -> Result<(), OperatorError> {
+    let spread = |p: &SharedOperator<T>| {
+        (
+            p.domain_space().is_distributed(),
+            p.range_space().is_distributed(),
+        )
+    };
+    let Some(first) = parts.first().map(spread) else {
+        return Ok(());
+    };
+    match parts.iter().position(|p| spread(p) != first) {
+        Some(i) => Err(OperatorError::invalid(
+            composite,
+            format!("part {i} ({})", parts[i].name()),
+            "is spread over processes differently from the first part: stack distributed \
+             operators only with operators spread the same way",
+        )),
+        None => Ok(()),
+    }
+}
 
 /// The shape of several shapes stacked along a new leading axis: `[k, ..s]` when all `k` shapes equal
 /// `s`, otherwise the flat `[sum of lengths]`.
@@ -168,4 +195,68 @@ pub(crate) fn accumulate_scratch<T: Scalar>(
 /// Scratch needed by [`apply_parts_in_parallel`] for a batch of `batch`: every part's own scratch.
 pub(crate) fn parallel_scratch<T: Scalar>(ops: &[SharedOperator<T>], batch: usize) -> usize {
     ops.iter().map(|op| part_scratch(op, batch)).sum()
+}
+
+#[cfg(test)]
+mod spread_tests {
+    use std::sync::Arc;
+
+    use crate::algebra::{BlockDiag, HStack, Identity, Sum, VStack};
+    use crate::{LinearOperator, Shape, SharedOperator, VectorSpace};
+
+    /// A space that claims to span processes.
+    #[derive(Debug)]
+    struct Spread;
+    impl VectorSpace for Spread {
+        fn sum_partials(&self, _partials: &mut [f64]) {}
+        fn is_distributed(&self) -> bool {
+            true
+        }
+    }
+
+    /// The identity on vectors spread over processes.
+    #[derive(Debug)]
+    struct SpreadIdentity(Identity);
+    impl LinearOperator<f64> for SpreadIdentity {
+        fn domain(&self) -> &Shape {
+            LinearOperator::<f64>::domain(&self.0)
+        }
+        fn range(&self) -> &Shape {
+            LinearOperator::<f64>::range(&self.0)
+        }
+        fn domain_space(&self) -> &dyn VectorSpace {
+            &Spread
+        }
+        fn range_space(&self) -> &dyn VectorSpace {
+            &Spread
+        }
+        fn apply_unchecked(&self, out: &mut [f64], x: &[f64], _s: &mut [f64]) {
+            out.copy_from_slice(x)
+        }
+        fn apply_adjoint_unchecked(&self, out: &mut [f64], y: &[f64], _s: &mut [f64]) {
+            out.copy_from_slice(y)
+        }
+    }
+
+    #[test]
+    fn composites_refuse_parts_spread_differently_and_pass_on_the_spaces() {
+        let spread: SharedOperator<f64> = Arc::new(SpreadIdentity(Identity::new([3])));
+        let local: SharedOperator<f64> = Arc::new(Identity::new([3]));
+        let mixed = || vec![spread.clone(), local.clone()];
+        let alike = || vec![spread.clone(), spread.clone()];
+        assert!(VStack::new(mixed()).is_err());
+        assert!(HStack::new(mixed()).is_err());
+        assert!(BlockDiag::new(mixed()).is_err());
+        assert!(Sum::new(mixed()).is_err());
+        let v = VStack::new(alike()).unwrap();
+        let h = HStack::new(alike()).unwrap();
+        let b = BlockDiag::new(alike()).unwrap();
+        let s = Sum::new(alike()).unwrap();
+        for op in [&v as &dyn LinearOperator<f64>, &h, &b, &s] {
+            assert!(op.domain_space().is_distributed() && op.range_space().is_distributed());
+        }
+        // Local parts stack as before, with local spaces.
+        let l = VStack::new(vec![local.clone(), local]).unwrap();
+        assert!(!l.range_space().is_distributed());
+    }
 }

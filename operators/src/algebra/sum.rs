@@ -10,7 +10,8 @@ pub struct Sum<T: Scalar> {
 }
 
 impl<T: Scalar> Sum<T> {
-    /// The sum of `parts`; all must share the first part's domain and range.
+    /// The sum of `parts`; all must share the first part's domain and range, and be spread over
+    /// processes as the first is.
     pub fn new(parts: Vec<SharedOperator<T>>) -> Result<Self, OperatorError> {
         let first = parts.first().ok_or(OperatorError::Empty("Sum"))?;
         for p in &parts[1..] {
@@ -29,6 +30,7 @@ impl<T: Scalar> Sum<T> {
                 ));
             }
         }
+        super::stacking::check_same_spread("Sum", &parts)?;
         Ok(Sum { parts })
     }
 }

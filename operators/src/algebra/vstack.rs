@@ -15,7 +15,8 @@ pub struct VStack<T: Scalar> {
 }
 
 impl<T: Scalar> VStack<T> {
-    /// Stacks `parts`; all must share the first part's domain.
+    /// Stacks `parts`; all must share the first part's domain, and be spread over processes as
+    /// the first is (its spaces are the stack's).
     pub fn new(parts: Vec<SharedOperator<T>>) -> Result<Self, OperatorError> {
         let first = parts.first().ok_or(OperatorError::Empty("VStack"))?;
         for p in &parts[1..] {
@@ -28,6 +29,7 @@ impl<T: Scalar> VStack<T> {
             }
         }
         let range = stacked_shape(parts.iter().map(|p| p.range()));
+        super::stacking::check_same_spread("VStack", &parts)?;
         Ok(VStack { parts, range })
     }
 

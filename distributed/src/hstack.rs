@@ -2,7 +2,7 @@
 
 use clip_operators::{LinearOperator, LocalSpace, Shape, SharedOperator, VectorSpace};
 
-use crate::{AxisSplit, Communicator, DistributedError, DistributedSpace, MpiScalar, Partition};
+use crate::{Communicator, DistributedError, DistributedSpace, MpiScalar, Partition};
 
 /// `A = [A_0, .., A_{P-1}]` with `A_p` on rank `p`: rank `p` holds its unknowns `x_p`
 /// (scattered) and every rank the whole range vector `y` (broadcast),
@@ -29,18 +29,11 @@ impl<T: MpiScalar> DistributedHStack<T> {
     /// # Errors
     /// [`DistributedError::Operators`] when the parts' ranges differ in length across ranks.
     pub fn new(part: SharedOperator<T>, comm: &Communicator) -> Result<Self, DistributedError> {
-        let ranges = comm.all_gather_usize(part.range().len());
-        if ranges.iter().any(|&r| r != ranges[0]) {
-            return Err(DistributedError::Operators(format!(
-                "a horizontal stack needs one range on every rank; the ranks' range lengths are {ranges:?}"
-            )));
-        }
-        let domains = comm.all_gather_usize(part.domain().len());
-        let total = domains.iter().sum();
-        let domain_partition =
-            Partition::Scatter(AxisSplit::from_counts(Shape::vector(total), 0, &domains)?);
+        let range_partition =
+            Partition::replicated(part.range(), comm, "a horizontal stack's range")?;
+        let domain_partition = Partition::concatenated(part.domain().len(), comm)?;
         Ok(DistributedHStack {
-            range_partition: Partition::Broadcast(part.range().clone()),
+            range_partition,
             part,
             space: DistributedSpace::new(comm),
             comm: comm.clone(),

@@ -4,7 +4,7 @@ use std::ops::Range;
 
 use clip_operators::{Scalar, Shape};
 
-use crate::DistributedError;
+use crate::{Communicator, DistributedError};
 
 /// Which elements of a vector of shape `shape` (row-major) each rank holds: pylops-mpi's
 /// `Partition.BROADCAST` and `Partition.SCATTER`.
@@ -31,6 +31,40 @@ impl Partition {
             Partition::Broadcast(s) => s.len(),
             Partition::Scatter(split) => split.part_len(rank),
         }
+    }
+
+    /// The flat vector made of every rank's part of `len` elements, one after another in rank
+    /// order (collective: the lengths are gathered).
+    ///
+    /// # Errors
+    /// Never for lengths that add up; kept for the partition's checks.
+    pub fn concatenated(len: usize, comm: &Communicator) -> Result<Self, DistributedError> {
+        let lens = comm.all_gather_usize(len);
+        let total = lens.iter().sum();
+        Ok(Partition::Scatter(AxisSplit::from_counts(
+            Shape::vector(total),
+            0,
+            &lens,
+        )?))
+    }
+
+    /// A vector of `shape` held whole by every rank, its length checked to be the same on every
+    /// rank (collective); `what` names it in the error.
+    ///
+    /// # Errors
+    /// [`DistributedError::Operators`] when the ranks' lengths differ.
+    pub fn replicated(
+        shape: &Shape,
+        comm: &Communicator,
+        what: &str,
+    ) -> Result<Self, DistributedError> {
+        let lens = comm.all_gather_usize(shape.len());
+        if lens.iter().any(|&n| n != lens[0]) {
+            return Err(DistributedError::Operators(format!(
+                "{what} must be one on every rank; the ranks' lengths are {lens:?}"
+            )));
+        }
+        Ok(Partition::Broadcast(shape.clone()))
     }
 
     /// Whether the ranks hold disjoint parts (sums over the vector add the ranks' partial sums).

@@ -2,7 +2,7 @@
 
 use clip_operators::{LinearOperator, Scalar, Shape, SharedOperator, VectorSpace};
 
-use crate::{AxisSplit, Communicator, DistributedError, DistributedSpace, Partition};
+use crate::{Communicator, DistributedError, DistributedSpace, Partition};
 
 /// `A = blockdiag(A_0, .., A_{P-1})` with block `A_p` on rank `p`: rank `p` holds part `x_p` of
 /// the domain and part `y_p = A_p x_p` of the range,
@@ -32,22 +32,13 @@ impl<T: Scalar> RankBlockDiag<T> {
     /// Never for consistent input; [`DistributedError::Partition`] when the parts' lengths
     /// cannot form a partition.
     pub fn new(block: SharedOperator<T>, comm: &Communicator) -> Result<Self, DistributedError> {
-        let flat = |len: usize| -> Result<Partition, DistributedError> {
-            let lens = comm.all_gather_usize(len);
-            let total = lens.iter().sum();
-            Ok(Partition::Scatter(AxisSplit::from_counts(
-                Shape::vector(total),
-                0,
-                &lens,
-            )?))
-        };
-        let domain_partition = flat(block.domain().len())?;
-        let range_partition = flat(block.range().len())?;
+        let domain_partition = Partition::concatenated(block.domain().len(), comm)?;
+        let range_partition = Partition::concatenated(block.range().len(), comm)?;
         Self::with_partitions(block, comm, domain_partition, range_partition)
     }
 
     /// This rank's block, with the partitions that place the parts in the whole domain and range
-    /// (an [`AxisSplit`] of a time axis, for instance).
+    /// (an [`AxisSplit`](crate::AxisSplit) of a time axis, for instance).
     ///
     /// # Errors
     /// [`DistributedError::Partition`] when a partition is not scattered over `comm`'s ranks or

@@ -2,7 +2,7 @@
 
 use clip_operators::{LinearOperator, LocalSpace, Shape, SharedOperator, VectorSpace};
 
-use crate::{AxisSplit, Communicator, DistributedError, DistributedSpace, MpiScalar, Partition};
+use crate::{Communicator, DistributedError, DistributedSpace, MpiScalar, Partition};
 
 /// `A = [A_0; ..; A_{P-1}]` with `A_p` on rank `p`: every rank holds the whole domain vector `x`
 /// (broadcast) and its own measurements `y_p = A_p x` (scattered: views, wall pixels),
@@ -30,18 +30,11 @@ impl<T: MpiScalar> DistributedVStack<T> {
     /// # Errors
     /// [`DistributedError::Operators`] when the parts' domains differ in length across ranks.
     pub fn new(part: SharedOperator<T>, comm: &Communicator) -> Result<Self, DistributedError> {
-        let domains = comm.all_gather_usize(part.domain().len());
-        if domains.iter().any(|&d| d != domains[0]) {
-            return Err(DistributedError::Operators(format!(
-                "a vertical stack needs one domain on every rank; the ranks' domain lengths are {domains:?}"
-            )));
-        }
-        let ranges = comm.all_gather_usize(part.range().len());
-        let total = ranges.iter().sum();
-        let range_partition =
-            Partition::Scatter(AxisSplit::from_counts(Shape::vector(total), 0, &ranges)?);
+        let domain_partition =
+            Partition::replicated(part.domain(), comm, "a vertical stack's domain")?;
+        let range_partition = Partition::concatenated(part.range().len(), comm)?;
         Ok(DistributedVStack {
-            domain_partition: Partition::Broadcast(part.domain().clone()),
+            domain_partition,
             part,
             space: DistributedSpace::new(comm),
             comm: comm.clone(),

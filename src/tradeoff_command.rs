@@ -428,7 +428,7 @@ pub(crate) fn run_tradeoff(args: &TradeoffArgs) -> Result<Vec<TradeoffRow>> {
     for r in &rows {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{:.6},{:.4},{:.6},{}",
+            "{},{},{},{},{},{:.6e},{:.4},{:.6},{}",
             r.problem,
             r.solver,
             r.prior,

@@ -226,16 +226,16 @@ fn tradeoff_writes_a_table_and_a_figure() {
             mine.iter().any(|r| r[8] == "true"),
             "{problem} has a Pareto front"
         );
-        // The fastest row is always on the front.
-        let fastest = mine
-            .iter()
-            .min_by(|a, b| {
-                a[5].parse::<f64>()
-                    .unwrap()
-                    .total_cmp(&b[5].parse::<f64>().unwrap())
-            })
-            .unwrap();
-        assert_eq!(fastest[8], "true");
+        // The fastest row is always on the front. The front is decided on the unrounded
+        // times; should two rows print the same time, one of them is on it.
+        let seconds = |r: &&Vec<&str>| r[5].parse::<f64>().unwrap();
+        let fastest = mine.iter().map(seconds).fold(f64::INFINITY, f64::min);
+        assert!(
+            mine.iter()
+                .filter(|r| seconds(r) == fastest)
+                .any(|r| r[8] == "true"),
+            "{problem}: no row at the fastest time {fastest} s is on the front"
+        );
         // An iterative TV solve beats the adjoint approximation.
         let adjoint: f64 = mine.iter().find(|r| r[1] == "adjoint").unwrap()[6]
             .parse()

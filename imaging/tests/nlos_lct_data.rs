@@ -1,7 +1,7 @@
 //! The LCT real data (O'Toole, Lindell, Wetzstein 2018; `../shared/data/lct`): "S U" and the
 //! exit sign reconstructed by LCT and f-k with the published parameters, checked for what a
 //! reader sees in the maximum-intensity projection. Skips (printing why) when the data folder
-//! is absent; `CLIP_DATA` overrides `../shared/data`.
+//! is absent; `CLIP_DATA_DIR` overrides `../shared/data`.
 
 use std::path::PathBuf;
 
@@ -9,14 +9,17 @@ use clip_imaging::metrics::correlation;
 use clip_imaging::nlos::*;
 
 fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("CLIP_DATA")
+    let dir = std::env::var_os("CLIP_DATA_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
     let dir = dir.join("lct");
     if dir.is_dir() {
         Some(dir)
     } else {
-        eprintln!("skipped: no LCT data at {} (set CLIP_DATA)", dir.display());
+        eprintln!(
+            "skipped: no LCT data at {} (set CLIP_DATA_DIR)",
+            dir.display()
+        );
         None
     }
 }

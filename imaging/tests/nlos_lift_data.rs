@@ -1,7 +1,7 @@
 //! The LIFT NLOS real data (Feng et al. 2021; `../shared/data/lift/nlos`): LetterN and
 //! Circle_Square from their wall cubes (the LIFT pipeline, run here), through the measured wall,
 //! with the authors' phasor back-projection and with clip's hybrid, checked against the
-//! published geometry. Skips (printing why) when the data are absent; `CLIP_DATA` overrides
+//! published geometry. Skips (printing why) when the data are absent; `CLIP_DATA_DIR` overrides
 //! `../shared/data`.
 
 use std::path::PathBuf;
@@ -10,7 +10,7 @@ use clip_imaging::lift::{run_lift, LiftJob};
 use clip_imaging::nlos::*;
 
 fn data_file(name: &str) -> Option<PathBuf> {
-    let dir = std::env::var_os("CLIP_DATA")
+    let dir = std::env::var_os("CLIP_DATA_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
     let path = dir.join("lift/nlos").join(name);
@@ -18,7 +18,7 @@ fn data_file(name: &str) -> Option<PathBuf> {
         Some(path)
     } else {
         eprintln!(
-            "skipped: no LIFT data at {} (set CLIP_DATA)",
+            "skipped: no LIFT data at {} (set CLIP_DATA_DIR)",
             path.display()
         );
         None

@@ -6,6 +6,7 @@ mod calibrate_command;
 mod cli_values;
 mod demo_command;
 mod denoise_command;
+mod launcher;
 mod lift_command;
 mod nlos_bench_command;
 mod nlos_command;
@@ -82,6 +83,30 @@ enum BenchCommand {
     Nlos(NlosBenchArgs),
 }
 
+impl Command {
+    /// The command's name as typed (`"lift"`, `"bench tradeoff"`), for messages.
+    fn name(&self) -> &'static str {
+        match self {
+            Command::Verify { .. } => "verify",
+            Command::Denoise(_) => "denoise",
+            Command::Demo(_) => "demo",
+            Command::Lift(_) => "lift",
+            Command::Tof(TofCommand::Simulate(_)) => "tof simulate",
+            Command::Tof(TofCommand::Reconstruct(_)) => "tof reconstruct",
+            Command::Calibrate(_) => "calibrate",
+            Command::Nlos(_) => "nlos",
+            Command::Bench(BenchCommand::Tradeoff(_)) => "bench tradeoff",
+            Command::Bench(BenchCommand::Nlos(_)) => "bench nlos",
+        }
+    }
+
+    /// Whether the command shares its work over the ranks of an MPI launch (`mpirun -np N`):
+    /// `clip lift`, built with the feature `mpi`.
+    fn shares_over_ranks(&self) -> bool {
+        matches!(self, Command::Lift(_)) && cfg!(feature = "mpi")
+    }
+}
+
 /// Exit status after SIGINT or SIGTERM (128 + SIGINT, as shells report an interrupted job).
 const INTERRUPTED: i32 = 130;
 
@@ -115,6 +140,13 @@ fn main() -> ExitCode {
         eprintln!("warning: no clean-up on interruption: {e}");
     }
     let cli = Cli::parse();
+    // Several copies started by mpirun would each run the whole job, unless it is shared.
+    if let Err(e) =
+        launcher::refuse_duplicate_jobs(cli.command.name(), cli.command.shares_over_ranks())
+    {
+        eprintln!("error: {e:#}");
+        return ExitCode::FAILURE;
+    }
     match cli.command {
         Command::Bench(BenchCommand::Tradeoff(args)) => match run_tradeoff(&args) {
             Ok(rows) => {

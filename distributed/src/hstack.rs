@@ -1,8 +1,11 @@
 //! [`DistributedHStack`]: a horizontal stack whose columns (unknowns) live on different ranks.
 
-use clip_operators::{LinearOperator, LocalSpace, Shape, SharedOperator, VectorSpace};
+use std::sync::Arc;
 
-use crate::{Communicator, DistributedError, DistributedSpace, MpiScalar, Partition};
+use clip_operators::algebra::Adjoint;
+use clip_operators::{LinearOperator, Shape, SharedOperator, VectorSpace};
+
+use crate::{Communicator, DistributedError, DistributedVStack, MpiScalar, Partition};
 
 /// `A = [A_0, .., A_{P-1}]` with `A_p` on rank `p`: rank `p` holds its unknowns `x_p`
 /// (scattered) and every rank the whole range vector `y` (broadcast),
@@ -13,14 +16,17 @@ use crate::{Communicator, DistributedError, DistributedSpace, MpiScalar, Partiti
 ///
 /// the forward's sum taken by a reduction to rank 0 and a broadcast (the same bits on every
 /// rank): `|range|` values sent per rank and apply. The adjoint communicates nothing. The domain
-/// reports a [`DistributedSpace`], the range [`LocalSpace`].
+/// reports a [`DistributedSpace`](crate::DistributedSpace), the range
+/// [`LocalSpace`](clip_operators::LocalSpace).
+///
+/// It is the adjoint of the vertical stack of the parts' adjoints,
+/// `A = [A_0^H; ..; A_{P-1}^H]^H`, so the reduction is written once, in [`DistributedVStack`].
 #[derive(Debug)]
 pub struct DistributedHStack<T: MpiScalar> {
     part: SharedOperator<T>,
-    space: DistributedSpace,
-    comm: Communicator,
-    domain_partition: Partition,
-    range_partition: Partition,
+    /// `[A_0^H; ..; A_{P-1}^H]`: its adjoint is this operator's forward, and its forward this
+    /// operator's adjoint.
+    transposed: DistributedVStack<T>,
 }
 
 impl<T: MpiScalar> DistributedHStack<T> {
@@ -29,26 +35,22 @@ impl<T: MpiScalar> DistributedHStack<T> {
     /// # Errors
     /// [`DistributedError::Operators`] when the parts' ranges differ in length across ranks.
     pub fn new(part: SharedOperator<T>, comm: &Communicator) -> Result<Self, DistributedError> {
-        let range_partition =
-            Partition::replicated(part.range(), comm, "a horizontal stack's range")?;
-        let domain_partition = Partition::concatenated(part.domain().len(), comm)?;
-        Ok(DistributedHStack {
-            range_partition,
-            part,
-            space: DistributedSpace::new(comm),
-            comm: comm.clone(),
-            domain_partition,
-        })
+        let transposed = DistributedVStack::with_domain_named(
+            Arc::new(Adjoint::new(part.clone())),
+            comm,
+            "a horizontal stack's range",
+        )?;
+        Ok(DistributedHStack { part, transposed })
     }
 
     /// The whole domain, this rank's unknowns at `domain_partition().range_of(rank)`.
     pub fn domain_partition(&self) -> &Partition {
-        &self.domain_partition
+        self.transposed.range_partition()
     }
 
     /// The range, held whole by every rank.
     pub fn range_partition(&self) -> &Partition {
-        &self.range_partition
+        self.transposed.domain_partition()
     }
 }
 
@@ -63,31 +65,28 @@ impl<T: MpiScalar> LinearOperator<T> for DistributedHStack<T> {
         format!("DistributedHStack({})", self.part.name())
     }
     fn domain_space(&self) -> &dyn VectorSpace {
-        &self.space
+        self.transposed.range_space()
     }
     fn range_space(&self) -> &dyn VectorSpace {
-        &LocalSpace
+        self.transposed.domain_space()
     }
     fn scratch_len(&self) -> usize {
-        self.part.scratch_len() + self.part.range().len()
+        self.transposed.scratch_len()
     }
     fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
-        let (send, rest) = scratch.split_at_mut(self.part.range().len());
-        self.part.apply_unchecked(out, x, rest);
-        self.comm.sum_vector_into_all(out, send);
+        self.transposed.apply_adjoint_unchecked(out, x, scratch);
     }
     fn apply_adjoint_unchecked(&self, out: &mut [T], y: &[T], scratch: &mut [T]) {
-        self.part.apply_adjoint_unchecked(out, y, scratch);
+        self.transposed.apply_unchecked(out, y, scratch);
     }
     fn batch_scratch_len(&self, batch: usize) -> usize {
-        self.part.batch_scratch_len(batch) + self.part.range().len() * batch
+        self.transposed.batch_scratch_len(batch)
     }
     /// One sum over all `batch` outputs (never the parallel bin-by-bin fallback, whose threads
     /// would make collective calls concurrently).
     fn apply_batch_unchecked(&self, out: &mut [T], x: &[T], batch: usize, scratch: &mut [T]) {
-        let (send, rest) = scratch.split_at_mut(self.part.range().len() * batch);
-        self.part.apply_batch_unchecked(out, x, batch, rest);
-        self.comm.sum_vector_into_all(out, send);
+        self.transposed
+            .apply_adjoint_batch_unchecked(out, x, batch, scratch);
     }
     fn apply_adjoint_batch_unchecked(
         &self,
@@ -96,7 +95,7 @@ impl<T: MpiScalar> LinearOperator<T> for DistributedHStack<T> {
         batch: usize,
         scratch: &mut [T],
     ) {
-        self.part
-            .apply_adjoint_batch_unchecked(out, y, batch, scratch);
+        self.transposed
+            .apply_batch_unchecked(out, y, batch, scratch);
     }
 }

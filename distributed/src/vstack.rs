@@ -30,8 +30,17 @@ impl<T: MpiScalar> DistributedVStack<T> {
     /// # Errors
     /// [`DistributedError::Operators`] when the parts' domains differ in length across ranks.
     pub fn new(part: SharedOperator<T>, comm: &Communicator) -> Result<Self, DistributedError> {
-        let domain_partition =
-            Partition::replicated(part.domain(), comm, "a vertical stack's domain")?;
+        Self::with_domain_named(part, comm, "a vertical stack's domain")
+    }
+
+    /// [`new`](Self::new), its errors naming the domain `what` (the horizontal stack, built on
+    /// this one, calls its range so).
+    pub(crate) fn with_domain_named(
+        part: SharedOperator<T>,
+        comm: &Communicator,
+        what: &str,
+    ) -> Result<Self, DistributedError> {
+        let domain_partition = Partition::replicated(part.domain(), comm, what)?;
         let range_partition = Partition::concatenated(part.range().len(), comm)?;
         Ok(DistributedVStack {
             domain_partition,

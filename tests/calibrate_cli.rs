@@ -1,7 +1,7 @@
 //! `clip calibrate`: the built-in rig against its truth, its corner file read back, the OpenCV
 //! fixture's corners, and bad input that fails cleanly with nothing written.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

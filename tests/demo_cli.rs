@@ -3,7 +3,7 @@
 //! object's focus curve and the depth map, and bad options refused with status 2 before anything
 //! is written.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 
@@ -14,7 +14,7 @@ use clip::imaging::scene::LayeredScene;
 use common::run_clip as clip;
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("clip-cli-{name}-{}", std::process::id()));
+    let d = std::env::temp_dir().join(format!("clip-demo-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
 }

@@ -1,7 +1,7 @@
 //! `clip denoise` end to end: each prior on .npy and PNG files against the library called
 //! directly, and bad files or parameters giving an error and no output file.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 
@@ -13,7 +13,7 @@ use clip::priors::{
 };
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("clip-cli-{name}-{}", std::process::id()));
+    let d = std::env::temp_dir().join(format!("clip-denoise-cli-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
 }

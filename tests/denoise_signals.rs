@@ -2,7 +2,7 @@
 //! values, the exit statuses (2 usage, 1 runtime failure, 130 interrupted), an unbounded number of
 //! cycle spins, and the temporary files of an interrupted or killed run.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -3,7 +3,7 @@
 //! video of the helical fibre, and bad inputs that must fail cleanly with nothing written. Each
 //! test skips, saying why, when the data folder is absent.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -1,7 +1,7 @@
 //! `clip nlos`: a built-in simulated scene through the planar and curved walls, the LCT data
 //! from the command line, and bad input failing cleanly without writing anything.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

@@ -2,7 +2,7 @@
 //! files each writes, what they hold (the range image against the scene's geometry, the PLY
 //! read back), and bad inputs that fail cleanly with nothing written.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

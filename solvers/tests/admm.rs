@@ -1,7 +1,7 @@
 //! ADMM: its FFT, dense and CG x-updates agree on a circulant deconvolution, and a restart with
 //! its dual stays at the solution.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

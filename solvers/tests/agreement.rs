@@ -1,7 +1,7 @@
 //! Several solvers on one problem with a known answer: LASSO with an orthogonal operator (the
 //! soft threshold), TV-L2 (the TV prox), and f32 against f64.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

@@ -1,7 +1,7 @@
 //! CG against dense Cholesky solutions, with and without a preconditioner; breakdowns, caps
 //! and divergence reported as such.
 
-mod common;
+use crate::common;
 
 use clip_operators::algebra::{Dense, Diagonal};
 use clip_operators::testing::{random_vector, seeded_rng};

@@ -1,6 +1,6 @@
 //! CGLS against dense QR solutions (f64, f32, complex; damped and undamped).
 
-mod common;
+use crate::common;
 
 use clip_operators::algebra::Dense;
 use clip_operators::testing::{random_vector, seeded_rng};

@@ -1,6 +1,6 @@
 //! FISTA: backtracking from a too-long step, divergence as an error, the monitor's history.
 
-mod common;
+use crate::common;
 
 use std::ops::ControlFlow;
 

@@ -1,6 +1,6 @@
 //! PDHG on an L1 data fit: the subgradient optimality conditions, and ADMM's agreement.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

@@ -1,6 +1,6 @@
 //! Plug-and-play with a MAP denoiser reproduces FISTA and ADMM on its prior.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

@@ -1,6 +1,6 @@
 //! RED reaches its stationary point (closed form with a linear denoiser; a TV denoiser).
 
-mod common;
+use crate::common;
 
 use clip_operators::algebra::Dense;
 use clip_operators::testing::{random_vector, seeded_rng};

@@ -1,0 +1,15 @@
+//! The imaging crate's integration tests: one module per area.
+//!
+//! One test binary per crate: each file beside this one is a module of it, so a release
+//! test build links one binary instead of one per file (see the README's build figures).
+
+mod calibration;
+mod calibration_opencv;
+mod io;
+mod lift_data;
+mod nlos;
+mod nlos_lct_data;
+mod nlos_lift_data;
+mod pipeline;
+mod tof_clip;
+mod tof_range;

@@ -61,6 +61,16 @@ pub trait LinearOperator<T: Scalar>: Send + Sync + Debug {
     fn range_space(&self) -> &dyn VectorSpace {
         &LocalSpace
     }
+    /// An upper bound on `||A||_2` that holds by construction, when the operator knows one
+    /// (`None`, the default, when it does not). The 2-D forward-difference
+    /// [`Gradient`](crate::transforms::Gradient) has `||D||^2 <= 8` (each axis's difference has
+    /// norm at most 2), the identity 1, and the composites combine their parts' bounds: `|c| B`
+    /// for `c A`, `B_1 B_2` for `A_1 A_2`, `sqrt(sum_i B_i^2)` for a vertical or horizontal stack,
+    /// `max_i B_i` for a block diagonal, `sum_i B_i` for a sum (each `None` when a part's is).
+    /// [`crate::analysis::step_norm`] uses it in place of a power-iteration estimate.
+    fn norm_bound(&self) -> Option<f64> {
+        None
+    }
 
     /// The kernel of [`apply`](Self::apply): `out = A x`, lengths already checked.
     fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]);
@@ -190,6 +200,10 @@ macro_rules! forward_kernels {
         fn scratch_len(&self) -> usize {
             let $s = self;
             ($inner).scratch_len()
+        }
+        fn norm_bound(&self) -> Option<f64> {
+            let $s = self;
+            ($inner).norm_bound()
         }
         fn apply_unchecked(&self, out: &mut [T], x: &[T], scratch: &mut [T]) {
             let $s = self;

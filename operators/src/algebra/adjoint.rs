@@ -20,6 +20,10 @@ impl<T: Scalar> LinearOperator<T> for Adjoint<T> {
     fn range(&self) -> &Shape {
         self.op.domain()
     }
+    /// The part's bound (`||A^H|| = ||A||`).
+    fn norm_bound(&self) -> Option<f64> {
+        self.op.norm_bound()
+    }
     fn domain_space(&self) -> &dyn crate::VectorSpace {
         self.op.range_space()
     }

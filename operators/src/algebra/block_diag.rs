@@ -43,6 +43,12 @@ impl<T: Scalar> LinearOperator<T> for BlockDiag<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
+    /// `max_i B_i` (the norm of a block diagonal is its largest block's).
+    fn norm_bound(&self) -> Option<f64> {
+        self.blocks
+            .iter()
+            .try_fold(0.0f64, |m, b| Some(m.max(b.norm_bound()?)))
+    }
     /// The first part's: distributed parts stack only with parts spread the same way.
     fn domain_space(&self) -> &dyn crate::VectorSpace {
         self.blocks[0].domain_space()

@@ -38,6 +38,10 @@ impl<T: Scalar> LinearOperator<T> for Compose<T> {
     fn range(&self) -> &Shape {
         self.outer.range()
     }
+    /// `B_outer B_inner` (`||A_1 A_2|| <= ||A_1|| ||A_2||`).
+    fn norm_bound(&self) -> Option<f64> {
+        Some(self.outer.norm_bound()? * self.inner.norm_bound()?)
+    }
     fn domain_space(&self) -> &dyn crate::VectorSpace {
         self.inner.domain_space()
     }

@@ -22,6 +22,10 @@ impl<T: Scalar> LinearOperator<T> for Identity {
     fn range(&self) -> &Shape {
         &self.shape
     }
+    /// 1.
+    fn norm_bound(&self) -> Option<f64> {
+        Some(1.0)
+    }
     fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         out.copy_from_slice(x);
     }

@@ -86,6 +86,10 @@ impl<T: Scalar> LinearOperator<T> for Kronecker<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
+    /// `B_a B_b` (`||A (x) B|| = ||A|| ||B||`).
+    fn norm_bound(&self) -> Option<f64> {
+        Some(self.a.norm_bound()? * self.b.norm_bound()?)
+    }
     fn scratch_len(&self) -> usize {
         let (da, db) = (self.a.domain().len(), self.b.domain().len());
         let (ra, rb) = (self.a.range().len(), self.b.range().len());

@@ -1,4 +1,4 @@
-use crate::{LinearOperator, Scalar, Shape, SharedOperator};
+use crate::{LinearOperator, RealScalar, Scalar, Shape, SharedOperator};
 
 /// `alpha A` for a scalar `alpha`.
 ///
@@ -22,6 +22,10 @@ impl<T: Scalar> LinearOperator<T> for Scaled<T> {
     }
     fn range(&self) -> &Shape {
         self.op.range()
+    }
+    /// `|c| B` from the part's bound `B`.
+    fn norm_bound(&self) -> Option<f64> {
+        Some(self.alpha.modulus().to_f64_lossy() * self.op.norm_bound()?)
     }
     fn domain_space(&self) -> &dyn crate::VectorSpace {
         self.op.domain_space()

@@ -52,6 +52,13 @@ fn out_len<T: Scalar>(op: &SharedOperator<T>, adjoint: bool) -> usize {
 }
 
 /// Scratch of one part for a batch of `batch` (plain `scratch_len` when `batch == 1`).
+/// `sqrt(sum_i B_i^2)` over the parts' norm bounds (`None` when a part has none): a bound on the
+/// norm of their vertical or horizontal stack.
+pub(crate) fn root_sum_square_bound<T: Scalar>(parts: &[SharedOperator<T>]) -> Option<f64> {
+    let sum_sq: Option<f64> = parts.iter().map(|p| p.norm_bound().map(|b| b * b)).sum();
+    sum_sq.map(f64::sqrt)
+}
+
 pub(crate) fn part_scratch<T: Scalar>(op: &SharedOperator<T>, batch: usize) -> usize {
     if batch == 1 {
         op.scratch_len()

@@ -42,6 +42,10 @@ impl<T: Scalar> LinearOperator<T> for Sum<T> {
     fn range(&self) -> &Shape {
         self.parts[0].range()
     }
+    /// `sum_i B_i` (the triangle inequality).
+    fn norm_bound(&self) -> Option<f64> {
+        self.parts.iter().map(|p| p.norm_bound()).sum()
+    }
     fn domain_space(&self) -> &dyn crate::VectorSpace {
         self.parts[0].domain_space()
     }

@@ -46,6 +46,10 @@ impl<T: Scalar> LinearOperator<T> for VStack<T> {
     fn range(&self) -> &Shape {
         &self.range
     }
+    /// `sqrt(sum_i B_i^2)` (`||[A_1; ..]||^2 <= sum_i ||A_i||^2`).
+    fn norm_bound(&self) -> Option<f64> {
+        super::stacking::root_sum_square_bound(&self.parts)
+    }
     /// The first part's: distributed parts stack only with parts spread the same way.
     fn domain_space(&self) -> &dyn crate::VectorSpace {
         self.parts[0].domain_space()

@@ -24,6 +24,10 @@ impl<T: Scalar> LinearOperator<T> for Zero {
     fn range(&self) -> &Shape {
         &self.range
     }
+    /// 0.
+    fn norm_bound(&self) -> Option<f64> {
+        Some(0.0)
+    }
     fn apply_unchecked(&self, out: &mut [T], _x: &[T], _scratch: &mut [T]) {
         out.fill(T::zero());
     }

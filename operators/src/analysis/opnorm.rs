@@ -33,6 +33,19 @@ pub struct OpNorm {
     pub converged: bool,
 }
 
+/// The factor [`OpNorm::inflated`] multiplies a power-iteration estimate by before it sets step
+/// sizes: the estimate approaches `||A||` from below (to a relative `tol`, 1e-6 by default, when it
+/// converged), so 1 % above it is an upper bound in practice. The one inflation of the workspace:
+/// FISTA's and RED's Lipschitz constants and PDHG's steps all go through it.
+pub const NORM_ESTIMATE_INFLATION: f64 = 1.01;
+
+impl OpNorm {
+    /// The estimate times [`NORM_ESTIMATE_INFLATION`]: a norm to set step sizes with.
+    pub fn inflated(&self) -> f64 {
+        self.norm * NORM_ESTIMATE_INFLATION
+    }
+}
+
 /// Largest singular value `||A||_2` by power iteration on `A^H A`.
 ///
 /// From a random unit `x_0`, iterate `x_{k+1} = A^H A x_k / ||A^H A x_k||`; the estimate is

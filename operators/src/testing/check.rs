@@ -69,6 +69,9 @@ pub struct CheckReport {
     pub refuses_wrong_lengths: bool,
     /// The operator norm estimate used for the normalisation.
     pub opnorm: OpNorm,
+    /// The operator's declared [`norm_bound`](LinearOperator::norm_bound), if any; checked
+    /// against the estimate (a lower bound on `||A||`).
+    pub norm_bound: Option<f64>,
 }
 
 /// Batch size of the batched-application check (not a multiple of any chunk width).
@@ -236,7 +239,9 @@ fn rel_diff<T: Scalar>(space: &dyn VectorSpace, a: &[T], b: &[T], scale: f64) ->
 ///    [`BATCH_CHECK_SIZE`] inputs with NaN-filled scratch and output equals applying the operator to
 ///    each input in turn;
 /// 7. `apply` and `apply_adjoint` refuse an output of the wrong length (they panic, as the
-///    provided checked methods do; these expected panics are caught and not printed).
+///    provided checked methods do; these expected panics are caught and not printed);
+/// 8. a declared [`norm_bound`](LinearOperator::norm_bound) holds: the power-iteration estimate,
+///    which approaches `||A||` from below, does not exceed it by more than `rtol`.
 #[allow(clippy::result_large_err)]
 pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
     op: &L,
@@ -356,6 +361,16 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
         );
     }
 
+    let norm_bound = op.norm_bound();
+    if let Some(bound) = norm_bound {
+        if norm.norm.is_nan() || norm.norm > bound * (1.0 + rtol) {
+            failures.push(format!(
+                "declared norm bound {bound:.6e} is below the estimated norm {:.6e}",
+                norm.norm
+            ));
+        }
+    }
+
     let report = CheckReport {
         name: op.name(),
         domain: op.domain().clone(),
@@ -369,6 +384,7 @@ pub fn try_check_operator<T: Scalar, L: LinearOperator<T> + ?Sized>(
         batch_error,
         refuses_wrong_lengths: refuses,
         opnorm: norm,
+        norm_bound,
     };
     if failures.is_empty() {
         Ok(report)

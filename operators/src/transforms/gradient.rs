@@ -103,6 +103,11 @@ impl<T: Scalar> LinearOperator<T> for Gradient {
     fn range(&self) -> &Shape {
         &self.range
     }
+    /// `2 sqrt(k)` over `k` axes: each axis's difference `x[i+1] - x[i]` has norm at most 2 (any
+    /// boundary), and the components stack, so `||D||^2 <= 4 k` (`sqrt 8` in 2-D).
+    fn norm_bound(&self) -> Option<f64> {
+        Some(2.0 * (self.axes.len() as f64).sqrt())
+    }
     fn apply_unchecked(&self, out: &mut [T], x: &[T], _scratch: &mut [T]) {
         self.forward(out, x);
     }
@@ -138,6 +143,10 @@ impl<T: Scalar> LinearOperator<T> for Divergence {
     }
     fn range(&self) -> &Shape {
         &self.gradient.domain
+    }
+    /// The gradient's (`||div|| = ||D^T|| = ||D||`).
+    fn norm_bound(&self) -> Option<f64> {
+        <Gradient as LinearOperator<T>>::norm_bound(&self.gradient)
     }
     fn apply_unchecked(&self, out: &mut [T], y: &[T], _scratch: &mut [T]) {
         self.gradient.transpose(out, y);

@@ -246,6 +246,10 @@ impl<T: Scalar> LinearOperator<T> for WaveletTransform<T> {
     fn range(&self) -> &Shape {
         &self.shape
     }
+    /// 1: the transform is orthogonal.
+    fn norm_bound(&self) -> Option<f64> {
+        Some(1.0)
+    }
     fn scratch_len(&self) -> usize {
         2 * self.shape.len()
     }

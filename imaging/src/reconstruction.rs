@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use clip_operators::algebra::{Identity, Scaled};
-use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::analysis::{step_norm, OpNormParams};
 use clip_operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
 use clip_operators::{LinearOperator, RealScalar, Shape, SharedOperator};
 use clip_priors::{
@@ -114,21 +114,14 @@ pub const MAX_WAVELET_LEVELS: usize = 3;
 /// Smallest side of the coarsest wavelet band.
 const MIN_COARSE_SIDE: usize = 4;
 
-/// `||grad||_2` bound of the 2-D Neumann gradient (`sqrt(8)`: 4 per axis for the squared
-/// forward difference, two axes), which scales the TV prior's analysis operator.
-const GRADIENT_NORM_2D: f64 = 2.0 * std::f64::consts::SQRT_2;
-
 /// Inner FGP iterations of the TV prox inside FISTA.
 pub const FISTA_TV_INNER_ITERATIONS: usize = 20;
 
 /// Relative duality gap at which the TV prox inside FISTA stops early.
 pub const FISTA_TV_GAP_TOL: f64 = 1e-4;
 
-/// The fraction of the PDHG stability bound `tau sigma ||K||^2 < 1` the steps use.
-const PDHG_STEP_SAFETY: f64 = 0.99;
-
-/// PDHG's step ratio `sqrt(tau / sigma)` on the stacked `[F / s; K]`: `tau = 0.99 r / ||K||`,
-/// `sigma = 0.99 / (r ||K||)`.
+/// PDHG's step ratio `sqrt(tau / sigma)` on the stacked `[F / s; K]` (PDHG derives
+/// `tau = 0.99 r / ||K||`, `sigma = 0.99 / (r ||K||)` from it).
 const PDHG_STEP_RATIO: f64 = 0.5;
 
 /// ADMM's penalty as a fraction of `||F||^2 / ||K||^2` (balances the data and prior blocks of the
@@ -141,11 +134,10 @@ pub const ADMM_INNER_CG_ITERATIONS: usize = 10;
 /// Relative residual at which ADMM's inner CG stops early.
 const ADMM_INNER_CG_TOL: f64 = 1e-6;
 
-/// Tolerance of the power iteration that estimates `||F||`.
+/// Tolerance of the power iteration that estimates `||F||` (inflated by
+/// [`NORM_ESTIMATE_INFLATION`](clip_operators::analysis::NORM_ESTIMATE_INFLATION) before it sets
+/// steps).
 const OPNORM_TOL: f64 = 1e-4;
-
-/// Inflation of that estimate (a lower bound) before it sets steps.
-const OPNORM_INFLATION: f64 = 1.01;
 
 /// Levels of the wavelet prior: up to [`MAX_WAVELET_LEVELS`], as many as the image sizes allow.
 fn wavelet_levels(image: [usize; 2]) -> usize {
@@ -238,7 +230,7 @@ impl<T: RealScalar> Reconstructor<T> {
                     tol: OPNORM_TOL,
                     ..Default::default()
                 };
-                opnorm(op.as_ref(), &params).norm * OPNORM_INFLATION
+                step_norm(op.as_ref(), &params)
             }
         };
         if !(norm.is_finite() && norm > 0.0) {
@@ -408,35 +400,28 @@ impl<T: RealScalar> Reconstructor<T> {
         let gradient = || -> Result<AnalysisTerm<T>, ImagingError> {
             let grad =
                 Gradient::with_axes(self.shape.clone(), &self.image_axes, Boundary::Neumann)?;
-            Ok(AnalysisTerm {
-                op: Arc::new(grad),
-                norm: GRADIENT_NORM_2D,
-                g: Box::new(GroupL21::new(params.weight, 2)?),
-            })
+            Ok(AnalysisTerm::new(
+                Arc::new(grad),
+                Box::new(GroupL21::new(params.weight, 2)?),
+            ))
         };
         Ok(match params.prior {
             PriorKind::Tv => vec![gradient()?],
             PriorKind::TvNonNegative => vec![
                 gradient()?,
-                AnalysisTerm {
-                    op: identity(),
-                    norm: 1.0,
-                    g: Box::new(BoxConstraint::non_negative()),
-                },
+                AnalysisTerm::new(identity(), Box::new(BoxConstraint::non_negative())),
             ],
             PriorKind::Wavelet => {
                 let levels = wavelet_levels(self.image);
-                vec![AnalysisTerm {
-                    op: Arc::new(WaveletTransform::new(self.image, WAVELET, levels)?),
-                    norm: 1.0,
-                    g: Box::new(L1Norm::new(params.weight)?),
-                }]
+                vec![AnalysisTerm::new(
+                    Arc::new(WaveletTransform::new(self.image, WAVELET, levels)?),
+                    Box::new(L1Norm::new(params.weight)?),
+                )]
             }
-            PriorKind::NonNegativeL1 => vec![AnalysisTerm {
-                op: identity(),
-                norm: 1.0,
-                g: Box::new(NonNegativeL1::new(params.weight)?),
-            }],
+            PriorKind::NonNegativeL1 => vec![AnalysisTerm::new(
+                identity(),
+                Box::new(NonNegativeL1::new(params.weight)?),
+            )],
         })
     }
 
@@ -467,8 +452,8 @@ impl<T: RealScalar> Reconstructor<T> {
         let k_norm =
             (prior[0].norm.powi(2) + prior.iter().map(|t| t.norm.powi(2)).sum::<f64>()).sqrt();
         let p = PdhgParams {
-            tau: Some(PDHG_STEP_SAFETY * PDHG_STEP_RATIO / k_norm),
-            sigma: Some(PDHG_STEP_SAFETY / (PDHG_STEP_RATIO * k_norm)),
+            operator_norm: Some(k_norm),
+            ratio: PDHG_STEP_RATIO,
             theta: 1.0,
             tol: params.tol,
             max_iter: params.max_iter,
@@ -522,4 +507,13 @@ struct AnalysisTerm<T: RealScalar> {
     op: SharedOperator<T>,
     norm: f64,
     g: Box<dyn Prox<T>>,
+}
+
+impl<T: RealScalar> AnalysisTerm<T> {
+    /// `g(K h)` with `||K||` from [`step_norm`]: the operator's own bound (the gradient's
+    /// `sqrt 8`, 1 for the identity and the orthogonal wavelets).
+    fn new(op: SharedOperator<T>, g: Box<dyn Prox<T>>) -> Self {
+        let norm = step_norm(op.as_ref(), &OpNormParams::default());
+        AnalysisTerm { op, norm, g }
+    }
 }

@@ -2,7 +2,7 @@
 
 use std::sync::OnceLock;
 
-use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::analysis::{step_norm, OpNormParams};
 use clip_operators::{
     for_each_chunk_mut, LinearOperator, ParameterError, RealScalar, Scalar, VectorSpace,
 };
@@ -12,8 +12,9 @@ use crate::{PriorError, Smooth};
 
 /// `f(x) = w/2 ||A x - y||^2`, `nabla f(x) = w A^H (A x - y)`, `L = w ||A||^2`.
 ///
-/// `||A||` comes from [`opnorm`] (power iteration, a lower bound converging from below), inflated
-/// by 1 % so that the step `1/L` stays safe, computed on the first call of
+/// `||A||` comes from [`step_norm`]: `A`'s own norm bound when it knows one, else the power
+/// iteration (a lower bound converging from below) inflated by 1 % so that the step `1/L` stays
+/// safe; computed on the first call of
 /// [`Smooth::lipschitz`]; pass a known bound with [`with_lipschitz`](Self::with_lipschitz) to
 /// skip the estimate. Its Bregman distance is computed as `w/2 ||A (x - z)||^2`, without the
 /// cancellation of `f(x) - f(z)`.
@@ -134,8 +135,8 @@ impl<T: Scalar, A: LinearOperator<T> + ?Sized> Smooth<T> for LeastSquares<'_, T,
     }
     fn lipschitz(&self) -> f64 {
         *self.lipschitz.get_or_init(|| {
-            let est = opnorm(self.op, &OpNormParams::default());
-            self.weight * 1.01 * est.norm * est.norm
+            let norm = step_norm(self.op, &OpNormParams::default());
+            self.weight * norm * norm
         })
     }
     /// `w/2 ||A (x - z)||^2`: the exact Bregman distance of a quadratic, with no cancellation.

@@ -67,7 +67,7 @@ pub use error::SolverError;
 pub use fista::{fista, FistaInfo, FistaParams, Restart};
 pub use monitor::{IterationRecord, Monitor, Observer, SolveSummary, StopReason};
 pub use normal_system::NormalSystem;
-pub use pdhg::{pdhg, PdhgInfo, PdhgParams};
+pub use pdhg::{pdhg, PdhgInfo, PdhgParams, PDHG_STEP_SAFETY};
 pub use plug_and_play::PlugAndPlay;
 pub use red::{red, RedInfo, RedParams, RedVariant};
 pub use split_terms::SplitTerms;

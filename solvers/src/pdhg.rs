@@ -2,7 +2,7 @@
 //! `min_x f(x) + sum_i g_i(K_i x)`.
 
 use clip_operators::algebra::VStack;
-use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::analysis::{step_norm, OpNormParams};
 use clip_operators::{axpy, LinearOperator, RealScalar, Scalar, VectorSpace};
 use clip_priors::{Prox, SeparableSum};
 
@@ -23,6 +23,10 @@ pub struct PdhgParams {
     pub sigma: Option<f64>,
     /// The ratio `r = sqrt(tau / sigma)` balancing the steps when both are derived from `||K||`.
     pub ratio: f64,
+    /// `||K||` (or an upper bound on it) for the derived steps; `None` (the default): `K`'s own
+    /// [`norm_bound`](LinearOperator::norm_bound) when it knows one, else the inflated
+    /// power-iteration estimate ([`step_norm`]). Unused when both steps are given.
+    pub operator_norm: Option<f64>,
     /// Over-relaxation `theta` in `[0, 1]` (1: Chambolle-Pock).
     pub theta: f64,
     /// Stop when both `||x_k - x_{k-1}|| <= tol ||x_k||` and `||y_k - y_{k-1}|| <= tol ||y_k||`
@@ -39,6 +43,7 @@ impl Default for PdhgParams {
             tau: None,
             sigma: None,
             ratio: 1.0,
+            operator_norm: None,
             theta: 1.0,
             tol: 1e-5,
             max_iter: 500,
@@ -56,15 +61,15 @@ pub struct PdhgInfo {
     pub tau: f64,
     /// The dual step used.
     pub sigma: f64,
-    /// `||K||` when it was estimated for the steps.
+    /// The `||K||` the steps were derived from (given, bounded or estimated); `None` when both
+    /// steps were given.
     pub operator_norm: Option<f64>,
 }
 
-/// The fraction of the stability bound `tau sigma ||K||^2 < 1` the derived steps use.
-const STEP_SAFETY: f64 = 0.99;
-
-/// Inflation of the power-iteration estimate of `||K||` (a lower bound) before it sets the steps.
-const NORM_INFLATION: f64 = 1.01;
+/// The fraction of the stability bound `tau sigma ||K||^2 < 1` the derived steps use: the one
+/// step rule of the workspace (the pipelines pass `||K||` in [`PdhgParams::operator_norm`] and
+/// let [`pdhg`] derive the steps).
+pub const PDHG_STEP_SAFETY: f64 = 0.99;
 
 /// Minimises `f(x) + g(K x)` by PDHG (Chambolle and Pock 2011), in PyProximal's order:
 ///
@@ -108,27 +113,30 @@ pub fn pdhg<T: Scalar>(
     check_finite(k_op.domain_space(), "pdhg: warm start", x)?;
     let mut operator_norm = None;
     let mut norm_k = || -> Result<f64, SolverError> {
-        let est = opnorm(k_op, &OpNormParams::default()).norm * NORM_INFLATION;
-        operator_norm = Some(est);
-        check_positive("||K|| (operator norm)", est)
+        let norm = match params.operator_norm {
+            Some(given) => given,
+            None => step_norm(k_op, &OpNormParams::default()),
+        };
+        operator_norm = Some(norm);
+        check_positive("||K|| (operator norm)", norm)
     };
     let (tau, sigma) = match (params.tau, params.sigma) {
         (Some(t), Some(s)) => (check_positive("tau", t)?, check_positive("sigma", s)?),
         (Some(t), None) => {
             let l = norm_k()?;
             let t = check_positive("tau", t)?;
-            (t, STEP_SAFETY / (l * l * t))
+            (t, PDHG_STEP_SAFETY / (l * l * t))
         }
         (None, Some(s)) => {
             let l = norm_k()?;
             let s = check_positive("sigma", s)?;
-            (STEP_SAFETY / (l * l * s), s)
+            (PDHG_STEP_SAFETY / (l * l * s), s)
         }
         (None, None) => {
             let l = norm_k()?;
             (
-                STEP_SAFETY * params.ratio / l,
-                STEP_SAFETY / (params.ratio * l),
+                PDHG_STEP_SAFETY * params.ratio / l,
+                PDHG_STEP_SAFETY / (params.ratio * l),
             )
         }
     };

@@ -1,7 +1,7 @@
 //! [`red`]: regularisation by denoising (Romano, Elad and Milanfar 2017).
 
 use clip_operators::algebra::Identity;
-use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::analysis::{step_norm, OpNormParams};
 use clip_operators::{axpy, real_inner_f64, LinearOperator, RealScalar, Scalar, VectorSpace};
 use clip_priors::Denoiser;
 
@@ -112,7 +112,7 @@ where
     let step = match params.variant {
         RedVariant::SteepestDescent { step: Some(s) } => check_positive("step", s)?,
         RedVariant::SteepestDescent { step: None } => {
-            let l = opnorm(a, &OpNormParams::default()).norm * 1.01;
+            let l = step_norm(a, &OpNormParams::default());
             1.0 / (l * l + 2.0 * lambda)
         }
         RedVariant::FixedPoint { .. } => 0.0,

@@ -5,7 +5,7 @@ use std::ops::Range;
 use std::sync::Arc;
 use std::time::Instant;
 
-use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::analysis::{step_norm, OpNormParams};
 use clip_operators::embodiments::PerTimeBin;
 use clip_operators::{LinearOperator, RealScalar, SharedOperator};
 use clip_solvers::Monitor;
@@ -281,18 +281,21 @@ fn scaled_start<T: RealScalar>(
         .collect()
 }
 
-/// How much the power-iteration estimate of `||F(d)||` is inflated before it sets steps: the
-/// estimate is a lower bound, and it is taken at one depth of the sweep (the shifts change the
-/// norm by their sub-pixel phase only; the tests check the margin over a range of depths).
-const NORM_MARGIN: f64 = 1.05;
+/// The margin over one depth's norm that covers every depth of the sweep: the estimate is taken
+/// at one depth, and the shifts change the norm by their sub-pixel phase only (the tests check
+/// the margin over a range of depths). On top of the estimate's own
+/// [`NORM_ESTIMATE_INFLATION`](clip_operators::analysis::NORM_ESTIMATE_INFLATION) (1.01), so
+/// 1.0504 in all.
+const DEPTH_SWEEP_NORM_MARGIN: f64 = 1.04;
 
-/// `||F(d)||` of one depth's model, inflated by [`NORM_MARGIN`].
+/// `||F(d)||` of one depth's model as a bound for every depth: [`step_norm`] times
+/// [`DEPTH_SWEEP_NORM_MARGIN`].
 fn norm_estimate<T: RealScalar>(model: &dyn LinearOperator<T>) -> f64 {
     let params = OpNormParams {
         tol: 1e-4,
         ..Default::default()
     };
-    opnorm(model, &params).norm * NORM_MARGIN
+    step_norm(model, &params) * DEPTH_SWEEP_NORM_MARGIN
 }
 
 /// Reconstructs a ToF-CLIP snapshot `[views, n, bins]` (time innermost) of `camera`.

@@ -33,7 +33,8 @@ fn peer_scan() -> ConfocalScan {
         for iy in 0..n {
             for ix in 0..n {
                 let r: f64 = ((wall[ix] - xs).powi(2) + (wall[iy] - ys).powi(2) + zs * zs).sqrt();
-                let b = (2.0 * r / 3e8 / bin).round() as usize;
+                let b = (2.0 * r / clip_operators::physics::ROUNDED_SPEED_OF_LIGHT / bin).round()
+                    as usize;
                 if b < m {
                     data[(iy * n + ix) * m + b] += a / r.powi(4);
                 }

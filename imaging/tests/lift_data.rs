@@ -596,3 +596,47 @@ fn a_warm_started_lambda_sweep_beats_more_cold_iterations() {
     let e = solve_wall_cube_from(&m, &with(0.1, 1), &nan, &mut |_| {}).unwrap_err();
     assert!(e.to_string().contains("element 12345"), "{e}");
 }
+
+/// What LIFT's rounded speed of light (3e8 m/s) changes on LetterN against the exact one: the
+/// unwarp's per-pixel shift `round(d / (c dt))` (`clip_operators::physics` quotes these figures).
+/// The exact shifts are the rounded ones' real values scaled by `3e8 / c`, each rounded: they can
+/// differ by one bin only where a shift sits within 0.069 % of its size from a half bin.
+#[test]
+fn the_rounded_speed_of_light_moves_letter_ns_unwarp_by_at_most_one_bin() {
+    use clip_imaging::lift::unwarp_shifts;
+    use clip_operators::physics::{ROUNDED_SPEED_OF_LIGHT, SPEED_OF_LIGHT};
+    let Some(dir) = data_dir() else { return };
+    let (snap, side) = letter_n(&dir);
+    let wall = snap
+        .calibration
+        .wall
+        .as_ref()
+        .expect("LetterN holds its wall");
+    let dt = side.dt_ps.expect("LetterN's sidecar states dt") * 1e-12;
+    let rounded = unwarp_shifts(wall, dt, ROUNDED_SPEED_OF_LIGHT).unwrap();
+    let exact = unwarp_shifts(wall, dt, SPEED_OF_LIGHT).unwrap();
+    assert_eq!(rounded.len(), exact.len());
+    let moved = rounded.iter().zip(&exact).filter(|(a, b)| a != b).count();
+    let worst = rounded
+        .iter()
+        .zip(&exact)
+        .map(|(a, b)| (a - b).abs())
+        .max()
+        .unwrap_or(0);
+    let largest = rounded.iter().map(|s| s.abs()).max().unwrap_or(0);
+    eprintln!(
+        "LetterN unwarp (dt {:.3} ps): shifts up to {largest} bins; {moved} of {} pixels move, by at most {worst} bin",
+        dt * 1e12,
+        rounded.len()
+    );
+    assert!(largest > 0, "LetterN's wall has non-zero shifts");
+    assert!(worst <= 1, "a shift moved by {worst} bins");
+    // Where the two differ, the real-valued shift sat next to a half bin.
+    let ratio = ROUNDED_SPEED_OF_LIGHT / SPEED_OF_LIGHT;
+    for (&r, &e) in rounded.iter().zip(&exact) {
+        assert!(
+            (e as f64 - r as f64 * ratio).abs() <= 0.5 + 0.5 * ratio + 1e-9,
+            "{r} vs {e}"
+        );
+    }
+}

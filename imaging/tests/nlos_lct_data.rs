@@ -269,3 +269,42 @@ fn exit_sign_shows_its_arrow_in_lct_and_fk() {
         "fk {fk_row} {fk_dip}"
     );
 }
+
+/// What the published codes' rounded speed of light (3e8 m/s) changes on the `s_u` scan against
+/// the exact one: the bin width and the far end of the time window in path length, in millimetres
+/// and in bins. LCT and f-k work on bins, so the volumes are the same arrays; only their depth axis
+/// (path length / 2) is labelled 0.069 % longer (`clip_operators::physics` quotes these figures).
+#[test]
+fn the_rounded_speed_of_light_stretches_the_s_u_depth_axis_by_under_two_bins() {
+    use clip_operators::physics::{ROUNDED_SPEED_OF_LIGHT, SPEED_OF_LIGHT};
+    let Some(dir) = data_dir() else { return };
+    let scan = ConfocalScan::read_lct_mat(&dir.join("data_s_u.mat")).unwrap();
+    assert_eq!(scan.bin_m(), ROUNDED_SPEED_OF_LIGHT * scan.bin_s);
+    let exact_bin_m = SPEED_OF_LIGHT * scan.bin_s;
+    let window_rounded = scan.nt as f64 * scan.bin_m();
+    let window_exact = scan.nt as f64 * exact_bin_m;
+    let stretch_mm = (window_rounded - window_exact) * 1e3;
+    let stretch_bins = (window_rounded - window_exact) / scan.bin_m();
+    eprintln!(
+        "s_u: {} bins of {:.3} ps; path per bin {:.4} mm (3e8) vs {:.4} mm (exact); window {:.2} mm vs \
+         {:.2} mm: {stretch_mm:.3} mm ({stretch_bins:.3} bins) longer, depth half that",
+        scan.nt,
+        scan.bin_s * 1e12,
+        scan.bin_m() * 1e3,
+        exact_bin_m * 1e3,
+        window_rounded * 1e3,
+        window_exact * 1e3,
+    );
+    // The relative stretch is 3e8 / c - 1 = 6.92e-4 whatever the scan.
+    let relative = window_rounded / window_exact - 1.0;
+    assert!(
+        (relative - (3e8 / 299_792_458.0 - 1.0)).abs() < 1e-12,
+        "{relative}"
+    );
+    // On this scan, 2048 bins of it reach 1.42 bins at the far end of the window (2.46 m of path):
+    // more than one bin beyond 1.45 m of path, under two everywhere.
+    assert!(
+        stretch_bins > 1.0 && stretch_bins < 2.0,
+        "{stretch_bins} bins"
+    );
+}

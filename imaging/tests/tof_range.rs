@@ -9,12 +9,13 @@
 //! without background, stays at the bound: 0.53, 0.157, 0.048, 0.0149 mm (1.11, 1.05, 1.01,
 //! 0.99x; the test allows 1.6x), and 0.036-0.39 mm from 0.5 to 5 m at a fixed source power.
 
-use clip_imaging::cameras::{Intrinsics, PinholeCamera, Pose, SPEED_OF_LIGHT};
+use clip_imaging::cameras::{Intrinsics, PinholeCamera, Pose};
 use clip_imaging::noise::SensorNoise;
 use clip_imaging::tof::{
     range_image, simulate_transient, FlashScene, Patch, PeakInterpolation, RangeImageParams,
     TransientParams,
 };
+use clip_operators::physics::SPEED_OF_LIGHT;
 use nalgebra::{Point2, Point3, Vector3};
 
 const N: usize = 24;

@@ -36,6 +36,7 @@ pub mod embodiments;
 mod error;
 mod layout;
 mod operator;
+pub mod physics;
 mod prefetch;
 pub mod random;
 mod scalar;

@@ -6,8 +6,9 @@ use std::sync::Arc;
 
 use clip_operators::algebra::Compose;
 use clip_operators::embodiments::{
-    BilinearShear, LensletArray, PerTimeBin, TemporalResponse, TimeGain, TimeGate, SPEED_OF_LIGHT,
+    BilinearShear, LensletArray, PerTimeBin, TemporalResponse, TimeGain, TimeGate,
 };
+use clip_operators::physics::SPEED_OF_LIGHT;
 use clip_operators::testing::{check_operator, random_vector, seeded_rng};
 use clip_operators::transforms::{ConvMode, Convolution};
 use clip_operators::{LinearOperator, SharedOperator};

@@ -27,7 +27,7 @@ mod range_image;
 pub use intrinsics::Intrinsics;
 pub use pinhole::PinholeCamera;
 pub use pose::Pose;
-pub use range_image::{range_image_to_points, round_trip_range, SPEED_OF_LIGHT};
+pub use range_image::{range_image_to_points, round_trip_range};
 
 /// `Err` unless an image of `width x height` pixels has at least one pixel (the one check of an
 /// image size, for the cameras and the calibration).

@@ -2,12 +2,11 @@
 
 use nalgebra::Point2;
 
+use clip_operators::physics::SPEED_OF_LIGHT;
+
 use super::PinholeCamera;
 use crate::point_cloud::PointCloud;
 use crate::ImagingError;
-
-/// The speed of light in vacuum, m/s (exact, SI).
-pub const SPEED_OF_LIGHT: f64 = 299_792_458.0;
 
 /// The range of a return after a round trip of `seconds` from a co-located source and sensor
 /// (a flash LiDAR): `r = c t / 2`.

@@ -47,8 +47,8 @@ pub use streak_transform::{
 };
 pub use wall_cube::{
     crop_and_normalise, signal_bins, solve_wall_cube, solve_wall_cube_from, solve_wall_cube_shared,
-    unwarp_to_wall_time, BinSelection, Precision, WallCubeParams, WallCubeSolution, WallCubeSolver,
-    LIFT_SPEED_OF_LIGHT,
+    unwarp_shifts, unwarp_to_wall_time, BinSelection, Precision, WallCubeParams, WallCubeSolution,
+    WallCubeSolver,
 };
 
 use crate::polyphase_resample::FilterDesign;

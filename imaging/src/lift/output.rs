@@ -36,7 +36,7 @@ pub struct WallCubeSidecar {
     pub values: String,
     /// The time-bin width, seconds (`None` when the data do not state it).
     pub dt_s: Option<f64>,
-    /// `c dt`, metres per bin (LIFT's `DeltaT`), with `c = 3e8` m/s.
+    /// `c dt`, metres per bin (LIFT's `DeltaT`), with `c = 3e8` m/s ([`clip_operators::physics::ROUNDED_SPEED_OF_LIGHT`]).
     pub c_dt_m: Option<f64>,
     /// Whether time is referenced to the wall (unwarped) or to the camera.
     pub time_reference: String,
@@ -83,7 +83,7 @@ impl WallCubeSidecar {
             dtype: "float32".into(),
             values: "min/max normalised to [0, 1] over the cropped cube (LIFT norm1)".into(),
             dt_s,
-            c_dt_m: dt_s.map(|d| d * super::LIFT_SPEED_OF_LIGHT),
+            c_dt_m: dt_s.map(|d| d * clip_operators::physics::ROUNDED_SPEED_OF_LIGHT),
             time_reference: if unwarp_shift_bins.is_some() {
                 "wall (unwarped: the camera-side path removed)".into()
             } else {

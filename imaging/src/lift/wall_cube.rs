@@ -7,8 +7,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use clip_operators::algebra::Scaled;
-use clip_operators::analysis::{opnorm, OpNormParams};
+use clip_operators::analysis::{opnorm, step_norm, OpNormParams};
 use clip_operators::embodiments::{PerTimeBin, Projector};
+use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
 use clip_operators::transforms::{Boundary, Gradient};
 use clip_operators::{RealScalar, SharedOperator};
 use clip_priors::{GroupL21, L2Data, LeastSquares, NonNegativeL1, Prox, Smooth};
@@ -19,9 +20,6 @@ use clip_solvers::{
 use super::bin_sharing::{BinSharing, WholeCube};
 use super::model::lift_frame_model;
 use super::{LiftError, LiftMeasurement, WallGeometry};
-
-/// The speed of light LIFT's code uses, `3e8` m/s (the unwarp rounds path lengths with it).
-pub const LIFT_SPEED_OF_LIGHT: f64 = 3e8;
 
 /// The floating-point precision of the solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -387,11 +385,13 @@ fn solve_typed<T: RealScalar, S: BinSharing + ?Sized>(
                 ));
             }
             let norm_a = lipschitz.sqrt();
-            let s = norm_a / GRADIENT_NORM_BOUND_2D;
+            let gradient = Gradient::with_axes([n, n, m], &[0, 1], Boundary::Neumann)?;
+            // `s` scales D to `||A||`: `||[A; s D]|| <= sqrt(||A||^2 + s^2 ||D||^2) = sqrt 2 ||A||`.
+            let gradient_bound = step_norm::<T, _>(&gradient, &OpNormParams::default());
+            let s = norm_a / gradient_bound;
             let data_term = L2Data::new(b.clone(), 1.0)?;
             let tv_term = GroupL21::new(tv_weight / s, 2)?;
             let op: SharedOperator<T> = shared_op.clone();
-            let gradient = Gradient::with_axes([n, n, m], &[0, 1], Boundary::Neumann)?;
             let scaled_gradient: SharedOperator<T> = sharing.share::<T>(Arc::new(Scaled::new(
                 T::from_f64_lossy(s),
                 Arc::new(gradient),
@@ -400,10 +400,9 @@ fn solve_typed<T: RealScalar, S: BinSharing + ?Sized>(
                 (&data_term as &dyn Prox<T>, op),
                 (&tv_term as &dyn Prox<T>, scaled_gradient),
             ])?;
-            let step = PDHG_STEP_SAFETY / (std::f64::consts::SQRT_2 * norm_a);
             let pdhg_params = PdhgParams {
-                tau: Some(step),
-                sigma: Some(step),
+                operator_norm: Some(std::f64::consts::SQRT_2 * norm_a),
+                ratio: 1.0,
                 theta: 1.0,
                 tol: 0.0,
                 max_iter: params.iterations,
@@ -438,13 +437,6 @@ fn solve_typed<T: RealScalar, S: BinSharing + ?Sized>(
     sharing.assemble(&mut solution.cube);
     Ok(solution)
 }
-
-/// `||D||` of the 2-D forward-difference gradient is at most `sqrt 8` (each of the two axes
-/// contributes at most 4 to `||D||^2`).
-const GRADIENT_NORM_BOUND_2D: f64 = 2.828_427_124_746_19;
-
-/// The fraction of the PDHG stability bound `tau sigma ||K||^2 < 1` the steps use.
-const PDHG_STEP_SAFETY: f64 = 0.99;
 
 /// `sum_{i,j,t} sqrt((x[i+1,j,t] - x[i,j,t])^2 + (x[i,j+1,t] - x[i,j,t])^2)` on an `[n, n, m]`
 /// cube (time innermost), differences zero across the last row and column: the isotropic TV of
@@ -513,10 +505,10 @@ pub fn crop_and_normalise(
     Ok((out, side))
 }
 
-/// LIFT's `nlos_unwarp`: each wall pixel's time series is shifted circularly **earlier** by
-/// `round(d / (c dt))` bins (`c` = [`LIFT_SPEED_OF_LIGHT`]), `d = |grid_pos - camera_pos| - |laser_pos - camera_pos|` (the extra
-/// camera-side path), so that time is referenced to the wall. Pixels with a NaN position are not
-/// shifted. Returns the shifts (bins, per pixel).
+/// LIFT's `nlos_unwarp`: each wall pixel's time series is shifted circularly **earlier** by its
+/// [`unwarp_shifts`] bin count (with `c` = [`ROUNDED_SPEED_OF_LIGHT`], as LIFT's code), so that
+/// time is referenced to the wall. Pixels with a NaN position are not shifted. Returns the shifts
+/// (bins, per pixel).
 ///
 /// # Errors
 /// [`LiftError::Parameter`] when the cube's side differs from the wall grid, or `dt` is not a
@@ -535,6 +527,24 @@ pub fn unwarp_to_wall_time(
             format!("the cube is {side} x {side}"),
         ));
     }
+    let shifts = unwarp_shifts(wall, dt_s, ROUNDED_SPEED_OF_LIGHT)?;
+    for (series, &s) in cube.chunks_mut(nt).zip(&shifts) {
+        series.rotate_left(s.rem_euclid(nt as i64) as usize);
+    }
+    Ok(shifts)
+}
+
+/// The unwarp's shift of each wall pixel, `round(d / (c dt))` bins with
+/// `d = |grid_pos - camera_pos| - |laser_pos - camera_pos|` (the extra camera-side path), for the
+/// speed of light `c` given (0 for a pixel with a NaN position).
+///
+/// # Errors
+/// [`LiftError::Parameter`] when `dt` or `c` is not a positive number.
+pub fn unwarp_shifts(
+    wall: &WallGeometry,
+    dt_s: f64,
+    speed_of_light: f64,
+) -> Result<Vec<i64>, LiftError> {
     if !(dt_s.is_finite() && dt_s > 0.0) {
         return Err(LiftError::parameter(
             "dt",
@@ -542,19 +552,28 @@ pub fn unwarp_to_wall_time(
             "must be a positive number of seconds",
         ));
     }
-    let delta = LIFT_SPEED_OF_LIGHT * dt_s;
+    if !(speed_of_light.is_finite() && speed_of_light > 0.0) {
+        return Err(LiftError::parameter(
+            "speed of light",
+            speed_of_light,
+            "must be a positive number of metres per second",
+        ));
+    }
+    let delta = speed_of_light * dt_s;
     let dist = |a: [f64; 3], b: [f64; 3]| {
         ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
     };
     let laser_to_camera = dist(wall.laser_pos, wall.camera_pos);
-    let mut shifts = Vec::with_capacity(side * side);
-    for (p, series) in cube.chunks_mut(nt).enumerate() {
-        let d = dist(wall.grid_pos[p], wall.camera_pos) - laser_to_camera;
-        let shift = (d / delta).round();
-        let s = if shift.is_finite() { shift as i64 } else { 0 };
-        let r = s.rem_euclid(nt as i64) as usize;
-        series.rotate_left(r);
-        shifts.push(s);
-    }
-    Ok(shifts)
+    Ok(wall
+        .grid_pos
+        .iter()
+        .map(|&p| {
+            let shift = ((dist(p, wall.camera_pos) - laser_to_camera) / delta).round();
+            if shift.is_finite() {
+                shift as i64
+            } else {
+                0
+            }
+        })
+        .collect())
 }

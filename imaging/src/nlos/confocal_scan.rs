@@ -5,7 +5,9 @@ use std::path::Path;
 
 use crate::io::{MatFile, MatValue};
 
-use super::{NlosError, RelayWall, SPEED_OF_LIGHT};
+use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
+
+use super::{NlosError, RelayWall};
 
 /// Photon counts `data[(iy * n + ix) * nt + t]` of a confocal scan over an `n x n` grid of the
 /// planar wall `z = 0`, `x[ix]` and `y[iy]` each `linspace(-half_width, half_width, n)`; bin `t`
@@ -235,7 +237,7 @@ impl ConfocalScan {
 
     /// Path length per bin, `c bin_s` metres (round trip).
     pub fn bin_m(&self) -> f64 {
-        SPEED_OF_LIGHT * self.bin_s
+        ROUNDED_SPEED_OF_LIGHT * self.bin_s
     }
 
     /// The longest round trip the window holds, `nt c bin_s` (LCT's `range`).

@@ -23,6 +23,7 @@
 //! `resamplingOperator`). The volume's depth axis is `linspace(0, range/2, M)` and its lateral
 //! axes are the scan's `linspace(-width, width, N)`.
 
+use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
 use num_complex::Complex;
 use rayon::prelude::*;
 
@@ -252,7 +253,7 @@ impl LightConeTransform {
 /// linspace(-width, width, n)`.
 pub(crate) fn confocal_grid(g: &ScanGeometry) -> VolumeGrid {
     let (n, m, half_width) = (g.n, g.nt, g.half_width);
-    let range = m as f64 * super::SPEED_OF_LIGHT * g.bin_s;
+    let range = m as f64 * ROUNDED_SPEED_OF_LIGHT * g.bin_s;
     let dxy = 2.0 * half_width / (n - 1) as f64;
     let dz = if m > 1 {
         0.5 * range / (m - 1) as f64

@@ -13,8 +13,8 @@
 //!   ([`FkMigration`], Lindell et al. 2019).
 //! - Results: [`NlosVolume`], with maximum-intensity projections and a depth map.
 //!
-//! Units are metres and seconds; the speed of light is [`SPEED_OF_LIGHT`] (3e8 m/s, the value of
-//! the published codes). The frame is described in [`geometry`].
+//! Units are metres and seconds; time converts to path length with
+//! [`ROUNDED_SPEED_OF_LIGHT`] (3e8 m/s, the value of the published codes). The frame is described in [`geometry`].
 
 mod backprojection;
 mod confocal_scan;
@@ -59,6 +59,3 @@ pub use transient_model::{Illumination, TimeAxis, TransientModel};
 pub use virtual_wave::{BandBin, VirtualWave};
 pub use volume::{NlosVolume, VolumeAxis};
 pub use wall_cube_input::MeasuredTransient;
-
-/// The speed of light of the published NLOS codes (LCT, f-k, LIFT), 3e8 m/s.
-pub const SPEED_OF_LIGHT: f64 = 3e8;

@@ -5,13 +5,14 @@ use std::sync::Arc;
 
 use clip_operators::algebra::Compose;
 use clip_operators::embodiments::TemporalResponse;
+use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
 use clip_operators::{LinearOperator, SharedOperator};
 
 use crate::noise::SensorNoise;
 
 use super::{
     ConfocalScan, HiddenScene, Illumination, NlosError, NlosVolume, PlanarObject, RelayWall,
-    TimeAxis, TransientModel, VolumeGrid, SPEED_OF_LIGHT,
+    TimeAxis, TransientModel, VolumeGrid,
 };
 
 /// The built-in hidden scenes.
@@ -202,7 +203,7 @@ impl NlosScenario {
                 normal: [0.0, 0.0, 1.0],
             },
         };
-        let time = TimeAxis::new(size.bins, SPEED_OF_LIGHT * size.bin_s, 0.0)?;
+        let time = TimeAxis::new(size.bins, ROUNDED_SPEED_OF_LIGHT * size.bin_s, 0.0)?;
         let n = size.voxels;
         let dxy = 2.0 * h / (n - 1) as f64;
         let dz = 0.7 / (n - 1) as f64;
@@ -286,7 +287,7 @@ impl NlosScenario {
             n,
             self.time.bins,
             SCENARIO_WALL_HALF_WIDTH,
-            self.time.bin_m / SPEED_OF_LIGHT,
+            self.time.bin_m / ROUNDED_SPEED_OF_LIGHT,
         )
     }
 }

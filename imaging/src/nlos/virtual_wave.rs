@@ -167,6 +167,7 @@ pub(crate) fn convolve_same(out: &mut [f64], u: &[f64], reversed: &[f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
 
     /// The sliced convolution equals the definition term by term, for odd and even kernels
     /// longer and shorter than the signal.
@@ -194,12 +195,12 @@ mod tests {
     #[test]
     fn lift_kernel_sizes_match_the_published_ones() {
         let wave = VirtualWave::default();
-        let (cos, sin) = wave.lift_kernels(3e8 * 4.6e-12).unwrap();
+        let (cos, sin) = wave.lift_kernels(ROUNDED_SPEED_OF_LIGHT * 4.6e-12).unwrap();
         assert_eq!((cos.len(), sin.len()), (104, 104));
-        let (cos, _) = wave.lift_kernels(3e8 * 10e-12).unwrap();
+        let (cos, _) = wave.lift_kernels(ROUNDED_SPEED_OF_LIGHT * 10e-12).unwrap();
         assert_eq!(cos.len(), 48);
         // The envelope peaks mid-kernel: |cos| + |sin| is largest near P/2.
-        let (c, s) = wave.lift_kernels(3e8 * 4.6e-12).unwrap();
+        let (c, s) = wave.lift_kernels(ROUNDED_SPEED_OF_LIGHT * 4.6e-12).unwrap();
         let mags: Vec<f32> = c.iter().zip(&s).map(|(a, b)| a.hypot(*b)).collect();
         let peak = mags
             .iter()

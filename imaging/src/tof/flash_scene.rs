@@ -4,7 +4,9 @@
 use nalgebra::{Point2, Point3, Vector3};
 
 use super::pulse::PulseKernel;
-use crate::cameras::{PinholeCamera, SPEED_OF_LIGHT};
+use clip_operators::physics::SPEED_OF_LIGHT;
+
+use crate::cameras::PinholeCamera;
 use crate::ImagingError;
 
 /// A flat rectangle `{c + alpha a + beta b : |alpha|, |beta| <= 1}` (`a` and `b` its orthogonal

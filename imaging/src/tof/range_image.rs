@@ -267,7 +267,7 @@ mod tests {
             range_image_of_bins(&compact, [5, 8], &unsorted, &RangeImageParams::default()).is_err()
         );
     }
-    use crate::cameras::SPEED_OF_LIGHT;
+    use clip_operators::physics::SPEED_OF_LIGHT;
 
     #[test]
     fn gaussian_returns_give_their_ranges_and_compensated_reflectance() {

@@ -11,7 +11,9 @@ use clip_operators::{RealScalar, SharedOperator};
 use nalgebra::{Point3, Rotation3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::cameras::{Intrinsics, PinholeCamera, Pose, SPEED_OF_LIGHT};
+use clip_operators::physics::SPEED_OF_LIGHT;
+
+use crate::cameras::{Intrinsics, PinholeCamera, Pose};
 use crate::clip_camera::{ClipCamera, DEMO_VIEW_ORDER};
 use crate::ImagingError;
 

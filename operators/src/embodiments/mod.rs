@@ -74,6 +74,6 @@ pub use lenslet::{
 pub use per_time_bin::PerTimeBin;
 pub use single_pixel::{CodeKind, SinglePixel};
 pub use temporal_response::TemporalResponse;
-pub use time_gain::{TimeGain, SPEED_OF_LIGHT};
+pub use time_gain::TimeGain;
 pub use time_gate::TimeGate;
 pub use view_geometry::ViewGeometry;

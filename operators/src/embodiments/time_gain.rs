@@ -3,10 +3,8 @@
 use num_traits::Zero;
 use rayon::prelude::*;
 
+use crate::physics::SPEED_OF_LIGHT;
 use crate::{LinearOperator, OperatorError, RealScalar, Scalar, Shape};
-
-/// Speed of light in vacuum, m/s.
-pub const SPEED_OF_LIGHT: f64 = 299_792_458.0;
 
 /// A per-time-bin gain on cubes whose last axis is time: `y[p, t] = g[t] x[p, t]`.
 ///

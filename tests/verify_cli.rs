@@ -42,6 +42,34 @@ fn clip_verify_prints_the_table_and_exits_zero() {
     assert!(text.contains(" 0 failed"), "{text}");
 }
 
+/// The README's command as written: the representative sizes (128 x 128 images, 64 bins) lie
+/// above the transforms' parallel thresholds, where `clip verify` once panicked.
+#[test]
+fn clip_verify_at_its_default_sizes_checks_every_operator_and_exits_zero() {
+    let out = Command::new(env!("CARGO_BIN_EXE_clip"))
+        .arg("verify")
+        .output()
+        .expect("run clip");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "clip verify failed:\n{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("[128, 128, 64]"), "{text}");
+    let summary = text
+        .lines()
+        .find(|l| l.contains("operators checked"))
+        .expect("a summary line");
+    assert!(summary.ends_with(" 0 failed"), "{summary}");
+    let checked: usize = summary
+        .split_whitespace()
+        .next()
+        .and_then(|n| n.parse().ok())
+        .expect("a count");
+    assert!(checked >= 100, "{summary}");
+}
+
 #[test]
 fn clip_rejects_unknown_commands() {
     let out = Command::new(env!("CARGO_BIN_EXE_clip"))

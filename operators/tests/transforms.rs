@@ -126,6 +126,9 @@ fn fft_matches_line_by_line_transforms_on_parallel_sizes() {
         (vec![3, 40, 300], vec![2, 0]),
         (vec![5, 7, 9, 110], vec![3, 1, 2]),
         (vec![70, 1, 513], vec![0, 1, 2]),
+        // lines of length 4 and 8 need no plan scratch: the parallel split once got runs of zero
+        (vec![8192, 4], vec![1]),
+        (vec![64, 64, 8], vec![2, 0]),
     ] {
         let x: Vec<C64> = random_vector(dims.iter().product(), &mut rng);
         let n: usize = axes.iter().map(|&a| dims[a]).product();

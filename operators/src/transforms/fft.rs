@@ -140,7 +140,10 @@ impl<R: RealScalar> Fft<R> {
             axes: axes.to_vec(),
             norm,
             plans,
-            slot_len: fft_scratch + tile,
+            // At least one value: `in_runs` splits the scratch in runs of `slot_len`, and plans
+            // that need none (small butterflies over contiguous lines) would split it in runs of
+            // zero, which rayon refuses (`clip verify` panicked there at 2 threads).
+            slot_len: (fft_scratch + tile).max(1),
         })
     }
     /// As [`new`](Self::new), run on the calling thread only: one slot of scratch, for callers

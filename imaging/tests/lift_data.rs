@@ -283,6 +283,22 @@ fn truncated_and_incomplete_files_are_typed_errors() {
     std::fs::remove_dir_all(&tmp).unwrap();
 }
 
+/// The README's data table lists LIFT's static spot pattern (one sensor line, 1 x 1344): the
+/// light-in-flight pipeline once indexed its empty row range and panicked.
+#[test]
+fn a_static_one_line_snapshot_is_refused_with_the_reason() {
+    let Some(dir) = data_dir() else { return };
+    let path = dir.join("lift/lif/DeSense_Ver_SpotPattern.mat");
+    let e = clip_imaging::lift::run_lift(&clip_imaging::lift::LiftJob::new(&path), &mut |_, _| {})
+        .err()
+        .expect("a static snapshot is refused")
+        .to_string();
+    assert!(
+        e.contains("1 x 1344") && e.contains("100:3:720") && e.contains("static"),
+        "{e}"
+    );
+}
+
 #[test]
 fn a_sidecar_of_another_schema_or_with_a_wrong_check_point_is_refused() {
     let Some(dir) = data_dir() else { return };

@@ -204,6 +204,19 @@ pub fn run_lift_shared<S: BinSharing + ?Sized>(
                 .step_by(s)
                 .map(|r| r - 1)
                 .collect();
+            if rows.is_empty() {
+                // A static-mode snapshot (one sensor line, no streak sweep) has no time rows.
+                return Err(LiftError::Field {
+                    path: job.input.clone(),
+                    field: format!("the {} x {} snapshot", snapshot.rows, snapshot.cols),
+                    reason: format!(
+                        "has no rows in the light-in-flight range {a}:{s}:{b} (1-based rows of a \
+                         streak image): it looks like a static-mode line (LIFT's spot patterns), \
+                         which clip lift does not reconstruct; it reads streak snapshots of at \
+                         least {a} rows"
+                    ),
+                });
+            }
             let centres = snapshot
                 .calibration
                 .centres_by_depth

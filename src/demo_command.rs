@@ -14,6 +14,7 @@ use clip_imaging::focal_stack::{
     depth_map_accuracy, flatten_layers, nearest_depth_index, FocalStack,
 };
 use clip_imaging::io::{write_npy, write_png, ArrayData, ElementType, OutputFolder};
+use clip_imaging::memory_budget::memory_shortfall;
 use clip_imaging::metrics::{masked, psnr, relative_error};
 use clip_imaging::noise::SensorNoise;
 use clip_imaging::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
@@ -224,46 +225,16 @@ pub(crate) fn demo_memory_bytes(n: usize) -> Option<u64> {
         .checked_mul(DEMO_BYTES_PER_PIXEL)
 }
 
-/// The memory this machine has available (Linux `MemAvailable`), bytes; `None` where unknown.
-fn available_memory_bytes() -> Option<u64> {
-    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    kb.checked_mul(1024)
-}
-
 /// Refuses a size whose memory cannot be had, naming what it needs.
 fn check_size(n: usize) -> Result<()> {
     anyhow::ensure!(
         n >= MIN_SIZE,
         "--size {n}: the demo scene needs at least {MIN_SIZE} pixels"
     );
-    let need = demo_memory_bytes(n).ok_or_else(|| {
-        anyhow::anyhow!(
-            "--size {n}: the demo would need more memory than a 64-bit machine can address"
-        )
-    })?;
-    if let Some(have) = available_memory_bytes() {
-        anyhow::ensure!(
-            need <= have,
-            "--size {n}: the demo needs about {} of memory, and {} is available",
-            bytes(need),
-            bytes(have)
-        );
+    if let Some(why) = memory_shortfall(demo_memory_bytes(n)) {
+        anyhow::bail!("--size {n}: the demo {why}");
     }
     Ok(())
-}
-
-/// Bytes in the largest binary unit that keeps the number at least 1.
-fn bytes(b: u64) -> String {
-    let units = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
-    let mut v = b as f64;
-    let mut u = 0;
-    while v >= 1024.0 && u + 1 < units.len() {
-        v /= 1024.0;
-        u += 1;
-    }
-    format!("{v:.1} {}", units[u])
 }
 
 /// The bounding box of `mask` on an `n x n` image grown by `pad` pixels, as a mask.

@@ -13,6 +13,7 @@ mod determinism;
 mod launcher_cli;
 mod lift_cli;
 mod nlos_cli;
+mod oversized_cli;
 mod stability;
 mod tof_cli;
 mod transform_sizes;

@@ -289,10 +289,11 @@ fn truncated_and_incomplete_files_are_typed_errors() {
 fn a_static_one_line_snapshot_is_refused_with_the_reason() {
     let Some(dir) = data_dir() else { return };
     let path = dir.join("lift/lif/DeSense_Ver_SpotPattern.mat");
-    let e = clip_imaging::lift::run_lift(&clip_imaging::lift::LiftJob::new(&path), &mut |_, _| {})
-        .err()
-        .expect("a static snapshot is refused")
-        .to_string();
+    let job = clip_imaging::lift::LiftJob::new(&path);
+    let Err(e) = clip_imaging::lift::run_lift(&job, &mut |_, _| {}) else {
+        panic!("a static snapshot is refused");
+    };
+    let e = e.to_string();
     assert!(
         e.contains("1 x 1344") && e.contains("100:3:720") && e.contains("static"),
         "{e}"

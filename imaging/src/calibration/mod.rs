@@ -234,6 +234,17 @@ fn check_inputs(
         });
     }
     check_image_size(image_size.0, image_size.1)?;
+    // The refinement's dense normal matrix is n x n, n = 6 intrinsics + 6 per view, held four
+    // times at once (J^T J, its damped copy, that copy's factorisation, a candidate's J^T J).
+    let n = 6 + 6 * views.len() as u64;
+    let need = crate::memory_budget::bytes_of(crate::memory_budget::checked_product(&[4, n, n]), 8);
+    if let Some(why) = crate::memory_budget::memory_shortfall(need) {
+        return Err(CalibrationError::parameter(
+            "number of views",
+            views.len(),
+            format!("the refinement {why}"),
+        ));
+    }
     if !(params.tolerance.is_finite() && params.tolerance > 0.0) {
         return Err(CalibrationError::parameter(
             "tolerance",

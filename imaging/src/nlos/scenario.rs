@@ -190,6 +190,18 @@ impl NlosScenario {
                 "needs at least 4 of each per side",
             ));
         }
+        // The wall's positions (3 f64 per point) and the transient `[points, bins]` of f64, clean
+        // and noisy.
+        let points = (size.wall_side as u64).checked_mul(size.wall_side as u64);
+        let per_point = 3 + 2 * size.bins as u64;
+        let need = crate::memory_budget::bytes_of(points.and_then(|p| p.checked_mul(per_point)), 8);
+        if let Some(why) = crate::memory_budget::memory_shortfall(need) {
+            return Err(NlosError::invalid(
+                "scenario size",
+                format!("{0} x {0} wall points, {1} bins", size.wall_side, size.bins),
+                why,
+            ));
+        }
         let h = SCENARIO_WALL_HALF_WIDTH;
         let wall = match wall_kind {
             WallKind::Planar => RelayWall::planar(size.wall_side, h)?,

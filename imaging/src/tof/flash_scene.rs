@@ -265,6 +265,10 @@ pub(crate) fn trace_returns(
     }
 }
 
+/// The most sub-rays per pixel side a simulation takes: 64, so 4096 per pixel (the default is 3).
+/// The tracing time grows with its square; beyond this a run takes hours for no visible change.
+pub const MAX_SUPERSAMPLE: usize = 64;
+
 /// `Err` unless `params` can be simulated (see [`simulate_transient`]'s errors).
 pub(crate) fn check_transient_params(params: &TransientParams) -> Result<(), ImagingError> {
     let p = params;
@@ -273,6 +277,17 @@ pub(crate) fn check_transient_params(params: &TransientParams) -> Result<(), Ima
             "bins and supersample",
             format!("{} and {}", p.bins, p.supersample),
             "must be at least 1",
+        ));
+    }
+    if p.supersample > MAX_SUPERSAMPLE {
+        return Err(ImagingError::invalid(
+            "supersample",
+            p.supersample,
+            format!(
+                "must be at most {MAX_SUPERSAMPLE} ({} sub-rays per pixel; the time grows with \
+                 its square)",
+                MAX_SUPERSAMPLE * MAX_SUPERSAMPLE
+            ),
         ));
     }
     super::check_time_axis(p.dt_s, p.t0_s)?;

@@ -14,7 +14,7 @@ mod pulse;
 mod range_image;
 
 pub(crate) use flash_scene::{check_transient_params, trace_returns, FlashSource, Return};
-pub use flash_scene::{simulate_transient, FlashScene, Patch, TransientParams};
+pub use flash_scene::{simulate_transient, FlashScene, Patch, TransientParams, MAX_SUPERSAMPLE};
 pub use peak::{sub_bin_peak, Peak, PeakInterpolation};
 pub(crate) use pulse::PulseKernel;
 pub use range_image::{range_image, range_image_of_bins, RangeImage, RangeImageParams};

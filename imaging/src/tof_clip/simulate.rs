@@ -8,6 +8,7 @@ use rayon::prelude::*;
 
 use super::TofClipCamera;
 use crate::cameras::PinholeCamera;
+use crate::memory_budget::{bytes_of, checked_product, memory_shortfall};
 use crate::tof::{check_transient_params, trace_returns, FlashScene, FlashSource, PulseKernel};
 use crate::tof::{Return, TransientParams};
 use crate::ImagingError;
@@ -137,16 +138,21 @@ fn render_transient(
 }
 
 /// `Err` unless the camera, the rendering and (when given) `bins`, a non-empty range of the
-/// camera's bins, can be simulated.
+/// camera's bins, can be simulated, and the memory fits: the snapshot without `bins`, else
+/// `cubes` transient images over `bins`.
 fn check_inputs(
     camera: &TofClipCamera,
     rendering: &Rendering,
-    bins: Option<&Range<usize>>,
+    bins: Option<(&Range<usize>, u64)>,
 ) -> Result<(), ImagingError> {
     camera.validate()?;
     check_transient_params(&transient_params(camera, rendering))?;
-    let Some(bins) = bins else {
-        return Ok(());
+    let n = camera.n as u64;
+    let Some((bins, cubes)) = bins else {
+        // The snapshot `[views, n, bins]` of f64.
+        let views = camera.views() as u64;
+        let need = bytes_of(checked_product(&[views, n, camera.time.bins as u64]), 8);
+        return check_memory(camera, need);
     };
     if bins.is_empty() || bins.end > camera.time.bins {
         return Err(ImagingError::invalid(
@@ -155,7 +161,26 @@ fn check_inputs(
             format!("must be a non-empty range within 0..{}", camera.time.bins),
         ));
     }
-    Ok(())
+    // `cubes` transient images `[n, n, bins]` of f64 held at once.
+    let need = bytes_of(checked_product(&[cubes, n, n, bins.len() as u64]), 8);
+    check_memory(camera, need)
+}
+
+/// `Err` naming the camera's sizes when `need` bytes cannot be allocated.
+fn check_memory(camera: &TofClipCamera, need: Option<u64>) -> Result<(), ImagingError> {
+    match memory_shortfall(need) {
+        None => Ok(()),
+        Some(why) => Err(ImagingError::invalid(
+            "camera size",
+            format!(
+                "{} views x {} pixels x {} bins",
+                camera.views(),
+                camera.n,
+                camera.time.bins
+            ),
+            why,
+        )),
+    }
 }
 
 /// The true light field over `bins`: every view's transient image `[views, n, n, bins.len()]`
@@ -171,7 +196,8 @@ pub fn simulate_view_transients(
     rendering: &Rendering,
     bins: Range<usize>,
 ) -> Result<Vec<f64>, ImagingError> {
-    check_inputs(camera, rendering, Some(&bins))?;
+    // Every view's cube, then their concatenation: twice the light field.
+    check_inputs(camera, rendering, Some((&bins, 2 * camera.views() as u64)))?;
     let views = view_cameras(camera)?;
     let cubes: Vec<Vec<f64>> = views
         .par_iter()
@@ -191,7 +217,7 @@ pub fn simulate_reference_transient(
     rendering: &Rendering,
     bins: Range<usize>,
 ) -> Result<Vec<f64>, ImagingError> {
-    check_inputs(camera, rendering, Some(&bins))?;
+    check_inputs(camera, rendering, Some((&bins, 1)))?;
     Ok(render_transient(
         camera,
         &camera.reference_camera()?,

@@ -5,7 +5,7 @@ use std::ops::Range;
 use std::sync::Arc;
 use std::time::Instant;
 
-use clip_operators::analysis::{step_norm, OpNormParams};
+use clip_operators::analysis::{opnorm, OpNormParams};
 use clip_operators::embodiments::PerTimeBin;
 use clip_operators::{LinearOperator, RealScalar, SharedOperator};
 use clip_solvers::Monitor;
@@ -281,21 +281,22 @@ fn scaled_start<T: RealScalar>(
         .collect()
 }
 
-/// The margin over one depth's norm that covers every depth of the sweep: the estimate is taken
-/// at one depth, and the shifts change the norm by their sub-pixel phase only (the tests check
-/// the margin over a range of depths). On top of the estimate's own
-/// [`NORM_ESTIMATE_INFLATION`](clip_operators::analysis::NORM_ESTIMATE_INFLATION) (1.01), so
-/// 1.0504 in all.
-const DEPTH_SWEEP_NORM_MARGIN: f64 = 1.04;
+/// The margin over one depth's power-iteration estimate that makes it a bound for every depth
+/// of the sweep: 1.05. It covers the estimate being a lower bound (in place of the one-depth
+/// [`NORM_ESTIMATE_INFLATION`](clip_operators::analysis::NORM_ESTIMATE_INFLATION) of 1.01 that
+/// [`step_norm`](clip_operators::analysis::step_norm) applies) and the other depths, whose
+/// shifts change the norm by their sub-pixel phase only (the tests check the margin over a range
+/// of depths). The models are composites without a known bound, so `step_norm` would estimate.
+const DEPTH_SWEEP_NORM_MARGIN: f64 = 1.05;
 
-/// `||F(d)||` of one depth's model as a bound for every depth: [`step_norm`] times
+/// `||F(d)||` of one depth's model as a bound for every depth: its estimate times
 /// [`DEPTH_SWEEP_NORM_MARGIN`].
 fn norm_estimate<T: RealScalar>(model: &dyn LinearOperator<T>) -> f64 {
     let params = OpNormParams {
         tol: 1e-4,
         ..Default::default()
     };
-    step_norm(model, &params) * DEPTH_SWEEP_NORM_MARGIN
+    opnorm(model, &params).norm * DEPTH_SWEEP_NORM_MARGIN
 }
 
 /// Reconstructs a ToF-CLIP snapshot `[views, n, bins]` (time innermost) of `camera`.

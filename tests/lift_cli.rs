@@ -239,3 +239,38 @@ fn bad_files_and_parameters_fail_with_a_message_and_write_nothing() {
         assert!(!out.exists(), "{args:?} left {}", out.display());
     }
 }
+
+/// A truncated MAT-file and a `.npy` named `.mat`: one clean line of error, with neither the
+/// parser's panic message nor its coloured box (terminal escapes) on the terminal.
+#[test]
+fn malformed_mat_files_give_one_plain_error_line() {
+    let Some(dir) = data_dir() else { return };
+    let tmp = out_dir("malformed-input");
+    std::fs::create_dir_all(&tmp).unwrap();
+    let bytes = std::fs::read(dir.join("lift/nlos/raw_data_LetterN.mat")).unwrap();
+    let truncated = tmp.join("truncated.mat");
+    std::fs::write(&truncated, &bytes[..bytes.len() / 3]).unwrap();
+    let npy = tmp.join("array.mat");
+    let array = clip::imaging::io::ArrayData::new(
+        vec![16, 16],
+        vec![0.5; 256],
+        clip::imaging::io::ElementType::F64,
+    )
+    .unwrap();
+    clip::imaging::io::write_npy(&npy, &array).unwrap();
+    let out = tmp.join("out");
+    let o = out.to_str().unwrap();
+    for input in [&truncated, &npy] {
+        let i = input.to_str().unwrap();
+        let (status, text) = run_clip(&["lift", "--input", i, "--out", o, "--quiet"]);
+        assert_eq!(status, 1, "{}: {text}", input.display());
+        assert!(text.contains("error:"), "{}: {text}", input.display());
+        assert!(
+            !text.contains("panicked") && !text.contains('\u{1b}'),
+            "{}: {text:?}",
+            input.display()
+        );
+        assert!(!out.exists());
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

@@ -244,14 +244,20 @@ impl MatFile {
                 what: "MAT-file version 7.3 (HDF5); save with -v7".into(),
             });
         }
-        // matrw panics on some malformed inputs; a bad file must be an error, never a crash.
-        let parsed = std::panic::catch_unwind(|| matrw::load_matfile_from_u8(bytes));
+        if bytes.starts_with(b"\x93NUMPY") {
+            return Err(corrupt(
+                "this is a NumPy .npy file (it starts with \\x93NUMPY), not a MAT-file".into(),
+            ));
+        }
+        // matrw panics on some malformed inputs; a bad file must be an error, never a crash, and
+        // the parser's panic message must not reach the terminal before the error.
+        let parsed = catch_quietly(|| matrw::load_matfile_from_u8(bytes));
         let file = match parsed {
             Ok(Ok(file)) => file,
-            Ok(Err(e)) => return Err(corrupt(e.to_string())),
+            Ok(Err(e)) => return Err(corrupt(plain_message(&e.to_string()))),
             Err(_) => return Err(corrupt("the MAT parser could not decode the file".into())),
         };
-        let variables = std::panic::catch_unwind(|| {
+        let variables = catch_quietly(|| {
             file.iter()
                 .map(|(name, v)| (name.clone(), convert(v)))
                 .collect::<Vec<_>>()
@@ -280,6 +286,65 @@ impl MatFile {
             .find(|(n, _)| n == name)
             .map(|(_, v)| v)
     }
+}
+
+thread_local! {
+    /// Whether a panic on this thread is one [`catch_quietly`] expects and reports itself.
+    static PANIC_EXPECTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// `catch_unwind(f)` without the panic hook's message for a panic inside `f` on this thread.
+///
+/// The process's hook is wrapped once: it stays silent while this thread is inside `f`, and
+/// calls the previous hook otherwise (every other thread, and this one before and after `f`).
+fn catch_quietly<R>(f: impl FnOnce() -> R) -> std::thread::Result<R> {
+    static WRAP_HOOK: std::sync::Once = std::sync::Once::new();
+    WRAP_HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !PANIC_EXPECTED.with(|e| e.get()) {
+                previous(info);
+            }
+        }));
+    });
+    PANIC_EXPECTED.with(|e| e.set(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    PANIC_EXPECTED.with(|e| e.set(false));
+    result
+}
+
+/// A parser's error message as one line of plain text: terminal escape sequences (binrw draws a
+/// coloured box) and the box's drawing characters removed, blank lines dropped, lines joined.
+fn plain_message(message: &str) -> String {
+    let mut text = String::with_capacity(message.len());
+    let mut chars = message.chars().peekable();
+    while let Some(c) = chars.next() {
+        if c == '\u{1b}' {
+            // CSI sequence: ESC [ parameters... final byte in '@'..='~'.
+            if chars.peek() == Some(&'[') {
+                chars.next();
+                for d in chars.by_ref() {
+                    if ('@'..='~').contains(&d) {
+                        break;
+                    }
+                }
+            }
+            continue;
+        }
+        let box_drawing = ('\u{2500}'..='\u{257f}').contains(&c);
+        text.push(if box_drawing { ' ' } else { c });
+    }
+    // binrw's box also holds a numbered backtrace with source locations of the parser: keep the
+    // messages, drop the frame numbers, the locations and the headings.
+    text.lines()
+        .map(str::trim)
+        .map(|l| match l.split_once(": ") {
+            Some((n, rest)) if n.chars().all(|c| c.is_ascii_digit()) => rest,
+            _ => l,
+        })
+        .filter(|l| !l.is_empty() && *l != "Backtrace" && !l.starts_with("at /"))
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// `matrw`'s value as an owned [`MatValue`].
@@ -383,5 +448,25 @@ mod tests {
             *b = 0xAB;
         }
         assert!(MatFile::from_bytes(p, &bytes).is_err());
+    }
+
+    #[test]
+    fn parser_messages_lose_escapes_and_box_drawing() {
+        // The shape of binrw's error for a file that is no MAT-file (matrw 0.1.4).
+        let boxed = "binrw error \n \u{2577}\u{2500}\u{2500} Backtrace \u{2500}\u{2500}\u{2578}\n\n 0: \
+                     \u{1b}[1m\u{1b}[1mError: no variants matched at 0x0\u{1b}[22m\n           \u{1b}[1mWhile \
+                     parsing field 'matfile_ver'\u{1b}[22m\n     at /registry/matrw/src/parser/header.rs:87\n";
+        assert_eq!(
+            plain_message(boxed),
+            "binrw error; Error: no variants matched at 0x0; While parsing field 'matfile_ver'"
+        );
+        assert_eq!(plain_message("plain"), "plain");
+    }
+
+    #[test]
+    fn a_caught_panic_is_reported_as_an_error() {
+        let r = catch_quietly(|| -> u32 { panic!("inside the parser") });
+        assert!(r.is_err());
+        assert_eq!(catch_quietly(|| 7).ok(), Some(7));
     }
 }

@@ -120,7 +120,7 @@ pub(crate) enum PriorArg {
 /// The options of `clip tof reconstruct`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct TofReconstructArgs {
-    /// The snapshot (.npy, with NAME.json beside it).
+    /// The snapshot (.npy, with NAME.json beside it), or the folder `clip tof simulate` wrote.
     #[arg(long)]
     pub(crate) input: PathBuf,
     /// Output folder.

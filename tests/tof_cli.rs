@@ -37,11 +37,17 @@ fn every_scene_simulates_and_reconstructs_into_its_files() {
         let array = read_npy(&snap.join("snapshot.npy")).unwrap();
         assert_eq!(array.shape.dims(), [7, 32, 512]);
         assert!(snap.join("snapshot.json").is_file());
+        // The folder `tof simulate` wrote stands for its snapshot.npy: one scene reads it so.
+        let input = if scene == "lidar" {
+            snap.clone()
+        } else {
+            snap.join("snapshot.npy")
+        };
         let (code, out) = run_clip(&[
             "tof",
             "reconstruct",
             "--input",
-            snap.join("snapshot.npy").to_str().unwrap(),
+            input.to_str().unwrap(),
             "--quiet",
             "--out",
             rec.to_str().unwrap(),

@@ -94,12 +94,19 @@ pub fn write_snapshot(
 
 /// Reads a snapshot and its sidecar (`NAME.json` beside `NAME.npy`), checked against each
 /// other: the schema, the shape of the array against the camera's, the camera itself, finite
-/// values.
+/// values. A folder stands for the `snapshot.npy` in it (what [`write_snapshot`] writes).
 ///
 /// # Errors
 /// A missing or malformed file, a sidecar of another schema or camera, an array of another
 /// shape, or a value that is not finite.
 pub fn read_snapshot(path: &Path) -> Result<(Vec<f64>, SnapshotSidecar), ImagingError> {
+    let in_folder;
+    let path = if path.is_dir() {
+        in_folder = path.join("snapshot.npy");
+        in_folder.as_path()
+    } else {
+        path
+    };
     let sidecar_path = path.with_extension("json");
     let sidecar: SnapshotSidecar = read_json(&sidecar_path, "ToF-CLIP sidecar JSON")?;
     if sidecar.schema != SNAPSHOT_SCHEMA {

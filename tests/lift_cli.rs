@@ -11,18 +11,8 @@ use clip::imaging::io::read_npy;
 use common::run_clip;
 
 fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("CLIP_DATA_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    if dir.join("lift").is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "skipped: no measured data at {} (set CLIP_DATA_DIR)",
-            dir.display()
-        );
-        None
-    }
+    let lift = clip::imaging::measured_data::measured_data("lift")?;
+    lift.parent().map(Path::to_path_buf)
 }
 
 fn out_dir(name: &str) -> PathBuf {

@@ -129,14 +129,9 @@ fn bad_input_fails_cleanly_and_writes_nothing() {
 
 #[test]
 fn lct_data_from_the_command_line() {
-    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/lct/data_s_u.mat");
-    let data = std::env::var_os("CLIP_DATA_DIR")
-        .map(|d| PathBuf::from(d).join("lct/data_s_u.mat"))
-        .unwrap_or(data);
-    if !data.is_file() {
-        eprintln!("skipped: no {}", data.display());
+    let Some(data) = clip::imaging::measured_data::measured_data("lct/data_s_u.mat") else {
         return;
-    }
+    };
     let out = out_dir("su");
     let (code, text) = run_clip(&[
         "nlos",

@@ -25,6 +25,7 @@ pub mod focal_stack;
 pub mod io;
 pub mod lift;
 pub mod map_figure;
+pub mod measured_data;
 pub mod memory_budget;
 pub mod metrics;
 pub mod nlos;

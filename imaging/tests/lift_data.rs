@@ -12,18 +12,8 @@ use clip_imaging::lift::{
 use clip_imaging::polyphase_resample::FilterDesign;
 
 fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("CLIP_DATA_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
-    if dir.join("lift").is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "skipped: no measured data at {} (set CLIP_DATA_DIR)",
-            dir.display()
-        );
-        None
-    }
+    let lift = clip_imaging::measured_data::measured_data("lift")?;
+    lift.parent().map(Path::to_path_buf)
 }
 
 fn fixture(name: &str) -> Vec<Vec<f64>> {

@@ -9,19 +9,7 @@ use clip_imaging::metrics::correlation;
 use clip_imaging::nlos::*;
 
 fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("CLIP_DATA_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
-    let dir = dir.join("lct");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "skipped: no LCT data at {} (set CLIP_DATA_DIR)",
-            dir.display()
-        );
-        None
-    }
+    clip_imaging::measured_data::measured_data("lct")
 }
 
 /// The front view (MIP along depth) of the published display window, normalised to 1.

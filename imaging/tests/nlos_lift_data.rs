@@ -10,19 +10,7 @@ use clip_imaging::lift::{run_lift, LiftJob};
 use clip_imaging::nlos::*;
 
 fn data_file(name: &str) -> Option<PathBuf> {
-    let dir = std::env::var_os("CLIP_DATA_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data"));
-    let path = dir.join("lift/nlos").join(name);
-    if path.is_file() {
-        Some(path)
-    } else {
-        eprintln!(
-            "skipped: no LIFT data at {} (set CLIP_DATA_DIR)",
-            path.display()
-        );
-        None
-    }
+    clip_imaging::measured_data::measured_data(&format!("lift/nlos/{name}"))
 }
 
 /// The wall cube of a LIFT snapshot by the published pipeline, as a transient.

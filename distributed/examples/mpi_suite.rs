@@ -35,7 +35,7 @@ use clip_imaging::lift::{
     solve_wall_cube, solve_wall_cube_shared, BandLayout, BinSelection, LiftMeasurement, Precision,
     WallCubeParams, WallCubeSolver,
 };
-use clip_operators::algebra::{Dense, HStack, Identity, VStack};
+use clip_operators::algebra::{Dense, Identity, Stack};
 use clip_operators::analysis::{opnorm, OpNormParams};
 use clip_operators::embodiments::{LensletArray, PerTimeBin};
 use clip_operators::testing::{random_vector, seeded_rng, CheckOptions};
@@ -332,7 +332,7 @@ fn main() -> ExitCode {
             .map_err(|e| e.to_string())?;
         let all: Vec<SharedOperator<f64>> =
             (0..comm.size()).map(|q| dense_block(q, 3 + q, 8)).collect();
-        let whole = VStack::new(all).map_err(|e| e.to_string())?;
+        let whole = Stack::vertical(all).map_err(|e| e.to_string())?;
         compare_operator(
             &dist,
             &whole,
@@ -347,7 +347,7 @@ fn main() -> ExitCode {
             .map_err(|e| e.to_string())?;
         let all: Vec<SharedOperator<f64>> =
             (0..comm.size()).map(|q| dense_block(q, 6, 4 + q)).collect();
-        let whole = HStack::new(all).map_err(|e| e.to_string())?;
+        let whole = Stack::horizontal(all).map_err(|e| e.to_string())?;
         compare_operator(
             &dist,
             &whole,
@@ -366,7 +366,7 @@ fn main() -> ExitCode {
                 .map_err(|e| e.to_string())?;
             let all: Vec<SharedOperator<f64>> =
                 (0..comm.size()).map(|q| dense_block(q, 20, 12)).collect();
-            let whole = VStack::new(all).map_err(|e| e.to_string())?;
+            let whole = Stack::vertical(all).map_err(|e| e.to_string())?;
             let (y, y_part) = whole_and_part::<f64>(dist.range_partition(), comm, 11);
             let params = CglsParams {
                 max_iter: 30,
@@ -402,7 +402,7 @@ fn main() -> ExitCode {
             };
             let dist = RankBlockDiag::new(spd(comm.rank()), comm).map_err(|e| e.to_string())?;
             let whole =
-                clip_operators::algebra::BlockDiag::new((0..comm.size()).map(spd).collect())
+                clip_operators::algebra::Stack::block_diagonal((0..comm.size()).map(spd).collect())
                     .map_err(|e| e.to_string())?;
             let (b, b_part) = whole_and_part::<f64>(dist.range_partition(), comm, 12);
             let params = CgParams {
@@ -506,7 +506,7 @@ fn main() -> ExitCode {
                 .map_err(|e| e.to_string())?;
             let all: Vec<SharedOperator<f64>> =
                 (0..comm.size()).map(|q| dense_block(q, 10, 8)).collect();
-            let whole = VStack::new(all).map_err(|e| e.to_string())?;
+            let whole = Stack::vertical(all).map_err(|e| e.to_string())?;
             let (y, y_part) = whole_and_part::<f64>(dist.range_partition(), comm, 15);
             let l1 = L1Norm::new(0.1).map_err(|e| e.to_string())?;
             let terms =

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use clip_operators::algebra::HStack;
+use clip_operators::algebra::Stack;
 use clip_operators::embodiments::{
     light_field_model, measured_thetas_deg, refocus_model, FieldOfView, LensletProjection,
     Projector, ShearKind, ViewGeometry,
@@ -170,7 +170,7 @@ impl<T: RealScalar> ClipCamera<T> {
     }
 
     /// The layered model `f = sum_j F(d_j) h_j` over a `[layers, rows, cols]` stack: the scene as
-    /// fronto-parallel layers at `depths` (an [`HStack`] of refocus models). Its all-in-focus
+    /// fronto-parallel layers at `depths` (a horizontal [`Stack`] of refocus models). Its all-in-focus
     /// image is the sum of the layers.
     ///
     /// # Errors
@@ -187,7 +187,7 @@ impl<T: RealScalar> ClipCamera<T> {
             .iter()
             .map(|&d| self.model(d))
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Arc::new(HStack::new(parts)?))
+        Ok(Arc::new(Stack::horizontal(parts)?))
     }
 }
 

@@ -19,8 +19,8 @@ use faer::traits::ComplexField;
 use num_complex::Complex;
 
 use crate::algebra::{
-    Adjoint, BlockDiag, Compose, Crop, Dense, Diagonal, HStack, Identity, Kronecker, Mask, Reshape,
-    Restriction, Scaled, Sum, VStack, Zero,
+    Adjoint, Compose, Crop, Dense, Diagonal, Identity, Kronecker, Mask, Reshape, Restriction,
+    Scaled, Stack, Zero,
 };
 use crate::embodiments::{
     caustic_psf, covering_detectors, light_field_model, measured_thetas_deg, refocus_model,
@@ -90,7 +90,8 @@ pub enum Family {
 /// One configuration of one built-in operator.
 #[derive(Debug, Clone)]
 pub struct Entry<T: Scalar> {
-    /// The type that implements [`LinearOperator`] (what the coverage test matches).
+    /// The type that implements [`LinearOperator`], derived from the operator's type (what the
+    /// coverage test matches).
     pub kind: &'static str,
     /// What this configuration is (`"Gradient periodic cube"`, `"refocus_model lenslets"`).
     pub label: String,
@@ -105,7 +106,15 @@ fn shared<T: Scalar, L: LinearOperator<T> + 'static>(l: L) -> SharedOperator<T> 
     Arc::new(l)
 }
 
-/// A list being built: `add` records a result under a kind and label.
+/// The last path segment of `L`'s name without its generic arguments:
+/// `clip_operators::algebra::stack::Stack<f64>` gives `Stack`.
+fn short_type_name<L>() -> &'static str {
+    let full = std::any::type_name::<L>();
+    let path = full.split('<').next().unwrap_or(full);
+    path.rsplit("::").next().unwrap_or(path)
+}
+
+/// A list being built: `add` records a result under its label, its kind derived from its type.
 struct Builder<T: Scalar> {
     entries: Vec<Entry<T>>,
 }
@@ -113,26 +122,15 @@ struct Builder<T: Scalar> {
 impl<T: Scalar> Builder<T> {
     fn add<L: LinearOperator<T> + 'static>(
         &mut self,
-        kind: &'static str,
         label: &str,
         family: Family,
         op: Result<L, OperatorError>,
     ) {
-        self.add_shared(kind, label, family, op.map(shared));
-    }
-
-    fn add_shared(
-        &mut self,
-        kind: &'static str,
-        label: &str,
-        family: Family,
-        op: Result<SharedOperator<T>, OperatorError>,
-    ) {
         self.entries.push(Entry {
-            kind,
+            kind: short_type_name::<L>(),
             label: label.to_string(),
             family,
-            operator: op,
+            operator: op.map(shared),
         });
     }
 }
@@ -169,30 +167,26 @@ fn algebra<T: Scalar + ComplexField>(
     use Family::Algebra as A;
     let img = sizes.image;
     let n = sizes.pixels();
-    b.add::<Identity>("Identity", "Identity", A, Ok(Identity::new(img)));
-    b.add::<Zero>("Zero", "Zero", A, Ok(Zero::new(img, [img[0]])));
+    b.add::<Identity>("Identity", A, Ok(Identity::new(img)));
+    b.add::<Zero>("Zero", A, Ok(Zero::new(img, [img[0]])));
     b.add(
-        "Diagonal",
         "Diagonal",
         A,
         Diagonal::new(rng.uniform_vector::<T>(n), img),
     );
     b.add(
         "Mask",
-        "Mask",
         A,
         Mask::new((0..n).map(|i| i % 3 != 0).collect(), img),
     );
     b.add(
         "Restriction",
-        "Restriction",
         A,
         Restriction::new(img, (0..n).step_by(5).collect()),
     );
-    b.add("Reshape", "Reshape", A, Reshape::new(img, [n]));
-    let dense: Result<SharedOperator<T>, OperatorError> =
-        Dense::from_row_major(64, 96, &rng.uniform_vector::<T>(64 * 96)).map(shared);
-    b.add_shared("Dense", "Dense 64 x 96", A, dense.clone());
+    b.add("Reshape", A, Reshape::new(img, [n]));
+    let dense = Dense::from_row_major(64, 96, &rng.uniform_vector::<T>(64 * 96));
+    b.add("Dense 64 x 96", A, dense.clone());
     let conv: Result<SharedOperator<T>, OperatorError> =
         Convolution::new(img, &rng.uniform_vector::<T>(9), [3, 3], ConvMode::Same).map(shared);
     let grad: Result<SharedOperator<T>, OperatorError> =
@@ -207,57 +201,45 @@ fn algebra<T: Scalar + ComplexField>(
         Ok::<_, OperatorError>((a.clone()?, c.clone()?))
     };
     b.add(
-        "Compose",
         "Compose(Gradient, Convolution)",
         A,
         both(&grad, &conv).and_then(|(g, c)| Compose::new(g, c)),
     );
     b.add(
-        "Sum",
         "Sum(Convolution, Identity)",
         A,
         conv.clone()
-            .and_then(|c| Sum::new(vec![c, shared(Identity::new(img))])),
+            .and_then(|c| Stack::sum(vec![c, shared(Identity::new(img))])),
     );
     b.add(
-        "Scaled",
         "Scaled(0.5 + 0.25i, Convolution)",
         A,
         conv.clone()
             .map(|c| Scaled::new(T::from_c64(Complex::new(0.5, 0.25)), c)),
     );
+    b.add("Adjoint(Convolution)", A, conv.clone().map(Adjoint::new));
     b.add(
-        "Adjoint",
-        "Adjoint(Convolution)",
-        A,
-        conv.clone().map(Adjoint::new),
-    );
-    b.add(
-        "BlockDiag",
         "BlockDiag of 7 convolutions",
         A,
-        views.clone().and_then(BlockDiag::new),
+        views.clone().and_then(Stack::block_diagonal),
     );
     b.add(
-        "VStack",
         "VStack of 7 convolutions",
         A,
-        views.clone().and_then(VStack::new),
+        views.clone().and_then(Stack::vertical),
     );
     b.add(
-        "HStack",
         "HStack of 7 convolutions",
         A,
-        views.and_then(HStack::new),
+        views.and_then(Stack::horizontal),
     );
     b.add(
-        "Kronecker",
         "Kronecker(Dense, Identity 4)",
         A,
-        dense.map(|d| Kronecker::new(d, shared(Identity::new([4])))),
+        dense.map(|d| Kronecker::new(shared(d), shared(Identity::new([4])))),
     );
     let (offset, size) = window(img);
-    b.add("Crop", "Crop", A, Crop::<T>::new(img, &offset, size));
+    b.add("Crop", A, Crop::<T>::new(img, &offset, size));
 }
 
 fn transforms<T: Scalar + ComplexField>(
@@ -268,32 +250,23 @@ fn transforms<T: Scalar + ComplexField>(
     use Family::Transform as X;
     let (img, cube) = (sizes.image, sizes.cube());
     b.add(
-        "FiniteDifference",
         "FiniteDifference valid, time axis",
         X,
         FiniteDifference::new(cube, 2, Boundary::Valid),
     );
+    b.add("Gradient Neumann", X, Gradient::new(img, Boundary::Neumann));
     b.add(
-        "Gradient",
-        "Gradient Neumann",
-        X,
-        Gradient::new(img, Boundary::Neumann),
-    );
-    b.add(
-        "Gradient",
         "Gradient periodic cube",
         X,
         Gradient::new(cube, Boundary::Periodic),
     );
     b.add(
-        "Divergence",
         "Divergence Neumann",
         X,
         Gradient::new(img, Boundary::Neumann).map(Divergence::new),
     );
     let side = if sizes.side() >= 64 { 15 } else { 5 };
     b.add(
-        "Convolution",
         "Convolution same",
         X,
         Convolution::new(
@@ -304,7 +277,6 @@ fn transforms<T: Scalar + ComplexField>(
         ),
     );
     b.add(
-        "Convolution",
         "Convolution circular cube",
         X,
         Convolution::new(
@@ -315,19 +287,16 @@ fn transforms<T: Scalar + ComplexField>(
         ),
     );
     b.add(
-        "WaveletTransform",
         "WaveletTransform db4, 3 levels",
         X,
         WaveletTransform::<T>::new(img, Wavelet::Db4, 3),
     );
     b.add(
-        "WaveletTransform",
         "WaveletTransform haar cube, 3 levels",
         X,
         WaveletTransform::<T>::new(cube, Wavelet::Haar, 3),
     );
     b.add(
-        "WaveletTransform",
         "WaveletTransform sym4, 2 levels",
         X,
         WaveletTransform::<T>::new(img, Wavelet::Sym4, 2),
@@ -335,13 +304,11 @@ fn transforms<T: Scalar + ComplexField>(
     // Symmetric extension takes any lengths: odd ones here, so the extension's folds are tested.
     let odd = [img[0] | 1, (img[1] + 2) | 1];
     b.add(
-        "SymmetricWaveletTransform",
         "SymmetricWaveletTransform db4 odd sizes, 2 levels",
         X,
         SymmetricWaveletTransform::<T>::new(odd, Wavelet::Db4, 2),
     );
     b.add(
-        "SymmetricWaveletTransform",
         "SymmetricWaveletTransform haar cube, 2 levels",
         X,
         SymmetricWaveletTransform::<T>::new(cube, Wavelet::Haar, 2),
@@ -360,18 +327,15 @@ fn embodiments<T: Scalar>(b: &mut Builder<T>, sizes: &CatalogueSizes, seed: u64)
         .collect();
     b.add(
         "LensletProjection",
-        "LensletProjection",
         E,
         LensletProjection::<T>::new(img, thetas[0], side, FieldOfView::InscribedCircle),
     );
     b.add(
-        "LensletArray",
         "LensletArray, 7 measured angles",
         E,
         LensletArray::<T>::new(img, &thetas, side, FieldOfView::InscribedCircle),
     );
     b.add(
-        "LensletArray",
         "LensletArray, covering detectors",
         E,
         LensletArray::<T>::new(
@@ -382,13 +346,11 @@ fn embodiments<T: Scalar>(b: &mut Builder<T>, sizes: &CatalogueSizes, seed: u64)
         ),
     );
     b.add(
-        "SinglePixel",
         "SinglePixel 0/1 codes",
         E,
         SinglePixel::<T>::new(img, 7, CodeKind::ZeroOne, seed, 0),
     );
     b.add(
-        "SinglePixel",
         "SinglePixel +-1 codes",
         E,
         SinglePixel::<T>::new(img, 49, CodeKind::PlusMinusOne, seed, 0),
@@ -396,13 +358,11 @@ fn embodiments<T: Scalar>(b: &mut Builder<T>, sizes: &CatalogueSizes, seed: u64)
     let mut bits = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x5e);
     let codes: Vec<bool> = (0..5 * n).map(|_| bits.bernoulli(0.5)).collect();
     b.add(
-        "SinglePixel",
         "SinglePixel explicit codes",
         E,
         SinglePixel::<T>::from_codes(img, &codes, CodeKind::ZeroOne),
     );
     b.add(
-        "HadamardPatterns",
         "HadamardPatterns",
         E,
         HadamardPatterns::<T>::first(img, (n / 20).max(1)),
@@ -417,19 +377,16 @@ fn embodiments<T: Scalar>(b: &mut Builder<T>, sizes: &CatalogueSizes, seed: u64)
     })
     .map(|p| p.iter().map(to_t).collect());
     b.add(
-        "Diffuser",
         "Diffuser, 3 planes",
         E,
         psfs.and_then(|p| Diffuser::new(img, &p, [3, psf_side, psf_side], offset, sensor)),
     );
     b.add(
-        "CodedAperture",
         "CodedAperture, random mask",
         E,
         CodedAperture::<T>::random(img, [5, 5], seed, offset, sensor),
     );
     b.add(
-        "CameraArray",
         "CameraArray 3 x 3",
         E,
         CameraArray::<T>::with_random_codes(
@@ -443,18 +400,15 @@ fn embodiments<T: Scalar>(b: &mut Builder<T>, sizes: &CatalogueSizes, seed: u64)
     );
     b.add(
         "BilinearShear",
-        "BilinearShear",
         E,
         BilinearShear::<T>::new(img, [0.37, -2.61]),
     );
     b.add(
-        "BilinearShear",
         "BilinearShear beyond the image",
         E,
         BilinearShear::<T>::new(img, [3.0 * side as f64, 0.5]),
     );
     b.add(
-        "FourierShear",
         "FourierShear",
         E,
         FourierShear::<T>::new(img, [0.37, -2.61]),
@@ -468,13 +422,11 @@ fn embodiments<T: Scalar>(b: &mut Builder<T>, sizes: &CatalogueSizes, seed: u64)
         0.06,
     );
     b.add(
-        "BlockDiag",
         "light_field_model of 7 lenslets",
         E,
         lenslets.clone().and_then(light_field_model),
     );
     b.add(
-        "Compose",
         "refocus_model of 7 lenslets, bilinear",
         E,
         lenslets
@@ -485,46 +437,39 @@ fn embodiments<T: Scalar>(b: &mut Builder<T>, sizes: &CatalogueSizes, seed: u64)
         SinglePixel::views(img, 7, 7, CodeKind::ZeroOne, seed)
             .map(|v| v.into_iter().map(shared).collect());
     b.add(
-        "Compose",
         "refocus_model of 7 single-pixel views, Fourier",
         E,
         code_views.and_then(|v| refocus_model(v, &geometry?, img, 0.08, ShearKind::Fourier)),
     );
     b.add(
-        "PerTimeBin",
         "PerTimeBin(LensletArray)",
         E,
         LensletArray::<T>::new(img, &thetas, side, FieldOfView::InscribedCircle)
             .and_then(|a| PerTimeBin::new(shared(a), sizes.bins)),
     );
     b.add(
-        "PerTimeBin",
         "PerTimeBin(BilinearShear)",
         E,
         BilinearShear::<T>::new(img, [0.5, 1.25])
             .and_then(|s| PerTimeBin::new(shared(s), sizes.bins)),
     );
     b.add(
-        "TimeGain",
         "TimeGain r^2",
         E,
         TimeGain::<T>::range_power(cube, 4e-12, 1e-11, 2.0),
     );
     b.add(
-        "TemporalResponse",
         "TemporalResponse gaussian",
         E,
         TemporalResponse::<T>::gaussian(cube, 2.0),
     );
     let irf: Vec<T> = (0..60).map(|j| to_t(&(-(j as f64) / 9.0).exp())).collect();
     b.add(
-        "TemporalResponse",
         "TemporalResponse, 60-tap response",
         E,
         TemporalResponse::new(cube, &irf, 5),
     );
     b.add(
-        "TimeGate",
         "TimeGate",
         E,
         TimeGate::<T>::window(cube, sizes.bins / 4, (3 * sizes.bins / 4).max(1)),
@@ -541,30 +486,18 @@ where
         entries: Vec::new(),
     };
     let t = Family::Transform;
+    b.add("Fft unitary", t, Fft::<R>::all_axes(img, FftNorm::Unitary));
     b.add(
-        "Fft",
-        "Fft unitary",
-        t,
-        Fft::<R>::all_axes(img, FftNorm::Unitary),
-    );
-    b.add(
-        "Fft",
         "Fft unnormalised",
         t,
         Fft::<R>::all_axes(img, FftNorm::Unnormalised),
     );
     b.add(
-        "Fft",
         "Fft time axis",
         t,
         Fft::<R>::new(cube, &[2], FftNorm::Unitary),
     );
-    b.add(
-        "Fft",
-        "Fft cube",
-        t,
-        Fft::<R>::all_axes(cube, FftNorm::Unitary),
-    );
+    b.add("Fft cube", t, Fft::<R>::all_axes(cube, FftNorm::Unitary));
     b.entries
 }
 
@@ -576,13 +509,11 @@ pub fn builtin_real<R: RealScalar>(sizes: &CatalogueSizes) -> Vec<Entry<R>> {
     };
     let t = Family::Transform;
     b.add(
-        "RealFft",
         "RealFft unitary",
         t,
         RealFft::<R>::new(img, FftNorm::Unitary),
     );
     b.add(
-        "RealFft",
         "RealFft cube unnormalised",
         t,
         RealFft::<R>::new(cube, FftNorm::Unnormalised),

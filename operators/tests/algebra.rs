@@ -31,18 +31,18 @@ fn composites<T: Scalar + faer::traits::ComplexField>() -> Vec<SharedOperator<T>
     let diag: Vec<T> = random_vector(12, &mut seeded_rng(4));
     vec![
         Arc::new(Compose::new(a.clone(), b.clone()).unwrap()),
-        Arc::new(Sum::new(vec![a.clone(), c.clone()]).unwrap()),
+        Arc::new(Stack::sum(vec![a.clone(), c.clone()]).unwrap()),
         Arc::new(Scaled::new(T::from_c64(Complex::new(0.5, -2.0)), a.clone())),
         Arc::new(Adjoint::new(a.clone())),
-        Arc::new(BlockDiag::new(vec![a.clone(), b.clone(), d.clone()]).unwrap()),
-        Arc::new(VStack::new(vec![a.clone(), c.clone()]).unwrap()),
+        Arc::new(Stack::block_diagonal(vec![a.clone(), b.clone(), d.clone()]).unwrap()),
+        Arc::new(Stack::vertical(vec![a.clone(), c.clone()]).unwrap()),
         // Single-part stacks and sums (the adjoint of a one-part VStack once split an empty scratch).
-        Arc::new(VStack::new(vec![a.clone()]).unwrap()),
-        Arc::new(HStack::new(vec![b.clone()]).unwrap()),
-        Arc::new(Sum::new(vec![c.clone()]).unwrap()),
+        Arc::new(Stack::vertical(vec![a.clone()]).unwrap()),
+        Arc::new(Stack::horizontal(vec![b.clone()]).unwrap()),
+        Arc::new(Stack::sum(vec![c.clone()]).unwrap()),
         Arc::new(Crop::new([3, 4], &[1, 1], [2, 3]).unwrap()),
         Arc::new(Crop::new([3, 4, 5], &[0, 2, 1], [3, 1, 3]).unwrap()),
-        Arc::new(HStack::new(vec![a.clone(), c.clone(), dense_op::<T>(5, 2, 5)]).unwrap()),
+        Arc::new(Stack::horizontal(vec![a.clone(), c.clone(), dense_op::<T>(5, 2, 5)]).unwrap()),
         Arc::new(Identity::new([3, 4])),
         Arc::new(Zero::new([3, 4], [5])),
         Arc::new(Diagonal::new(diag, [3, 4]).unwrap()),
@@ -114,7 +114,7 @@ fn composites_equal_the_algebra_of_their_dense_matrices() {
 
     let compose = to_dense(&Compose::new(a.clone(), b.clone()).unwrap());
     assert!(max_diff(&compose, &(&da * &db)) < 1e-13);
-    let sum = to_dense(&Sum::new(vec![a.clone(), c.clone()]).unwrap());
+    let sum = to_dense(&Stack::sum(vec![a.clone(), c.clone()]).unwrap());
     assert!(max_diff(&sum, &(&da + &dc)) < 1e-13);
     let scaled = to_dense(&Scaled::new(alpha, a.clone()));
     assert!(max_diff(&scaled, &Mat::from_fn(5, 7, |i, j| alpha * da[(i, j)])) < 1e-13);
@@ -123,21 +123,21 @@ fn composites_equal_the_algebra_of_their_dense_matrices() {
     let kr = to_dense(&Kronecker::new(a.clone(), b.clone()));
     assert!(max_diff(&kr, &kron(&da, &db)) < 1e-12);
 
-    let bd = to_dense(&BlockDiag::new(vec![a.clone(), b.clone()]).unwrap());
+    let bd = to_dense(&Stack::block_diagonal(vec![a.clone(), b.clone()]).unwrap());
     let expect = Mat::from_fn(12, 11, |i, j| match (i < 5, j < 7) {
         (true, true) => da[(i, j)],
         (false, false) => db[(i - 5, j - 7)],
         _ => C::new(0.0, 0.0),
     });
     assert!(max_diff(&bd, &expect) < 1e-13);
-    let vs = to_dense(&VStack::new(vec![a.clone(), c.clone()]).unwrap());
+    let vs = to_dense(&Stack::vertical(vec![a.clone(), c.clone()]).unwrap());
     let expect = Mat::from_fn(
         10,
         7,
         |i, j| if i < 5 { da[(i, j)] } else { dc[(i - 5, j)] },
     );
     assert!(max_diff(&vs, &expect) < 1e-13);
-    let hs = to_dense(&HStack::new(vec![a, c]).unwrap());
+    let hs = to_dense(&Stack::horizontal(vec![a, c]).unwrap());
     let expect = Mat::from_fn(
         5,
         14,
@@ -149,17 +149,17 @@ fn composites_equal_the_algebra_of_their_dense_matrices() {
 #[test]
 fn stacked_shapes_keep_structure_when_parts_agree() {
     let g: SharedOperator<f64> = Arc::new(Identity::new([4, 5]));
-    let bd = BlockDiag::new(vec![g.clone(), g.clone(), g.clone()]).unwrap();
+    let bd = Stack::block_diagonal(vec![g.clone(), g.clone(), g.clone()]).unwrap();
     assert_eq!(
         clip_operators::LinearOperator::domain(&bd).dims(),
         &[3, 4, 5]
     );
-    let vs = VStack::new(vec![g.clone(), g.clone()]).unwrap();
+    let vs = Stack::vertical(vec![g.clone(), g.clone()]).unwrap();
     assert_eq!(
         clip_operators::LinearOperator::range(&vs).dims(),
         &[2, 4, 5]
     );
-    let mixed = BlockDiag::new(vec![g, Arc::new(Identity::new([3]))]).unwrap();
+    let mixed = Stack::block_diagonal(vec![g, Arc::new(Identity::new([3]))]).unwrap();
     assert_eq!(clip_operators::LinearOperator::domain(&mixed).dims(), &[23]);
 }
 
@@ -181,17 +181,17 @@ fn mismatched_shapes_are_errors_naming_both_shapes() {
         "[7]",
     );
     assert_names_both(
-        Sum::new(vec![a.clone(), b.clone()]).unwrap_err(),
+        Stack::sum(vec![a.clone(), b.clone()]).unwrap_err(),
         "[7]",
         "[4]",
     );
     assert_names_both(
-        VStack::new(vec![a.clone(), b.clone()]).unwrap_err(),
+        Stack::vertical(vec![a.clone(), b.clone()]).unwrap_err(),
         "[7]",
         "[4]",
     );
     assert_names_both(
-        HStack::new(vec![a.clone(), b.clone()]).unwrap_err(),
+        Stack::horizontal(vec![a.clone(), b.clone()]).unwrap_err(),
         "[5]",
         "[6]",
     );
@@ -207,7 +207,7 @@ fn mismatched_shapes_are_errors_naming_both_shapes() {
     );
     assert_names_both(Reshape::new([2, 3], [7]).unwrap_err(), "[2, 3]", "[7]");
     assert!(Restriction::new([2, 3], vec![6]).is_err());
-    assert!(BlockDiag::<f64>::new(vec![]).is_err());
+    assert!(Stack::<f64>::block_diagonal(vec![]).is_err());
     assert!(Dense::<f64>::from_row_major(2, 3, &[1.0; 5]).is_err());
 }
 

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use clip_operators::algebra::{BlockDiag, HStack, Identity, Sum, VStack};
+use clip_operators::algebra::{Identity, Stack};
 use clip_operators::{LinearOperator, Shape, SharedOperator, VectorSpace};
 
 /// A space that claims to span processes.
@@ -47,18 +47,18 @@ fn composites_refuse_parts_spread_differently_and_pass_on_the_spaces() {
     let local: SharedOperator<f64> = Arc::new(Identity::new([3]));
     let mixed = || vec![spread.clone(), local.clone()];
     let alike = || vec![spread.clone(), spread.clone()];
-    assert!(VStack::new(mixed()).is_err());
-    assert!(HStack::new(mixed()).is_err());
-    assert!(BlockDiag::new(mixed()).is_err());
-    assert!(Sum::new(mixed()).is_err());
-    let v = VStack::new(alike()).unwrap();
-    let h = HStack::new(alike()).unwrap();
-    let b = BlockDiag::new(alike()).unwrap();
-    let s = Sum::new(alike()).unwrap();
+    assert!(Stack::vertical(mixed()).is_err());
+    assert!(Stack::horizontal(mixed()).is_err());
+    assert!(Stack::block_diagonal(mixed()).is_err());
+    assert!(Stack::sum(mixed()).is_err());
+    let v = Stack::vertical(alike()).unwrap();
+    let h = Stack::horizontal(alike()).unwrap();
+    let b = Stack::block_diagonal(alike()).unwrap();
+    let s = Stack::sum(alike()).unwrap();
     for op in [&v as &dyn LinearOperator<f64>, &h, &b, &s] {
         assert!(op.domain_space().is_distributed() && op.range_space().is_distributed());
     }
     // Local parts stack as before, with local spaces.
-    let l = VStack::new(vec![local.clone(), local]).unwrap();
+    let l = Stack::vertical(vec![local.clone(), local]).unwrap();
     assert!(!l.range_space().is_distributed());
 }

@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use clip_operators::algebra::VStack;
+use clip_operators::algebra::Stack;
 use clip_operators::analysis::to_dense;
 use clip_operators::embodiments::{
     covering_detectors, measured_thetas_deg, FieldOfView, LensletArray, LensletProjection,
@@ -179,7 +179,7 @@ fn the_array_equals_a_stack_of_single_lenslets() {
                 as SharedOperator<f64>
         })
         .collect();
-    let stack = VStack::new(parts).unwrap();
+    let stack = Stack::vertical(parts).unwrap();
     let (a, b) = (to_dense(&array), to_dense(&stack));
     assert_eq!((a.nrows(), a.ncols()), (b.nrows(), b.ncols()));
     for i in 0..a.nrows() {
@@ -317,7 +317,7 @@ fn refocused_lenslets_equal_lenslets_over_sheared_views() {
             )
         })
         .collect();
-    let stacked = VStack::new(views).unwrap();
+    let stacked = Stack::vertical(views).unwrap();
     let (a, b) = (stacked.apply_alloc(&smooth), fused.apply_alloc(&smooth));
     let err = a
         .iter()

@@ -1,5 +1,5 @@
 //! [`SeparableSum`]: `g(z_1, .., z_n) = sum_i g_i(z_i)` over a stacked vector, the function that
-//! meets a [`VStack`](clip_operators::algebra::VStack) of operators.
+//! meets a vertical [`Stack`](clip_operators::algebra::Stack) of operators.
 
 use clip_operators::Scalar;
 

@@ -1,7 +1,7 @@
 //! [`admm`]: the alternating direction method of multipliers for
 //! `min_x w/2 ||A x - y||^2 + sum_i g_i(K_i x)`.
 
-use clip_operators::algebra::VStack;
+use clip_operators::algebra::Stack;
 use clip_operators::{LinearOperator, RealScalar, Scalar, VectorSpace};
 use clip_priors::{Prox, SeparableSum};
 
@@ -143,7 +143,7 @@ pub fn admm<T: Scalar>(
 /// vectors, sized once.
 struct AdmmIteration<'a, 'x, T: Scalar> {
     data: Option<(&'a dyn LinearOperator<T>, &'a [T], f64)>,
-    k_op: &'a VStack<T>,
+    k_op: &'a Stack<T>,
     g: &'a SeparableSum<'a, T>,
     system: &'a NormalSystem<'a, T>,
     x_update: &'x mut dyn XUpdate<T>,

@@ -1,7 +1,7 @@
 //! [`pdhg`]: the primal-dual hybrid gradient (Chambolle-Pock) method for
 //! `min_x f(x) + sum_i g_i(K_i x)`.
 
-use clip_operators::algebra::VStack;
+use clip_operators::algebra::Stack;
 use clip_operators::analysis::{step_norm, OpNormParams};
 use clip_operators::{axpy, LinearOperator, RealScalar, Scalar, VectorSpace};
 use clip_priors::{Prox, SeparableSum};
@@ -180,7 +180,7 @@ pub fn pdhg<T: Scalar>(
 struct PdhgIteration<'a, T: Scalar> {
     f: Option<&'a dyn Prox<T>>,
     g: &'a SeparableSum<'a, T>,
-    k_op: &'a VStack<T>,
+    k_op: &'a Stack<T>,
     tau: f64,
     sigma: f64,
     theta: f64,

@@ -1,21 +1,21 @@
 //! [`SplitTerms`]: a sum `sum_i g_i(K_i x)` of functions of linear maps, the one way to give
 //! several terms to [`pdhg`](crate::pdhg) and [`admm`](crate::admm).
 
-use clip_operators::algebra::VStack;
+use clip_operators::algebra::Stack;
 use clip_operators::{LinearOperator, Scalar, SharedOperator};
 use clip_priors::{Prox, SeparableSum};
 
 use crate::SolverError;
 
 /// `G(x) = sum_i g_i(K_i x)`: as one function of one operator, `g(K x)` with the stacked
-/// `K = [K_1; ..; K_n]` (a [`VStack`]: the parts run in parallel) and the separable
+/// `K = [K_1; ..; K_n]` (a vertical [`Stack`]: the parts run in parallel) and the separable
 /// `g(z_1, .., z_n) = sum_i g_i(z_i)` (a [`SeparableSum`]). PDHG uses the stack as it is; ADMM
 /// splits `z_i = K_i x` term by term. A term can be a prior on an analysis operator
 /// (TV: `GroupL21` on a `Gradient`), a constraint on the identity, or a data fit on the forward
 /// model ([`L2Data`](clip_priors::L2Data), [`L1Data`](clip_priors::L1Data) on `F`).
 #[derive(Debug)]
 pub struct SplitTerms<'a, T: Scalar> {
-    stack: VStack<T>,
+    stack: Stack<T>,
     function: SeparableSum<'a, T>,
 }
 
@@ -34,7 +34,7 @@ impl<'a, T: Scalar> SplitTerms<'a, T> {
         }
         let function =
             SeparableSum::new(terms.iter().map(|(g, k)| (k.range().len(), *g)).collect())?;
-        let stack = VStack::new(terms.into_iter().map(|(_, k)| k).collect())?;
+        let stack = Stack::vertical(terms.into_iter().map(|(_, k)| k).collect())?;
         Ok(SplitTerms { stack, function })
     }
 
@@ -47,7 +47,7 @@ impl<'a, T: Scalar> SplitTerms<'a, T> {
     }
 
     /// The stacked operator `K = [K_1; ..; K_n]`.
-    pub fn operator(&self) -> &VStack<T> {
+    pub fn operator(&self) -> &Stack<T> {
         &self.stack
     }
 

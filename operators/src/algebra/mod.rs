@@ -6,37 +6,29 @@
 //! so trees of any depth can be built at run time.
 
 mod adjoint;
-mod block_diag;
 mod compose;
 mod crop;
 mod dense;
 mod diagonal;
-mod hstack;
 mod identity;
 mod kronecker;
 mod mask;
 mod reshape;
 mod restriction;
 mod scaled;
-mod stacking;
-mod sum;
-mod vstack;
+mod stack;
 mod zero;
 
 pub use adjoint::Adjoint;
-pub use block_diag::BlockDiag;
 pub use compose::Compose;
 pub use crop::Crop;
 pub use dense::Dense;
 pub use diagonal::Diagonal;
-pub use hstack::HStack;
 pub use identity::Identity;
 pub use kronecker::Kronecker;
 pub use mask::Mask;
 pub use reshape::Reshape;
 pub use restriction::Restriction;
 pub use scaled::Scaled;
-pub use stacking::stacked_shape;
-pub use sum::Sum;
-pub use vstack::VStack;
+pub use stack::{stacked_shape, Stack, StackLayout};
 pub use zero::Zero;

@@ -22,7 +22,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::algebra::{Dense, Scaled, VStack};
+    use crate::algebra::{Dense, Scaled, Stack};
     use crate::analysis::{singular_values, OpNorm, NORM_ESTIMATE_INFLATION};
     use crate::transforms::{Boundary, Gradient};
     use crate::SharedOperator;
@@ -49,7 +49,7 @@ mod tests {
         // The stacked parts share the flat domain of A: a 1-D gradient, bound 2 sqrt 1.
         let g1 = Gradient::new([30], Boundary::Neumann).unwrap();
         let d: SharedOperator<f64> = Arc::new(Scaled::new(3.0, Arc::new(g1)));
-        let k = VStack::new(vec![a.clone(), d.clone()]).unwrap();
+        let k = Stack::vertical(vec![a.clone(), d.clone()]).unwrap();
         assert_eq!(LinearOperator::<f64>::norm_bound(&k), None);
         let est = step_norm::<f64, _>(&k, &OpNormParams::default());
         let exact = singular_values::<f64, _>(&k).unwrap()[0];
@@ -58,7 +58,7 @@ mod tests {
             "{est} vs {exact}"
         );
         // With both bounds known the stack's is sqrt(2^2 + (3 * 2)^2), above its true norm.
-        let k2 = VStack::new(vec![
+        let k2 = Stack::vertical(vec![
             Arc::new(Scaled::new(
                 2.0,
                 Arc::new(crate::algebra::Identity::new([30])),

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use super::{CodeKind, SinglePixel};
-use crate::algebra::{Compose, Crop, VStack};
+use crate::algebra::{Compose, Crop, Stack};
 use crate::operator::forward_kernels;
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
 
@@ -28,7 +28,7 @@ pub struct ArrayCamera<T: Scalar> {
 /// run in parallel.
 #[derive(Debug, Clone)]
 pub struct CameraArray<T: Scalar> {
-    op: VStack<T>,
+    op: Stack<T>,
     cameras: usize,
 }
 
@@ -52,7 +52,7 @@ impl<T: Scalar> CameraArray<T> {
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(CameraArray {
-            op: VStack::new(parts)?,
+            op: Stack::vertical(parts)?,
             cameras: count,
         })
     }

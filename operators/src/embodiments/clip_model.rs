@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use super::{BilinearShear, FourierShear, ViewGeometry};
-use crate::algebra::{BlockDiag, Compose, VStack};
+use crate::algebra::{Compose, Stack};
 use crate::{OperatorError, Scalar, Shape, SharedOperator};
 
 /// How the per-view shears `B_k(d)` interpolate.
@@ -35,19 +35,19 @@ pub fn shear_stack<T: Scalar>(
     geometry: &ViewGeometry,
     depth: f64,
     kind: ShearKind,
-) -> Result<VStack<T>, OperatorError> {
+) -> Result<Stack<T>, OperatorError> {
     let parts = (0..geometry.views())
         .map(|k| shear(image, geometry.shear(k, depth)?, kind))
         .collect::<Result<Vec<_>, _>>()?;
-    VStack::new(parts)
+    Stack::vertical(parts)
 }
 
 /// The 4-D light-field model `f = A' P`, `A' = blockdiag(A_1, .., A_l)`: view `k`'s measurement
 /// operator acts on its own sub-aperture image `P_k`.
 pub fn light_field_model<T: Scalar>(
     views: Vec<SharedOperator<T>>,
-) -> Result<BlockDiag<T>, OperatorError> {
-    BlockDiag::new(views)
+) -> Result<Stack<T>, OperatorError> {
+    Stack::block_diagonal(views)
 }
 
 /// The refocused-image model `f = F(d) h`, `F(d) = blockdiag(A_k) . [B_1(d); ..; B_l(d)]`, built as a

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::algebra::{Compose, Crop, HStack};
+use crate::algebra::{Compose, Crop, Stack};
 use crate::operator::forward_kernels;
 use crate::transforms::{ConvMode, Convolution};
 use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
@@ -68,7 +68,7 @@ impl<T: Scalar> Diffuser<T> {
                 .next()
                 .ok_or(OperatorError::Empty("Diffuser"))?
         } else {
-            Arc::new(HStack::new(planes)?)
+            Arc::new(Stack::horizontal(planes)?)
         };
         let crop = Crop::new(image, &offset, sensor)?;
         Ok(Diffuser {

@@ -18,8 +18,8 @@ use std::sync::Arc;
 use proptest::prelude::*;
 
 use crate::algebra::{
-    Adjoint, BlockDiag, Compose, Diagonal, HStack, Identity, Kronecker, Mask, Reshape, Restriction,
-    Scaled, Sum, VStack, Zero,
+    Adjoint, Compose, Diagonal, Identity, Kronecker, Mask, Reshape, Restriction, Scaled, Stack,
+    Zero,
 };
 use crate::testing::{random_scalar, random_vector, seeded_rng};
 use crate::transforms::{
@@ -315,7 +315,7 @@ pub fn build_tree<T: Scalar>(spec: &TreeSpec, domain: &Shape) -> SharedOperator<
         TreeSpec::Sum(a, b) => {
             let a = build_tree(a, domain);
             let b = onto(build_tree(b, domain), a.range(), 11);
-            arc(Sum::new(vec![a, b]).expect("same shapes"))
+            arc(Stack::sum(vec![a, b]).expect("same shapes"))
         }
         TreeSpec::Scaled(seed, a) => {
             let alpha: T = random_scalar(&mut seeded_rng(*seed));
@@ -330,7 +330,7 @@ pub fn build_tree<T: Scalar>(spec: &TreeSpec, domain: &Shape) -> SharedOperator<
         }
         TreeSpec::BlockDiag(a, b) => match halves(domain) {
             Some((s1, s2)) => {
-                let bd = BlockDiag::new(vec![build_tree(a, &s1), build_tree(b, &s2)])
+                let bd = Stack::block_diagonal(vec![build_tree(a, &s1), build_tree(b, &s2)])
                     .expect("non-empty");
                 let pre = bridge(domain, bd.domain(), 0);
                 arc(Compose::new(arc(bd), pre).expect("reshape to the block domain"))
@@ -339,7 +339,7 @@ pub fn build_tree<T: Scalar>(spec: &TreeSpec, domain: &Shape) -> SharedOperator<
         },
         TreeSpec::VStack(a, b) => {
             arc(
-                VStack::new(vec![build_tree(a, domain), build_tree(b, domain)])
+                Stack::vertical(vec![build_tree(a, domain), build_tree(b, domain)])
                     .expect("same domain"),
             )
         }
@@ -347,7 +347,7 @@ pub fn build_tree<T: Scalar>(spec: &TreeSpec, domain: &Shape) -> SharedOperator<
             Some((s1, s2)) => {
                 let a = build_tree(a, &s1);
                 let b = onto(build_tree(b, &s2), a.range(), 17);
-                let hs = HStack::new(vec![a, b]).expect("same range");
+                let hs = Stack::horizontal(vec![a, b]).expect("same range");
                 let pre = bridge(domain, hs.domain(), 0);
                 arc(Compose::new(arc(hs), pre).expect("reshape to the stacked domain"))
             }

@@ -107,8 +107,9 @@ fn shared<T: Scalar, L: LinearOperator<T> + 'static>(l: L) -> SharedOperator<T> 
 }
 
 /// The last path segment of `L`'s name without its generic arguments:
-/// `clip_operators::algebra::stack::Stack<f64>` gives `Stack`.
-fn short_type_name<L>() -> &'static str {
+/// `clip_operators::algebra::stack::Stack<f64>` gives `Stack`. The kind of a catalogue entry
+/// (here and in the priors' catalogue), as a source scan finds it in an `impl .. for Kind`.
+pub fn kind_of<L: ?Sized>() -> &'static str {
     let full = std::any::type_name::<L>();
     let path = full.split('<').next().unwrap_or(full);
     path.rsplit("::").next().unwrap_or(path)
@@ -127,7 +128,7 @@ impl<T: Scalar> Builder<T> {
         op: Result<L, OperatorError>,
     ) {
         self.entries.push(Entry {
-            kind: short_type_name::<L>(),
+            kind: kind_of::<L>(),
             label: label.to_string(),
             family,
             operator: op.map(shared),

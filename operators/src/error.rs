@@ -1,7 +1,49 @@
-//! Errors raised when an operator is built from bad parameters, and [`ParameterError`], the
-//! parameter error every crate of clip shares.
+//! Errors raised when an operator is built from bad parameters, and the two errors every crate of
+//! clip shares: [`ParameterError`] (a value out of range) and [`LengthError`] (a vector of the
+//! wrong length).
+
+use std::borrow::Cow;
 
 use crate::Shape;
+
+/// A vector whose length does not match what it meets: where, the length passed and the length
+/// expected.
+///
+/// The priors' and the solvers' errors wrap it (`PriorError::LengthMismatch`,
+/// `SolverError::LengthMismatch`), so a length is refused with the same words everywhere.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("length mismatch in {context}: {got} versus {expected}")]
+pub struct LengthError {
+    /// Where it happened (`"cg: right-hand side vs operator range"`, `"L1Norm::prox"`).
+    pub context: Cow<'static, str>,
+    /// The length passed.
+    pub got: usize,
+    /// The length expected.
+    pub expected: usize,
+}
+
+impl LengthError {
+    /// `got` where `expected` was due, in `context`.
+    pub fn new(context: impl Into<Cow<'static, str>>, got: usize, expected: usize) -> Self {
+        LengthError {
+            context: context.into(),
+            got,
+            expected,
+        }
+    }
+
+    /// `Ok` when every length of `got` equals `expected`; otherwise the error for the first that
+    /// does not. Allocates nothing (the context is a static string).
+    ///
+    /// # Errors
+    /// The first mismatching length.
+    pub fn check(context: &'static str, got: &[usize], expected: usize) -> Result<(), LengthError> {
+        match got.iter().find(|&&g| g != expected) {
+            Some(&g) => Err(LengthError::new(context, g, expected)),
+            None => Ok(()),
+        }
+    }
+}
 
 /// A parameter outside its valid range: its name, its value as text and why it is refused.
 ///

@@ -46,9 +46,9 @@ pub mod testing;
 pub mod transforms;
 mod vector_space;
 
-pub use error::{OperatorError, ParameterError};
+pub use error::{LengthError, OperatorError, ParameterError};
 pub use num_complex::Complex;
-pub use operator::{LinearOperator, SharedOperator};
+pub use operator::{short_type_name, LinearOperator, SharedOperator};
 pub use scalar::{
     axpy, copy_parallel, distance_f64, for_each_chunk_mut, inner_c64, norm_f64, norm_sq_f64,
     real_inner_f64, reduce_blocks_f64, LaneSum, RealScalar, Scalar, PARALLEL_MIN_LEN,

@@ -255,8 +255,9 @@ macro_rules! forward_pointer {
 
 forward_pointer!(&L, Arc<L>, Box<L>);
 
-/// Strips module paths from a type name: `a::b::Foo<c::Bar>` becomes `Foo<Bar>`.
-pub(crate) fn short_type_name(full: &str) -> String {
+/// Strips module paths from a type name: `a::b::Foo<c::Bar>` becomes `Foo<Bar>` (the default
+/// [`LinearOperator::name`], and the priors' `Prox::name`).
+pub fn short_type_name(full: &str) -> String {
     let mut out = String::with_capacity(full.len());
     let mut token = String::new();
     for ch in full.chars() {

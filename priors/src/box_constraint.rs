@@ -3,7 +3,6 @@
 use clip_operators::{RealScalar, Scalar};
 use num_traits::Zero;
 
-use crate::error::{check_lengths, check_step};
 use crate::{PriorError, Prox};
 
 /// The indicator of the real box `{x : lo <= x_i <= hi, Im x_i = 0}` (`lo` may be `-inf`, `hi`
@@ -17,8 +16,8 @@ use crate::{PriorError, Prox};
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoxConstraint {
-    lo: f64,
-    hi: f64,
+    pub(crate) lo: f64,
+    pub(crate) hi: f64,
 }
 
 impl BoxConstraint {
@@ -48,16 +47,14 @@ impl<T: Scalar> Prox<T> for BoxConstraint {
     fn is_elementwise(&self) -> bool {
         true
     }
-    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
         let inside = x.iter().all(|v| {
             let r = v.re().to_f64_lossy();
             v.im().is_zero() && r >= self.lo && r <= self.hi
         });
         Ok(if inside { 0.0 } else { f64::INFINITY })
     }
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
-        check_step("tau", tau.to_f64_lossy())?;
-        check_lengths("BoxConstraint::prox", out.len(), x.len(), None)?;
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], _tau: T::Real) -> Result<(), PriorError> {
         let (lo, hi) = (
             T::Real::from_f64_lossy(self.lo),
             T::Real::from_f64_lossy(self.hi),
@@ -74,9 +71,12 @@ impl<T: Scalar> Prox<T> for BoxConstraint {
         }
         Ok(())
     }
-    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
-        check_step("sigma", sigma.to_f64_lossy())?;
-        check_lengths("BoxConstraint::prox_conjugate", out.len(), v.len(), None)?;
+    fn prox_conjugate_unchecked(
+        &self,
+        out: &mut [T],
+        v: &[T],
+        sigma: T::Real,
+    ) -> Result<(), PriorError> {
         let s = sigma.to_f64_lossy();
         for (o, &z) in out.iter_mut().zip(v) {
             let u = z.re().to_f64_lossy();

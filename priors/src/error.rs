@@ -1,6 +1,6 @@
 //! Errors of the priors layer.
 
-use clip_operators::ParameterError;
+use clip_operators::{LengthError, ParameterError};
 
 /// What went wrong in a proximal or denoising call; every variant says which value was wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -8,16 +8,9 @@ pub enum PriorError {
     /// A parameter (step, weight, radius, bound, noise level) is outside its valid range.
     #[error(transparent)]
     InvalidParameter(#[from] ParameterError),
-    /// The input or output length does not match the prior's shape.
-    #[error("length mismatch in {context}: {got} versus {expected}")]
-    LengthMismatch {
-        /// Where it happened.
-        context: &'static str,
-        /// The length passed.
-        got: usize,
-        /// The length expected.
-        expected: usize,
-    },
+    /// The input or output length does not match the prior's shape (or the other vectors).
+    #[error(transparent)]
+    LengthMismatch(#[from] LengthError),
     /// The input holds a NaN or an infinity.
     #[error("non-finite value in {context} at index {index}")]
     NonFinite {
@@ -69,17 +62,11 @@ pub(crate) fn check_lengths(
     x: usize,
     expected: Option<usize>,
 ) -> Result<(), PriorError> {
-    let want = expected.unwrap_or(x);
-    for got in [x, out] {
-        if got != want {
-            return Err(PriorError::LengthMismatch {
-                context,
-                got,
-                expected: want,
-            });
-        }
-    }
-    Ok(())
+    Ok(LengthError::check(
+        context,
+        &[x, out],
+        expected.unwrap_or(x),
+    )?)
 }
 
 /// The real parts of `x`; an error when any imaginary part is non-zero (for priors of real

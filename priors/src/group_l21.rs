@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use clip_operators::{RealScalar, Scalar};
 
-use crate::error::{check_lengths, check_step, check_weight};
+use crate::error::check_weight;
 use crate::{PriorError, Prox};
 
 /// `f(x) = lambda sum_p ||x[:, p]||_2` for `x` laid out component-major as `[components, groups]`
@@ -104,7 +104,7 @@ impl GroupL21 {
 const GROUP_BLOCK: usize = 1 << 14;
 
 impl<T: Scalar> Prox<T> for GroupL21 {
-    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
         let g = self.groups(x.len())?;
         let total: f64 = (0..g)
             .map(|p| {
@@ -116,15 +116,16 @@ impl<T: Scalar> Prox<T> for GroupL21 {
             .sum();
         Ok(self.lambda * total)
     }
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
-        check_step("tau", tau.to_f64_lossy())?;
-        check_lengths("GroupL21::prox", out.len(), x.len(), None)?;
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         let t = tau.to_f64_lossy() * self.lambda;
         self.scale_groups(out, x, |n| if n <= t { 0.0 } else { 1.0 - t / n })
     }
-    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
-        check_step("sigma", sigma.to_f64_lossy())?;
-        check_lengths("GroupL21::prox_conjugate", out.len(), v.len(), None)?;
+    fn prox_conjugate_unchecked(
+        &self,
+        out: &mut [T],
+        v: &[T],
+        _sigma: T::Real,
+    ) -> Result<(), PriorError> {
         let l = self.lambda;
         self.scale_groups(out, v, |n| if n <= l { 1.0 } else { l / n })
     }

@@ -2,7 +2,7 @@
 
 use clip_operators::{RealScalar, Scalar};
 
-use crate::error::{check_lengths, check_step, check_weight};
+use crate::error::check_weight;
 use crate::{PriorError, Prox};
 
 /// `f(x) = lambda sum_i |x_i|` (complex-aware: `|x_i|` is the modulus).
@@ -13,7 +13,7 @@ use crate::{PriorError, Prox};
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct L1Norm {
-    lambda: f64,
+    pub(crate) lambda: f64,
 }
 
 impl L1Norm {
@@ -40,21 +40,22 @@ impl<T: Scalar> Prox<T> for L1Norm {
     fn is_elementwise(&self) -> bool {
         true
     }
-    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
         Ok(self.lambda * x.iter().map(|v| v.modulus().to_f64_lossy()).sum::<f64>())
     }
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
-        check_step("tau", tau.to_f64_lossy())?;
-        check_lengths("L1Norm::prox", out.len(), x.len(), None)?;
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         let t = tau * T::Real::from_f64_lossy(self.lambda);
         for (o, &v) in out.iter_mut().zip(x) {
             *o = soft_threshold(v, t);
         }
         Ok(())
     }
-    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
-        check_step("sigma", sigma.to_f64_lossy())?;
-        check_lengths("L1Norm::prox_conjugate", out.len(), v.len(), None)?;
+    fn prox_conjugate_unchecked(
+        &self,
+        out: &mut [T],
+        v: &[T],
+        _sigma: T::Real,
+    ) -> Result<(), PriorError> {
         let lambda = T::Real::from_f64_lossy(self.lambda);
         for (o, &z) in out.iter_mut().zip(v) {
             let m = z.modulus();

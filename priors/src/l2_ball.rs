@@ -2,7 +2,7 @@
 
 use clip_operators::{norm_f64, RealScalar, Scalar};
 
-use crate::error::{check_lengths, check_step, check_weight};
+use crate::error::check_weight;
 use crate::{PriorError, Prox};
 
 /// The indicator of `{x : ||x||_2 <= r}`; its conjugate is the support function `r ||y||`:
@@ -25,7 +25,7 @@ impl L2Ball {
 }
 
 impl<T: Scalar> Prox<T> for L2Ball {
-    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
         // Rounding slack of the projection (a projected point is inside): 16 sqrt(n) ulps.
         let slack = 16.0 * (x.len().max(1) as f64).sqrt() * T::Real::EPS.to_f64_lossy();
         Ok(
@@ -36,9 +36,7 @@ impl<T: Scalar> Prox<T> for L2Ball {
             },
         )
     }
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
-        check_step("tau", tau.to_f64_lossy())?;
-        check_lengths("L2Ball::prox", out.len(), x.len(), None)?;
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], _tau: T::Real) -> Result<(), PriorError> {
         let n = norm_f64(x);
         let s = if n <= self.radius {
             1.0
@@ -51,9 +49,12 @@ impl<T: Scalar> Prox<T> for L2Ball {
         }
         Ok(())
     }
-    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
-        check_step("sigma", sigma.to_f64_lossy())?;
-        check_lengths("L2Ball::prox_conjugate", out.len(), v.len(), None)?;
+    fn prox_conjugate_unchecked(
+        &self,
+        out: &mut [T],
+        v: &[T],
+        sigma: T::Real,
+    ) -> Result<(), PriorError> {
         let n = norm_f64(v);
         let t = sigma.to_f64_lossy() * self.radius;
         let s = if n <= t { 0.0 } else { 1.0 - t / n };

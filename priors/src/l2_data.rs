@@ -2,7 +2,7 @@
 
 use clip_operators::{ParameterError, RealScalar, Scalar};
 
-use crate::error::{check_finite, check_lengths, check_step};
+use crate::error::check_finite;
 use crate::{PriorError, Prox};
 
 /// The least-squares data term `f(z) = w/2 ||z - y||^2` (Gaussian noise), for splitting methods
@@ -41,8 +41,12 @@ impl<T: Scalar> L2Data<T> {
 }
 
 impl<T: Scalar> Prox<T> for L2Data<T> {
-    fn value(&self, z: &[T]) -> Result<f64, PriorError> {
-        check_lengths("L2Data::value", z.len(), z.len(), Some(self.y.len()))?;
+    /// The length of the data `y`.
+    fn input_len(&self) -> Option<usize> {
+        Some(self.y.len())
+    }
+
+    fn value_unchecked(&self, z: &[T]) -> Result<f64, PriorError> {
         let s: f64 = z
             .iter()
             .zip(&self.y)
@@ -51,10 +55,8 @@ impl<T: Scalar> Prox<T> for L2Data<T> {
         Ok(0.5 * self.weight * s)
     }
 
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         let t = tau.to_f64_lossy();
-        check_step("tau", t)?;
-        check_lengths("L2Data::prox", out.len(), x.len(), Some(self.y.len()))?;
         let tw = T::Real::from_f64_lossy(t * self.weight);
         let inv = T::Real::from_f64_lossy(1.0 / (1.0 + t * self.weight));
         for ((o, &v), &b) in out.iter_mut().zip(x).zip(&self.y) {
@@ -63,15 +65,13 @@ impl<T: Scalar> Prox<T> for L2Data<T> {
         Ok(())
     }
 
-    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(
+        &self,
+        out: &mut [T],
+        v: &[T],
+        sigma: T::Real,
+    ) -> Result<(), PriorError> {
         let s = sigma.to_f64_lossy();
-        check_step("sigma", s)?;
-        check_lengths(
-            "L2Data::prox_conjugate",
-            out.len(),
-            v.len(),
-            Some(self.y.len()),
-        )?;
         let ms = T::Real::from_f64_lossy(-s);
         let inv = T::Real::from_f64_lossy(1.0 / (1.0 + s / self.weight));
         for ((o, &u), &b) in out.iter_mut().zip(v).zip(&self.y) {

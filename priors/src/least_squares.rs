@@ -33,13 +33,11 @@ impl<'a, T: Scalar, A: LinearOperator<T> + ?Sized> LeastSquares<'a, T, A> {
     /// # Errors
     /// `y` not the length of `A`'s range, or non-finite.
     pub fn new(op: &'a A, y: &'a [T]) -> Result<Self, PriorError> {
-        if y.len() != op.range().len() {
-            return Err(PriorError::LengthMismatch {
-                context: "LeastSquares: measurements vs operator range",
-                got: y.len(),
-                expected: op.range().len(),
-            });
-        }
+        clip_operators::LengthError::check(
+            "LeastSquares: measurements vs operator range",
+            &[y.len()],
+            op.range().len(),
+        )?;
         check_finite("measurements", y)?;
         Ok(LeastSquares {
             op,

@@ -3,7 +3,7 @@
 use clip_operators::{RealScalar, Scalar};
 use num_traits::Zero;
 
-use crate::error::{check_lengths, check_step, check_weight};
+use crate::error::check_weight;
 use crate::{PriorError, Prox};
 
 /// `f(x) = lambda sum_i x_i` on the real non-negative orthant (`+inf` elsewhere): the prior of
@@ -49,7 +49,7 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
     fn is_elementwise(&self) -> bool {
         true
     }
-    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
         let mut sum = 0.0;
         for v in x {
             let r = v.re().to_f64_lossy();
@@ -60,9 +60,7 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
         }
         Ok(self.lambda * sum)
     }
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
-        check_step("tau", tau.to_f64_lossy())?;
-        check_lengths("NonNegativeL1::prox", out.len(), x.len(), None)?;
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         let t = tau * T::Real::from_f64_lossy(self.lambda);
         clip_operators::for_each_chunk_mut(out, |out, at| {
             for (o, &v) in out.iter_mut().zip(&x[at..]) {
@@ -72,7 +70,7 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
         Ok(())
     }
     /// One pass: `out[i] = max(Re(z[i] - tau g[i]) - tau lambda, 0)`, without the scratch.
-    fn prox_gradient_step(
+    fn prox_gradient_step_unchecked(
         &self,
         out: &mut [T],
         z: &[T],
@@ -80,19 +78,6 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
         tau: T::Real,
         _scratch: &mut [T],
     ) -> Result<(), PriorError> {
-        check_step("tau", tau.to_f64_lossy())?;
-        check_lengths(
-            "NonNegativeL1::prox_gradient_step",
-            out.len(),
-            z.len(),
-            None,
-        )?;
-        check_lengths(
-            "NonNegativeL1::prox_gradient_step: g",
-            g.len(),
-            z.len(),
-            None,
-        )?;
         let t = tau * T::Real::from_f64_lossy(self.lambda);
         let ms = -tau;
         clip_operators::for_each_chunk_mut(out, |out, at| {
@@ -102,9 +87,12 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
         });
         Ok(())
     }
-    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
-        check_step("sigma", sigma.to_f64_lossy())?;
-        check_lengths("NonNegativeL1::prox_conjugate", out.len(), v.len(), None)?;
+    fn prox_conjugate_unchecked(
+        &self,
+        out: &mut [T],
+        v: &[T],
+        _sigma: T::Real,
+    ) -> Result<(), PriorError> {
         let lambda = T::Real::from_f64_lossy(self.lambda);
         for (o, &z) in out.iter_mut().zip(v) {
             let r = z.re();

@@ -2,10 +2,10 @@
 
 use std::fmt::Debug;
 
-use clip_operators::{RealScalar, Scalar};
+use clip_operators::{LengthError, RealScalar, Scalar};
 use num_traits::One;
 
-use crate::error::{check_lengths, check_step};
+use crate::error::check_step;
 use crate::PriorError;
 
 /// A proper, closed, convex function `f` with its proximal operator
@@ -17,27 +17,56 @@ use crate::PriorError;
 /// and the proximal operator of its convex conjugate `f*`, tied to it by Moreau's identity
 /// `x = prox_{tau f}(x) + tau prox_{f*/tau}(x / tau)`. For complex vectors the norm is the Euclidean
 /// norm of the real and imaginary parts together.
+///
+/// # Implementing a prior
+/// As with `LinearOperator`, the public methods ([`value`](Self::value), [`prox`](Self::prox),
+/// [`prox_gradient_step`](Self::prox_gradient_step), [`prox_conjugate`](Self::prox_conjugate))
+/// are provided: they refuse a step that is not positive and finite and slices whose lengths
+/// differ from each other or from [`input_len`](Self::input_len), then call the kernels. An
+/// implementor writes [`value_unchecked`](Self::value_unchecked) and
+/// [`prox_unchecked`](Self::prox_unchecked) (and [`input_len`](Self::input_len) when the prior has
+/// a shape), and may override the conjugate and gradient-step kernels with closed forms or fused
+/// passes. The kernels may assume those checks; they still refuse what only they can see (complex
+/// data for a prior of real images). The provided methods are not meant to be overridden;
+/// `clip_priors::testing::check_prox` verifies that a bad step and a wrong length are refused.
 pub trait Prox<T: Scalar>: Send + Sync + Debug {
+    /// The length of the vectors `f` is defined on when the prior has a shape (an image for TV
+    /// and wavelets, the data `y` of a data term); `None`, the default, when any length will do.
+    fn input_len(&self) -> Option<usize> {
+        None
+    }
+
+    /// A short name for messages: the type's name without module paths by default.
+    fn name(&self) -> String {
+        clip_operators::short_type_name(std::any::type_name::<Self>())
+    }
+
     /// `f(x)`; `f64::INFINITY` outside the domain of an indicator.
     ///
     /// # Errors
-    /// When `f` is not defined at `x` (a length that does not fit the prior's shape, complex input
-    /// to a prior of real images), or [`PriorError::NoObjective`] for a stand-in without one.
-    fn value(&self, x: &[T]) -> Result<f64, PriorError>;
+    /// A length that does not fit [`input_len`](Self::input_len), or what the kernel refuses
+    /// (complex input to a prior of real images; [`PriorError::NoObjective`] for a stand-in
+    /// without one).
+    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+        check_vector_lengths(self, "value", &[x.len()])?;
+        self.value_unchecked(x)
+    }
 
     /// `out = prox_{tau f}(x)`.
     ///
     /// # Errors
-    /// `tau` not positive and finite, or mismatched lengths.
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError>;
+    /// `tau` not positive and finite, mismatched lengths, or what the kernel refuses.
+    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+        check_step("tau", tau.to_f64_lossy())?;
+        check_vector_lengths(self, "prox", &[x.len(), out.len()])?;
+        self.prox_unchecked(out, x, tau)
+    }
 
-    /// `out = prox_{tau f}(z - tau g)`: the proximal gradient step of FISTA and ISTA, by default
-    /// as `scratch = z - tau g` (`scratch` the length of `z`) then [`prox`](Self::prox). Priors
-    /// whose prox acts element by element override it with one pass over memory (reading `z` and
-    /// `g`, writing `out`), the same values to the last bit.
+    /// `out = prox_{tau f}(z - tau g)`: the proximal gradient step of FISTA and ISTA (`scratch`
+    /// the length of `z`; see [`prox_gradient_step_unchecked`](Self::prox_gradient_step_unchecked)).
     ///
     /// # Errors
-    /// `tau` not positive and finite, or mismatched lengths.
+    /// `tau` not positive and finite, mismatched lengths, or what the kernel refuses.
     fn prox_gradient_step(
         &self,
         out: &mut [T],
@@ -46,15 +75,77 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
         tau: T::Real,
         scratch: &mut [T],
     ) -> Result<(), PriorError> {
-        check_lengths("prox_gradient_step: z vs g", z.len(), g.len(), None)?;
-        check_lengths(
-            "prox_gradient_step: z vs scratch",
-            z.len(),
-            scratch.len(),
-            None,
+        check_step("tau", tau.to_f64_lossy())?;
+        check_vector_lengths(
+            self,
+            "prox_gradient_step",
+            &[z.len(), out.len(), g.len(), scratch.len()],
         )?;
+        self.prox_gradient_step_unchecked(out, z, g, tau, scratch)
+    }
+
+    /// `out = prox_{sigma f*}(v)`.
+    ///
+    /// # Errors
+    /// `sigma` not positive and finite, mismatched lengths, or what the kernel refuses.
+    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
+        check_step("sigma", sigma.to_f64_lossy())?;
+        check_vector_lengths(self, "prox_conjugate", &[v.len(), out.len()])?;
+        self.prox_conjugate_unchecked(out, v, sigma)
+    }
+
+    /// The kernel of [`value`](Self::value): `x` has the prior's length.
+    ///
+    /// # Errors
+    /// What only the kernel can see (complex input to a prior of real images, no objective).
+    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError>;
+
+    /// The kernel of [`prox`](Self::prox): `tau` positive and finite, `out` and `x` of the
+    /// prior's length.
+    ///
+    /// # Errors
+    /// What only the kernel can see (complex input to a prior of real images).
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError>;
+
+    /// The kernel of [`prox_gradient_step`](Self::prox_gradient_step), by default
+    /// `scratch = z - tau g` then [`prox_unchecked`](Self::prox_unchecked). Priors whose prox acts
+    /// element by element override it with one pass over memory (reading `z` and `g`, writing
+    /// `out`), the same values to the last bit.
+    ///
+    /// # Errors
+    /// As [`prox_unchecked`](Self::prox_unchecked).
+    fn prox_gradient_step_unchecked(
+        &self,
+        out: &mut [T],
+        z: &[T],
+        g: &[T],
+        tau: T::Real,
+        scratch: &mut [T],
+    ) -> Result<(), PriorError> {
         gradient_step(scratch, z, g, tau);
-        self.prox(out, scratch, tau)
+        self.prox_unchecked(out, scratch, tau)
+    }
+
+    /// The kernel of [`prox_conjugate`](Self::prox_conjugate), by default from Moreau's identity
+    /// `prox_{sigma f*}(v) = v - sigma prox_{f/sigma}(v / sigma)` (allocates one vector; the
+    /// built-in priors override it with closed forms).
+    ///
+    /// # Errors
+    /// `1 / sigma` not finite (a subnormal `sigma`), or what the prox kernel refuses.
+    fn prox_conjugate_unchecked(
+        &self,
+        out: &mut [T],
+        v: &[T],
+        sigma: T::Real,
+    ) -> Result<(), PriorError> {
+        let inv = T::Real::one() / sigma;
+        check_step("1 / sigma", inv.to_f64_lossy())?;
+        let scaled: Vec<T> = v.iter().map(|&z| z.scale(inv)).collect();
+        self.prox_unchecked(out, &scaled, inv)?;
+        for (o, &z) in out.iter_mut().zip(v) {
+            *o = z - o.scale(sigma);
+        }
+        Ok(())
     }
 
     /// Whether the prox acts on every element by one and the same scalar map,
@@ -66,39 +157,51 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
     fn is_elementwise(&self) -> bool {
         false
     }
+}
 
-    /// `out = prox_{sigma f*}(v)`, by default from Moreau's identity
-    /// `prox_{sigma f*}(v) = v - sigma prox_{f/sigma}(v / sigma)` (allocates one vector; the
-    /// built-in priors override it with closed forms).
-    ///
-    /// # Errors
-    /// `sigma` not positive and finite, or mismatched lengths.
-    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
-        check_step("sigma", sigma.to_f64_lossy())?;
-        check_lengths("prox_conjugate", out.len(), v.len(), None)?;
-        let inv = T::Real::one() / sigma;
-        let scaled: Vec<T> = v.iter().map(|&z| z.scale(inv)).collect();
-        self.prox(out, &scaled, inv)?;
-        for (o, &z) in out.iter_mut().zip(v) {
-            *o = z - o.scale(sigma);
+/// `Ok` when every length of `lengths` equals `prior`'s [`Prox::input_len`] (or, for a prior of
+/// any length, the first): the one length check of the provided methods. Allocates only for the
+/// error.
+fn check_vector_lengths<T: Scalar, P: Prox<T> + ?Sized>(
+    prior: &P,
+    method: &'static str,
+    lengths: &[usize],
+) -> Result<(), PriorError> {
+    let expected = prior
+        .input_len()
+        .unwrap_or_else(|| lengths.first().copied().unwrap_or(0));
+    match lengths.iter().find(|&&l| l != expected) {
+        Some(&got) => {
+            Err(LengthError::new(format!("{}::{method}", prior.name()), got, expected).into())
         }
-        Ok(())
+        None => Ok(()),
     }
 }
 
 macro_rules! forward_prox {
     ($($ptr:ty),*) => {$(
         impl<T: Scalar, P: Prox<T> + ?Sized> Prox<T> for $ptr {
-            fn value(&self, x: &[T]) -> Result<f64, PriorError> {
-                (**self).value(x)
+            fn input_len(&self) -> Option<usize> {
+                (**self).input_len()
             }
-            fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
-                (**self).prox(out, x, tau)
+            fn name(&self) -> String {
+                (**self).name()
             }
-            fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
-                (**self).prox_conjugate(out, v, sigma)
+            fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+                (**self).value_unchecked(x)
             }
-            fn prox_gradient_step(
+            fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+                (**self).prox_unchecked(out, x, tau)
+            }
+            fn prox_conjugate_unchecked(
+                &self,
+                out: &mut [T],
+                v: &[T],
+                sigma: T::Real,
+            ) -> Result<(), PriorError> {
+                (**self).prox_conjugate_unchecked(out, v, sigma)
+            }
+            fn prox_gradient_step_unchecked(
                 &self,
                 out: &mut [T],
                 z: &[T],
@@ -106,7 +209,7 @@ macro_rules! forward_prox {
                 tau: T::Real,
                 scratch: &mut [T],
             ) -> Result<(), PriorError> {
-                (**self).prox_gradient_step(out, z, g, tau, scratch)
+                (**self).prox_gradient_step_unchecked(out, z, g, tau, scratch)
             }
             fn is_elementwise(&self) -> bool {
                 (**self).is_elementwise()

@@ -35,24 +35,16 @@ impl<'a, T: Scalar> SeparableSum<'a, T> {
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
-
-    fn check(&self, context: &'static str, a: usize, b: usize) -> Result<(), PriorError> {
-        for got in [a, b] {
-            if got != self.len {
-                return Err(PriorError::LengthMismatch {
-                    context,
-                    got,
-                    expected: self.len,
-                });
-            }
-        }
-        Ok(())
-    }
 }
 
 impl<T: Scalar> Prox<T> for SeparableSum<'_, T> {
-    fn value(&self, z: &[T]) -> Result<f64, PriorError> {
-        self.check("SeparableSum::value", z.len(), z.len())?;
+    /// The total length of the stacked vector.
+    fn input_len(&self) -> Option<usize> {
+        Some(self.len)
+    }
+
+    /// Each block through its own checked method, which refuses a block of the wrong length.
+    fn value_unchecked(&self, z: &[T]) -> Result<f64, PriorError> {
         let mut at = 0;
         let mut s = 0.0;
         for &(n, g) in &self.blocks {
@@ -62,8 +54,7 @@ impl<T: Scalar> Prox<T> for SeparableSum<'_, T> {
         Ok(s)
     }
 
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
-        self.check("SeparableSum::prox", out.len(), x.len())?;
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         let mut at = 0;
         for &(n, g) in &self.blocks {
             g.prox(&mut out[at..at + n], &x[at..at + n], tau)?;
@@ -72,8 +63,12 @@ impl<T: Scalar> Prox<T> for SeparableSum<'_, T> {
         Ok(())
     }
 
-    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
-        self.check("SeparableSum::prox_conjugate", out.len(), v.len())?;
+    fn prox_conjugate_unchecked(
+        &self,
+        out: &mut [T],
+        v: &[T],
+        sigma: T::Real,
+    ) -> Result<(), PriorError> {
         let mut at = 0;
         for &(n, g) in &self.blocks {
             g.prox_conjugate(&mut out[at..at + n], &v[at..at + n], sigma)?;

@@ -5,7 +5,7 @@ use clip_operators::transforms::{Boundary, Gradient};
 use clip_operators::{LinearOperator, RealScalar, Scalar, Shape};
 use rayon::prelude::*;
 
-use crate::error::{check_lengths, check_step, check_weight, real_parts};
+use crate::error::{check_lengths, check_weight, real_parts};
 use crate::{PriorError, Prox};
 
 /// How the gradient components combine at each pixel.
@@ -793,27 +793,18 @@ fn dual_update<R: RealScalar, const ND: usize>(
 }
 
 impl<T: Scalar> Prox<T> for TotalVariation {
-    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+    /// The image's number of pixels.
+    fn input_len(&self) -> Option<usize> {
+        Some(self.shape.len())
+    }
+    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
         let re = real_parts(x)?;
-        check_lengths(
-            "TotalVariation::value",
-            re.len(),
-            re.len(),
-            Some(self.shape.len()),
-        )?;
         Ok(self.lambda * self.tv(&re))
     }
     /// The ROF denoiser with weight `tau lambda`, computed in the data's precision with the
     /// prior's settings ([`TotalVariation::with_params`]; by default a duality-gap stop). Real
     /// data only: complex input with a non-zero imaginary part is an error.
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
-        check_step("tau", tau.to_f64_lossy())?;
-        check_lengths(
-            "TotalVariation::prox",
-            out.len(),
-            x.len(),
-            Some(self.shape.len()),
-        )?;
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         let f = real_parts(x)?;
         let mut u = vec![<T::Real as num_traits::Zero>::zero(); f.len()];
         self.solve(&mut u, &f, tau.to_f64_lossy() * self.lambda, &self.params)?;

@@ -4,7 +4,7 @@
 use clip_operators::transforms::{Wavelet, WaveletTransform};
 use clip_operators::{LinearOperator, RealScalar, Scalar, Shape};
 
-use crate::error::{check_lengths, check_step, check_weight};
+use crate::error::check_weight;
 use crate::{soft_threshold, PriorError, Prox};
 
 /// Which coefficients the penalty counts.
@@ -120,9 +120,12 @@ impl<T: Scalar> WaveletL1<T> {
 }
 
 impl<T: Scalar> Prox<T> for WaveletL1<T> {
-    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
-        let n = self.transform.domain().len();
-        check_lengths("WaveletL1::value", x.len(), x.len(), Some(n))?;
+    /// The length of the transform's domain.
+    fn input_len(&self) -> Option<usize> {
+        Some(self.transform.domain().len())
+    }
+
+    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
         let c = self.transform.apply_alloc(x);
         let l1: f64 = c
             .iter()
@@ -133,11 +136,8 @@ impl<T: Scalar> Prox<T> for WaveletL1<T> {
         Ok(self.lambda * l1)
     }
 
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         let t = tau.to_f64_lossy();
-        check_step("tau", t)?;
-        let n = self.transform.domain().len();
-        check_lengths("WaveletL1::prox", out.len(), x.len(), Some(n))?;
         let mut c = self.transform.apply_alloc(x);
         self.threshold(
             &mut c,

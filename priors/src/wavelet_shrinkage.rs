@@ -163,13 +163,16 @@ fn roll(out: &mut [f64], x: &[f64], dims: &[usize], shift: &[usize], back: bool)
 }
 
 impl<T: Scalar> Prox<T> for WaveletShrinkage {
-    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+    /// The image's number of pixels.
+    fn input_len(&self) -> Option<usize> {
+        Some(self.shape.len())
+    }
+    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
         self.l1.value(&real_parts_f64(x)?)
     }
     /// Soft shrinkage at `tau lambda` (the exact prox for orthogonal `W`). Real data only; an
     /// error for hard thresholding or cycle spinning, which are not proximal maps of this `f`.
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
-        check_step("tau", tau.to_f64_lossy())?;
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         if self.kind != ThresholdKind::Soft || self.cycle_spins != 1 {
             return Err(PriorError::invalid(
                 "shrinkage",
@@ -178,12 +181,6 @@ impl<T: Scalar> Prox<T> for WaveletShrinkage {
             ));
         }
         let f = real_parts_f64(x)?;
-        check_lengths(
-            "WaveletShrinkage::prox",
-            out.len(),
-            x.len(),
-            Some(self.shape.len()),
-        )?;
         let mut u = vec![0.0; f.len()];
         self.shrink(&mut u, &f, tau.to_f64_lossy() * self.l1.lambda())?;
         for (o, v) in out.iter_mut().zip(u) {

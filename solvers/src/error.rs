@@ -1,7 +1,7 @@
 //! [`SolverError`]: everything a solver can refuse or run into, each variant naming where. It is
 //! the one error type of every solver of the crate.
 
-use clip_operators::{OperatorError, ParameterError};
+use clip_operators::{LengthError, OperatorError, ParameterError};
 use clip_priors::PriorError;
 
 /// Why a solve failed. A solver never returns a NaN image: non-finite input is refused before the
@@ -12,16 +12,10 @@ pub enum SolverError {
     /// A parameter (step, tolerance, iteration cap, penalty, weight) is outside its valid range.
     #[error(transparent)]
     InvalidParameter(#[from] ParameterError),
-    /// A vector's length does not match the operator it meets.
-    #[error("length mismatch in {context}: {got} versus {expected}")]
-    LengthMismatch {
-        /// Which vector (for example `"cg: right-hand side vs operator range"`).
-        context: &'static str,
-        /// The length passed.
-        got: usize,
-        /// The length expected.
-        expected: usize,
-    },
+    /// A vector's length does not match the operator it meets (its context names which vector,
+    /// for example `"cg: right-hand side vs operator range"`).
+    #[error(transparent)]
+    LengthMismatch(#[from] LengthError),
     /// The data, the warm start or a reference holds a NaN or an infinity.
     #[error("non-finite value in {context} at index {index}")]
     NonFinite {
@@ -100,13 +94,5 @@ pub(crate) fn check_len(
     got: usize,
     expected: usize,
 ) -> Result<(), SolverError> {
-    if got == expected {
-        Ok(())
-    } else {
-        Err(SolverError::LengthMismatch {
-            context,
-            got,
-            expected,
-        })
-    }
+    Ok(LengthError::check(context, &[got], expected)?)
 }

@@ -44,15 +44,20 @@ impl<D> PlugAndPlay<D> {
 }
 
 impl<T: Scalar, D: Denoiser<T>> Prox<T> for PlugAndPlay<D> {
-    fn value(&self, _x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, _x: &[T]) -> Result<f64, PriorError> {
         Err(PriorError::NoObjective("PlugAndPlay"))
     }
-    fn prox(&self, out: &mut [T], x: &[T], _tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], _tau: T::Real) -> Result<(), PriorError> {
         self.denoiser
             .denoise(out, x, T::Real::from_f64_lossy(self.sigma))
     }
     /// Plug-and-play has no conjugate; PDHG cannot use it.
-    fn prox_conjugate(&self, _out: &mut [T], _v: &[T], _sigma: T::Real) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(
+        &self,
+        _out: &mut [T],
+        _v: &[T],
+        _sigma: T::Real,
+    ) -> Result<(), PriorError> {
         Err(PriorError::invalid(
             "prior",
             "PlugAndPlay",

@@ -228,13 +228,13 @@ fn backtracking_on_least_squares_keeps_a_safe_step_for_20000_iterations() {
 #[derive(Debug)]
 struct NotDeclaredElementwise<P>(P);
 impl<P: Prox<f64>> Prox<f64> for NotDeclaredElementwise<P> {
-    fn value(&self, x: &[f64]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[f64]) -> Result<f64, PriorError> {
         self.0.value(x)
     }
-    fn prox(&self, out: &mut [f64], x: &[f64], tau: f64) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [f64], x: &[f64], tau: f64) -> Result<(), PriorError> {
         self.0.prox(out, x, tau)
     }
-    fn prox_gradient_step(
+    fn prox_gradient_step_unchecked(
         &self,
         out: &mut [f64],
         z: &[f64],

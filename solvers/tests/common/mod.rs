@@ -63,10 +63,10 @@ pub fn orthogonal() -> WaveletTransform<f64> {
 pub struct UnitGroupBall(pub GroupL21);
 
 impl Prox<f64> for UnitGroupBall {
-    fn value(&self, _x: &[f64]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, _x: &[f64]) -> Result<f64, PriorError> {
         Ok(0.0)
     }
-    fn prox(&self, out: &mut [f64], x: &[f64], _tau: f64) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [f64], x: &[f64], _tau: f64) -> Result<(), PriorError> {
         self.0.prox_conjugate(out, x, 1.0)
     }
 }
@@ -87,10 +87,10 @@ pub fn tv_problem() -> (Vec<f64>, [usize; 2], f64) {
 #[derive(Debug)]
 pub struct ScaledProx<'a>(pub &'a TotalVariation, pub f64);
 impl Prox<f64> for ScaledProx<'_> {
-    fn value(&self, x: &[f64]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[f64]) -> Result<f64, PriorError> {
         Ok(self.1 * self.0.value(x)?)
     }
-    fn prox(&self, out: &mut [f64], x: &[f64], tau: f64) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [f64], x: &[f64], tau: f64) -> Result<(), PriorError> {
         self.0.prox(out, x, tau * self.1)
     }
 }

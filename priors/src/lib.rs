@@ -22,6 +22,7 @@
 
 mod bm3d;
 mod box_constraint;
+pub mod catalogue;
 mod denoiser;
 mod error;
 mod group_l21;
@@ -35,6 +36,8 @@ mod prox;
 mod separable_sum;
 mod smooth;
 mod squared_l2;
+#[cfg(feature = "testing")]
+pub mod testing;
 mod total_variation;
 mod wavelet_denoise;
 mod wavelet_l1;

@@ -1,9 +1,12 @@
-//! Properties of every proximal operator on random inputs (256 cases each, real and complex):
-//! Moreau's identity against the closed-form conjugate proxes, the trait's default conjugate,
-//! non-expansiveness, optimality of the prox point, and errors for bad steps and lengths.
+//! Properties of the proximal operators beyond `check_prox` (which the catalogue test runs on
+//! every prior): the closed-form conjugate proxes against the trait's default, the element-wise
+//! claims on both sides, closed forms on hand-computed inputs, and errors for bad steps and
+//! lengths.
 
+use clip_operators::catalogue::CatalogueSizes;
 use clip_operators::testing::{random_vector, seeded_rng};
 use clip_operators::{norm_f64, RealScalar, Scalar};
+use clip_priors::catalogue;
 use clip_priors::*;
 use num_complex::Complex;
 use proptest::prelude::*;
@@ -13,10 +16,10 @@ use proptest::prelude::*;
 struct DefaultConjugate<P>(P);
 
 impl<T: Scalar, P: Prox<T>> Prox<T> for DefaultConjugate<P> {
-    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
         self.0.value(x)
     }
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
         self.0.prox(out, x, tau)
     }
 }
@@ -32,17 +35,6 @@ fn priors_under_test(lambda: f64, lo: f64, width: f64) -> Vec<Box<dyn Prox<Compl
     ]
 }
 
-fn real_priors(lambda: f64, lo: f64, width: f64) -> Vec<Box<dyn Prox<f64>>> {
-    vec![
-        Box::new(L1Norm::new(lambda).unwrap()),
-        Box::new(SquaredL2::new(lambda + 1e-3).unwrap()),
-        Box::new(L2Ball::new(lambda).unwrap()),
-        Box::new(GroupL21::new(lambda, 3).unwrap()),
-        Box::new(BoxConstraint::new(lo, lo + width).unwrap()),
-        Box::new(BoxConstraint::non_negative()),
-    ]
-}
-
 fn diff<T: Scalar>(a: &[T], b: &[T]) -> f64 {
     a.iter()
         .zip(b)
@@ -51,67 +43,27 @@ fn diff<T: Scalar>(a: &[T], b: &[T]) -> f64 {
         .sqrt()
 }
 
-fn check_prior<T: Scalar>(
-    p: &dyn Prox<T>,
-    x: &[T],
-    y: &[T],
-    tau: f64,
+/// The closed-form conjugate prox of every catalogue prior equals the trait's default (from
+/// Moreau's identity and the prior's own prox); `check_prox` has checked Moreau's identity itself.
+fn check_default_conjugate<T: Scalar>(
+    entries: Vec<catalogue::Entry<T>>,
+    v: &[T],
+    sigma: f64,
 ) -> Result<(), TestCaseError> {
-    let n = x.len();
-    let t = T::Real::from_f64_lossy(tau);
-    let inv = T::Real::from_f64_lossy(1.0 / tau);
-    let scale = 1.0 + norm_f64(x);
-    // Moreau: x = prox_{tau f}(x) + tau prox_{f*/tau}(x / tau).
-    let mut px = vec![T::zero(); n];
-    p.prox(&mut px, x, t).unwrap();
-    let xs: Vec<T> = x.iter().map(|v| v.scale(inv)).collect();
-    let mut conj = vec![T::zero(); n];
-    p.prox_conjugate(&mut conj, &xs, inv).unwrap();
-    let recon: Vec<T> = px
-        .iter()
-        .zip(&conj)
-        .map(|(&a, &b)| a + b.scale(t))
-        .collect();
-    prop_assert!(
-        diff(&recon, x) <= 1e-10 * scale,
-        "{p:?}: Moreau residual {}",
-        diff(&recon, x)
-    );
-    // The trait's default conjugate (from Moreau) equals the closed form.
-    let v: Vec<T> = y.to_vec();
-    let mut closed = vec![T::zero(); n];
-    let mut default = vec![T::zero(); n];
-    p.prox_conjugate(&mut closed, &v, t).unwrap();
-    DefaultConjugate(p)
-        .prox_conjugate(&mut default, &v, t)
-        .unwrap();
-    prop_assert!(
-        diff(&closed, &default) <= 1e-9 * (1.0 + norm_f64(&v)),
-        "{p:?}: default conjugate"
-    );
-    // Non-expansive.
-    let mut py = vec![T::zero(); n];
-    p.prox(&mut py, y, t).unwrap();
-    prop_assert!(
-        diff(&px, &py) <= diff(x, y) * (1.0 + 1e-12) + 1e-14,
-        "{p:?}: expansive"
-    );
-    // Optimality: tau f(z) + ||z - x||^2 / 2 is smallest at z = prox(x).
-    let objective = |z: &[T]| tau * p.value(z).unwrap() + 0.5 * diff(z, x).powi(2);
-    let best = objective(&px);
-    prop_assert!(best.is_finite(), "{p:?}: prox point outside the domain");
-    let mut rng = seeded_rng(n as u64);
-    for eps in [1e-4, 1e-2, 1.0] {
-        let d: Vec<T> = random_vector(n, &mut rng);
-        let z: Vec<T> = px
-            .iter()
-            .zip(&d)
-            .map(|(&a, &b)| a + b.scale(T::Real::from_f64_lossy(eps)))
-            .collect();
-        let other = objective(&z);
+    let s = T::Real::from_f64_lossy(sigma);
+    for e in entries {
+        let p = e.prior.unwrap();
+        let (mut closed, mut default) = (vec![T::zero(); e.len], vec![T::zero(); e.len]);
+        p.prox_conjugate(&mut closed, &v[..e.len], s).unwrap();
+        DefaultConjugate(&p)
+            .prox_conjugate(&mut default, &v[..e.len], s)
+            .unwrap();
+        let tol = 1e-9_f64.max(e.tolerance) * (1.0 + norm_f64(&v[..e.len])) / sigma.min(1.0);
         prop_assert!(
-            other >= best - 1e-7 * scale * scale,
-            "{p:?}: {other} < {best} at eps {eps}"
+            diff(&closed, &default) <= tol,
+            "{}: closed-form conjugate differs from the default by {}",
+            e.label,
+            diff(&closed, &default)
         );
     }
     Ok(())
@@ -162,16 +114,16 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
     #[test]
-    fn real_priors_satisfy_moreau_nonexpansiveness_and_optimality(
-        groups in 1usize..22, tau in 1e-3f64..10.0, lambda in 0.0f64..3.0,
-        lo in -2.0f64..1.0, width in 0.0f64..3.0, seed in any::<u64>()
+    fn closed_form_conjugates_equal_the_default_from_moreau(
+        sigma in 1e-2f64..10.0, seed in any::<u64>()
     ) {
-        let n = 6 * groups;
-        let x: Vec<f64> = random_vector::<f64>(n, &mut seeded_rng(seed)).iter().map(|v| 3.0 * v).collect();
-        let y: Vec<f64> = random_vector(n, &mut seeded_rng(seed ^ 1));
-        for p in real_priors(lambda, lo, width) {
-            check_prior(&*p, &x, &y, tau)?;
-        }
+        let sizes = CatalogueSizes::small();
+        let n = sizes.image[0] * sizes.image[1];
+        let v: Vec<f64> = random_vector::<f64>(n, &mut seeded_rng(seed)).iter().map(|v| 3.0 * v).collect();
+        check_default_conjugate(catalogue::builtin::<f64>(&sizes, seed), &v, sigma)?;
+        check_default_conjugate(catalogue::builtin_real::<f64>(&sizes), &v, sigma)?;
+        let vc: Vec<Complex<f64>> = random_vector(n, &mut seeded_rng(seed ^ 1));
+        check_default_conjugate(catalogue::builtin::<Complex<f64>>(&sizes, seed), &vc, sigma)?;
     }
 
     #[test]
@@ -199,19 +151,6 @@ proptest! {
         let gc: Vec<Complex<f64>> = random_vector(n, &mut seeded_rng(seed ^ 4));
         for (p, expected) in priors_under_test(lambda, lo, width).iter().zip([true, true, false, false, true, true]) {
             check_elementwise_claim(&**p, expected, &xc, &gc, split, tau)?;
-        }
-    }
-
-    #[test]
-    fn complex_priors_satisfy_moreau_nonexpansiveness_and_optimality(
-        groups in 1usize..22, tau in 1e-3f64..10.0, lambda in 0.0f64..3.0,
-        lo in -2.0f64..1.0, width in 0.0f64..3.0, seed in any::<u64>()
-    ) {
-        let n = 2 * groups;
-        let x: Vec<Complex<f64>> = random_vector::<Complex<f64>>(n, &mut seeded_rng(seed)).iter().map(|v| v * 3.0).collect();
-        let y: Vec<Complex<f64>> = random_vector(n, &mut seeded_rng(seed ^ 1));
-        for p in priors_under_test(lambda, lo, width) {
-            check_prior(&*p, &x, &y, tau)?;
         }
     }
 }

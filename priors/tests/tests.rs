@@ -4,6 +4,7 @@
 //! test build links one binary instead of one per file (see the README's build figures).
 
 mod bm3d;
+mod catalogue;
 mod prox_properties;
 mod skimage_wavelet;
 mod total_variation;

@@ -14,5 +14,6 @@ mod no_alloc;
 mod properties;
 mod shear;
 mod single_pixel;
+mod thread_counts;
 mod time_of_flight;
 mod transforms;

@@ -1,7 +1,7 @@
 //! The FFT operators beside the bare rustfft transforms they contain, at 1 and 2 threads, in one
 //! run: `cargo bench --bench fft`. Ids are `family/threads/precision/size/{operator,bare}`.
 //!
-//! "bare" is rustfft alone on contiguous lines, the floor an operator could reach: for every
+//! "bare" is rustfft alone on contiguous lines (through `FftPlan`, the plain planned transform), the floor an operator could reach: for every
 //! transformed axis, one `process_with_scratch` over a whole array of lines of that axis's length
 //! (no gathers, no copy, no scale), split over the same number of threads as the operator. The
 //! `real` family times the real-input operator [`RealFft`] beside the complex [`Fft`] of the same
@@ -11,12 +11,12 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use clip_operators::testing::{random_vector, seeded_rng};
+use clip_operators::transforms::FftPlanner;
 use clip_operators::transforms::*;
 use clip_operators::{LinearOperator, RealScalar, Scalar};
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use num_complex::Complex;
 use rayon::prelude::*;
-use rustfft::FftPlanner;
 
 type Group<'a> = BenchmarkGroup<'a, criterion::measurement::WallTime>;
 
@@ -65,18 +65,14 @@ fn bare<R: RealScalar>(dims: &[usize], adjoint: bool, threads: usize) -> impl Fn
     let mut planner = FftPlanner::<R>::new();
     let mut plans = Vec::new();
     for &n in dims {
-        plans.push(planner.plan_fft_forward(n));
+        plans.push(planner.forward(n));
         if adjoint {
-            plans.push(planner.plan_fft_inverse(n));
+            plans.push(planner.inverse(n));
         }
     }
     let total: usize = dims.iter().product();
     let mut a = vec![Complex::new(R::one(), R::zero()); total];
-    let scratch_len = plans
-        .iter()
-        .map(|p| p.get_inplace_scratch_len())
-        .max()
-        .unwrap_or(0);
+    let scratch_len = plans.iter().map(|p| p.scratch_len()).max().unwrap_or(0);
     let mut scratch = vec![Complex::new(R::zero(), R::zero()); threads * scratch_len.max(1)];
     move || {
         for p in &plans {

@@ -304,15 +304,15 @@ fn light_cone_inverse_filter(n: usize, m: usize, slope: f64, snr: f64) -> Vec<Co
     let twiddle: Vec<Complex<f64>> = (0..m2)
         .map(|k| Complex::from_polar(1.0, -2.0 * std::f64::consts::PI * k as f64 / m2 as f64))
         .collect();
-    let mut planner = rustfft::FftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(n2);
+    let mut planner = clip_operators::transforms::FftPlanner::<f64>::new();
+    let fft = planner.forward(n2);
     let inv_snr = 1.0 / snr;
     let mut filter = vec![Complex::new(0.0f32, 0.0); m2 * n2 * n2];
     filter.par_chunks_mut(n2 * n2).enumerate().for_each_init(
         || {
             (
                 vec![Complex::new(0.0, 0.0); n2 * n2],
-                vec![Complex::new(0.0, 0.0); fft.get_inplace_scratch_len().max(n2)],
+                vec![Complex::new(0.0, 0.0); fft.scratch_len().max(n2)],
                 vec![Complex::new(0.0, 0.0); n2 * n2],
             )
         },

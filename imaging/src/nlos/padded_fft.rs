@@ -9,11 +9,11 @@
 //! rows `y < N` that hold data, forward and back).
 
 use std::ops::Range;
-use std::sync::Arc;
 
+use clip_operators::transforms::{FftPlan, FftPlanner};
+use clip_operators::RealScalar;
 use num_complex::Complex;
 use rayon::prelude::*;
-use rustfft::{Fft, FftNum, FftPlanner};
 
 /// Time lines gathered per task of the time pass (consecutive `x` columns of one `y` row).
 const COLUMN_BLOCK: usize = 16;
@@ -37,26 +37,26 @@ impl<T> DisjointWrites<T> {
 }
 
 /// Plans for the padded transforms of an `[m, n, n]` cube.
-pub(crate) struct PaddedFft3<T: FftNum> {
+pub(crate) struct PaddedFft3<T: RealScalar> {
     m: usize,
     n: usize,
-    time_forward: Arc<dyn Fft<T>>,
-    time_inverse: Arc<dyn Fft<T>>,
-    space_forward: Arc<dyn Fft<T>>,
-    space_inverse: Arc<dyn Fft<T>>,
+    time_forward: FftPlan<T>,
+    time_inverse: FftPlan<T>,
+    space_forward: FftPlan<T>,
+    space_inverse: FftPlan<T>,
 }
 
-impl<T: FftNum> PaddedFft3<T> {
+impl<T: RealScalar> PaddedFft3<T> {
     /// Plans for a cube of `m` time bins and `n x n` wall points (padded `2m`, `2n`, `2n`).
     pub(crate) fn new(m: usize, n: usize) -> Self {
         let mut planner = FftPlanner::new();
         PaddedFft3 {
             m,
             n,
-            time_forward: planner.plan_fft_forward(2 * m),
-            time_inverse: planner.plan_fft_inverse(2 * m),
-            space_forward: planner.plan_fft_forward(2 * n),
-            space_inverse: planner.plan_fft_inverse(2 * n),
+            time_forward: planner.forward(2 * m),
+            time_inverse: planner.inverse(2 * m),
+            space_forward: planner.forward(2 * n),
+            space_inverse: planner.inverse(2 * n),
         }
     }
 
@@ -92,15 +92,9 @@ impl<T: FftNum> PaddedFft3<T> {
     fn space_pass(&self, work: &mut [Complex<T>], x_rows: Range<usize>, inverse: bool) {
         let n2 = 2 * self.n;
         let (fft, scratch_len) = if inverse {
-            (
-                &self.space_inverse,
-                self.space_inverse.get_inplace_scratch_len(),
-            )
+            (&self.space_inverse, self.space_inverse.scratch_len())
         } else {
-            (
-                &self.space_forward,
-                self.space_forward.get_inplace_scratch_len(),
-            )
+            (&self.space_forward, self.space_forward.scratch_len())
         };
         work.par_chunks_mut(n2 * n2).for_each_init(
             || {
@@ -150,8 +144,8 @@ impl<T: FftNum> PaddedFft3<T> {
         let base = DisjointWrites(work.as_mut_ptr());
         let scratch_len = self
             .time_forward
-            .get_inplace_scratch_len()
-            .max(self.time_inverse.get_inplace_scratch_len())
+            .scratch_len()
+            .max(self.time_inverse.scratch_len())
             .max(1);
         let tasks: Vec<(usize, usize)> = (0..n2)
             .flat_map(|ky| (0..n2).step_by(COLUMN_BLOCK).map(move |x0| (ky, x0)))

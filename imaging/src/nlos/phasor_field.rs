@@ -39,12 +39,10 @@
 //!
 //! The RSD itself, and how it is computed, is described in the `rsd` module.
 
-use std::sync::Arc;
-
+use clip_operators::transforms::{FftPlan, FftPlanner};
 use clip_operators::ParameterError;
 use num_complex::Complex;
 use rayon::prelude::*;
-use rustfft::{Fft, FftPlanner};
 
 use super::rsd::{padded_dims, propagation, rsd_grid, rsd_volume, smooth_len};
 use super::spectral_migration::{migrated_spectra, VirtualPlane};
@@ -94,7 +92,7 @@ fn wall_spectra(
 ) -> Vec<Complex<f64>> {
     let n = cut.bins;
     let points = data.len() / bins;
-    let fft: Arc<dyn Fft<f64>> = FftPlanner::new().plan_fft_forward(n);
+    let fft: FftPlan<f64> = FftPlanner::new().forward(n);
     let shift: Vec<Complex<f64>> = band
         .iter()
         .map(|bb| bb.weight * Complex::from_polar(1.0, -bb.wavenumber * cut.first_path_m))
@@ -107,7 +105,7 @@ fn wall_spectra(
             || {
                 (
                     vec![Complex::new(0.0, 0.0); n],
-                    vec![Complex::new(0.0, 0.0); fft.get_inplace_scratch_len()],
+                    vec![Complex::new(0.0, 0.0); fft.scratch_len()],
                 )
             },
             |(buf, scratch), (out, series)| {

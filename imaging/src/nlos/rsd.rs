@@ -25,10 +25,9 @@
 //! frequencies are summed before the inverse DFT: one transform per depth, not one per depth
 //! and frequency.
 
+use clip_operators::transforms::{FftPlan, FftPlanner};
 use num_complex::Complex;
 use rayon::prelude::*;
-use rustfft::{Fft, FftPlanner};
-use std::sync::Arc;
 
 use clip_operators::ParameterError;
 
@@ -43,7 +42,7 @@ fn unit(phase: f64) -> C32 {
     C32::new(c, s)
 }
 
-/// The smallest `m >= n` of the form `2^a 3^b`: the lengths rustfft transforms fastest.
+/// The smallest `m >= n` of the form `2^a 3^b`: the lengths the planned FFTs transform fastest.
 pub(super) fn smooth_len(n: usize) -> usize {
     let mut m = n.max(1);
     loop {
@@ -123,15 +122,15 @@ pub(super) fn rsd_volume(
     let first = grid.origin[2] - aperture.z;
     let nb = aperture.band.len();
     let mut planner = FftPlanner::<f32>::new();
-    let fwd: [Arc<dyn Fft<f32>>; 2] = [planner.plan_fft_forward(mx), planner.plan_fft_forward(my)];
-    let inv: [Arc<dyn Fft<f32>>; 2] = [planner.plan_fft_inverse(mx), planner.plan_fft_inverse(my)];
+    let fwd: [FftPlan<f32>; 2] = [planner.forward(mx), planner.forward(my)];
+    let inv: [FftPlan<f32>; 2] = [planner.inverse(mx), planner.inverse(my)];
     let scratch_len = fwd
         .iter()
         .chain(&inv)
-        .map(|f| f.get_inplace_scratch_len())
+        .map(|f| f.scratch_len())
         .max()
         .unwrap_or(0);
-    // The inverse DFT's 1 / (my mx) (rustfft's is unnormalised).
+    // The inverse DFT's 1 / (my mx) (the planned inverse is unnormalised).
     let norm = (my * mx) as f64;
     let (kxs, kys) = (wavenumbers(mx, s), wavenumbers(my, s));
     let Some(l) = laser else {
@@ -251,8 +250,8 @@ fn confocal_volume(
     kappa: f64,
     kxs: &[f64],
     kys: &[f64],
-    fwd: &[Arc<dyn Fft<f32>>; 2],
-    inv: &[Arc<dyn Fft<f32>>; 2],
+    fwd: &[FftPlan<f32>; 2],
+    inv: &[FftPlan<f32>; 2],
     scratch_len: usize,
 ) -> Vec<f64> {
     let [nz, ny, nx] = grid.dims;
@@ -375,7 +374,7 @@ impl Work {
         j: usize,
         [my, mx]: [usize; 2],
         [ny, nx]: [usize; 2],
-        fwd: &[Arc<dyn Fft<f32>>; 2],
+        fwd: &[FftPlan<f32>; 2],
     ) {
         match modes {
             Some(m) => {
@@ -394,7 +393,7 @@ impl Work {
         aperture: &ApertureField,
         j: usize,
         [my, mx]: [usize; 2],
-        fwd: &[Arc<dyn Fft<f32>>; 2],
+        fwd: &[FftPlan<f32>; 2],
     ) {
         let [ny, nx] = aperture.dims;
         self.nx = nx;
@@ -420,7 +419,7 @@ impl Work {
 
     /// One depth: `slab = IDFT[spectrum exp(i d kz)]` on the volume's rows and columns, then
     /// the phase advanced to the next depth.
-    fn propagate_slab(&mut self, my: usize, mx: usize, ny: usize, inv: &[Arc<dyn Fft<f32>>; 2]) {
+    fn propagate_slab(&mut self, my: usize, mx: usize, ny: usize, inv: &[FftPlan<f32>; 2]) {
         let nx = self.nx;
         for &(ix, p, q) in &self.columns {
             let line = &mut self.line[..my];

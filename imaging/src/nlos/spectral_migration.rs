@@ -37,10 +37,9 @@
 //! The plane field is the inverse DFT of `A` on the plane's grid (period `n s`: the plane is
 //! given a margin so that what the wall sends sideways does not wrap round).
 
+use clip_operators::transforms::{FftPlan, FftPlanner};
 use num_complex::Complex;
 use rayon::prelude::*;
-use rustfft::{Fft, FftPlanner};
-use std::sync::Arc;
 
 use super::rsd::{gather_columns, signed, wavenumbers};
 use super::{BandBin, NlosError};
@@ -269,11 +268,8 @@ pub(super) fn migrated_spectra(
     };
     let (cy, cx) = (correction(my, gy), correction(mx, gx));
     let mut planner = FftPlanner::<f32>::new();
-    let (fgx, fgy): (Arc<dyn Fft<f32>>, Arc<dyn Fft<f32>>) =
-        (planner.plan_fft_forward(gx), planner.plan_fft_forward(gy));
-    let scratch_len = fgx
-        .get_inplace_scratch_len()
-        .max(fgy.get_inplace_scratch_len());
+    let (fgx, fgy): (FftPlan<f32>, FftPlan<f32>) = (planner.forward(gx), planner.forward(gy));
+    let scratch_len = fgx.scratch_len().max(fgy.scratch_len());
     let (kxs, kys) = (wavenumbers(mx, s), wavenumbers(my, s));
     let mut out = vec![C32::new(0.0, 0.0); nb * my * mx];
     out.par_chunks_mut(my * mx).enumerate().for_each_init(

@@ -5,6 +5,7 @@
 mod convolution;
 mod fft;
 mod fft_lines;
+mod fft_plan;
 mod finite_difference;
 mod gradient;
 mod real_fft;
@@ -14,6 +15,7 @@ mod wavelet_filters;
 
 pub use convolution::{ConvMode, Convolution};
 pub use fft::{fast_len, Fft, FftNorm};
+pub use fft_plan::{FftPlan, FftPlanner};
 pub use finite_difference::{Boundary, FiniteDifference};
 pub use gradient::{Divergence, Gradient};
 pub use real_fft::RealFft;

@@ -6,55 +6,20 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 use clip_operators::catalogue::{builtin, builtin_complex, builtin_real, CatalogueSizes, Entry};
-use clip_operators::testing::{try_check_operator, CheckOptions};
+use clip_operators::testing::{implementors_in_sources, try_check_operator, CheckOptions};
 use clip_operators::Scalar;
 use num_complex::Complex;
 use proptest::prelude::*;
 
 /// Type names `X` of every `impl .. LinearOperator<..> for X` in the crate's sources, except the
-/// smart-pointer forwarding (`$ptr`) and the proptest stand-in matrix of the test kit.
+/// proptest stand-in matrix of the test kit (the smart-pointer forwarding over `$ptr` drops out).
 fn operator_types_in_sources() -> BTreeSet<String> {
-    fn walk(dir: &Path, found: &mut BTreeSet<String>) {
-        for entry in std::fs::read_dir(dir).expect("read the sources") {
-            let path = entry.expect("directory entry").path();
-            if path.is_dir() {
-                walk(&path, found);
-            } else if path.extension().is_some_and(|e| e == "rs")
-                && !path.ends_with("testing/strategies.rs")
-            {
-                let text = std::fs::read_to_string(&path).expect("read a source file");
-                // Every `impl` header (up to its brace), whitespace folded.
-                for chunk in text.split("impl").skip(1) {
-                    let header: String = chunk
-                        .split('{')
-                        .next()
-                        .unwrap_or("")
-                        .split_whitespace()
-                        .collect::<Vec<_>>()
-                        .join(" ");
-                    let Some(trait_at) = header.find("LinearOperator<") else {
-                        continue;
-                    };
-                    let Some(for_at) = header[trait_at..].find(" for ") else {
-                        continue;
-                    };
-                    let ty: String = header[trait_at + for_at + 5..]
-                        .chars()
-                        .take_while(|c| c.is_alphanumeric() || *c == '_')
-                        .collect();
-                    if !ty.is_empty() {
-                        found.insert(ty);
-                    }
-                }
-            }
-        }
-    }
-    let mut found = BTreeSet::new();
-    walk(
+    implementors_in_sources(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
-        &mut found,
-    );
-    found
+        "LinearOperator",
+        &["testing/strategies.rs"],
+    )
+    .expect("read the sources")
 }
 
 #[test]

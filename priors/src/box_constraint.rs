@@ -3,7 +3,7 @@
 use clip_operators::{RealScalar, Scalar};
 use num_traits::Zero;
 
-use crate::{PriorError, Prox};
+use crate::{PriorError, PriorResult, Prox};
 
 /// The indicator of the real box `{x : lo <= x_i <= hi, Im x_i = 0}` (`lo` may be `-inf`, `hi`
 /// `+inf`); [`BoxConstraint::non_negative`] is `[0, inf)`. Its conjugate is the support function
@@ -47,14 +47,14 @@ impl<T: Scalar> Prox<T> for BoxConstraint {
     fn is_elementwise(&self) -> bool {
         true
     }
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
         let inside = x.iter().all(|v| {
             let r = v.re().to_f64_lossy();
             v.im().is_zero() && r >= self.lo && r <= self.hi
         });
         Ok(if inside { 0.0 } else { f64::INFINITY })
     }
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], _tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], _tau: T::Real) -> PriorResult {
         let (lo, hi) = (
             T::Real::from_f64_lossy(self.lo),
             T::Real::from_f64_lossy(self.hi),
@@ -71,12 +71,7 @@ impl<T: Scalar> Prox<T> for BoxConstraint {
         }
         Ok(())
     }
-    fn prox_conjugate_unchecked(
-        &self,
-        out: &mut [T],
-        v: &[T],
-        sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, out: &mut [T], v: &[T], sigma: T::Real) -> PriorResult {
         let s = sigma.to_f64_lossy();
         for (o, &z) in out.iter_mut().zip(v) {
             let u = z.re().to_f64_lossy();

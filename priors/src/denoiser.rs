@@ -5,7 +5,7 @@ use std::fmt::Debug;
 
 use clip_operators::{RealScalar, Scalar};
 
-use crate::{PriorError, Prox};
+use crate::{PriorError, PriorResult, Prox};
 
 /// A denoiser `D_sigma`: an estimate of the clean signal from `x = clean + noise`, noise of standard
 /// deviation `sigma` (in the units of the data).
@@ -14,7 +14,7 @@ pub trait Denoiser<T: Scalar>: Send + Sync + Debug {
     ///
     /// # Errors
     /// `sigma` not positive and finite, mismatched lengths, or the denoiser's own limits.
-    fn denoise(&self, out: &mut [T], x: &[T], sigma: T::Real) -> Result<(), PriorError>;
+    fn denoise(&self, out: &mut [T], x: &[T], sigma: T::Real) -> PriorResult;
 }
 
 /// The maximum-a-posteriori denoiser of a prior `exp(-f)` under Gaussian noise of standard
@@ -32,7 +32,7 @@ impl<P> ProxDenoiser<P> {
 }
 
 impl<T: Scalar, P: Prox<T>> Denoiser<T> for ProxDenoiser<P> {
-    fn denoise(&self, out: &mut [T], x: &[T], sigma: T::Real) -> Result<(), PriorError> {
+    fn denoise(&self, out: &mut [T], x: &[T], sigma: T::Real) -> PriorResult {
         let s = sigma.to_f64_lossy();
         if !(s.is_finite() && s > 0.0) {
             return Err(PriorError::invalid(

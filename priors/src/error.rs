@@ -25,6 +25,9 @@ pub enum PriorError {
     NoObjective(&'static str),
 }
 
+/// The result of a prior's methods: `Result<T, PriorError>` (`()` by default).
+pub type PriorResult<T = ()> = Result<T, PriorError>;
+
 impl PriorError {
     /// Shorthand for [`PriorError::InvalidParameter`].
     pub fn invalid(name: &'static str, value: impl ToString, reason: impl Into<String>) -> Self {
@@ -33,13 +36,13 @@ impl PriorError {
 }
 
 /// Checks a step size `tau`: finite and positive.
-pub(crate) fn check_step(name: &'static str, tau: f64) -> Result<(), PriorError> {
+pub(crate) fn check_step(name: &'static str, tau: f64) -> PriorResult {
     ParameterError::positive(name, tau)?;
     Ok(())
 }
 
 /// Checks a non-negative finite weight.
-pub(crate) fn check_weight(name: &'static str, w: f64) -> Result<(), PriorError> {
+pub(crate) fn check_weight(name: &'static str, w: f64) -> PriorResult {
     ParameterError::non_negative(name, w)?;
     Ok(())
 }
@@ -48,7 +51,7 @@ pub(crate) fn check_weight(name: &'static str, w: f64) -> Result<(), PriorError>
 pub(crate) fn check_finite<T: clip_operators::Scalar>(
     context: &'static str,
     x: &[T],
-) -> Result<(), PriorError> {
+) -> PriorResult {
     match x.iter().position(|v| !v.is_finite_value()) {
         Some(index) => Err(PriorError::NonFinite { context, index }),
         None => Ok(()),
@@ -61,7 +64,7 @@ pub(crate) fn check_lengths(
     out: usize,
     x: usize,
     expected: Option<usize>,
-) -> Result<(), PriorError> {
+) -> PriorResult {
     Ok(LengthError::check(
         context,
         &[x, out],

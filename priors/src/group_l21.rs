@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use clip_operators::{RealScalar, Scalar};
 
 use crate::error::check_weight;
-use crate::{PriorError, Prox};
+use crate::{PriorError, PriorResult, Prox};
 
 /// `f(x) = lambda sum_p ||x[:, p]||_2` for `x` laid out component-major as `[components, groups]`
 /// (the layout of `Gradient`'s output `[ndim, ..shape]`: component `c` of group `p` is
@@ -50,7 +50,7 @@ impl GroupL21 {
         out: &mut [T],
         x: &[T],
         scale: impl Fn(f64) -> f64 + Sync,
-    ) -> Result<(), PriorError> {
+    ) -> PriorResult {
         let g = self.groups(x.len())?;
         let comps = self.components;
         let factor = |p: usize| {
@@ -104,7 +104,7 @@ impl GroupL21 {
 const GROUP_BLOCK: usize = 1 << 14;
 
 impl<T: Scalar> Prox<T> for GroupL21 {
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
         let g = self.groups(x.len())?;
         let total: f64 = (0..g)
             .map(|p| {
@@ -116,16 +116,11 @@ impl<T: Scalar> Prox<T> for GroupL21 {
             .sum();
         Ok(self.lambda * total)
     }
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         let t = tau.to_f64_lossy() * self.lambda;
         self.scale_groups(out, x, |n| if n <= t { 0.0 } else { 1.0 - t / n })
     }
-    fn prox_conjugate_unchecked(
-        &self,
-        out: &mut [T],
-        v: &[T],
-        _sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, out: &mut [T], v: &[T], _sigma: T::Real) -> PriorResult {
         let l = self.lambda;
         self.scale_groups(out, v, |n| if n <= l { 1.0 } else { l / n })
     }

@@ -3,7 +3,7 @@
 use clip_operators::{RealScalar, Scalar};
 
 use crate::error::check_weight;
-use crate::{PriorError, Prox};
+use crate::{PriorError, PriorResult, Prox};
 
 /// `f(x) = lambda sum_i |x_i|` (complex-aware: `|x_i|` is the modulus).
 ///
@@ -40,22 +40,17 @@ impl<T: Scalar> Prox<T> for L1Norm {
     fn is_elementwise(&self) -> bool {
         true
     }
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
         Ok(self.lambda * x.iter().map(|v| v.modulus().to_f64_lossy()).sum::<f64>())
     }
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         let t = tau * T::Real::from_f64_lossy(self.lambda);
         for (o, &v) in out.iter_mut().zip(x) {
             *o = soft_threshold(v, t);
         }
         Ok(())
     }
-    fn prox_conjugate_unchecked(
-        &self,
-        out: &mut [T],
-        v: &[T],
-        _sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, out: &mut [T], v: &[T], _sigma: T::Real) -> PriorResult {
         let lambda = T::Real::from_f64_lossy(self.lambda);
         for (o, &z) in out.iter_mut().zip(v) {
             let m = z.modulus();

@@ -3,7 +3,7 @@
 use clip_operators::{ParameterError, RealScalar, Scalar};
 
 use crate::error::check_finite;
-use crate::{soft_threshold, PriorError, Prox};
+use crate::{soft_threshold, PriorError, PriorResult, Prox};
 
 /// The robust data term `f(z) = w ||z - y||_1` (the published CLIP objective `||f - F h||_1`;
 /// impulsive noise, outliers, hot pixels). For complex data the modulus replaces `|.|`.
@@ -41,7 +41,7 @@ impl<T: Scalar> Prox<T> for L1Data<T> {
         Some(self.y.len())
     }
 
-    fn value_unchecked(&self, z: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, z: &[T]) -> PriorResult<f64> {
         let s: f64 = z
             .iter()
             .zip(&self.y)
@@ -50,7 +50,7 @@ impl<T: Scalar> Prox<T> for L1Data<T> {
         Ok(self.weight * s)
     }
 
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         let t = tau.to_f64_lossy();
         let thr = T::Real::from_f64_lossy(t * self.weight);
         for ((o, &v), &b) in out.iter_mut().zip(x).zip(&self.y) {
@@ -59,12 +59,7 @@ impl<T: Scalar> Prox<T> for L1Data<T> {
         Ok(())
     }
 
-    fn prox_conjugate_unchecked(
-        &self,
-        out: &mut [T],
-        v: &[T],
-        sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, out: &mut [T], v: &[T], sigma: T::Real) -> PriorResult {
         let s = sigma.to_f64_lossy();
         let ms = T::Real::from_f64_lossy(-s);
         let w = self.weight;

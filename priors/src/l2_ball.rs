@@ -3,7 +3,7 @@
 use clip_operators::{norm_f64, RealScalar, Scalar};
 
 use crate::error::check_weight;
-use crate::{PriorError, Prox};
+use crate::{PriorError, PriorResult, Prox};
 
 /// The indicator of `{x : ||x||_2 <= r}`; its conjugate is the support function `r ||y||`:
 ///
@@ -25,7 +25,7 @@ impl L2Ball {
 }
 
 impl<T: Scalar> Prox<T> for L2Ball {
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
         // Rounding slack of the projection (a projected point is inside): 16 sqrt(n) ulps.
         let slack = 16.0 * (x.len().max(1) as f64).sqrt() * T::Real::EPS.to_f64_lossy();
         Ok(
@@ -36,7 +36,7 @@ impl<T: Scalar> Prox<T> for L2Ball {
             },
         )
     }
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], _tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], _tau: T::Real) -> PriorResult {
         let n = norm_f64(x);
         let s = if n <= self.radius {
             1.0
@@ -49,12 +49,7 @@ impl<T: Scalar> Prox<T> for L2Ball {
         }
         Ok(())
     }
-    fn prox_conjugate_unchecked(
-        &self,
-        out: &mut [T],
-        v: &[T],
-        sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, out: &mut [T], v: &[T], sigma: T::Real) -> PriorResult {
         let n = norm_f64(v);
         let t = sigma.to_f64_lossy() * self.radius;
         let s = if n <= t { 0.0 } else { 1.0 - t / n };

@@ -3,7 +3,7 @@
 use clip_operators::{ParameterError, RealScalar, Scalar};
 
 use crate::error::check_finite;
-use crate::{PriorError, Prox};
+use crate::{PriorError, PriorResult, Prox};
 
 /// The least-squares data term `f(z) = w/2 ||z - y||^2` (Gaussian noise), for splitting methods
 /// that take the data fit apart from the forward model (`z = F h` in ADMM and PDHG).
@@ -46,7 +46,7 @@ impl<T: Scalar> Prox<T> for L2Data<T> {
         Some(self.y.len())
     }
 
-    fn value_unchecked(&self, z: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, z: &[T]) -> PriorResult<f64> {
         let s: f64 = z
             .iter()
             .zip(&self.y)
@@ -55,7 +55,7 @@ impl<T: Scalar> Prox<T> for L2Data<T> {
         Ok(0.5 * self.weight * s)
     }
 
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         let t = tau.to_f64_lossy();
         let tw = T::Real::from_f64_lossy(t * self.weight);
         let inv = T::Real::from_f64_lossy(1.0 / (1.0 + t * self.weight));
@@ -65,12 +65,7 @@ impl<T: Scalar> Prox<T> for L2Data<T> {
         Ok(())
     }
 
-    fn prox_conjugate_unchecked(
-        &self,
-        out: &mut [T],
-        v: &[T],
-        sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, out: &mut [T], v: &[T], sigma: T::Real) -> PriorResult {
         let s = sigma.to_f64_lossy();
         let ms = T::Real::from_f64_lossy(-s);
         let inv = T::Real::from_f64_lossy(1.0 / (1.0 + s / self.weight));

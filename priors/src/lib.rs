@@ -49,7 +49,7 @@ pub use bm3d::{
 pub use box_constraint::BoxConstraint;
 pub use clip_operators;
 pub use denoiser::{Denoiser, ProxDenoiser};
-pub use error::PriorError;
+pub use error::{PriorError, PriorResult};
 pub use group_l21::GroupL21;
 pub use l1::{soft_threshold, L1Norm};
 pub use l1_data::L1Data;

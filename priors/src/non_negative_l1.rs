@@ -4,7 +4,7 @@ use clip_operators::{RealScalar, Scalar};
 use num_traits::Zero;
 
 use crate::error::check_weight;
-use crate::{PriorError, Prox};
+use crate::{PriorError, PriorResult, Prox};
 
 /// `f(x) = lambda sum_i x_i` on the real non-negative orthant (`+inf` elsewhere): the prior of
 /// LIFT's reconstructions (parallel for long vectors) (soft threshold, then negatives set to zero). Its conjugate is the
@@ -49,7 +49,7 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
     fn is_elementwise(&self) -> bool {
         true
     }
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
         let mut sum = 0.0;
         for v in x {
             let r = v.re().to_f64_lossy();
@@ -60,7 +60,7 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
         }
         Ok(self.lambda * sum)
     }
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         let t = tau * T::Real::from_f64_lossy(self.lambda);
         clip_operators::for_each_chunk_mut(out, |out, at| {
             for (o, &v) in out.iter_mut().zip(&x[at..]) {
@@ -77,7 +77,7 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
         g: &[T],
         tau: T::Real,
         _scratch: &mut [T],
-    ) -> Result<(), PriorError> {
+    ) -> PriorResult {
         let t = tau * T::Real::from_f64_lossy(self.lambda);
         let ms = -tau;
         clip_operators::for_each_chunk_mut(out, |out, at| {
@@ -87,12 +87,7 @@ impl<T: Scalar> Prox<T> for NonNegativeL1 {
         });
         Ok(())
     }
-    fn prox_conjugate_unchecked(
-        &self,
-        out: &mut [T],
-        v: &[T],
-        _sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, out: &mut [T], v: &[T], _sigma: T::Real) -> PriorResult {
         let lambda = T::Real::from_f64_lossy(self.lambda);
         for (o, &z) in out.iter_mut().zip(v) {
             let r = z.re();

@@ -6,7 +6,7 @@ use clip_operators::{LengthError, RealScalar, Scalar};
 use num_traits::One;
 
 use crate::error::check_step;
-use crate::PriorError;
+use crate::PriorResult;
 
 /// A proper, closed, convex function `f` with its proximal operator
 ///
@@ -45,9 +45,9 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
     ///
     /// # Errors
     /// A length that does not fit [`input_len`](Self::input_len), or what the kernel refuses
-    /// (complex input to a prior of real images; [`PriorError::NoObjective`] for a stand-in
+    /// (complex input to a prior of real images; [`PriorError::NoObjective`](crate::PriorError::NoObjective) for a stand-in
     /// without one).
-    fn value(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value(&self, x: &[T]) -> PriorResult<f64> {
         check_vector_lengths(self, "value", &[x.len()])?;
         self.value_unchecked(x)
     }
@@ -56,7 +56,7 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
     ///
     /// # Errors
     /// `tau` not positive and finite, mismatched lengths, or what the kernel refuses.
-    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         check_step("tau", tau.to_f64_lossy())?;
         check_vector_lengths(self, "prox", &[x.len(), out.len()])?;
         self.prox_unchecked(out, x, tau)
@@ -74,7 +74,7 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
         g: &[T],
         tau: T::Real,
         scratch: &mut [T],
-    ) -> Result<(), PriorError> {
+    ) -> PriorResult {
         check_step("tau", tau.to_f64_lossy())?;
         check_vector_lengths(
             self,
@@ -88,7 +88,7 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
     ///
     /// # Errors
     /// `sigma` not positive and finite, mismatched lengths, or what the kernel refuses.
-    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> Result<(), PriorError> {
+    fn prox_conjugate(&self, out: &mut [T], v: &[T], sigma: T::Real) -> PriorResult {
         check_step("sigma", sigma.to_f64_lossy())?;
         check_vector_lengths(self, "prox_conjugate", &[v.len(), out.len()])?;
         self.prox_conjugate_unchecked(out, v, sigma)
@@ -98,14 +98,14 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
     ///
     /// # Errors
     /// What only the kernel can see (complex input to a prior of real images, no objective).
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError>;
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64>;
 
     /// The kernel of [`prox`](Self::prox): `tau` positive and finite, `out` and `x` of the
     /// prior's length.
     ///
     /// # Errors
     /// What only the kernel can see (complex input to a prior of real images).
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError>;
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult;
 
     /// The kernel of [`prox_gradient_step`](Self::prox_gradient_step), by default
     /// `scratch = z - tau g` then [`prox_unchecked`](Self::prox_unchecked). Priors whose prox acts
@@ -121,7 +121,7 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
         g: &[T],
         tau: T::Real,
         scratch: &mut [T],
-    ) -> Result<(), PriorError> {
+    ) -> PriorResult {
         gradient_step(scratch, z, g, tau);
         self.prox_unchecked(out, scratch, tau)
     }
@@ -132,12 +132,7 @@ pub trait Prox<T: Scalar>: Send + Sync + Debug {
     ///
     /// # Errors
     /// `1 / sigma` not finite (a subnormal `sigma`), or what the prox kernel refuses.
-    fn prox_conjugate_unchecked(
-        &self,
-        out: &mut [T],
-        v: &[T],
-        sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, out: &mut [T], v: &[T], sigma: T::Real) -> PriorResult {
         let inv = T::Real::one() / sigma;
         check_step("1 / sigma", inv.to_f64_lossy())?;
         let scaled: Vec<T> = v.iter().map(|&z| z.scale(inv)).collect();
@@ -166,7 +161,7 @@ fn check_vector_lengths<T: Scalar, P: Prox<T> + ?Sized>(
     prior: &P,
     method: &'static str,
     lengths: &[usize],
-) -> Result<(), PriorError> {
+) -> PriorResult {
     let expected = prior
         .input_len()
         .unwrap_or_else(|| lengths.first().copied().unwrap_or(0));
@@ -187,10 +182,10 @@ macro_rules! forward_prox {
             fn name(&self) -> String {
                 (**self).name()
             }
-            fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+            fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
                 (**self).value_unchecked(x)
             }
-            fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+            fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
                 (**self).prox_unchecked(out, x, tau)
             }
             fn prox_conjugate_unchecked(
@@ -198,7 +193,7 @@ macro_rules! forward_prox {
                 out: &mut [T],
                 v: &[T],
                 sigma: T::Real,
-            ) -> Result<(), PriorError> {
+            ) -> PriorResult {
                 (**self).prox_conjugate_unchecked(out, v, sigma)
             }
             fn prox_gradient_step_unchecked(
@@ -208,7 +203,7 @@ macro_rules! forward_prox {
                 g: &[T],
                 tau: T::Real,
                 scratch: &mut [T],
-            ) -> Result<(), PriorError> {
+            ) -> PriorResult {
                 (**self).prox_gradient_step_unchecked(out, z, g, tau, scratch)
             }
             fn is_elementwise(&self) -> bool {

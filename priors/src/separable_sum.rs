@@ -3,7 +3,7 @@
 
 use clip_operators::Scalar;
 
-use crate::{PriorError, Prox};
+use crate::{PriorError, PriorResult, Prox};
 
 /// `g(z) = sum_i g_i(z_i)` where `z = [z_1; ..; z_n]` is cut into consecutive blocks of the given
 /// lengths. Separable, so `prox_{tau g}` and `prox_{sigma g*}` act block by block.
@@ -44,7 +44,7 @@ impl<T: Scalar> Prox<T> for SeparableSum<'_, T> {
     }
 
     /// Each block through its own checked method, which refuses a block of the wrong length.
-    fn value_unchecked(&self, z: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, z: &[T]) -> PriorResult<f64> {
         let mut at = 0;
         let mut s = 0.0;
         for &(n, g) in &self.blocks {
@@ -54,7 +54,7 @@ impl<T: Scalar> Prox<T> for SeparableSum<'_, T> {
         Ok(s)
     }
 
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         let mut at = 0;
         for &(n, g) in &self.blocks {
             g.prox(&mut out[at..at + n], &x[at..at + n], tau)?;
@@ -63,12 +63,7 @@ impl<T: Scalar> Prox<T> for SeparableSum<'_, T> {
         Ok(())
     }
 
-    fn prox_conjugate_unchecked(
-        &self,
-        out: &mut [T],
-        v: &[T],
-        sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, out: &mut [T], v: &[T], sigma: T::Real) -> PriorResult {
         let mut at = 0;
         for &(n, g) in &self.blocks {
             g.prox_conjugate(&mut out[at..at + n], &v[at..at + n], sigma)?;

@@ -4,7 +4,7 @@ use clip_operators::{RealScalar, Scalar};
 use num_traits::One;
 
 use crate::error::check_weight;
-use crate::{PriorError, Prox};
+use crate::{PriorError, PriorResult, Prox};
 
 /// `f(x) = (lambda / 2) ||x||^2`, `f*(y) = ||y||^2 / (2 lambda)`:
 ///
@@ -33,22 +33,17 @@ impl<T: Scalar> Prox<T> for SquaredL2 {
     fn is_elementwise(&self) -> bool {
         true
     }
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
         Ok(0.5 * self.lambda * x.iter().map(|v| v.abs_sqr_f64()).sum::<f64>())
     }
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         let s = T::Real::one() / (T::Real::one() + tau * T::Real::from_f64_lossy(self.lambda));
         for (o, &v) in out.iter_mut().zip(x) {
             *o = v.scale(s);
         }
         Ok(())
     }
-    fn prox_conjugate_unchecked(
-        &self,
-        out: &mut [T],
-        v: &[T],
-        sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, out: &mut [T], v: &[T], sigma: T::Real) -> PriorResult {
         let l = T::Real::from_f64_lossy(self.lambda);
         let s = l / (l + sigma);
         for (o, &z) in out.iter_mut().zip(v) {

@@ -6,7 +6,7 @@ use clip_operators::{LinearOperator, RealScalar, Scalar, Shape};
 use rayon::prelude::*;
 
 use crate::error::{check_lengths, check_weight, real_parts};
-use crate::{PriorError, Prox};
+use crate::{PriorError, PriorResult, Prox};
 
 /// How the gradient components combine at each pixel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -797,14 +797,14 @@ impl<T: Scalar> Prox<T> for TotalVariation {
     fn input_len(&self) -> Option<usize> {
         Some(self.shape.len())
     }
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
         let re = real_parts(x)?;
         Ok(self.lambda * self.tv(&re))
     }
     /// The ROF denoiser with weight `tau lambda`, computed in the data's precision with the
     /// prior's settings ([`TotalVariation::with_params`]; by default a duality-gap stop). Real
     /// data only: complex input with a non-zero imaginary part is an error.
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         let f = real_parts(x)?;
         let mut u = vec![<T::Real as num_traits::Zero>::zero(); f.len()];
         self.solve(&mut u, &f, tau.to_f64_lossy() * self.lambda, &self.params)?;

@@ -5,7 +5,7 @@ use clip_operators::transforms::{Wavelet, WaveletTransform};
 use clip_operators::{LinearOperator, RealScalar, Scalar, Shape};
 
 use crate::error::check_weight;
-use crate::{soft_threshold, PriorError, Prox};
+use crate::{soft_threshold, PriorError, PriorResult, Prox};
 
 /// Which coefficients the penalty counts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -125,7 +125,7 @@ impl<T: Scalar> Prox<T> for WaveletL1<T> {
         Some(self.transform.domain().len())
     }
 
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
         let c = self.transform.apply_alloc(x);
         let l1: f64 = c
             .iter()
@@ -136,7 +136,7 @@ impl<T: Scalar> Prox<T> for WaveletL1<T> {
         Ok(self.lambda * l1)
     }
 
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         let t = tau.to_f64_lossy();
         let mut c = self.transform.apply_alloc(x);
         self.threshold(

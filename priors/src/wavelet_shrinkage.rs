@@ -5,7 +5,7 @@ use clip_operators::transforms::Wavelet;
 use clip_operators::{LinearOperator, RealScalar, Scalar, Shape};
 
 use crate::error::{check_lengths, check_step, check_weight, real_parts};
-use crate::{ApproximationBand, Denoiser, PriorError, Prox, ThresholdKind, WaveletL1};
+use crate::{ApproximationBand, Denoiser, PriorError, PriorResult, Prox, ThresholdKind, WaveletL1};
 
 /// Wavelet shrinkage `x -> W^T S_T(W x)`: the orthogonal periodized transform `W` of
 /// `clip_operators::transforms` (PyWavelets' `wavedecn(mode='periodization')` coefficients), the
@@ -100,7 +100,7 @@ impl WaveletShrinkage {
     ///
     /// # Errors
     /// A negative or non-finite threshold, non-finite input, or mismatched lengths.
-    pub fn shrink(&self, out: &mut [f64], x: &[f64], t: f64) -> Result<(), PriorError> {
+    pub fn shrink(&self, out: &mut [f64], x: &[f64], t: f64) -> PriorResult {
         check_lengths(
             "WaveletShrinkage::shrink",
             out.len(),
@@ -167,12 +167,12 @@ impl<T: Scalar> Prox<T> for WaveletShrinkage {
     fn input_len(&self) -> Option<usize> {
         Some(self.shape.len())
     }
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
         self.l1.value(&real_parts_f64(x)?)
     }
     /// Soft shrinkage at `tau lambda` (the exact prox for orthogonal `W`). Real data only; an
     /// error for hard thresholding or cycle spinning, which are not proximal maps of this `f`.
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         if self.kind != ThresholdKind::Soft || self.cycle_spins != 1 {
             return Err(PriorError::invalid(
                 "shrinkage",
@@ -192,7 +192,7 @@ impl<T: Scalar> Prox<T> for WaveletShrinkage {
 
 impl Denoiser<f64> for WaveletShrinkage {
     /// VisuShrink: shrinkage at `sigma sqrt(2 ln N)`.
-    fn denoise(&self, out: &mut [f64], x: &[f64], sigma: f64) -> Result<(), PriorError> {
+    fn denoise(&self, out: &mut [f64], x: &[f64], sigma: f64) -> PriorResult {
         check_step("sigma", sigma)?;
         self.shrink(out, x, self.visushrink_threshold(sigma))
     }

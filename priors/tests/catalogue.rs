@@ -3,11 +3,14 @@
 //! exists in, at the small sizes and at random sizes and seeds (proptest), and the priors whose
 //! prox is a closed form allocate nothing.
 
+use clip_priors::PriorResult;
 use std::collections::BTreeSet;
 use std::path::Path;
 
 use clip_operators::catalogue::CatalogueSizes;
-use clip_operators::testing::{random_vector, seeded_rng, CountingAllocator};
+use clip_operators::testing::{
+    implementors_in_sources, random_vector, seeded_rng, CountingAllocator,
+};
 use clip_operators::Scalar;
 use clip_priors::catalogue::{builtin, builtin_real, Entry};
 use clip_priors::testing::{check_prox, ProxCheckOptions};
@@ -17,60 +20,15 @@ use proptest::prelude::*;
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator::new();
 
-/// Type names `X` of every `impl .. Prox<..> for X` in the crate's sources, except the
-/// smart-pointer forwarding (`$ptr`).
+/// Type names `X` of every `impl .. Prox<..> for X` in the crate's sources (the smart-pointer
+/// forwarding over `$ptr` drops out, and so does `ProxDenoiser`, whose `Prox` is a bound).
 fn prior_types_in_sources() -> BTreeSet<String> {
-    fn walk(dir: &Path, found: &mut BTreeSet<String>) {
-        for entry in std::fs::read_dir(dir).expect("read the sources") {
-            let path = entry.expect("directory entry").path();
-            if path.is_dir() {
-                walk(&path, found);
-            } else if path.extension().is_some_and(|e| e == "rs") {
-                let text = std::fs::read_to_string(&path).expect("read a source file");
-                for chunk in text.split("impl").skip(1) {
-                    let header: String = chunk
-                        .split('{')
-                        .next()
-                        .unwrap_or("")
-                        .split_whitespace()
-                        .collect::<Vec<_>>()
-                        .join(" ");
-                    // The trait follows the impl's generics: skip them (balanced `<..>`).
-                    let mut depth = 0usize;
-                    let start = header
-                        .char_indices()
-                        .find(|&(_, c)| {
-                            match c {
-                                '<' => depth += 1,
-                                '>' => depth = depth.saturating_sub(1),
-                                _ => return depth == 0 && !c.is_whitespace(),
-                            }
-                            false
-                        })
-                        .map_or(header.len(), |(i, _)| i);
-                    let Some(rest) = header[start..].strip_prefix("Prox<") else {
-                        continue;
-                    };
-                    let Some(for_at) = rest.find(" for ") else {
-                        continue;
-                    };
-                    let ty: String = rest[for_at + 5..]
-                        .chars()
-                        .take_while(|c| c.is_alphanumeric() || *c == '_')
-                        .collect();
-                    if !ty.is_empty() {
-                        found.insert(ty);
-                    }
-                }
-            }
-        }
-    }
-    let mut found = BTreeSet::new();
-    walk(
+    implementors_in_sources(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
-        &mut found,
-    );
-    found
+        "Prox",
+        &[],
+    )
+    .expect("read the sources")
 }
 
 #[test]
@@ -139,22 +97,17 @@ fn every_entry_passes_check_prox_in_every_precision() {
 /// with its measured figure.
 #[test]
 fn check_prox_flags_a_wrong_conjugate_and_an_expansive_map() {
-    use clip_priors::{L1Norm, PriorError, Prox};
+    use clip_priors::{L1Norm, Prox};
     #[derive(Debug)]
     struct WrongConjugate(L1Norm);
     impl Prox<f64> for WrongConjugate {
-        fn value_unchecked(&self, x: &[f64]) -> Result<f64, PriorError> {
+        fn value_unchecked(&self, x: &[f64]) -> PriorResult<f64> {
             self.0.value(x)
         }
-        fn prox_unchecked(&self, out: &mut [f64], x: &[f64], t: f64) -> Result<(), PriorError> {
+        fn prox_unchecked(&self, out: &mut [f64], x: &[f64], t: f64) -> PriorResult {
             self.0.prox(out, x, t)
         }
-        fn prox_conjugate_unchecked(
-            &self,
-            out: &mut [f64],
-            v: &[f64],
-            s: f64,
-        ) -> Result<(), PriorError> {
+        fn prox_conjugate_unchecked(&self, out: &mut [f64], v: &[f64], s: f64) -> PriorResult {
             self.0.prox_conjugate(out, v, s)?;
             out.iter_mut().for_each(|o| *o = -*o);
             Ok(())
@@ -163,10 +116,10 @@ fn check_prox_flags_a_wrong_conjugate_and_an_expansive_map() {
     #[derive(Debug)]
     struct Doubling;
     impl Prox<f64> for Doubling {
-        fn value_unchecked(&self, _x: &[f64]) -> Result<f64, PriorError> {
+        fn value_unchecked(&self, _x: &[f64]) -> PriorResult<f64> {
             Ok(0.0)
         }
-        fn prox_unchecked(&self, out: &mut [f64], x: &[f64], _t: f64) -> Result<(), PriorError> {
+        fn prox_unchecked(&self, out: &mut [f64], x: &[f64], _t: f64) -> PriorResult {
             out.iter_mut().zip(x).for_each(|(o, &v)| *o = 2.0 * v);
             Ok(())
         }

@@ -7,6 +7,7 @@ use clip_operators::catalogue::CatalogueSizes;
 use clip_operators::testing::{random_vector, seeded_rng};
 use clip_operators::{norm_f64, RealScalar, Scalar};
 use clip_priors::catalogue;
+use clip_priors::PriorResult;
 use clip_priors::*;
 use num_complex::Complex;
 use proptest::prelude::*;
@@ -16,10 +17,10 @@ use proptest::prelude::*;
 struct DefaultConjugate<P>(P);
 
 impl<T: Scalar, P: Prox<T>> Prox<T> for DefaultConjugate<P> {
-    fn value_unchecked(&self, x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[T]) -> PriorResult<f64> {
         self.0.value(x)
     }
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], tau: T::Real) -> PriorResult {
         self.0.prox(out, x, tau)
     }
 }

@@ -1,6 +1,7 @@
 //! [`PlugAndPlay`]: a denoiser in the place of a proximal operator (plug-and-play FISTA and ADMM).
 
 use clip_operators::{RealScalar, Scalar};
+use clip_priors::PriorResult;
 use clip_priors::{Denoiser, PriorError, Prox};
 
 /// Plug-and-play prior (Venkatakrishnan, Bouman and Wohlberg 2013): the prox step of FISTA or
@@ -44,20 +45,15 @@ impl<D> PlugAndPlay<D> {
 }
 
 impl<T: Scalar, D: Denoiser<T>> Prox<T> for PlugAndPlay<D> {
-    fn value_unchecked(&self, _x: &[T]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, _x: &[T]) -> PriorResult<f64> {
         Err(PriorError::NoObjective("PlugAndPlay"))
     }
-    fn prox_unchecked(&self, out: &mut [T], x: &[T], _tau: T::Real) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [T], x: &[T], _tau: T::Real) -> PriorResult {
         self.denoiser
             .denoise(out, x, T::Real::from_f64_lossy(self.sigma))
     }
     /// Plug-and-play has no conjugate; PDHG cannot use it.
-    fn prox_conjugate_unchecked(
-        &self,
-        _out: &mut [T],
-        _v: &[T],
-        _sigma: T::Real,
-    ) -> Result<(), PriorError> {
+    fn prox_conjugate_unchecked(&self, _out: &mut [T], _v: &[T], _sigma: T::Real) -> PriorResult {
         Err(PriorError::invalid(
             "prior",
             "PlugAndPlay",

@@ -1,6 +1,7 @@
 //! FISTA: backtracking from a too-long step, divergence as an error, the monitor's history.
 
 use crate::common;
+use clip_priors::PriorResult;
 
 use std::ops::ControlFlow;
 
@@ -228,10 +229,10 @@ fn backtracking_on_least_squares_keeps_a_safe_step_for_20000_iterations() {
 #[derive(Debug)]
 struct NotDeclaredElementwise<P>(P);
 impl<P: Prox<f64>> Prox<f64> for NotDeclaredElementwise<P> {
-    fn value_unchecked(&self, x: &[f64]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[f64]) -> PriorResult<f64> {
         self.0.value(x)
     }
-    fn prox_unchecked(&self, out: &mut [f64], x: &[f64], tau: f64) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [f64], x: &[f64], tau: f64) -> PriorResult {
         self.0.prox(out, x, tau)
     }
     fn prox_gradient_step_unchecked(
@@ -241,7 +242,7 @@ impl<P: Prox<f64>> Prox<f64> for NotDeclaredElementwise<P> {
         g: &[f64],
         tau: f64,
         scratch: &mut [f64],
-    ) -> Result<(), PriorError> {
+    ) -> PriorResult {
         self.0.prox_gradient_step(out, z, g, tau, scratch)
     }
 }

@@ -52,6 +52,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::cameras::{check_image_size, Intrinsics, Pose};
+use crate::memory_budget::{bytes_of, checked_product, memory_shortfall};
 
 /// Views Zhang's method needs at least (two determine the four zero-skew intrinsics exactly; a
 /// third gives the redundancy that makes the estimate and its error bars meaningful).
@@ -237,8 +238,8 @@ fn check_inputs(
     // The refinement's dense normal matrix is n x n, n = 6 intrinsics + 6 per view, held four
     // times at once (J^T J, its damped copy, that copy's factorisation, a candidate's J^T J).
     let n = 6 + 6 * views.len() as u64;
-    let need = crate::memory_budget::bytes_of(crate::memory_budget::checked_product(&[4, n, n]), 8);
-    if let Some(why) = crate::memory_budget::memory_shortfall(need) {
+    let need = bytes_of(checked_product(&[4, n, n]), 8);
+    if let Some(why) = memory_shortfall(need) {
         return Err(CalibrationError::parameter(
             "number of views",
             views.len(),

@@ -8,6 +8,7 @@ use clip_operators::embodiments::TemporalResponse;
 use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
 use clip_operators::{LinearOperator, SharedOperator};
 
+use crate::memory_budget::{bytes_of, memory_shortfall};
 use crate::noise::SensorNoise;
 
 use super::{
@@ -194,8 +195,8 @@ impl NlosScenario {
         // and noisy.
         let points = (size.wall_side as u64).checked_mul(size.wall_side as u64);
         let per_point = 3 + 2 * size.bins as u64;
-        let need = crate::memory_budget::bytes_of(points.and_then(|p| p.checked_mul(per_point)), 8);
-        if let Some(why) = crate::memory_budget::memory_shortfall(need) {
+        let need = bytes_of(points.and_then(|p| p.checked_mul(per_point)), 8);
+        if let Some(why) = memory_shortfall(need) {
             return Err(NlosError::invalid(
                 "scenario size",
                 format!("{0} x {0} wall points, {1} bins", size.wall_side, size.bins),

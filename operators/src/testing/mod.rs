@@ -15,6 +15,7 @@ mod check;
 mod counting_allocator;
 mod dot;
 mod random;
+mod source_scan;
 #[cfg(feature = "proptest")]
 pub mod strategies;
 mod verification;
@@ -25,4 +26,5 @@ pub use check::{
 pub use counting_allocator::CountingAllocator;
 pub use dot::{dot_test, dot_test_tolerance, dot_test_with_norm};
 pub use random::{random_scalar, random_vector, seeded_rng, TestRng};
+pub use source_scan::implementors_in_sources;
 pub use verification::{format_table, verify_all, verify_builtin, VerifyRow};

@@ -10,7 +10,7 @@ use clip_operators::{RealScalar, Shape};
 use rayon::prelude::*;
 
 use crate::error::{check_lengths, check_step};
-use crate::{Denoiser, PriorError};
+use crate::{Denoiser, PriorError, PriorResult};
 use block_matching::{SearchParams, SliceStack};
 use block_transform::BlockTransform;
 pub use block_transform::BlockTransformKind;
@@ -405,7 +405,7 @@ impl Bm3d {
 
 impl<T: RealScalar> Denoiser<T> for Bm3d {
     /// Both BM3D stages.
-    fn denoise(&self, out: &mut [T], x: &[T], sigma: T) -> Result<(), PriorError> {
+    fn denoise(&self, out: &mut [T], x: &[T], sigma: T) -> PriorResult {
         self.denoise_stages(out, x, sigma, Bm3dStages::All)
             .map(|_| ())
     }

@@ -7,7 +7,8 @@ use clip_operators::analysis::to_dense;
 use clip_operators::testing::{random_vector, seeded_rng};
 use clip_operators::transforms::{Wavelet, WaveletTransform};
 use clip_operators::{LinearOperator, Scalar};
-use clip_priors::{GroupL21, PriorError, Prox, TotalVariation};
+use clip_priors::PriorResult;
+use clip_priors::{GroupL21, Prox, TotalVariation};
 use clip_solvers::*;
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
@@ -63,10 +64,10 @@ pub fn orthogonal() -> WaveletTransform<f64> {
 pub struct UnitGroupBall(pub GroupL21);
 
 impl Prox<f64> for UnitGroupBall {
-    fn value_unchecked(&self, _x: &[f64]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, _x: &[f64]) -> PriorResult<f64> {
         Ok(0.0)
     }
-    fn prox_unchecked(&self, out: &mut [f64], x: &[f64], _tau: f64) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [f64], x: &[f64], _tau: f64) -> PriorResult {
         self.0.prox_conjugate(out, x, 1.0)
     }
 }
@@ -87,10 +88,10 @@ pub fn tv_problem() -> (Vec<f64>, [usize; 2], f64) {
 #[derive(Debug)]
 pub struct ScaledProx<'a>(pub &'a TotalVariation, pub f64);
 impl Prox<f64> for ScaledProx<'_> {
-    fn value_unchecked(&self, x: &[f64]) -> Result<f64, PriorError> {
+    fn value_unchecked(&self, x: &[f64]) -> PriorResult<f64> {
         Ok(self.1 * self.0.value(x)?)
     }
-    fn prox_unchecked(&self, out: &mut [f64], x: &[f64], tau: f64) -> Result<(), PriorError> {
+    fn prox_unchecked(&self, out: &mut [f64], x: &[f64], tau: f64) -> PriorResult {
         self.0.prox(out, x, tau * self.1)
     }
 }

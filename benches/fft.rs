@@ -1,9 +1,10 @@
 //! The FFT operators beside the bare rustfft transforms they contain, at 1 and 2 threads, in one
 //! run: `cargo bench --bench fft`. Ids are `family/threads/precision/size/{operator,bare}`.
 //!
-//! "bare" is rustfft alone on contiguous lines (through `FftPlan`, the plain planned transform), the floor an operator could reach: for every
-//! transformed axis, one `process_with_scratch` over a whole array of lines of that axis's length
-//! (no gathers, no copy, no scale), split over the same number of threads as the operator. The
+//! "bare" is rustfft alone on contiguous lines (through `FftPlan`, the plain planned transform),
+//! the floor an operator could reach: for every transformed axis, one `process_with_scratch`
+//! over a whole array of lines of that axis's length (no gathers, no copy, no scale), split over
+//! the same number of threads as the operator. The
 //! `real` family times the real-input operator [`RealFft`] beside the complex [`Fft`] of the same
 //! real data. `scaling` times the operators alone from 64^2 to 1024^2 and 64^3 to 256^3.
 
@@ -11,7 +12,6 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use clip_operators::testing::{random_vector, seeded_rng};
-use clip_operators::transforms::FftPlanner;
 use clip_operators::transforms::*;
 use clip_operators::{LinearOperator, RealScalar, Scalar};
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};

@@ -8,7 +8,7 @@
 //! `imaging/tests/data/lift_octave/make_lift_octave_fixtures.m ... full` writes its timings.
 
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
+
 use std::time::Duration;
 
 use clip_imaging::lift::{
@@ -18,19 +18,10 @@ use clip_imaging::polyphase_resample::FilterDesign;
 use clip_operators::embodiments::Projector;
 use criterion::{criterion_group, criterion_main, Criterion};
 
-fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("CLIP_DATA_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
-    dir.join("lift").is_dir().then_some(dir)
-}
-
 fn wall_cube(c: &mut Criterion) {
-    let Some(dir) = data_dir() else {
-        eprintln!("lift bench skipped: no ../shared/data/lift (set CLIP_DATA_DIR)");
+    let Some(nlos) = clip_imaging::measured_data::measured_data("lift/nlos") else {
         return;
     };
-    let nlos = dir.join("lift/nlos");
     let snap = LiftSnapshot::read(&nlos.join("raw_data_LetterN.mat"), None).unwrap();
     let sidecar = StreakSidecar::read(&nlos.join("raw_data_LetterN.streak_tform.json")).unwrap();
     let t = sidecar.transform("streak_tform").unwrap();

@@ -2,67 +2,45 @@
 //! `LinearOperator` has an entry, read from the sources) and every entry passes the full operator
 //! check: at the small sizes in every precision, and at random sizes and seeds (proptest).
 
-use std::collections::BTreeSet;
 use std::path::Path;
 
 use clip_operators::catalogue::{builtin, builtin_complex, builtin_real, CatalogueSizes, Entry};
-use clip_operators::testing::{implementors_in_sources, try_check_operator, CheckOptions};
+use clip_operators::testing::{check_catalogue_coverage, try_check_operator, CheckOptions};
 use clip_operators::Scalar;
 use num_complex::Complex;
 use proptest::prelude::*;
 
-/// Type names `X` of every `impl .. LinearOperator<..> for X` in the crate's sources, except the
-/// proptest stand-in matrix of the test kit (the smart-pointer forwarding over `$ptr` drops out).
-fn operator_types_in_sources() -> BTreeSet<String> {
-    implementors_in_sources(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
-        "LinearOperator",
-        &["testing/strategies.rs"],
-    )
-    .expect("read the sources")
-}
-
+/// Every type of the crate's sources that implements `LinearOperator` (except the proptest
+/// stand-in matrix of the test kit; the smart-pointer forwarding over `$ptr` drops out) has a
+/// catalogue entry, and every entry's kind is such a type.
 #[test]
 fn every_operator_type_has_a_catalogue_entry() {
     let sizes = CatalogueSizes::small();
-    let kinds: BTreeSet<String> = builtin::<f64>(&sizes, 1)
+    let (plain, complex, real) = (
+        builtin::<f64>(&sizes, 1),
+        builtin_complex::<f64>(&sizes),
+        builtin_real::<f64>(&sizes),
+    );
+    let kinds = plain
         .iter()
-        .map(|e| e.kind.to_string())
-        .chain(
-            builtin_complex::<f64>(&sizes)
-                .iter()
-                .map(|e| e.kind.to_string()),
-        )
-        .chain(
-            builtin_real::<f64>(&sizes)
-                .iter()
-                .map(|e| e.kind.to_string()),
-        )
-        .collect();
-    let types = operator_types_in_sources();
-    // The scan must see the crate's operators (a broken scan must not pass vacuously).
-    for known in [
-        "Compose",
-        "Fft",
-        "LensletArray",
-        "CodedAperture",
-        "PerTimeBin",
-    ] {
-        assert!(
-            types.contains(known),
-            "the source scan missed {known}: {types:?}"
-        );
-    }
-    let missing: Vec<&String> = types.iter().filter(|t| !kinds.contains(*t)).collect();
-    assert!(
-        missing.is_empty(),
-        "operators without a catalogue entry (add one line to operators/src/catalogue.rs): {missing:?}"
-    );
-    let stale: Vec<&String> = kinds.iter().filter(|k| !types.contains(*k)).collect();
-    assert!(
-        stale.is_empty(),
-        "catalogue kinds that are no operator type: {stale:?}"
-    );
+        .map(|e| e.kind)
+        .chain(complex.iter().map(|e| e.kind))
+        .chain(real.iter().map(|e| e.kind));
+    check_catalogue_coverage(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
+        "LinearOperator",
+        &["testing/strategies.rs"],
+        &[
+            "Compose",
+            "Fft",
+            "LensletArray",
+            "CodedAperture",
+            "PerTimeBin",
+        ],
+        kinds,
+        "operators/src/catalogue.rs",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
 }
 
 fn check_all<T: Scalar>(entries: Vec<Entry<T>>, options: &CheckOptions) -> Result<usize, String> {

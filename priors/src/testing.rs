@@ -52,8 +52,6 @@ pub struct ProxCheckReport {
     /// `p` of `phi(z) = t f(z) + ||z - v||^2 / 2` (at most 0 for an exact prox), for `f` and for
     /// the scaled and shifted `a f(. - b)`.
     pub optimality_excess: f64,
-    /// Properties checked.
-    pub checks: usize,
 }
 
 /// Checks that `prior`, on vectors of length `len`, behaves as the prox of a closed convex
@@ -123,7 +121,6 @@ pub fn check_prox<T: Scalar>(
     {
         return fail(format!("accepted {} elements for its {len}", len + 1));
     }
-    report.checks += 1;
 
     let diff = |a: &[T], b: &[T]| -> f64 {
         a.iter()
@@ -143,7 +140,8 @@ pub fn check_prox<T: Scalar>(
     for trial in 0..options.trials {
         let v = point(3.0);
         let scale = 1.0 + norm_f64(&v);
-        // 2. Moreau's identity.
+        // 2. Moreau's identity (the prox at step 1 is kept for the next check).
+        let mut px = Vec::new();
         for t in [0.3, 1.0, 4.0] {
             let p = prox(&v, t)?;
             let scaled: Vec<T> = v.iter().map(|z| z.scale(real(1.0 / t))).collect();
@@ -161,10 +159,13 @@ pub fn check_prox<T: Scalar>(
             if !within(r, tol) {
                 return fail(format!("Moreau's identity off by {r:.3e} at step {t}"));
             }
+            if t == 1.0 {
+                px = p;
+            }
         }
         // 3. Firm non-expansiveness.
         let y = point(3.0);
-        let (px, py) = (prox(&v, 1.0)?, prox(&y, 1.0)?);
+        let py = prox(&y, 1.0)?;
         let (mut sq, mut inner) = (0.0, 0.0);
         for i in 0..len {
             let dp = px[i].to_c64() - py[i].to_c64();
@@ -235,7 +236,6 @@ pub fn check_prox<T: Scalar>(
             }
         }
     }
-    report.checks += 5;
     Ok(report)
 }
 

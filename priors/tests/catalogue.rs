@@ -4,12 +4,11 @@
 //! prox is a closed form allocate nothing.
 
 use clip_priors::PriorResult;
-use std::collections::BTreeSet;
 use std::path::Path;
 
 use clip_operators::catalogue::CatalogueSizes;
 use clip_operators::testing::{
-    implementors_in_sources, random_vector, seeded_rng, CountingAllocator,
+    check_catalogue_coverage, random_vector, seeded_rng, CountingAllocator,
 };
 use clip_operators::Scalar;
 use clip_priors::catalogue::{builtin, builtin_real, Entry};
@@ -20,43 +19,26 @@ use proptest::prelude::*;
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator::new();
 
-/// Type names `X` of every `impl .. Prox<..> for X` in the crate's sources (the smart-pointer
-/// forwarding over `$ptr` drops out, and so does `ProxDenoiser`, whose `Prox` is a bound).
-fn prior_types_in_sources() -> BTreeSet<String> {
-    implementors_in_sources(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
-        "Prox",
-        &[],
-    )
-    .expect("read the sources")
-}
-
+/// Every type of the crate's sources that implements `Prox` (the smart-pointer forwarding over
+/// `$ptr` drops out, and so does `ProxDenoiser`, whose `Prox` is a bound) has a catalogue entry,
+/// and every entry's kind is such a type.
 #[test]
 fn every_prior_type_has_a_catalogue_entry() {
     let sizes = CatalogueSizes::small();
-    let kinds: BTreeSet<String> = builtin::<f64>(&sizes, 1)
+    let (any, real) = (builtin::<f64>(&sizes, 1), builtin_real::<f64>(&sizes));
+    let kinds = any
         .iter()
-        .chain(&builtin_real::<f64>(&sizes))
-        .map(|e| e.kind.to_string())
-        .collect();
-    let types = prior_types_in_sources();
-    // The scan must see the crate's priors (a broken scan must not pass vacuously).
-    for known in ["L1Norm", "TotalVariation", "SeparableSum", "WaveletL1"] {
-        assert!(
-            types.contains(known),
-            "the source scan missed {known}: {types:?}"
-        );
-    }
-    let missing: Vec<&String> = types.iter().filter(|t| !kinds.contains(*t)).collect();
-    assert!(
-        missing.is_empty(),
-        "priors without a catalogue entry (add one line to priors/src/catalogue.rs): {missing:?}"
-    );
-    let stale: Vec<&String> = kinds.iter().filter(|k| !types.contains(*k)).collect();
-    assert!(
-        stale.is_empty(),
-        "catalogue kinds that are no prior type: {stale:?}"
-    );
+        .map(|e| e.kind)
+        .chain(real.iter().map(|e| e.kind));
+    check_catalogue_coverage(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
+        "Prox",
+        &[],
+        &["L1Norm", "TotalVariation", "SeparableSum", "WaveletL1"],
+        kinds,
+        "priors/src/catalogue.rs",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
 }
 
 fn check_all<T: Scalar>(

@@ -8,7 +8,7 @@ use clip_operators::embodiments::TemporalResponse;
 use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
 use clip_operators::{LinearOperator, SharedOperator};
 
-use crate::memory_budget::{bytes_of, memory_shortfall};
+use crate::memory_budget::{bytes_of, checked_product, memory_shortfall};
 use crate::noise::SensorNoise;
 
 use super::{
@@ -193,9 +193,11 @@ impl NlosScenario {
         }
         // The wall's positions (3 f64 per point) and the transient `[points, bins]` of f64, clean
         // and noisy.
-        let points = (size.wall_side as u64).checked_mul(size.wall_side as u64);
-        let per_point = 3 + 2 * size.bins as u64;
-        let need = bytes_of(points.and_then(|p| p.checked_mul(per_point)), 8);
+        let side = size.wall_side as u64;
+        let per_point = (size.bins as u64)
+            .checked_mul(2)
+            .and_then(|b| b.checked_add(3));
+        let need = per_point.and_then(|p| bytes_of(checked_product(&[side, side, p]), 8));
         if let Some(why) = memory_shortfall(need) {
             return Err(NlosError::invalid(
                 "scenario size",

@@ -26,5 +26,5 @@ pub use check::{
 pub use counting_allocator::CountingAllocator;
 pub use dot::{dot_test, dot_test_tolerance, dot_test_with_norm};
 pub use random::{random_scalar, random_vector, seeded_rng, TestRng};
-pub use source_scan::implementors_in_sources;
+pub use source_scan::{check_catalogue_coverage, implementors_in_sources};
 pub use verification::{format_table, verify_all, verify_builtin, VerifyRow};

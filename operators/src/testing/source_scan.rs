@@ -1,6 +1,7 @@
 //! [`implementors_in_sources`]: the types a crate's sources implement a trait for, read as text,
-//! so a catalogue's coverage test can fail when a new type has no entry (the operators'
-//! catalogue and the priors' use it alike).
+//! and [`check_catalogue_coverage`], which compares them with a catalogue's kinds, so a
+//! catalogue's coverage test fails when a new type has no entry (the operators' catalogue and the
+//! priors' use it alike).
 
 use std::collections::BTreeSet;
 use std::path::Path;
@@ -20,6 +21,47 @@ pub fn implementors_in_sources(
     let mut found = BTreeSet::new();
     walk(dir, &format!("{trait_name}<"), skip, &mut found)?;
     Ok(found)
+}
+
+/// `Ok` when the catalogue whose entries have `kinds` covers every type below `src_dir` that
+/// implements `trait_name` (see [`implementors_in_sources`], with `skip`), and lists no kind that
+/// is no such type. `known` are types the scan must find, so that a broken scan cannot pass
+/// vacuously; `catalogue_file` is named in the message of a missing entry.
+///
+/// # Errors
+/// The sources cannot be read, the scan missed a `known` type, a type has no entry, or a kind is
+/// stale; the message names them.
+pub fn check_catalogue_coverage<'a>(
+    src_dir: &Path,
+    trait_name: &str,
+    skip: &[&str],
+    known: &[&str],
+    kinds: impl IntoIterator<Item = &'a str>,
+    catalogue_file: &str,
+) -> Result<(), String> {
+    let types = implementors_in_sources(src_dir, trait_name, skip)
+        .map_err(|e| format!("reading the sources below {}: {e}", src_dir.display()))?;
+    let kinds: BTreeSet<&str> = kinds.into_iter().collect();
+    if let Some(missed) = known.iter().find(|k| !types.contains(**k)) {
+        return Err(format!("the source scan missed {missed}: {types:?}"));
+    }
+    let missing: Vec<&String> = types
+        .iter()
+        .filter(|t| !kinds.contains(t.as_str()))
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!(
+            "types implementing {trait_name} without a catalogue entry (add one line to \
+             {catalogue_file}): {missing:?}"
+        ));
+    }
+    let stale: Vec<&&str> = kinds.iter().filter(|k| !types.contains(**k)).collect();
+    if !stale.is_empty() {
+        return Err(format!(
+            "catalogue kinds that are no type implementing {trait_name}: {stale:?}"
+        ));
+    }
+    Ok(())
 }
 
 fn walk(

@@ -14,7 +14,7 @@
 //! - Results: [`NlosVolume`], with maximum-intensity projections and a depth map.
 //!
 //! Units are metres and seconds; time converts to path length with
-//! [`ROUNDED_SPEED_OF_LIGHT`] (3e8 m/s, the value of the published codes). The frame is described in [`geometry`].
+//! [`ROUNDED_SPEED_OF_LIGHT`](clip_operators::physics::ROUNDED_SPEED_OF_LIGHT) (3e8 m/s, the value of the published codes). The frame is described in [`geometry`].
 
 mod backprojection;
 mod confocal_scan;

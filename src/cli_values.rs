@@ -90,6 +90,16 @@ pub(crate) fn bins(s: &str) -> Result<clip::imaging::lift::BinSelection, String>
     }
 }
 
+/// A library enum spelt by its name (`FromStr` over the enum's `ALL` and `name()`; the error
+/// lists the accepted names).
+pub(crate) fn variant<T>(s: &str) -> Result<T, String>
+where
+    T: std::str::FromStr,
+    T::Err: std::fmt::Display,
+{
+    s.parse::<T>().map_err(|e| e.to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -15,10 +15,10 @@ mod tof_command;
 mod tradeoff_command;
 
 use calibrate_command::{run_calibrate, CalibrateArgs};
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use clip::operators::catalogue::CatalogueSizes;
 use clip::operators::testing::{format_table, verify_builtin};
-use demo_command::{run_demo, DemoArgs};
+use demo_command::{run_demo_command, DemoArgs};
 use denoise_command::{run_denoise, DenoiseArgs};
 use lift_command::{run_lift_command, LiftArgs};
 use nlos_bench_command::{run_nlos_bench, NlosBenchArgs};
@@ -182,7 +182,12 @@ fn main() -> ExitCode {
         Command::Tof(TofCommand::Simulate(args)) => finish(run_tof_simulate(&args)),
         Command::Tof(TofCommand::Reconstruct(args)) => finish(run_tof_reconstruct(&args)),
         Command::Demo(args) => {
-            finish(run_demo(&args).map(|r| demo_command::summary(&r, &args.out)))
+            if let Some(conflict) = args.conflict() {
+                Cli::command()
+                    .error(clap::error::ErrorKind::ArgumentConflict, conflict)
+                    .exit();
+            }
+            finish(run_demo_command(&args).map(|r| demo_command::summary(&r, &args.out)))
         }
         Command::Lift(args) => finish(
             run_lift_command(&args)

@@ -34,3 +34,35 @@ pub(crate) fn bar(quiet: bool, steps: usize, unit: &str) -> indicatif::ProgressB
     );
     b
 }
+
+/// The library's [`Progress`](clip::imaging::progress::Progress) drawn as one bar: the stage's
+/// name as its message, its units of work as its length; hidden with `quiet`, cleared when
+/// dropped.
+pub(crate) struct StageBar {
+    bar: indicatif::ProgressBar,
+}
+
+impl StageBar {
+    /// A bar counting `unit` (for example "steps"); hidden with `quiet`.
+    pub(crate) fn new(quiet: bool, unit: &str) -> Self {
+        StageBar {
+            bar: bar(quiet, 1, unit),
+        }
+    }
+}
+
+impl clip::imaging::progress::Progress for StageBar {
+    fn update(&mut self, stage: clip::imaging::progress::Stage, done: usize, total: usize) {
+        if done == 0 {
+            self.bar.set_message(stage.name());
+            self.bar.set_length(total as u64);
+        }
+        self.bar.set_position(done as u64);
+    }
+}
+
+impl Drop for StageBar {
+    fn drop(&mut self) {
+        self.bar.finish_and_clear();
+    }
+}

@@ -1,7 +1,7 @@
 //! `clip demo` and `clip bench tradeoff` end to end on small sizes: the files they promise, the
-//! report's figures recomputed from the written files, the demo's refocusing shown by each
-//! object's focus curve and the depth map, and bad options refused with status 2 before anything
-//! is written.
+//! report's figures recomputed from the written files, and bad options refused with status 2
+//! before anything is written. That the demo refocuses, at its default size, is tested through
+//! the library (`imaging/tests/demo.rs`).
 
 use crate::common;
 
@@ -30,6 +30,8 @@ fn demo_writes_its_report_and_images() {
         "--size",
         "32",
         "--quiet",
+        "--refocus",
+        "per-depth",
         "--compare-cold",
         "--layer-iters",
         "100",
@@ -49,14 +51,20 @@ fn demo_writes_its_report_and_images() {
     assert_eq!(report["sweep"].as_array().unwrap().len(), 9);
     assert!(report["iterations_cold"].as_u64().is_some());
     // What reproduces the run, as fields.
-    assert_eq!(report["seed"].as_u64(), Some(7));
-    assert_eq!(report["photons"].as_f64(), Some(50.0));
-    assert_eq!(report["read_noise"].as_f64(), Some(5.0));
-    assert_eq!(report["size"].as_u64(), Some(32));
+    let job = &report["job"];
+    assert_eq!(job["seed"].as_u64(), Some(7));
+    assert_eq!(job["photons"].as_f64(), Some(50.0));
+    assert_eq!(job["read_noise"].as_f64(), Some(5.0));
+    assert_eq!(job["size"].as_u64(), Some(32));
+    assert_eq!(job["refocus"].as_str(), Some("per-depth"));
+    assert_eq!(report["schema"].as_str(), Some("clip.demo.report/2"));
     assert_eq!(report["refocus"]["max_iter"].as_u64(), Some(1000));
     assert_eq!(report["all_in_focus"]["max_iter"].as_u64(), Some(100));
     assert!(report["threads"].as_u64().is_some_and(|t| t >= 1));
-    assert!(report["tool"].as_str().unwrap().starts_with("clip "));
+    assert!(report["tool"]
+        .as_str()
+        .unwrap()
+        .starts_with("clip-imaging "));
     // The measurements and the refocused stack as arrays.
     let f = read_npy(&out.join("measurements.npy")).unwrap();
     assert_eq!(f.shape.dims(), &[7, 32]);
@@ -64,10 +72,10 @@ fn demo_writes_its_report_and_images() {
     assert_eq!(stack.shape.dims(), &[9, 32, 32]);
     let depth_map = read_npy(&out.join("depth_map_m.npy")).unwrap();
     assert!(depth_map.data.iter().all(|&d| (0.4..=4.0).contains(&d)));
-    // The per-object focus curve is the support mean of the stack written beside it.
+    // The per-object support-mean curve is that of the stack written beside it.
     let masks = LayeredScene::three_objects(32).unwrap().visible_masks();
     for (o, mask) in report["objects"].as_array().unwrap().iter().zip(&masks) {
-        let curve = o["focus_curve"].as_array().unwrap();
+        let curve = o["support_mean_curve"].as_array().unwrap();
         for (d, c) in curve.iter().enumerate() {
             let h = &stack.data[d * 1024..(d + 1) * 1024];
             let mean = h
@@ -102,64 +110,45 @@ fn demo_writes_its_report_and_images() {
     assert!(report["psnr_db"].as_f64().unwrap() > report["adjoint_psnr_db"].as_f64().unwrap());
     let strip = read_png(&out.join("focal_stack.png")).unwrap();
     assert_eq!(strip.shape.dims(), &[32, 9 * 32]);
+    // Exactly the files the report lists.
+    let mut written: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    written.sort();
+    let mut listed: Vec<String> = report["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap().to_string())
+        .collect();
+    listed.sort();
+    assert_eq!(written, listed);
     std::fs::remove_dir_all(&out).ok();
 }
 
-/// The demo shows refocusing: each object's focus measure (the mean of `h(d)` over its pixels)
-/// peaks over the sweep at its true depth, within one sweep step (0.25 dioptres), and the layered
-/// depth map puts at least 90 % of each object's pixels within one step of its depth. At n = 64
-/// the peaks land at 2.00, 1.00 and 0.44 m for objects at 2, 1 and 0.5 m and the depth map is
-/// 100 % within one step; at n = 128 the peaks are exact (README).
 #[test]
-fn the_demo_refocuses_each_object_at_its_own_depth() {
-    let out = dir("demo-focus");
+fn the_layered_demo_needs_no_per_depth_solves() {
+    let out = dir("demo-layered");
     let (code, text) = clip(&[
         "demo",
         "--out",
         out.to_str().unwrap(),
         "--size",
-        "64",
+        "32",
         "--quiet",
+        "--layer-iters",
+        "100",
     ]);
     assert_eq!(code, 0, "{text}");
+    assert!(text.contains("9 depths rendered from 9 layers"), "{text}");
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
-    let sweep: Vec<f64> = report["sweep"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|d| d["dioptres"].as_f64().unwrap())
-        .collect();
-    let objects = report["objects"].as_array().unwrap();
-    assert_eq!(objects.len(), 3);
-    let mut peaks = Vec::new();
-    for o in objects {
-        let true_dioptres = 1.0 / o["depth_m"].as_f64().unwrap();
-        let curve: Vec<f64> = o["focus_curve"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect();
-        let peak = (0..curve.len())
-            .max_by(|&a, &b| curve[a].total_cmp(&curve[b]))
-            .unwrap();
-        assert!(
-            (sweep[peak] - true_dioptres).abs() <= 0.25 + 1e-9,
-            "{}: focus peaks at {} D, the object is at {true_dioptres} D: {curve:?}",
-            o["name"],
-            sweep[peak]
-        );
-        // In focus it stands out: the peak is well above the curve's far end.
-        let lowest = curve.iter().cloned().fold(f64::INFINITY, f64::min);
-        assert!(curve[peak] > 1.1 * lowest, "{}: {curve:?}", o["name"]);
-        let within = o["depth_map_within_one_step"].as_f64().unwrap();
-        assert!(within >= 0.9, "{}: depth map {within}", o["name"]);
-        assert!(o["psnr_refocused_db"].as_f64().unwrap().is_finite());
-        peaks.push(peak);
-    }
-    // Three objects, three distinct focus depths, ordered far to near.
-    assert!(peaks[0] < peaks[1] && peaks[1] < peaks[2], "{peaks:?}");
+    assert_eq!(report["refocus_method"].as_str(), Some("layered"));
+    assert!(report["refocus"].is_null());
+    assert_eq!(report["iterations_warm"].as_u64(), Some(0));
+    let stack = read_npy(&out.join("refocus_stack.npy")).unwrap();
+    assert!(stack.data.iter().all(|&v| v >= 0.0));
     std::fs::remove_dir_all(&out).ok();
 }
 
@@ -180,6 +169,8 @@ fn demo_refuses_bad_options() {
         cases.push((vec![flag, "-1"], flag));
     }
     cases.push((vec!["--tol", "-1"], "--tol"));
+    cases.push((vec!["--refocus", "sideways"], "per-depth"));
+    cases.push((vec!["--compare-cold"], "--refocus per-depth"));
     for (extra, flag) in cases {
         let mut args = vec!["demo", "--out", o, "--quiet"];
         args.extend(&extra);

@@ -20,6 +20,7 @@
 pub mod calibration;
 pub mod cameras;
 pub mod clip_camera;
+pub mod demo;
 mod error;
 pub mod focal_stack;
 pub mod io;
@@ -34,10 +35,12 @@ pub mod peak_memory;
 pub mod plot;
 pub mod point_cloud;
 pub mod polyphase_resample;
+pub mod progress;
 pub mod reconstruction;
 pub mod scene;
 pub mod tof;
 pub mod tof_clip;
+pub mod variant_name;
 
 pub use error::ImagingError;
 

@@ -5,6 +5,7 @@
 
 mod calibration;
 mod calibration_opencv;
+mod demo;
 mod io;
 mod lift_data;
 mod nlos;

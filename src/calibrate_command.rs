@@ -7,37 +7,16 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use serde::Serialize;
 
-use crate::cli_values::{at_least_one, non_negative, seed};
+use crate::cli_values::{at_least_one, non_negative, seed, variant};
 use clip::imaging::calibration::{
     calibrate, read_corner_file, rotation_vector, Calibration, CalibrationParams, CalibrationView,
     CornerFileRecord, IntrinsicStdErrors, RadialDistortion, SyntheticRig,
 };
 use clip::imaging::cameras::Intrinsics;
 use clip::imaging::io::{write_json, OutputFolder};
-
-/// `--distortion`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum DistortionArg {
-    /// Radial k1 and k2 (OpenCV with CALIB_FIX_K3 | CALIB_ZERO_TANGENT_DIST).
-    K1k2,
-    /// Radial k1 only.
-    K1,
-    /// No distortion (a pinhole).
-    None,
-}
-
-impl DistortionArg {
-    fn model(self) -> RadialDistortion {
-        match self {
-            DistortionArg::K1k2 => RadialDistortion::K1K2,
-            DistortionArg::K1 => RadialDistortion::K1,
-            DistortionArg::None => RadialDistortion::None,
-        }
-    }
-}
 
 /// The options of `clip calibrate`.
 #[derive(Debug, Clone, Args)]
@@ -47,8 +26,8 @@ pub(crate) struct CalibrateArgs {
     #[arg(long)]
     pub(crate) corners: Option<PathBuf>,
     /// The distortion model.
-    #[arg(long, value_enum, default_value_t = DistortionArg::K1k2)]
-    pub(crate) distortion: DistortionArg,
+    #[arg(long, default_value_t = RadialDistortion::K1K2, value_parser = variant::<RadialDistortion>())]
+    pub(crate) distortion: RadialDistortion,
     /// Levenberg-Marquardt iterations at most.
     #[arg(long, default_value_t = 100, value_parser = at_least_one)]
     pub(crate) max_iters: usize,
@@ -249,7 +228,7 @@ impl CornerInput {
 pub(crate) fn run_calibrate(args: &CalibrateArgs) -> Result<CalibrateSummary> {
     let input = CornerInput::from_args(args)?;
     let params = CalibrationParams {
-        distortion: args.distortion.model(),
+        distortion: args.distortion,
         max_iterations: args.max_iters,
         ..CalibrationParams::default()
     };

@@ -3,6 +3,8 @@
 //! value and the rule. Negative numbers reach these parsers (the flags allow them) instead of
 //! being taken for unknown options.
 
+use clip::operators::named_variants::{parse_variant, NamedVariant};
+
 /// The message of a value outside its range (clap prints the flag and the value before it).
 fn out_of_range(_value: &str, rule: &str) -> String {
     rule.to_string()
@@ -90,14 +92,56 @@ pub(crate) fn bins(s: &str) -> Result<clip::imaging::lift::BinSelection, String>
     }
 }
 
-/// A library enum spelt by its name (`FromStr` over the enum's `ALL` and `name()`; the error
-/// lists the accepted names).
-pub(crate) fn variant<T>(s: &str) -> Result<T, String>
-where
-    T: std::str::FromStr,
-    T::Err: std::fmt::Display,
-{
-    s.parse::<T>().map_err(|e| e.to_string())
+/// The parser of a flag whose values are a library enum's variants ([`NamedVariant`]): it
+/// accepts the names `FromStr` accepts and lists them, with their descriptions, in `--help` and
+/// in the error of a bad value, as clap's own `ValueEnum` would. The library defines each name
+/// once; the tool keeps no mirror enum.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct VariantParser<T>(std::marker::PhantomData<T>);
+
+/// [`VariantParser`] for `T`: `#[arg(value_parser = variant::<T>())]`.
+pub(crate) fn variant<T>() -> VariantParser<T> {
+    VariantParser(std::marker::PhantomData)
+}
+
+impl<T: NamedVariant + Send + Sync + Clone> clap::builder::TypedValueParser for VariantParser<T> {
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<T, clap::Error> {
+        let text = value.to_string_lossy();
+        parse_variant::<T>(&text).map_err(|e| {
+            let mut err = clap::Error::new(clap::error::ErrorKind::InvalidValue).with_cmd(cmd);
+            use clap::error::{ContextKind, ContextValue};
+            if let Some(arg) = arg {
+                err.insert(
+                    ContextKind::InvalidArg,
+                    ContextValue::String(arg.to_string()),
+                );
+            }
+            err.insert(
+                ContextKind::InvalidValue,
+                ContextValue::String(text.into_owned()),
+            );
+            err.insert(
+                ContextKind::ValidValue,
+                ContextValue::Strings(e.accepted.iter().map(|s| s.to_string()).collect()),
+            );
+            err
+        })
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        Some(Box::new(T::variants().iter().map(|v| {
+            clap::builder::PossibleValue::new(v.variant_name()).help(v.variant_description())
+        })))
+    }
 }
 
 #[cfg(test)]

@@ -24,7 +24,7 @@ pub(crate) struct DemoArgs {
     /// How the focal stack is made: `layered` (one solve of the scene as layers at the sweep
     /// depths, then each depth's photograph by shift and add over the views) or `per-depth` (one
     /// solve of the refocused-image model per depth, warm-started).
-    #[arg(long, default_value_t = DemoJob::default().refocus, value_parser = variant::<RefocusMethod>)]
+    #[arg(long, default_value_t = DemoJob::default().refocus, value_parser = variant::<RefocusMethod>())]
     pub(crate) refocus: RefocusMethod,
     /// TV weight of the layered solve.
     #[arg(long, default_value_t = DemoJob::default().layer_weight, allow_negative_numbers = true, value_parser = positive)]

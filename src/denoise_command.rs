@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 
-use crate::cli_values::{at_least_one, non_negative, positive, show};
+use crate::cli_values::{at_least_one, non_negative, positive, show, variant};
 use clip::imaging::io::{read_array, write_array, ArrayData, ElementType, FileFormat};
 use clip::operators::transforms::Wavelet;
 use clip::priors::{
@@ -23,24 +23,6 @@ pub(crate) enum DenoisePrior {
     Wavelet,
     /// BM3D, both stages, 'np' profile.
     Bm3d,
-}
-
-/// `--method` of the wavelet denoiser.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum MethodArg {
-    /// BayesShrink: a threshold per detail band from its variance.
-    Bayes,
-    /// VisuShrink: the universal threshold sigma sqrt(2 ln N).
-    Visu,
-}
-
-/// `--boundary` of the wavelet transform.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum BoundaryArg {
-    /// Half-sample symmetric extension.
-    Symmetric,
-    /// Periodization (orthogonal).
-    Periodic,
 }
 
 /// The options of `clip denoise`.
@@ -81,12 +63,12 @@ pub(crate) struct DenoiseArgs {
     #[arg(long, allow_negative_numbers = true, value_parser = at_least_one)]
     pub(crate) levels: Option<usize>,
     /// Wavelet: threshold rule, BayesShrink per band (scikit-image's default) or VisuShrink.
-    #[arg(long, value_enum, default_value = "bayes")]
-    pub(crate) method: MethodArg,
+    #[arg(long, default_value_t = ThresholdMethod::BayesShrink, value_parser = variant::<ThresholdMethod>())]
+    pub(crate) method: ThresholdMethod,
     /// Wavelet: boundary extension, symmetric (any sizes; scikit-image's) or periodic (every
     /// axis divisible by 2^levels).
-    #[arg(long, value_enum, default_value = "symmetric")]
-    pub(crate) boundary: BoundaryArg,
+    #[arg(long, default_value_t = WaveletBoundary::Symmetric, value_parser = variant::<WaveletBoundary>())]
+    pub(crate) boundary: WaveletBoundary,
     /// Wavelet: hard instead of soft thresholding.
     #[arg(long)]
     pub(crate) hard: bool,
@@ -168,7 +150,9 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
             };
             if args.cycle_spins > 1 {
                 // Cycle spinning: VisuShrink on the periodized transform, averaged over shifts.
-                if args.boundary != BoundaryArg::Periodic || args.method != MethodArg::Visu {
+                if args.boundary != WaveletBoundary::Periodization
+                    || args.method != ThresholdMethod::VisuShrink
+                {
                     bail!(
                         "--cycle-spins {} needs --boundary periodic --method visu",
                         args.cycle_spins
@@ -186,14 +170,7 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
                 shrink.shrink(&mut out, &input.data, t)?;
                 format!("{wavelet} level {levels}, VisuShrink threshold {t:.4e}, {} cycle spins per axis", args.cycle_spins)
             } else {
-                let boundary = match args.boundary {
-                    BoundaryArg::Symmetric => WaveletBoundary::Symmetric,
-                    BoundaryArg::Periodic => WaveletBoundary::Periodization,
-                };
-                let method = match args.method {
-                    MethodArg::Bayes => ThresholdMethod::BayesShrink,
-                    MethodArg::Visu => ThresholdMethod::VisuShrink,
-                };
+                let (boundary, method) = (args.boundary, args.method);
                 let d = WaveletDenoise::new(
                     shape.clone(),
                     wavelet,

@@ -8,7 +8,7 @@ use anyhow::Result;
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
-use crate::cli_values::{at_least_one, bins, non_negative, positive};
+use crate::cli_values::{at_least_one, bins, non_negative, positive, variant};
 use crate::progress;
 use clip::imaging::lift::{
     run_lift, write_lift_outputs, BinSelection, LiftJob, LiftRun, Precision, SnapshotKind,
@@ -28,33 +28,6 @@ pub(crate) enum LiftSolverArg {
     /// PDHG on LIFT's objective plus `--tv-weight` times the total variation of every time
     /// bin's wall image.
     PdhgTv,
-}
-
-/// `--precision`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum PrecisionArg {
-    /// Single precision (as LIFT's GPU code).
-    F32,
-    /// Double precision.
-    F64,
-}
-
-/// `--projector`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum ProjectorArg {
-    /// Each pixel's footprint averaged over up to 3 bins (within 0.5 % of exact line integrals).
-    Footprint,
-    /// Linear splatting onto the 2 nearest bins (faster; up to 6.6 % off near 45 degrees).
-    Linear,
-}
-
-/// `--resample-filter`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum FilterArg {
-    /// MATLAB's resample: 10 max(p, q) taps each side, Kaiser beta 5.
-    Matlab,
-    /// GNU Octave's resample: 60 dB Kaiser design.
-    Octave,
 }
 
 /// The options of `clip lift`.
@@ -89,8 +62,8 @@ pub(crate) struct LiftArgs {
     #[arg(long, allow_negative_numbers = true, value_parser = non_negative)]
     pub(crate) lambda: Option<f64>,
     /// Precision of the solve.
-    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
-    pub(crate) precision: PrecisionArg,
+    #[arg(long, default_value_t = Precision::F32, value_parser = variant::<Precision>())]
+    pub(crate) precision: Precision,
     /// Time bins to solve: auto (from the first to the last bin with data), all, or A..B
     /// (0-based, B exclusive).
     #[arg(long, default_value = "auto", value_parser = bins)]
@@ -99,11 +72,11 @@ pub(crate) struct LiftArgs {
     #[arg(long, allow_negative_numbers = true, value_parser = positive)]
     pub(crate) dt_ps: Option<f64>,
     /// The lenslets' discretisation.
-    #[arg(long, value_enum, default_value_t = ProjectorArg::Footprint)]
-    pub(crate) projector: ProjectorArg,
+    #[arg(long, default_value_t = Projector::Footprint, value_parser = variant::<Projector>())]
+    pub(crate) projector: Projector,
     /// The band resampling filter.
-    #[arg(long, value_enum, default_value_t = FilterArg::Matlab)]
-    pub(crate) resample_filter: FilterArg,
+    #[arg(long, default_value_t = FilterDesign::Matlab, value_parser = variant::<FilterDesign>())]
+    pub(crate) resample_filter: FilterDesign,
     /// No progress display.
     #[arg(long)]
     pub(crate) quiet: bool,
@@ -154,16 +127,10 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
     job.sidecar = args.tform.clone();
     job.lambda = args.lambda;
     job.dt_s = args.dt_ps.map(|p| p * 1e-12);
-    job.filter = match args.resample_filter {
-        FilterArg::Matlab => FilterDesign::Matlab,
-        FilterArg::Octave => FilterDesign::Octave,
-    };
+    job.filter = args.resample_filter;
     job.params = WallCubeParams {
         iterations: args.iters,
-        precision: match args.precision {
-            PrecisionArg::F32 => Precision::F32,
-            PrecisionArg::F64 => Precision::F64,
-        },
+        precision: args.precision,
         bins: args.bins,
         solver: match args.solver {
             LiftSolverArg::Fista => WallCubeSolver::Fista,
@@ -171,10 +138,7 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
                 tv_weight: args.tv_weight,
             },
         },
-        projector: match args.projector {
-            ProjectorArg::Footprint => Projector::Footprint,
-            ProjectorArg::Linear => Projector::Linear,
-        },
+        projector: args.projector,
         ..WallCubeParams::default()
     };
     let ranks = Ranks::start()?;
@@ -216,18 +180,9 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
             "1/2 ||A x - b||^2 + lambda ||x||_1, x >= 0 (b: min/max-normalised bands; pdhg-tv also minimises tv_weight times total_variation, left out here)",
         lambda: run.lambda,
         iterations: run.iterations,
-        precision: match args.precision {
-            PrecisionArg::F32 => "f32",
-            PrecisionArg::F64 => "f64",
-        },
-        projector: match args.projector {
-            ProjectorArg::Footprint => "footprint",
-            ProjectorArg::Linear => "linear",
-        },
-        resample_filter: match args.resample_filter {
-            FilterArg::Matlab => "matlab",
-            FilterArg::Octave => "octave",
-        },
+        precision: args.precision.name(),
+        projector: args.projector.name(),
+        resample_filter: args.resample_filter.name(),
         n_img: run.n_img,
         cube_shape: [run.side, run.side, run.nt],
         bins_total: run.nt,

@@ -5,55 +5,21 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use clap::{Args, Subcommand, ValueEnum};
+use clap::{Args, Subcommand};
 
-use crate::cli_values::{at_least_one, non_negative, positive};
+use crate::cli_values::{at_least_one, non_negative, positive, variant};
 use crate::progress;
 use clip::imaging::nlos::{
     reconstruct, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun, NlosScenario,
     ScenarioSize, SceneName, VirtualWave, WallKind,
 };
 
-/// `--method`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum MethodArg {
-    /// Back-projection (ellipsoids, no falloff).
-    Bp,
-    /// Filtered back-projection (Laplacian along depth).
-    Fbp,
-    /// The light-cone transform (confocal planar scans: the LCT data).
-    Lct,
-    /// f-k migration (confocal planar scans).
-    Fk,
-    /// Phasor field: RSD on a planar wall; the LIFT authors' phasor back-projection with
-    /// coherence factor on a wall cube.
-    Phasor,
-    /// Migration to a virtual plane, then the RSD (any wall).
-    Hybrid,
-    /// FISTA with L1 and non-negativity through the transient model.
-    Iterative,
-}
-
-impl MethodArg {
-    fn method(self) -> NlosMethod {
-        match self {
-            MethodArg::Bp => NlosMethod::Bp,
-            MethodArg::Fbp => NlosMethod::Fbp,
-            MethodArg::Lct => NlosMethod::Lct,
-            MethodArg::Fk => NlosMethod::Fk,
-            MethodArg::Phasor => NlosMethod::Phasor,
-            MethodArg::Hybrid => NlosMethod::Hybrid,
-            MethodArg::Iterative => NlosMethod::Iterative,
-        }
-    }
-}
-
 /// The reconstruction options shared by `clip nlos` and `clip nlos simulate`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct MethodOptions {
     /// The reconstruction.
-    #[arg(long, value_enum, default_value_t = MethodArg::Lct)]
-    pub(crate) method: MethodArg,
+    #[arg(long, default_value_t = NlosMethod::Lct, value_parser = variant::<NlosMethod>())]
+    pub(crate) method: NlosMethod,
     /// The phasor field's virtual wavelength, metres (LIFT: 0.048).
     #[arg(long, default_value_t = 0.048, allow_negative_numbers = true, value_parser = positive)]
     pub(crate) wavelength: f64,
@@ -102,37 +68,15 @@ pub(crate) enum NlosSubcommand {
     Simulate(SimulateArgs),
 }
 
-/// `--scene`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum SceneArg {
-    /// The letter N, 0.4 m tall, 0.6 m away, turned by 20 degrees.
-    Letter,
-    /// Two 0.2 m patches at 0.5 and 0.8 m.
-    Patches,
-    /// Three points.
-    Points,
-}
-
-/// `--wall`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum WallArg {
-    /// A plane (confocal scan, so every method applies).
-    Planar,
-    /// A cylinder section (laser spot).
-    Curved,
-    /// Two panels with a gap (laser spot).
-    Disconnected,
-}
-
 /// The options of `clip nlos simulate`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct SimulateArgs {
     /// The hidden scene.
-    #[arg(long, value_enum, default_value_t = SceneArg::Letter)]
-    pub(crate) scene: SceneArg,
+    #[arg(long, default_value_t = SceneName::Letter, value_parser = variant::<SceneName>())]
+    pub(crate) scene: SceneName,
     /// The relay wall.
-    #[arg(long, value_enum, default_value_t = WallArg::Planar)]
-    pub(crate) wall: WallArg,
+    #[arg(long, default_value_t = WallKind::Planar, value_parser = variant::<WallKind>())]
+    pub(crate) wall: WallKind,
     /// Wall points per side.
     #[arg(long, default_value_t = 32, allow_negative_numbers = true, value_parser = at_least_one)]
     pub(crate) wall_points: usize,
@@ -151,7 +95,7 @@ pub(crate) struct SimulateArgs {
 
 fn job(o: &MethodOptions) -> Result<NlosJob> {
     Ok(NlosJob {
-        method: o.method.method(),
+        method: o.method,
         wave: VirtualWave::new(o.wavelength, o.cycles)?,
         voxel_m: o.voxel,
         iterations: o.iters,
@@ -192,16 +136,7 @@ fn run(input: &NlosInput, o: &MethodOptions, out: &std::path::Path) -> Result<St
 pub(crate) fn run_nlos(args: &NlosArgs) -> Result<String> {
     match &args.simulate {
         Some(NlosSubcommand::Simulate(s)) => {
-            let scene = match s.scene {
-                SceneArg::Letter => SceneName::Letter,
-                SceneArg::Patches => SceneName::Patches,
-                SceneArg::Points => SceneName::Points,
-            };
-            let wall = match s.wall {
-                WallArg::Planar => WallKind::Planar,
-                WallArg::Curved => WallKind::Curved,
-                WallArg::Disconnected => WallKind::Disconnected,
-            };
+            let (scene, wall) = (s.scene, s.wall);
             let size = ScenarioSize {
                 wall_side: s.wall_points,
                 ..ScenarioSize::default()

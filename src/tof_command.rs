@@ -5,10 +5,10 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use clap::{Args, Subcommand, ValueEnum};
+use clap::{Args, Subcommand};
 use serde::Serialize;
 
-use crate::cli_values::{at_least_one, non_negative, positive, seed};
+use crate::cli_values::{at_least_one, non_negative, positive, seed, variant};
 use crate::progress;
 use clip::imaging::noise::SensorNoise;
 use clip::imaging::reconstruction::{PriorKind, ReconstructionParams, SolverKind};
@@ -30,36 +30,12 @@ pub(crate) enum TofCommand {
     Reconstruct(TofReconstructArgs),
 }
 
-/// `--scene`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum SceneArg {
-    /// A box (0.9 m) and a letter L (1.1 m) before a wall (1.3 m).
-    Boxes,
-    /// A box at 1.2 m partly behind a post at 0.6 m.
-    Occluder,
-    /// A box at 2 m hidden from the central view by a post at 0.5 m.
-    Hidden,
-    /// Patches at 0.5, 1, 2, 3.5 and 5 m (flash LiDAR depth of field).
-    Lidar,
-}
-
-impl SceneArg {
-    fn scene(self) -> TofScene {
-        match self {
-            SceneArg::Boxes => TofScene::Boxes,
-            SceneArg::Occluder => TofScene::Occluder,
-            SceneArg::Hidden => TofScene::Hidden,
-            SceneArg::Lidar => TofScene::Lidar,
-        }
-    }
-}
-
 /// The options of `clip tof simulate`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct TofSimulateArgs {
     /// The built-in scene.
-    #[arg(long, value_enum, default_value_t = SceneArg::Boxes)]
-    pub(crate) scene: SceneArg,
+    #[arg(long, default_value_t = TofScene::Boxes, value_parser = variant::<TofScene>())]
+    pub(crate) scene: TofScene,
     /// Image side of each view and slit pixels per lenslet (the prototype: 125).
     #[arg(long, default_value_t = 125, value_parser = at_least_one)]
     pub(crate) n: usize,
@@ -86,37 +62,6 @@ pub(crate) struct TofSimulateArgs {
     pub(crate) quiet: bool,
 }
 
-/// `--method`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum MethodArg {
-    /// The regularised solve of every group of bins.
-    Iterative,
-    /// The scaled adjoint (the fast path).
-    Adjoint,
-}
-
-/// `--solver`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum SolverArg {
-    /// Primal-dual hybrid gradient.
-    Pdhg,
-    /// ADMM with a CG x-update.
-    Admm,
-    /// FISTA (with --prior l1-nonneg).
-    Fista,
-}
-
-/// `--prior`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum PriorArg {
-    /// Total variation of each bin's image with non-negativity.
-    TvNonneg,
-    /// Total variation.
-    Tv,
-    /// L1 with non-negativity.
-    L1Nonneg,
-}
-
 /// The options of `clip tof reconstruct`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct TofReconstructArgs {
@@ -127,14 +72,14 @@ pub(crate) struct TofReconstructArgs {
     #[arg(long)]
     pub(crate) out: PathBuf,
     /// Iterative or the adjoint fast path.
-    #[arg(long, value_enum, default_value_t = MethodArg::Iterative)]
-    pub(crate) method: MethodArg,
+    #[arg(long, default_value_t = TofMethod::Iterative, value_parser = variant::<TofMethod>())]
+    pub(crate) method: TofMethod,
     /// The solver.
-    #[arg(long, value_enum, default_value_t = SolverArg::Pdhg)]
-    pub(crate) solver: SolverArg,
-    /// The prior.
-    #[arg(long, value_enum, default_value_t = PriorArg::TvNonneg)]
-    pub(crate) prior: PriorArg,
+    #[arg(long, default_value_t = SolverKind::Pdhg, value_parser = variant::<SolverKind>())]
+    pub(crate) solver: SolverKind,
+    /// The prior (a cube takes tv-nonneg, tv or l1-nonneg).
+    #[arg(long, default_value_t = PriorKind::TvNonNegative, value_parser = variant::<PriorKind>())]
+    pub(crate) prior: PriorKind,
     /// Prior weight, relative to the adjoint estimate's brightest pixel.
     #[arg(long, default_value_t = 0.3, allow_negative_numbers = true, value_parser = positive)]
     pub(crate) weight: f64,
@@ -208,7 +153,7 @@ impl std::fmt::Display for TofSummary {
 pub(crate) fn run_tof_simulate(args: &TofSimulateArgs) -> Result<String> {
     let mut camera = TofClipCamera::prototype(args.n)?;
     camera.time.bins = args.bins;
-    let scene = args.scene.scene();
+    let scene = args.scene;
     let setup = scene.build(&camera)?;
     let rendering = Rendering {
         photons_at_1m: args.photons,
@@ -247,21 +192,9 @@ pub(crate) fn run_tof_reconstruct(args: &TofReconstructArgs) -> Result<TofSummar
     let (snapshot, sidecar) =
         read_snapshot(&args.input).with_context(|| format!("reading {}", args.input.display()))?;
     let camera = sidecar.camera;
-    let solver = match args.solver {
-        SolverArg::Pdhg => SolverKind::Pdhg,
-        SolverArg::Admm => SolverKind::Admm,
-        SolverArg::Fista => SolverKind::Fista,
-    };
-    let prior = match args.prior {
-        PriorArg::TvNonneg => PriorKind::TvNonNegative,
-        PriorArg::Tv => PriorKind::Tv,
-        PriorArg::L1Nonneg => PriorKind::NonNegativeL1,
-    };
+    let (solver, prior) = (args.solver, args.prior);
     let params = TofReconstructionParams {
-        method: match args.method {
-            MethodArg::Iterative => TofMethod::Iterative,
-            MethodArg::Adjoint => TofMethod::Adjoint,
-        },
+        method: args.method,
         solve: ReconstructionParams {
             solver,
             prior,

@@ -40,7 +40,6 @@ pub mod reconstruction;
 pub mod scene;
 pub mod tof;
 pub mod tof_clip;
-pub mod variant_name;
 
 pub use error::ImagingError;
 

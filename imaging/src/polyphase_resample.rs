@@ -33,6 +33,11 @@ pub enum FilterDesign {
     Octave,
 }
 
+clip_operators::named_variants!(FilterDesign, "resampling filter", {
+    Matlab => "matlab", "MATLAB's resample: 10 max(p, q) taps each side, Kaiser beta 5",
+    Octave => "octave", "GNU Octave's resample: 60 dB Kaiser design",
+});
+
 /// A rational resampler `p / q` (reduced by their greatest common divisor).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PolyphaseResampler {

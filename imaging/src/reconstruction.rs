@@ -31,6 +31,12 @@ pub enum SolverKind {
     Admm,
 }
 
+clip_operators::named_variants!(SolverKind, "solver", {
+    Fista => "fista", "FISTA (with the L1 prior on stacks and cubes)",
+    Pdhg => "pdhg", "primal-dual hybrid gradient",
+    Admm => "admm", "ADMM with a CG x-update",
+});
+
 /// The regulariser `lambda R(h)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum PriorKind {
@@ -47,6 +53,13 @@ pub enum PriorKind {
     /// `lambda ||h||_1` with `h >= 0` (LIFT's prior: sparse, non-negative images).
     NonNegativeL1,
 }
+
+clip_operators::named_variants!(PriorKind, "prior", {
+    Tv => "tv", "total variation",
+    Wavelet => "wavelet", "L1 of db4 wavelet coefficients (images only)",
+    TvNonNegative => "tv-nonneg", "total variation with non-negativity",
+    NonNegativeL1 => "l1-nonneg", "L1 with non-negativity",
+});
 
 /// Settings of [`Reconstructor::solve`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -404,7 +404,8 @@ fn bad_snapshots_and_parameters_are_refused() {
     assert!(
         simulate_view_transients(&c, &FlashScene::default(), &Rendering::default(), 5..5).is_err()
     );
-    assert!(TofScene::from_name("teapot")
+    assert!("teapot"
+        .parse::<TofScene>()
         .unwrap_err()
         .to_string()
         .contains("boxes"));

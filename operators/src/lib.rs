@@ -35,6 +35,7 @@ pub mod catalogue;
 pub mod embodiments;
 mod error;
 mod layout;
+pub mod named_variants;
 mod operator;
 pub mod physics;
 mod prefetch;

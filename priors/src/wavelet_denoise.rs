@@ -20,6 +20,11 @@ pub enum WaveletBoundary {
     Periodization,
 }
 
+clip_operators::named_variants!(WaveletBoundary, "wavelet boundary", {
+    Symmetric => "symmetric", "half-sample symmetric extension",
+    Periodization => "periodic", "periodization (orthogonal)",
+});
+
 /// How the thresholds are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ThresholdMethod {
@@ -29,6 +34,11 @@ pub enum ThresholdMethod {
     /// One threshold `T = sigma sqrt(2 ln N)` for every band (Donoho and Johnstone 1994).
     VisuShrink,
 }
+
+clip_operators::named_variants!(ThresholdMethod, "threshold method", {
+    BayesShrink => "bayes", "BayesShrink: a threshold per detail band from its variance",
+    VisuShrink => "visu", "VisuShrink: the universal threshold sigma sqrt(2 ln N)",
+});
 
 /// What [`WaveletDenoise::denoise`] used.
 #[derive(Debug, Clone, PartialEq)]

@@ -71,6 +71,12 @@ pub enum RadialDistortion {
     K1K2,
 }
 
+clip_operators::named_variants!(RadialDistortion, "distortion model", {
+    K1K2 => "k1k2", "radial k1 and k2 (OpenCV with CALIB_FIX_K3 | CALIB_ZERO_TANGENT_DIST)",
+    K1 => "k1", "radial k1 only",
+    None => "none", "no distortion (a pinhole)",
+});
+
 impl RadialDistortion {
     /// The number of coefficients estimated.
     pub fn terms(self) -> usize {

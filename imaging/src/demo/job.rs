@@ -1,11 +1,6 @@
 //! [`DemoJob`]: every setting of the main job, and [`RefocusMethod`].
 
-use std::fmt;
-use std::str::FromStr;
-
 use serde::{Deserialize, Serialize};
-
-use crate::variant_name::{parse_variant, UnknownName};
 
 /// How the demo's focal stack is made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -19,32 +14,10 @@ pub enum RefocusMethod {
     PerDepth,
 }
 
-impl RefocusMethod {
-    /// Every method, the default first.
-    pub const ALL: [RefocusMethod; 2] = [RefocusMethod::Layered, RefocusMethod::PerDepth];
-
-    /// Its name on the command line and in reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            RefocusMethod::Layered => "layered",
-            RefocusMethod::PerDepth => "per-depth",
-        }
-    }
-}
-
-impl fmt::Display for RefocusMethod {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for RefocusMethod {
-    type Err = UnknownName;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        parse_variant("refocus method", s, &Self::ALL, Self::name)
-    }
-}
+clip_operators::named_variants!(RefocusMethod, "refocus method", {
+    Layered => "layered", "one layered solve, then each depth's photograph by shift and add",
+    PerDepth => "per-depth", "one solve of the refocused-image model per depth, warm-started",
+});
 
 /// Every setting of the main job; the report echoes it, so a run can be repeated from its
 /// report. `Default` is the README's setting.

@@ -31,6 +31,11 @@ pub enum Precision {
     F64,
 }
 
+clip_operators::named_variants!(Precision, "precision", {
+    F32 => "f32", "single precision (as LIFT's GPU code)",
+    F64 => "f64", "double precision",
+});
+
 /// The solver of [`solve_wall_cube`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum WallCubeSolver {

@@ -43,31 +43,15 @@ pub enum NlosMethod {
     Iterative,
 }
 
-impl NlosMethod {
-    /// Every method.
-    pub const ALL: [NlosMethod; 7] = [
-        NlosMethod::Bp,
-        NlosMethod::Fbp,
-        NlosMethod::Lct,
-        NlosMethod::Fk,
-        NlosMethod::Phasor,
-        NlosMethod::Hybrid,
-        NlosMethod::Iterative,
-    ];
-
-    /// The name the CLI takes.
-    pub fn name(self) -> &'static str {
-        match self {
-            NlosMethod::Bp => "bp",
-            NlosMethod::Fbp => "fbp",
-            NlosMethod::Lct => "lct",
-            NlosMethod::Fk => "fk",
-            NlosMethod::Phasor => "phasor",
-            NlosMethod::Hybrid => "hybrid",
-            NlosMethod::Iterative => "iterative",
-        }
-    }
-}
+clip_operators::named_variants!(NlosMethod, "NLOS method", {
+    Bp => "bp", "back-projection (ellipsoids, no falloff)",
+    Fbp => "fbp", "filtered back-projection (Laplacian along depth)",
+    Lct => "lct", "the light-cone transform (confocal planar scans)",
+    Fk => "fk", "f-k migration (confocal planar scans)",
+    Phasor => "phasor", "phasor field: RSD on a planar wall; the LIFT authors' phasor back-projection on a wall cube",
+    Hybrid => "hybrid", "migration to a virtual plane, then the RSD (any wall)",
+    Iterative => "iterative", "FISTA with L1 and non-negativity through the transient model",
+});
 
 /// What a reconstruction reads.
 #[derive(Debug, Clone)]

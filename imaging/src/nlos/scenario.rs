@@ -27,30 +27,13 @@ pub enum SceneName {
     Points,
 }
 
+clip_operators::named_variants!(SceneName, "NLOS scene", {
+    Letter => "letter", "the letter N, 0.4 m tall, 0.6 m away, turned by 20 degrees",
+    Patches => "patches", "two 0.2 m patches at 0.5 and 0.8 m",
+    Points => "points", "three points",
+});
+
 impl SceneName {
-    /// Every scene, in the order of the trade table.
-    pub const ALL: [SceneName; 3] = [SceneName::Letter, SceneName::Patches, SceneName::Points];
-
-    /// The name the CLI takes.
-    pub fn name(self) -> &'static str {
-        match self {
-            SceneName::Letter => "letter",
-            SceneName::Patches => "patches",
-            SceneName::Points => "points",
-        }
-    }
-
-    /// The scene called `name`.
-    ///
-    /// # Errors
-    /// An unknown name, listing the known ones.
-    pub fn parse(name: &str) -> Result<Self, NlosError> {
-        Self::ALL
-            .into_iter()
-            .find(|s| s.name() == name)
-            .ok_or_else(|| NlosError::invalid("scene", name, "is not letter, patches or points"))
-    }
-
     /// The scene's objects.
     pub fn scene(self) -> HiddenScene {
         match self {
@@ -94,32 +77,11 @@ pub enum WallKind {
     Disconnected,
 }
 
-impl WallKind {
-    /// Every wall.
-    pub const ALL: [WallKind; 3] = [WallKind::Planar, WallKind::Curved, WallKind::Disconnected];
-
-    /// The name the CLI takes.
-    pub fn name(self) -> &'static str {
-        match self {
-            WallKind::Planar => "planar",
-            WallKind::Curved => "curved",
-            WallKind::Disconnected => "disconnected",
-        }
-    }
-
-    /// The wall called `name`.
-    ///
-    /// # Errors
-    /// An unknown name.
-    pub fn parse(name: &str) -> Result<Self, NlosError> {
-        Self::ALL
-            .into_iter()
-            .find(|s| s.name() == name)
-            .ok_or_else(|| {
-                NlosError::invalid("wall", name, "is not planar, curved or disconnected")
-            })
-    }
-}
+clip_operators::named_variants!(WallKind, "relay wall", {
+    Planar => "planar", "a plane (confocal scan, so every method applies)",
+    Curved => "curved", "a cylinder section (laser spot)",
+    Disconnected => "disconnected", "two panels with a gap (laser spot)",
+});
 
 /// The sizes of a built-in scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -31,6 +31,11 @@ pub enum TofMethod {
     Iterative,
 }
 
+clip_operators::named_variants!(TofMethod, "ToF method", {
+    Iterative => "iterative", "the regularised solve of every group of bins",
+    Adjoint => "adjoint", "the scaled adjoint (the fast path)",
+});
+
 /// Settings of [`reconstruct_tof`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TofReconstructionParams {

@@ -24,6 +24,13 @@ pub enum TofScene {
     Lidar,
 }
 
+clip_operators::named_variants!(TofScene, "ToF scene", {
+    Boxes => "boxes", "a box (0.9 m) and a letter L (1.1 m) before a wall (1.3 m)",
+    Occluder => "occluder", "a box at 1.2 m partly behind a post at 0.6 m",
+    Hidden => "hidden", "a box at 2 m hidden from the central view by a post at 0.5 m",
+    Lidar => "lidar", "patches at 0.5, 1, 2, 3.5 and 5 m (flash LiDAR depth of field)",
+});
+
 /// A scene with the time window that holds it.
 #[derive(Debug, Clone)]
 pub struct SceneSetup {
@@ -57,38 +64,6 @@ fn front_patch(
 }
 
 impl TofScene {
-    /// Every built-in scene.
-    pub const ALL: [TofScene; 4] = [
-        TofScene::Boxes,
-        TofScene::Occluder,
-        TofScene::Hidden,
-        TofScene::Lidar,
-    ];
-
-    /// The scene's name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            TofScene::Boxes => "boxes",
-            TofScene::Occluder => "occluder",
-            TofScene::Hidden => "hidden",
-            TofScene::Lidar => "lidar",
-        }
-    }
-
-    /// The scene called `name`.
-    ///
-    /// # Errors
-    /// An unknown name (the message lists the known ones).
-    pub fn from_name(name: &str) -> Result<Self, ImagingError> {
-        Self::ALL
-            .into_iter()
-            .find(|s| s.name() == name)
-            .ok_or_else(|| {
-                let known: Vec<&str> = Self::ALL.iter().map(|s| s.name()).collect();
-                ImagingError::invalid("scene", name, format!("known scenes: {}", known.join(", ")))
-            })
-    }
-
     /// The scene for `camera` (whose field of view it is laid out in: about 0.1 rad across for
     /// the prototype), and the camera with a time window over the scene's ranges.
     ///

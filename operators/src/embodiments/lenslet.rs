@@ -98,6 +98,11 @@ pub enum Projector {
     Footprint,
 }
 
+crate::named_variants!(Projector, "projector", {
+    Footprint => "footprint", "each pixel's footprint averaged over up to 3 bins (within 0.5 % of exact line integrals)",
+    Linear => "linear", "linear splatting onto the 2 nearest bins (faster; up to 6.6 % off near 45 degrees)",
+});
+
 /// Number of detector bins that catch every pixel at every angle: `ceil(sqrt(ny^2 + nx^2))`
 /// (scikit-image's padded width for `circle=False`: 177 for a 125 x 125 image).
 pub fn covering_detectors(ny: usize, nx: usize) -> usize {

@@ -24,7 +24,7 @@ use lift_command::{run_lift_command, LiftArgs};
 use nlos_bench_command::{run_nlos_bench, NlosBenchArgs};
 use nlos_command::{run_nlos, NlosArgs};
 use tof_command::{run_tof_reconstruct, run_tof_simulate, TofCommand};
-use tradeoff_command::{run_tradeoff, TradeoffArgs};
+use tradeoff_command::{run_tradeoff_command, TradeoffArgs};
 
 #[derive(Parser)]
 #[command(
@@ -148,36 +148,7 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     match cli.command {
-        Command::Bench(BenchCommand::Tradeoff(args)) => match run_tradeoff(&args) {
-            Ok(rows) => {
-                println!("| problem | solver | prior | precision | iterations | seconds | PSNR dB | rel. error | Pareto |");
-                println!("|---|---|---|---|---:|---:|---:|---:|---|");
-                for r in &rows {
-                    println!(
-                        "| {} | {} | {} | {} | {} | {:.4} | {:.2} | {:.4} | {} |",
-                        r.problem,
-                        r.solver,
-                        r.prior,
-                        r.precision,
-                        r.iterations,
-                        r.seconds,
-                        r.psnr_db,
-                        r.relative_error,
-                        if r.pareto { "yes" } else { "" }
-                    );
-                }
-                println!(
-                    "wrote {} and {}",
-                    args.out.join("tradeoff.csv").display(),
-                    args.out.join("tradeoff.png").display()
-                );
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e:#}");
-                ExitCode::FAILURE
-            }
-        },
+        Command::Bench(BenchCommand::Tradeoff(args)) => finish(run_tradeoff_command(&args)),
         Command::Bench(BenchCommand::Nlos(args)) => finish(run_nlos_bench(&args)),
         Command::Tof(TofCommand::Simulate(args)) => finish(run_tof_simulate(&args)),
         Command::Tof(TofCommand::Reconstruct(args)) => finish(run_tof_reconstruct(&args)),

@@ -20,6 +20,7 @@
 pub mod calibration;
 pub mod cameras;
 pub mod clip_camera;
+pub mod clip_tradeoff;
 pub mod demo;
 mod error;
 pub mod focal_stack;

@@ -17,16 +17,19 @@ pub enum Stage {
     Adjoint,
     /// Writing the output files.
     Write,
+    /// A trade-off sweep's configurations (one unit per configuration).
+    TradeoffSweep,
 }
 
 impl Stage {
     /// Every stage, in the order a pipeline runs them.
-    pub const ALL: [Stage; 5] = [
+    pub const ALL: [Stage; 6] = [
         Stage::Simulate,
         Stage::LayeredSolve,
         Stage::Refocus,
         Stage::Adjoint,
         Stage::Write,
+        Stage::TradeoffSweep,
     ];
 
     /// Its name in reports and progress displays (lower case, words joined by spaces).
@@ -37,6 +40,7 @@ impl Stage {
             Stage::Refocus => "refocus",
             Stage::Adjoint => "adjoint approximation",
             Stage::Write => "write files",
+            Stage::TradeoffSweep => "trade-off sweep",
         }
     }
 }

@@ -409,7 +409,6 @@ impl<T: RealScalar> Reconstructor<T> {
         &self,
         params: &ReconstructionParams,
     ) -> Result<Vec<AnalysisTerm<T>>, ImagingError> {
-        let identity = || -> SharedOperator<T> { Arc::new(Identity::new(self.shape.clone())) };
         let gradient = || -> Result<AnalysisTerm<T>, ImagingError> {
             let grad =
                 Gradient::with_axes(self.shape.clone(), &self.image_axes, Boundary::Neumann)?;
@@ -422,7 +421,10 @@ impl<T: RealScalar> Reconstructor<T> {
             PriorKind::Tv => vec![gradient()?],
             PriorKind::TvNonNegative => vec![
                 gradient()?,
-                AnalysisTerm::new(identity(), Box::new(BoxConstraint::non_negative())),
+                AnalysisTerm::elementwise(
+                    self.shape.clone(),
+                    Box::new(BoxConstraint::non_negative()),
+                ),
             ],
             PriorKind::Wavelet => {
                 let levels = wavelet_levels(self.image);
@@ -431,8 +433,8 @@ impl<T: RealScalar> Reconstructor<T> {
                     Box::new(L1Norm::new(params.weight)?),
                 )]
             }
-            PriorKind::NonNegativeL1 => vec![AnalysisTerm::new(
-                identity(),
+            PriorKind::NonNegativeL1 => vec![AnalysisTerm::elementwise(
+                self.shape.clone(),
                 Box::new(NonNegativeL1::new(params.weight)?),
             )],
         })
@@ -440,8 +442,11 @@ impl<T: RealScalar> Reconstructor<T> {
 
     /// PDHG on `[F / s; K_1; ..] h` with `s = ||F|| / ||K_1||` (the data block of the first
     /// term's norm), the data term `s^2 / 2 ||z - f / s||^2`, steps of ratio
-    /// [`PDHG_STEP_RATIO`] on `||[F / s; K_1; ..]|| <= sqrt(||K_1||^2 + sum_i ||K_i||^2)`; `dual`
-    /// warm-starts the stacked dual when its length fits.
+    /// [`PDHG_STEP_RATIO`] on `||[F / s; K_i ..]|| <= sqrt(||K_1||^2 + sum_i ||K_i||^2)` over the
+    /// split terms; `dual` warm-starts the stacked dual when its length fits. A term on the
+    /// identity (non-negativity, the non-negative L1) is not split: it is PDHG's primal prox,
+    /// `x = prox_{tau g}(x - tau K^T y)`, so every iterate satisfies it exactly (as a split term
+    /// it would hold only at convergence: after 40 iterations a ToF cube was 28 % negative).
     fn solve_pdhg(
         &self,
         f: &[T],
@@ -459,11 +464,29 @@ impl<T: RealScalar> Reconstructor<T> {
             .map(|&v| T::from_f64_lossy(v.to_f64_lossy() / sc))
             .collect();
         let l2 = L2Data::new(y_sc, sc * sc)?;
+        let (elementwise, split): (Vec<&AnalysisTerm<T>>, Vec<&AnalysisTerm<T>>) =
+            prior.iter().partition(|t| t.elementwise);
+        // At most one elementwise term is built (see `analysis_prior`); any further one would be
+        // split like the rest.
+        let (primal, split_too) = match elementwise.split_first() {
+            Some((first, rest)) => (Some(first.g.as_ref()), rest.to_vec()),
+            None => (None, Vec::new()),
+        };
         let mut terms: Vec<(&dyn Prox<T>, SharedOperator<T>)> = vec![(&l2, data_op)];
-        terms.extend(prior.iter().map(|t| (t.g.as_ref(), t.op.clone())));
+        terms.extend(
+            split
+                .iter()
+                .chain(&split_too)
+                .map(|t| (t.g.as_ref(), t.op.clone())),
+        );
         let terms = SplitTerms::new(terms)?;
-        let k_norm =
-            (prior[0].norm.powi(2) + prior.iter().map(|t| t.norm.powi(2)).sum::<f64>()).sqrt();
+        let k_norm = (prior[0].norm.powi(2)
+            + split
+                .iter()
+                .chain(&split_too)
+                .map(|t| t.norm.powi(2))
+                .sum::<f64>())
+        .sqrt();
         let p = PdhgParams {
             operator_norm: Some(k_norm),
             ratio: PDHG_STEP_RATIO,
@@ -476,7 +499,7 @@ impl<T: RealScalar> Reconstructor<T> {
             Some(d) if d.len() == terms.range_len() => d,
             _ => vec![T::zero(); terms.range_len()],
         };
-        let info = pdhg(None, &terms, x, Some(&mut y), &p, monitor)?;
+        let info = pdhg(primal, &terms, x, Some(&mut y), &p, monitor)?;
         Ok((info.summary, y))
     }
 
@@ -515,11 +538,13 @@ impl<T: RealScalar> Reconstructor<T> {
     }
 }
 
-/// One term `g(K h)` of a prior: the analysis operator, its norm and the function.
+/// One term `g(K h)` of a prior: the analysis operator, its norm and the function; `elementwise`
+/// when `K` is the identity (PDHG then applies `g` as its primal prox).
 struct AnalysisTerm<T: RealScalar> {
     op: SharedOperator<T>,
     norm: f64,
     g: Box<dyn Prox<T>>,
+    elementwise: bool,
 }
 
 impl<T: RealScalar> AnalysisTerm<T> {
@@ -527,6 +552,21 @@ impl<T: RealScalar> AnalysisTerm<T> {
     /// `sqrt 8`, 1 for the identity and the orthogonal wavelets).
     fn new(op: SharedOperator<T>, g: Box<dyn Prox<T>>) -> Self {
         let norm = step_norm(op.as_ref(), &OpNormParams::default());
-        AnalysisTerm { op, norm, g }
+        AnalysisTerm {
+            op,
+            norm,
+            g,
+            elementwise: false,
+        }
+    }
+
+    /// `g(h)`, on the identity.
+    fn elementwise(shape: Shape, g: Box<dyn Prox<T>>) -> Self {
+        AnalysisTerm {
+            op: Arc::new(Identity::new(shape)),
+            norm: 1.0,
+            g,
+            elementwise: true,
+        }
     }
 }

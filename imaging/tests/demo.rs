@@ -32,14 +32,14 @@ fn print_figures(run: &DemoRun) {
     let r = &run.report;
     println!(
         "{} refocus, n = {}: all-in-focus PSNR {:.2} dB, adjoint {:.2} dB, layered iterations {}, \
-         stack min {:.4}, layers min before clipping {:.5}, background max {:.4}, {:.1} s",
+         stack min {:.4}, layers min {:.5}, background max {:.4}, {:.1} s",
         r.refocus_method,
         r.job.size,
         r.psnr_db,
         r.adjoint_psnr_db,
         r.layered_iterations,
         r.stack_min,
-        r.layers_min_before_clipping,
+        r.layers_min,
         r.background_max,
         r.seconds
     );
@@ -110,7 +110,7 @@ fn the_main_job_refocuses_each_object_at_its_own_depth_at_the_default_size() {
             o.focus_curve
         );
         // ... and visibly blurred more than one step away: the peak at least twice the focus
-        // measure at any depth more than 0.25 D from it (measured: 3.8, 2.7 and 3.7).
+        // measure at any depth more than 0.25 D from it (measured: 3.75, 2.68 and 3.67).
         assert!(
             o.focus_contrast >= 2.0,
             "{}: contrast {}",
@@ -124,7 +124,7 @@ fn the_main_job_refocuses_each_object_at_its_own_depth_at_the_default_size() {
             o.name,
             o.depth_map_exact
         );
-        // The refocused image at its depth resembles it (measured 18.2-22.6 dB in its box;
+        // The refocused image at its depth resembles it (measured 18.4-22.8 dB in its box;
         // black everywhere, the box would score about 6-8 dB).
         assert!(
             o.psnr_refocused_db >= 16.0,
@@ -133,19 +133,16 @@ fn the_main_job_refocuses_each_object_at_its_own_depth_at_the_default_size() {
             o.psnr_refocused_db
         );
     }
-    // No negative values: the layers are non-negative (PDHG's split constraint, off by at most
-    // 1e-2 before the final clip; measured 3e-4), so their shift-and-add is too.
-    assert!(
-        r.layers_min_before_clipping >= -1e-2,
-        "{}",
-        r.layers_min_before_clipping
-    );
+    // No negative values: PDHG applies h >= 0 as its primal prox, so the layers hold it exactly
+    // (as a split term it held only to 3e-4 here, and a ToF cube was 28 % negative), and their
+    // shift-and-add does too.
+    assert!(r.layers_min >= 0.0, "{}", r.layers_min);
     assert!(run.stack.images.iter().flatten().all(|&v| v >= 0.0));
     assert!(r.stack_min >= 0.0);
     // No ghost: where the scene is black at every depth the stack stays below 5 % of the
-    // objects' radiance (measured 0.006; the per-depth sweep of the previous demo put 1.26 there).
+    // objects' radiance (measured 0.007; the per-depth sweep of the previous demo put 1.26 there).
     assert!(r.background_max <= 0.05, "ghost: {}", r.background_max);
-    // The all-in-focus image beats the adjoint approximation by far (measured 23.9 vs 12.8 dB).
+    // The all-in-focus image beats the adjoint approximation by far (measured 24.0 vs 12.8 dB).
     assert!(r.psnr_db >= 23.0, "{}", r.psnr_db);
     assert!(r.psnr_db >= r.adjoint_psnr_db + 8.0);
     // The solve converged to its tolerance rather than hitting the cap.

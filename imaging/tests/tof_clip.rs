@@ -411,3 +411,41 @@ fn bad_snapshots_and_parameters_are_refused() {
         .contains("boxes"));
     assert!(TimeAxis::covering(2.0, 1.0, 10).is_err());
 }
+
+/// Non-negative means non-negative: on every built-in scene, the default reconstruction (PDHG
+/// with non-negative TV) and PDHG with the non-negative L1 give a cube and an all-in-focus image
+/// without one negative value. PDHG applies those constraints as its primal prox; when they were
+/// split terms, 40 iterations left 27.6 % of the boxes scene's cube negative (to -19).
+#[test]
+fn non_negative_priors_give_non_negative_cubes_on_every_scene() {
+    for scene in TofScene::ALL {
+        let setup = scene.build(&camera()).unwrap();
+        let c = &setup.camera;
+        let snap = noisy(
+            simulate_snapshot(c, &setup.scene, &Rendering::default()).unwrap(),
+            21,
+        );
+        for prior in [PriorKind::TvNonNegative, PriorKind::NonNegativeL1] {
+            let defaults = TofReconstructionParams::default();
+            let params = TofReconstructionParams {
+                solve: ReconstructionParams {
+                    prior,
+                    ..defaults.solve
+                },
+                ..defaults
+            };
+            let rec = reconstruct_tof::<f64>(&snap, c, &params).unwrap();
+            let cube_min = rec.cube.iter().copied().fold(f64::INFINITY, f64::min);
+            let image_min = rec
+                .all_in_focus
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                cube_min >= 0.0 && image_min >= 0.0,
+                "{scene} {prior}: cube min {cube_min}, all-in-focus min {image_min}"
+            );
+            assert!(rec.cube.iter().any(|&v| v > 0.0), "{scene} {prior}: empty");
+        }
+    }
+}

@@ -104,11 +104,12 @@ pub struct DemoReport {
     pub sweep: Vec<DepthRecord>,
     /// The scene's objects.
     pub objects: Vec<ObjectRecord>,
-    /// The smallest value of the focal stack (the scene has no negative radiance).
+    /// The smallest value of the focal stack (the scene has no negative radiance; shifts and
+    /// averages of non-negative layers, or non-negative per-depth solutions, have none either).
     pub stack_min: f64,
-    /// The smallest value of the layered solution before it is clipped at zero (how far PDHG's
-    /// split non-negativity is from holding exactly).
-    pub layers_min_before_clipping: f64,
+    /// The smallest value of the layered solution (PDHG applies `h >= 0` as its primal prox, so
+    /// every iterate holds it exactly: 0 unless the scene is lit everywhere).
+    pub layers_min: f64,
     /// The largest value of the focal stack where the scene is black at every sweep depth:
     /// inside the field of view and farther than the sweep's largest parallax from every
     /// object's bounding box (a ghost shows here).

@@ -187,9 +187,9 @@ pub fn run_demo(job: &DemoJob, progress: &mut dyn Progress) -> Result<DemoRun, I
         None,
         &mut Monitor::new().objective_every(0),
     )?;
-    let layers_min = solved.image.iter().copied().fold(f64::INFINITY, f64::min);
-    // PDHG holds h >= 0 as a split term, exactly only at convergence: clip what is left.
-    let layers: Vec<f64> = solved.image.iter().map(|&v| v.max(0.0)).collect();
+    let iterations = solved.summary.iterations;
+    let layers = solved.image;
+    let layers_min = layers.iter().copied().fold(f64::INFINITY, f64::min);
     let (fused, depth_index) = flatten_layers(&layers, n * n)?;
     progress.update(Stage::LayeredSolve, 1, 1);
 
@@ -209,7 +209,7 @@ pub fn run_demo(job: &DemoJob, progress: &mut dyn Progress) -> Result<DemoRun, I
             (stack, None)
         }
         RefocusMethod::PerDepth => {
-            let mut stack = camera.focal_stack(&f, &depths, &per_depth, true, |i| {
+            let stack = camera.focal_stack(&f, &depths, &per_depth, true, |i| {
                 progress.update(Stage::Refocus, i + 1, total)
             })?;
             let cold = if job.compare_cold {
@@ -219,9 +219,6 @@ pub fn run_demo(job: &DemoJob, progress: &mut dyn Progress) -> Result<DemoRun, I
             } else {
                 None
             };
-            for im in &mut stack.images {
-                im.iter_mut().for_each(|v| *v = v.max(0.0));
-            }
             (stack, cold)
         }
     };
@@ -318,13 +315,13 @@ pub fn run_demo(job: &DemoJob, progress: &mut dyn Progress) -> Result<DemoRun, I
         refocus: (job.refocus == RefocusMethod::PerDepth)
             .then(|| record(job.weight, job.iters, job.tol, true)),
         all_in_focus: record(job.layer_weight, job.layer_iters, job.layer_tol, false),
-        layered_iterations: solved.summary.iterations,
+        layered_iterations: iterations,
         focus_measure: "gradient energy of h(d) in the object's bounding box grown by n/16 pixels"
             .into(),
         sweep,
         objects,
         stack_min,
-        layers_min_before_clipping: layers_min,
+        layers_min,
         background_max,
         psnr_db: region_psnr(&fused, &fov),
         relative_error: relative_error(&masked(&fused, &fov), &masked(&truth, &fov)),

@@ -17,12 +17,15 @@ use clip::imaging::nlos::{
 /// The reconstruction options shared by `clip nlos` and `clip nlos simulate`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct MethodOptions {
-    /// The reconstruction.
-    #[arg(long, default_value_t = NlosMethod::Lct, value_parser = variant::<NlosMethod>())]
-    pub(crate) method: NlosMethod,
-    /// The phasor field's virtual wavelength, metres (LIFT: 0.048).
-    #[arg(long, default_value_t = 0.048, allow_negative_numbers = true, value_parser = positive)]
-    pub(crate) wavelength: f64,
+    /// The reconstruction (default: what the input supports: lct on a confocal scan of a planar
+    /// wall, phasor on a LIFT wall cube (about a minute on LetterN), hybrid on a simulated curved
+    /// or disconnected wall).
+    #[arg(long, value_parser = variant::<NlosMethod>())]
+    pub(crate) method: Option<NlosMethod>,
+    /// The phasor field's virtual wavelength, metres (default: LIFT's 0.048, or 2.5 wall
+    /// spacings on a coarser wall; below 2 spacings it is refused: the wave would alias).
+    #[arg(long, allow_negative_numbers = true, value_parser = positive)]
+    pub(crate) wavelength: Option<f64>,
     /// Cycles of the virtual wave (LIFT: 3).
     #[arg(long, default_value_t = 3.0, allow_negative_numbers = true, value_parser = positive)]
     pub(crate) cycles: f64,
@@ -93,10 +96,16 @@ pub(crate) struct SimulateArgs {
     pub(crate) options: MethodOptions,
 }
 
-fn job(o: &MethodOptions) -> Result<NlosJob> {
+/// The job the options ask for on `input`: the method and wavelength default to what the input
+/// supports.
+fn job(o: &MethodOptions, input: &NlosInput) -> Result<NlosJob> {
+    let spacing = input.wall_spacing()?;
+    let wavelength = o
+        .wavelength
+        .unwrap_or_else(|| VirtualWave::default_wavelength_for(spacing));
     Ok(NlosJob {
-        method: o.method,
-        wave: VirtualWave::new(o.wavelength, o.cycles)?,
+        method: o.method.unwrap_or_else(|| NlosMethod::default_for(input)),
+        wave: VirtualWave::new(wavelength, o.cycles)?,
         voxel_m: o.voxel,
         iterations: o.iters,
         l1_weight: o.l1,
@@ -105,7 +114,7 @@ fn job(o: &MethodOptions) -> Result<NlosJob> {
 }
 
 fn run(input: &NlosInput, o: &MethodOptions, out: &std::path::Path) -> Result<String> {
-    let job = job(o)?;
+    let job = job(o, input)?;
     let spinner = progress::spinner(
         o.quiet,
         format!("reconstructing with {}", job.method.name()),

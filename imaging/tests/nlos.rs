@@ -617,3 +617,49 @@ fn phasor_methods_equal_the_rayleigh_sommerfeld_sum() {
     );
     assert!(worst < 0.02 * peak, "{worst} of {peak}");
 }
+
+/// `clip nlos simulate --wall curved` at its defaults: the method defaults to what the input
+/// supports (the hybrid; LCT needs a confocal planar scan) and the wavelength to 2.5 wall
+/// spacings on this 3.2 cm wall (LIFT's 4.8 cm would alias: it is refused, naming the shortest
+/// wavelength the wall samples). The volume is not noise: each of the three scatterers' brightest
+/// voxel along depth, at its lateral position, lies within 6 cm of it (the wave is 8 cm long).
+#[test]
+fn defaults_follow_the_input_and_the_wall_sampling() {
+    let s = NlosScenario::builtin(SceneName::Points, WallKind::Curved, ScenarioSize::default())
+        .unwrap();
+    let y = s.simulate(Some(1000.0), 1).unwrap();
+    let input = NlosInput::Simulated(Box::new(s), y);
+    assert_eq!(NlosMethod::default_for(&input), NlosMethod::Hybrid);
+    let spacing = input.wall_spacing().unwrap().unwrap();
+    assert!((spacing - 1.0 / 31.0).abs() < 2e-3, "{spacing}");
+    let wavelength = VirtualWave::default_wavelength_for(Some(spacing));
+    assert!((wavelength - WAVELENGTH_PER_SPACING * spacing).abs() < 1e-12);
+    let job = |wavelength: f64| NlosJob {
+        method: NlosMethod::default_for(&input),
+        wave: VirtualWave::new(wavelength, 3.0).unwrap(),
+        ..NlosJob::default()
+    };
+    let e = reconstruct(&input, &job(0.048)).unwrap_err().to_string();
+    assert!(e.contains("aliases") && e.contains("0.06"), "{e}");
+    let v = reconstruct(&input, &job(wavelength)).unwrap().volume;
+    let [nz, ny, nx] = v.grid.dims;
+    for (p, _) in SceneName::Points.scene().points {
+        let ix = ((p[0] - v.grid.origin[0]) / v.grid.spacing[0]).round() as usize;
+        let iy = ((p[1] - v.grid.origin[1]) / v.grid.spacing[1]).round() as usize;
+        let best = (0..nz)
+            .max_by(|&a, &b| {
+                v.values[(a * ny + iy) * nx + ix].total_cmp(&v.values[(b * ny + iy) * nx + ix])
+            })
+            .unwrap();
+        let z = v.grid.origin[2] + best as f64 * v.grid.spacing[2];
+        assert!((z - p[2]).abs() < 0.06, "point {p:?} found at z {z}");
+    }
+    // A confocal planar scan and a measured cube keep their published methods' defaults.
+    let planar =
+        NlosScenario::builtin(SceneName::Points, WallKind::Planar, ScenarioSize::default())
+            .unwrap();
+    let y = planar.simulate(None, 1).unwrap();
+    let planar_input = NlosInput::Simulated(Box::new(planar), y);
+    assert_eq!(NlosMethod::default_for(&planar_input), NlosMethod::Lct);
+    assert!((VirtualWave::default_wavelength_for(Some(0.01)) - 0.048).abs() < 1e-15);
+}

@@ -289,6 +289,30 @@ impl RelayWall {
         self.grid
     }
 
+    /// The sampling pitch of a grid wall: the median distance between neighbouring points along
+    /// its rows and its columns, metres; `None` for a point list or a grid of one point.
+    pub fn grid_spacing(&self) -> Option<f64> {
+        let [rows, cols] = self.grid?;
+        let p = &self.points;
+        let mut steps: Vec<f64> = Vec::with_capacity(2 * p.len());
+        for r in 0..rows {
+            for c in 0..cols {
+                let i = r * cols + c;
+                if c + 1 < cols {
+                    steps.push(norm3(sub3(p[i + 1], p[i])));
+                }
+                if r + 1 < rows {
+                    steps.push(norm3(sub3(p[i + cols], p[i])));
+                }
+            }
+        }
+        if steps.is_empty() {
+            return None;
+        }
+        steps.sort_by(f64::total_cmp);
+        Some(steps[steps.len() / 2])
+    }
+
     /// The bounding box, `[min, max]` per coordinate.
     pub fn bounds(&self) -> [[f64; 2]; 3] {
         let mut b = [[f64::INFINITY, f64::NEG_INFINITY]; 3];

@@ -56,6 +56,6 @@ pub use tradeoff::{
     nlos_tradeoff_figure, run_nlos_tradeoff, volume_errors, NlosTradeRow, TRADE_SCENARIOS,
 };
 pub use transient_model::{Illumination, TimeAxis, TransientModel};
-pub use virtual_wave::{BandBin, VirtualWave};
+pub use virtual_wave::{BandBin, VirtualWave, WAVELENGTH_PER_SPACING};
 pub use volume::{NlosVolume, VolumeAxis};
 pub use wall_cube_input::MeasuredTransient;

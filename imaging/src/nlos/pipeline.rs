@@ -19,7 +19,7 @@ use super::{
     back_project, filtered_back_project, fk_migration, hybrid_phasor_field, lct,
     lift_phasor_backprojection, phasor_field, ConfocalScan, Illumination, LctParams,
     LiftPhasorParams, MeasuredTransient, NlosError, NlosScenario, NlosVolume, PhasorFieldParams,
-    RelayWall, TimeAxis, TransientModel, VirtualWave, VolumeAxis, VolumeGrid,
+    RelayWall, TimeAxis, TransientModel, VirtualWave, VolumeAxis, VolumeGrid, WallKind,
 };
 
 /// A reconstruction method.
@@ -53,6 +53,22 @@ clip_operators::named_variants!(NlosMethod, "NLOS method", {
     Iterative => "iterative", "FISTA with L1 and non-negativity through the transient model",
 });
 
+impl NlosMethod {
+    /// The method `clip nlos` uses when none is asked for: LCT on a confocal scan of a planar
+    /// wall (what LCT data are published with); on a LIFT wall cube the phasor field, the LIFT
+    /// authors' method (about a minute on LetterN with 2 threads; the hybrid takes 2 s but
+    /// shows a blob where the phasor field shows the letter); the hybrid on a simulated curved
+    /// or disconnected wall (LCT needs a planar confocal scan); LCT on a simulated planar wall.
+    pub fn default_for(input: &NlosInput) -> NlosMethod {
+        match input {
+            NlosInput::Confocal(_) => NlosMethod::Lct,
+            NlosInput::Measured(_) => NlosMethod::Phasor,
+            NlosInput::Simulated(s, _) if s.wall_kind == WallKind::Planar => NlosMethod::Lct,
+            NlosInput::Simulated(..) => NlosMethod::Hybrid,
+        }
+    }
+}
+
 /// What a reconstruction reads.
 #[derive(Debug, Clone)]
 pub enum NlosInput {
@@ -84,6 +100,15 @@ impl NlosInput {
                 "must be an LCT .mat file or a wall cube (.json sidecar or .npy)",
             )),
         }
+    }
+
+    /// The sampling pitch of the input's relay wall, metres ([`RelayWall::grid_spacing`]; `None`
+    /// for a wall that is not a grid).
+    ///
+    /// # Errors
+    /// An input whose wall cannot be built.
+    pub fn wall_spacing(&self) -> Result<Option<f64>, NlosError> {
+        Ok(self.transient()?.0.grid_spacing())
     }
 
     /// The wall, illumination, time axis and data `[points, bins]` of the input.
@@ -178,6 +203,9 @@ pub fn reconstruct(input: &NlosInput, job: &NlosJob) -> Result<NlosRun, NlosErro
             )),
         }
     };
+    if matches!(job.method, NlosMethod::Phasor | NlosMethod::Hybrid) {
+        job.wave.check_sampled_by(wall.grid_spacing())?;
+    }
     let phasor_params = PhasorFieldParams {
         wave: job.wave,
         ..PhasorFieldParams::default()

@@ -28,6 +28,10 @@ pub struct VirtualWave {
     pub cycles: f64,
 }
 
+/// The default wavelength on walls coarser than LIFT's, in wall spacings (above the Nyquist
+/// minimum of 2, with a margin).
+pub const WAVELENGTH_PER_SPACING: f64 = 2.5;
+
 impl Default for VirtualWave {
     /// LIFT's published wave: 48 mm, 3 cycles.
     fn default() -> Self {
@@ -70,6 +74,37 @@ impl VirtualWave {
             wavelength_m,
             cycles,
         })
+    }
+
+    /// The wavelength the phasor methods use on a wall sampled every `spacing_m` metres when none
+    /// is asked for: LIFT's published 48 mm, raised to [`WAVELENGTH_PER_SPACING`] times the
+    /// spacing on coarser walls (a wave sampled fewer than twice a wavelength aliases, and the
+    /// reconstruction is noise).
+    pub fn default_wavelength_for(spacing_m: Option<f64>) -> f64 {
+        let published = VirtualWave::default().wavelength_m;
+        match spacing_m {
+            Some(s) if s.is_finite() && s > 0.0 => published.max(WAVELENGTH_PER_SPACING * s),
+            _ => published,
+        }
+    }
+
+    /// Refuses a wavelength the wall cannot sample: below twice its spacing (Nyquist along the
+    /// wall), naming the shortest it can.
+    ///
+    /// # Errors
+    /// `wavelength_m < 2 spacing_m`.
+    pub fn check_sampled_by(&self, spacing_m: Option<f64>) -> Result<(), NlosError> {
+        match spacing_m {
+            Some(s) if self.wavelength_m < 2.0 * s => Err(NlosError::invalid(
+                "wavelength",
+                self.wavelength_m,
+                format!(
+                    "is below twice the wall's spacing ({s:.4} m): the virtual wave aliases and the volume is noise; use at least {:.4} m",
+                    2.0 * s
+                ),
+            )),
+            _ => Ok(()),
+        }
     }
 
     /// The envelope's standard deviation, `cycles lambda / 6` metres.

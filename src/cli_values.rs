@@ -54,6 +54,15 @@ pub(crate) fn at_least_one(s: &str) -> Result<usize, String> {
     usize::try_from(v).map_err(|_| out_of_range(s, "is too large"))
 }
 
+/// A whole number `>= min` (`what` says why, for example "the demo scene's smallest side").
+pub(crate) fn at_least(s: &str, min: usize, what: &str) -> Result<usize, String> {
+    let v = at_least_one(s)?;
+    if v < min {
+        return Err(out_of_range(s, &format!("must be at least {min} ({what})")));
+    }
+    Ok(v)
+}
+
 /// A seed: any whole number `0 ..= 2^64 - 1`.
 pub(crate) fn seed(s: &str) -> Result<u64, String> {
     parse_whole(s)

@@ -6,10 +6,12 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 use clap::Args;
-use clip::imaging::demo::{run_demo, write_demo, DemoJob, DemoReport, RefocusMethod};
+use clip::imaging::demo::{
+    run_demo, write_demo, DemoJob, DemoReport, RefocusMethod, MIN_DEMO_SIZE,
+};
 use clip::imaging::io::OutputFolder;
 
-use crate::cli_values::{at_least_one, non_negative, positive, seed, show, variant};
+use crate::cli_values::{at_least, at_least_one, non_negative, positive, seed, show, variant};
 
 /// Options of `clip demo` (defaults: [`DemoJob::default`]). Every value is checked while the
 /// flags are parsed, before anything is computed or written.
@@ -19,7 +21,7 @@ pub(crate) struct DemoArgs {
     #[arg(long, default_value = "clip-demo")]
     pub(crate) out: PathBuf,
     /// Image size n (n x n reference image, n detector bins per lenslet), at least 16.
-    #[arg(long, default_value_t = DemoJob::default().size, allow_negative_numbers = true, value_parser = at_least_one)]
+    #[arg(long, default_value_t = DemoJob::default().size, allow_negative_numbers = true, value_parser = demo_size)]
     pub(crate) size: usize,
     /// How the focal stack is made: `layered` (one solve of the scene as layers at the sweep
     /// depths, then each depth's photograph by shift and add over the views) or `per-depth` (one
@@ -60,6 +62,11 @@ pub(crate) struct DemoArgs {
     /// No progress bar.
     #[arg(long)]
     pub(crate) quiet: bool,
+}
+
+/// `--size`: at least [`MIN_DEMO_SIZE`] (a usage error below it, exit status 2).
+fn demo_size(s: &str) -> Result<usize, String> {
+    at_least(s, MIN_DEMO_SIZE, "the demo scene's smallest side")
 }
 
 impl DemoArgs {

@@ -7,11 +7,11 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 
-use crate::cli_values::{at_least_one, non_negative, positive, variant};
+use crate::cli_values::{at_least, at_least_one, non_negative, positive, variant};
 use crate::progress;
 use clip::imaging::nlos::{
     reconstruct, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun, NlosScenario,
-    ScenarioSize, SceneName, VirtualWave, WallKind,
+    ScenarioSize, SceneName, VirtualWave, WallKind, MIN_SCENARIO_SIDE,
 };
 
 /// The reconstruction options shared by `clip nlos` and `clip nlos simulate`.
@@ -80,8 +80,8 @@ pub(crate) struct SimulateArgs {
     /// The relay wall.
     #[arg(long, default_value_t = WallKind::Planar, value_parser = variant::<WallKind>())]
     pub(crate) wall: WallKind,
-    /// Wall points per side.
-    #[arg(long, default_value_t = 32, allow_negative_numbers = true, value_parser = at_least_one)]
+    /// Wall points per side (at least 4).
+    #[arg(long, default_value_t = 32, allow_negative_numbers = true, value_parser = wall_points)]
     pub(crate) wall_points: usize,
     /// Photons per unit of the brightest clean sample (Poisson noise; 0: noise-free).
     #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true, value_parser = non_negative)]
@@ -94,6 +94,15 @@ pub(crate) struct SimulateArgs {
     pub(crate) out: PathBuf,
     #[command(flatten)]
     pub(crate) options: MethodOptions,
+}
+
+/// `--wall-points`: at least [`MIN_SCENARIO_SIDE`] (a usage error below it, exit status 2).
+fn wall_points(s: &str) -> Result<usize, String> {
+    at_least(
+        s,
+        MIN_SCENARIO_SIDE,
+        "wall points per side of a built-in scenario",
+    )
 }
 
 /// The job the options ask for on `input`: the method and wavelength default to what the input

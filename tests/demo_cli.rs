@@ -170,6 +170,8 @@ fn demo_refuses_bad_options() {
     }
     cases.push((vec!["--tol", "-1"], "--tol"));
     cases.push((vec!["--refocus", "sideways"], "per-depth"));
+    // Below the scene's smallest side: a usage error too, before anything runs.
+    cases.push((vec!["--size", "15"], "at least 16"));
     cases.push((vec!["--compare-cold"], "--refocus per-depth"));
     for (extra, flag) in cases {
         let mut args = vec!["demo", "--out", o, "--quiet"];
@@ -180,12 +182,8 @@ fn demo_refuses_bad_options() {
         assert!(!text.contains("unexpected argument"), "{args:?}: {text}");
         assert!(!out.exists(), "{args:?} created the output folder");
     }
-    // Runtime refusals: status 1, a clear message, nothing created.
-    for (size, msg) in [
-        ("8", "at least 16"),
-        ("100000000000", "memory"),
-        ("100000", "memory"),
-    ] {
+    // Runtime refusals (the memory the machine has): status 1, a clear message, nothing created.
+    for (size, msg) in [("100000000000", "memory"), ("100000", "memory")] {
         let (code, text) = clip(&["demo", "--out", o, "--quiet", "--size", size]);
         assert_eq!(code, 1, "--size {size}: {text}");
         assert!(text.contains(msg), "--size {size}: {text}");

@@ -121,6 +121,10 @@ fn bad_input_fails_cleanly_and_writes_nothing() {
     assert_eq!(code, 2);
     let (code, _) = run_clip(&["nlos", "simulate", "--wavelength", "-1", "--out", o]);
     assert_eq!(code, 2);
+    // Fewer wall points than a scenario takes: a usage error naming the minimum.
+    let (code, text) = run_clip(&["nlos", "simulate", "--wall-points", "3", "--out", o]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("at least 4"), "{text}");
     let (code, text) = run_clip(&["nlos", "--out", o]);
     assert_eq!(code, 1, "{text}");
     assert!(text.contains("--input"), "{text}");

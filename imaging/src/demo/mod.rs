@@ -27,5 +27,5 @@ mod write;
 
 pub use job::{DemoJob, RefocusMethod};
 pub use report::{DemoReport, DepthRecord, ObjectRecord, SolverRecord, DEMO_REPORT_SCHEMA};
-pub use run::{demo_memory_bytes, run_demo, DemoRun, OBJECT_NAMES, SWEEP_DIOPTRES};
+pub use run::{demo_memory_bytes, run_demo, DemoRun, MIN_DEMO_SIZE, OBJECT_NAMES, SWEEP_DIOPTRES};
 pub use write::write_demo;

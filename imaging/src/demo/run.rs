@@ -29,7 +29,7 @@ pub const OBJECT_NAMES: [&str; 3] = ["letter T", "square", "disc"];
 const ADJOINT_DEPTH_M: f64 = 0.5;
 
 /// Smallest image side of the demo scene.
-const MIN_SIZE: usize = 16;
+pub const MIN_DEMO_SIZE: usize = 16;
 
 /// Bytes of memory per image pixel the demo is taken to need (an estimate from what it holds:
 /// the focal stack, 9 images, 9 more with `compare_cold`; the layered unknowns and PDHG's
@@ -67,11 +67,11 @@ pub fn demo_memory_bytes(n: usize) -> Option<u64> {
 /// Refuses settings that cannot run, naming the setting, before anything is computed.
 fn check_job(job: &DemoJob) -> Result<(), ImagingError> {
     let n = job.size;
-    if n < MIN_SIZE {
+    if n < MIN_DEMO_SIZE {
         return Err(ImagingError::invalid(
             "size",
             n,
-            format!("the demo scene needs at least {MIN_SIZE} pixels"),
+            format!("the demo scene needs at least {MIN_DEMO_SIZE} pixels"),
         ));
     }
     if let Some(why) = memory_shortfall(demo_memory_bytes(n)) {

@@ -51,7 +51,9 @@ pub use pipeline::{
     reconstruct, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun, DEPTH_THRESHOLD,
     NLOS_OUTPUT_FILES,
 };
-pub use scenario::{NlosScenario, ScenarioSize, SceneName, WallKind, SCENARIO_WALL_HALF_WIDTH};
+pub use scenario::{
+    NlosScenario, ScenarioSize, SceneName, WallKind, MIN_SCENARIO_SIDE, SCENARIO_WALL_HALF_WIDTH,
+};
 pub use tradeoff::{
     nlos_tradeoff_figure, run_nlos_tradeoff, volume_errors, NlosTradeRow, TRADE_SCENARIOS,
 };

@@ -16,6 +16,9 @@ use super::{
     TimeAxis, TransientModel, VolumeGrid,
 };
 
+/// The fewest wall points and voxels per side of a built-in scenario.
+pub const MIN_SCENARIO_SIDE: usize = 4;
+
 /// The built-in hidden scenes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SceneName {
@@ -143,14 +146,14 @@ impl NlosScenario {
         wall_kind: WallKind,
         size: ScenarioSize,
     ) -> Result<Self, NlosError> {
-        if size.wall_side < 4 || size.voxels < 4 {
+        if size.wall_side < MIN_SCENARIO_SIDE || size.voxels < MIN_SCENARIO_SIDE {
             return Err(NlosError::invalid(
                 "scenario size",
                 format!(
                     "{} wall points, {} voxels per side",
                     size.wall_side, size.voxels
                 ),
-                "needs at least 4 of each per side",
+                format!("needs at least {MIN_SCENARIO_SIDE} of each per side"),
             ));
         }
         // The wall's positions (3 f64 per point) and the transient `[points, bins]` of f64, clean

@@ -1,5 +1,5 @@
 //! Names of a library enum's variants, for the enums that a command line, a report or a Python
-//! caller spells out. [`named_variants!`](crate::named_variants) gives such an enum `ALL`,
+//! caller spells out. [`named_variants!`](macro@crate::named_variants) gives such an enum `ALL`,
 //! `name()`, `description()`, `Display`, `FromStr` and the [`NamedVariant`] trait from one table,
 //! so the name a report prints is the one a flag accepts and the one-line description a
 //! front end shows.
@@ -7,7 +7,7 @@
 use std::fmt;
 
 /// An enum whose variants have names: what front ends (flags, reports, bindings) need to list,
-/// print and parse them. Implemented by [`named_variants!`](crate::named_variants).
+/// print and parse them. Implemented by [`named_variants!`](macro@crate::named_variants).
 pub trait NamedVariant: Copy + Sized + 'static {
     /// What the enum chooses, for messages ("refocus method").
     const WHAT: &'static str;

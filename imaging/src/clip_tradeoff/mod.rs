@@ -9,7 +9,7 @@
 //! The pipeline shape of [`demo`](crate::demo): a [`TradeoffJob`] goes through [`run_tradeoff`]
 //! with a [`Progress`](crate::progress::Progress); [`write_tradeoff`] writes `tradeoff.csv` and
 //! `tradeoff.png` (PSNR against time, log time axis, Pareto front marked). The NLOS trade-off is
-//! [`nlos::tradeoff`](crate::nlos::tradeoff).
+//! [`nlos::run_nlos_tradeoff`](crate::nlos::run_nlos_tradeoff).
 
 mod problems;
 mod run;

@@ -2,6 +2,7 @@
 
 use std::time::Instant;
 
+use clip_operators::ParameterError;
 use clip_solvers::Monitor;
 
 use super::report::{DemoReport, DepthRecord, ObjectRecord, SolverRecord, DEMO_REPORT_SCHEMA};
@@ -84,32 +85,12 @@ fn check_job(job: &DemoJob) -> Result<(), ImagingError> {
             "measures the per-depth sweep's warm starts; choose the per-depth refocus method",
         ));
     }
-    for (name, v) in [
-        ("layer_weight", job.layer_weight),
-        ("weight", job.weight),
-        ("photons", job.photons),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(ImagingError::invalid(
-                name,
-                v,
-                "must be positive and finite",
-            ));
-        }
-    }
-    for (name, v) in [
-        ("layer_tol", job.layer_tol),
-        ("tol", job.tol),
-        ("read_noise", job.read_noise),
-    ] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(ImagingError::invalid(
-                name,
-                v,
-                "must be non-negative and finite",
-            ));
-        }
-    }
+    ParameterError::positive("layer_weight", job.layer_weight)?;
+    ParameterError::positive("weight", job.weight)?;
+    ParameterError::positive("photons", job.photons)?;
+    ParameterError::non_negative("layer_tol", job.layer_tol)?;
+    ParameterError::non_negative("tol", job.tol)?;
+    ParameterError::non_negative("read_noise", job.read_noise)?;
     if job.layer_iters == 0 || job.iters == 0 {
         return Err(ImagingError::invalid(
             "iterations",
@@ -329,7 +310,7 @@ pub fn run_demo(job: &DemoJob, progress: &mut dyn Progress) -> Result<DemoRun, I
         iterations_warm: stack.iterations.iter().sum(),
         iterations_cold: cold.as_ref().map(|c| c.iterations.iter().sum()),
         seconds: start.elapsed().as_secs_f64(),
-        files: write::file_names(depths.len(), &depths),
+        files: write::file_names(&depths),
     };
     Ok(DemoRun {
         truth,

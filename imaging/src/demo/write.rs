@@ -11,8 +11,8 @@ fn refocus_png(i: usize, depth: f64) -> String {
     format!("refocus_{i}_{depth:.2}m.png")
 }
 
-/// The files [`write_demo`] writes for a sweep over `depths` (`count` of them), in order.
-pub(crate) fn file_names(count: usize, depths: &[f64]) -> Vec<String> {
+/// The files [`write_demo`] writes for a sweep over `depths`, in order.
+pub(crate) fn file_names(depths: &[f64]) -> Vec<String> {
     let mut names: Vec<String> = [
         "ground_truth.png",
         "adjoint_near.png",
@@ -21,13 +21,7 @@ pub(crate) fn file_names(count: usize, depths: &[f64]) -> Vec<String> {
     ]
     .map(String::from)
     .to_vec();
-    names.extend(
-        depths
-            .iter()
-            .take(count)
-            .enumerate()
-            .map(|(i, &d)| refocus_png(i, d)),
-    );
+    names.extend(depths.iter().enumerate().map(|(i, &d)| refocus_png(i, d)));
     names.extend(
         [
             "focal_stack.png",

@@ -306,11 +306,11 @@ impl RelayWall {
                 }
             }
         }
+        let middle = steps.len() / 2;
         if steps.is_empty() {
             return None;
         }
-        steps.sort_by(f64::total_cmp);
-        Some(steps[steps.len() / 2])
+        Some(*steps.select_nth_unstable_by(middle, f64::total_cmp).1)
     }
 
     /// The bounding box, `[min, max]` per coordinate.

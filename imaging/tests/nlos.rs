@@ -198,7 +198,11 @@ fn fk_migration_matches_the_python_peer() {
         }
     }
     let scan = ConfocalScan::new(data, n, m, 0.5, 160e-12).unwrap();
-    let got = fk_migration(&scan).unwrap();
+    // The peer ends the record abruptly, as the published code does.
+    let got = FkMigration::for_scan(&scan)
+        .with_end_taper(0)
+        .reconstruct(&scan)
+        .unwrap();
     let peak = output.data.iter().copied().fold(0.0, f64::max);
     let worst = got
         .values

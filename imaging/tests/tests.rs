@@ -3,6 +3,7 @@
 //! One test binary per crate: each file beside this one is a module of it, so a release
 //! test build links one binary instead of one per file (see the README's build figures).
 
+mod authors_reference;
 mod calibration;
 mod calibration_opencv;
 mod demo;

@@ -35,7 +35,7 @@ pub(crate) struct CalibrateArgs {
     #[arg(long, default_value_t = 12, value_parser = at_least_one)]
     pub(crate) views: usize,
     /// Built-in rig only: corner noise, pixels (standard deviation per coordinate).
-    #[arg(long, default_value_t = 0.3, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, default_value_t = 0.3, value_parser = non_negative)]
     pub(crate) noise: f64,
     /// Built-in rig only: seed of the poses and the noise.
     #[arg(long, default_value_t = 1, value_parser = seed)]

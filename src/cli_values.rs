@@ -153,6 +153,22 @@ impl<T: NamedVariant + Send + Sync + Clone> clap::builder::TypedValueParser for 
     }
 }
 
+/// `command` with every flag that takes a value, in every subcommand, accepting a value that
+/// starts with `-` followed by a digit: so `--n -1` reaches the flag's parser and its range
+/// message (a usage error naming the flag, exit status 2), never clap's "unexpected argument".
+/// Applied once to the whole tree, so no flag has to remember it.
+pub(crate) fn accept_negative_numbers(command: clap::Command) -> clap::Command {
+    command
+        .mut_args(|arg| {
+            if arg.get_action().takes_values() {
+                arg.allow_negative_numbers(true)
+            } else {
+                arg
+            }
+        })
+        .mut_subcommands(accept_negative_numbers)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

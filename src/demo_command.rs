@@ -21,7 +21,7 @@ pub(crate) struct DemoArgs {
     #[arg(long, default_value = "clip-demo")]
     pub(crate) out: PathBuf,
     /// Image size n (n x n reference image, n detector bins per lenslet), at least 16.
-    #[arg(long, default_value_t = DemoJob::default().size, allow_negative_numbers = true, value_parser = demo_size)]
+    #[arg(long, default_value_t = DemoJob::default().size, value_parser = demo_size)]
     pub(crate) size: usize,
     /// How the focal stack is made: `layered` (one solve of the scene as layers at the sweep
     /// depths, then each depth's photograph by shift and add over the views) or `per-depth` (one
@@ -29,31 +29,31 @@ pub(crate) struct DemoArgs {
     #[arg(long, default_value_t = DemoJob::default().refocus, value_parser = variant::<RefocusMethod>())]
     pub(crate) refocus: RefocusMethod,
     /// TV weight of the layered solve.
-    #[arg(long, default_value_t = DemoJob::default().layer_weight, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, default_value_t = DemoJob::default().layer_weight, value_parser = positive)]
     pub(crate) layer_weight: f64,
     /// Iteration cap of the layered solve.
-    #[arg(long, default_value_t = DemoJob::default().layer_iters, allow_negative_numbers = true, value_parser = at_least_one)]
+    #[arg(long, default_value_t = DemoJob::default().layer_iters, value_parser = at_least_one)]
     pub(crate) layer_iters: usize,
     /// Relative-change tolerance of the layered solve (0 runs every iteration).
-    #[arg(long, default_value_t = DemoJob::default().layer_tol, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, default_value_t = DemoJob::default().layer_tol, value_parser = non_negative)]
     pub(crate) layer_tol: f64,
     /// TV weight of the per-depth solves (`--refocus per-depth`).
-    #[arg(long, default_value_t = DemoJob::default().weight, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, default_value_t = DemoJob::default().weight, value_parser = positive)]
     pub(crate) weight: f64,
     /// Iteration cap per depth (`--refocus per-depth`).
-    #[arg(long, default_value_t = DemoJob::default().iters, allow_negative_numbers = true, value_parser = at_least_one)]
+    #[arg(long, default_value_t = DemoJob::default().iters, value_parser = at_least_one)]
     pub(crate) iters: usize,
     /// Relative-change tolerance per depth (`--refocus per-depth`; 0 runs every iteration).
-    #[arg(long, default_value_t = DemoJob::default().tol, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, default_value_t = DemoJob::default().tol, value_parser = non_negative)]
     pub(crate) tol: f64,
     /// Photons per unit radiance (brightness; noise falls as its square root).
-    #[arg(long, default_value_t = DemoJob::default().photons, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, default_value_t = DemoJob::default().photons, value_parser = positive)]
     pub(crate) photons: f64,
     /// Read noise, photons.
-    #[arg(long, default_value_t = DemoJob::default().read_noise, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, default_value_t = DemoJob::default().read_noise, value_parser = non_negative)]
     pub(crate) read_noise: f64,
     /// Noise seed.
-    #[arg(long, default_value_t = DemoJob::default().seed, allow_negative_numbers = true, value_parser = seed)]
+    #[arg(long, default_value_t = DemoJob::default().seed, value_parser = seed)]
     pub(crate) seed: u64,
     /// Also run the per-depth sweep from cold starts, to measure what warm starts save (needs
     /// `--refocus per-depth`).

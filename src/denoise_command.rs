@@ -34,7 +34,7 @@ pub(crate) struct DenoiseArgs {
     /// Noise standard deviation in the units of the data (0.1 for an image in [0, 1]; PNG
     /// samples are read as v / 255 or v / 65535). Needed by tv and bm3d; wavelet estimates it
     /// from the finest diagonal band (median absolute value / 0.6745) when it is left out.
-    #[arg(long, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, value_parser = positive)]
     pub(crate) sigma: Option<f64>,
     /// Input: `.npy` (float32/float64/integers, C or Fortran order) or grayscale 8/16-bit `.png`.
     #[arg(long)]
@@ -44,14 +44,14 @@ pub(crate) struct DenoiseArgs {
     #[arg(long)]
     pub(crate) output: PathBuf,
     /// TV: the weight `lambda` of `min_u 1/2 ||u - f||^2 + lambda TV(u)` (default: sigma).
-    #[arg(long, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, value_parser = non_negative)]
     pub(crate) weight: Option<f64>,
     /// TV: iteration cap (200).
-    #[arg(long, default_value_t = 200, allow_negative_numbers = true, value_parser = at_least_one)]
+    #[arg(long, default_value_t = 200, value_parser = at_least_one)]
     pub(crate) iters: usize,
     /// TV: relative energy change that stops the iteration (scikit-image's eps; 0 runs every
     /// iteration).
-    #[arg(long, default_value_t = 2e-4, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, default_value_t = 2e-4, value_parser = non_negative)]
     pub(crate) eps: f64,
     /// TV: anisotropic instead of isotropic.
     #[arg(long)]
@@ -60,7 +60,7 @@ pub(crate) struct DenoiseArgs {
     #[arg(long, default_value = "db4")]
     pub(crate) wavelet: String,
     /// Wavelet: decomposition levels (default: scikit-image's, max(dwt_max_level - 3, 1)).
-    #[arg(long, allow_negative_numbers = true, value_parser = at_least_one)]
+    #[arg(long, value_parser = at_least_one)]
     pub(crate) levels: Option<usize>,
     /// Wavelet: threshold rule, BayesShrink per band (scikit-image's default) or VisuShrink.
     #[arg(long, default_value_t = ThresholdMethod::BayesShrink, value_parser = variant::<ThresholdMethod>())]
@@ -74,13 +74,13 @@ pub(crate) struct DenoiseArgs {
     pub(crate) hard: bool,
     /// Wavelet: cycle spins per axis (1 = none; at most 2^levels, the distinct shifts of the
     /// transform: more repeat them).
-    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = at_least_one)]
+    #[arg(long, default_value_t = 1, value_parser = at_least_one)]
     pub(crate) cycle_spins: usize,
     /// BM3D: run the hard-thresholding stage only.
     #[arg(long)]
     pub(crate) basic_only: bool,
     /// BM3D: the data range its matching thresholds refer to (1 for [0, 1], 255 for 8-bit values).
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, default_value_t = 1.0, value_parser = positive)]
     pub(crate) data_range: f64,
     /// No progress bar.
     #[arg(long)]

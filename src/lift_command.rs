@@ -53,13 +53,13 @@ pub(crate) struct LiftArgs {
     pub(crate) solver: LiftSolverArg,
     /// The TV weight of `--solver pdhg-tv` (in the units of lambda, on the [0, 1]-normalised
     /// data).
-    #[arg(long, default_value_t = DEFAULT_TV_WEIGHT, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, default_value_t = DEFAULT_TV_WEIGHT, value_parser = positive)]
     pub(crate) tv_weight: f64,
     /// Iterations (LIFT: 30).
-    #[arg(long, default_value_t = 30, allow_negative_numbers = true, value_parser = at_least_one)]
+    #[arg(long, default_value_t = 30, value_parser = at_least_one)]
     pub(crate) iters: usize,
     /// The L1 weight (default: the published 0.1 for NLOS, 0.5 for light in flight).
-    #[arg(long, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, value_parser = non_negative)]
     pub(crate) lambda: Option<f64>,
     /// Precision of the solve.
     #[arg(long, default_value_t = Precision::F32, value_parser = variant::<Precision>())]
@@ -69,7 +69,7 @@ pub(crate) struct LiftArgs {
     #[arg(long, default_value = "auto", value_parser = bins)]
     pub(crate) bins: BinSelection,
     /// Bin width in picoseconds (default: the sidecar's dt_ps; LIFT NLOS 4.6, Circle_Square 10).
-    #[arg(long, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, value_parser = positive)]
     pub(crate) dt_ps: Option<f64>,
     /// The lenslets' discretisation.
     #[arg(long, default_value_t = Projector::Footprint, value_parser = variant::<Projector>())]

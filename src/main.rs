@@ -6,6 +6,8 @@ mod calibrate_command;
 mod cli_values;
 mod demo_command;
 mod denoise_command;
+#[cfg(test)]
+mod every_flag_test;
 mod launcher;
 mod lift_command;
 mod nlos_bench_command;
@@ -15,7 +17,7 @@ mod tof_command;
 mod tradeoff_command;
 
 use calibrate_command::{run_calibrate, CalibrateArgs};
-use clap::{CommandFactory, Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use clip::operators::catalogue::CatalogueSizes;
 use clip::operators::testing::{format_table, verify_builtin};
 use demo_command::{run_demo_command, DemoArgs};
@@ -128,6 +130,18 @@ fn finish(result: anyhow::Result<impl std::fmt::Display>) -> ExitCode {
     }
 }
 
+/// The whole command tree, as parsed: every flag that takes a value accepts negative numbers
+/// (their parsers refuse them with the flag's rule).
+fn command_line() -> clap::Command {
+    cli_values::accept_negative_numbers(Cli::command())
+}
+
+/// The parsed command line; a usage error prints clap's message and exits with status 2.
+fn parse_command_line() -> Cli {
+    let matches = command_line().get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.format(&mut command_line()).exit())
+}
+
 /// Exit statuses: 0 success; 1 a failure at run time (a bad or unwritable file, an operator
 /// that fails verification, a size whose memory cannot be had); 2 a usage error (an unknown flag
 /// or a flag value outside its range: clap reports these before anything runs); 130 interrupted.
@@ -139,7 +153,7 @@ fn main() -> ExitCode {
     }) {
         eprintln!("warning: no clean-up on interruption: {e}");
     }
-    let cli = Cli::parse();
+    let cli = parse_command_line();
     // Several copies started by mpirun would each run the whole job, unless it is shared.
     if let Err(e) =
         launcher::refuse_duplicate_jobs(cli.command.name(), cli.command.shares_over_ranks())

@@ -21,16 +21,16 @@ pub(crate) struct NlosBenchArgs {
     #[arg(long)]
     pub(crate) out: PathBuf,
     /// Wall points (and truth voxels) per side.
-    #[arg(long, default_value_t = 24, allow_negative_numbers = true, value_parser = at_least_one)]
+    #[arg(long, default_value_t = 24, value_parser = at_least_one)]
     pub(crate) wall_points: usize,
     /// Photons per unit of the brightest clean sample (0: noise-free).
-    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, default_value_t = 1000.0, value_parser = non_negative)]
     pub(crate) photons: f64,
     /// The phasor methods' wavelength, metres (at least twice the wall spacing).
-    #[arg(long, default_value_t = 0.12, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, default_value_t = 0.12, value_parser = positive)]
     pub(crate) wavelength: f64,
     /// FISTA iteration counts, comma-separated.
-    #[arg(long, default_value = "10,50", value_delimiter = ',')]
+    #[arg(long, default_value = "10,50", value_delimiter = ',', value_parser = at_least_one)]
     pub(crate) iters: Vec<usize>,
     /// No progress display.
     #[arg(long)]

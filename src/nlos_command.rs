@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 
-use crate::cli_values::{at_least, at_least_one, non_negative, positive, variant};
+use crate::cli_values::{at_least, at_least_one, non_negative, positive, seed, variant};
 use crate::progress;
 use clip::imaging::nlos::{
     reconstruct, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun, NlosScenario,
@@ -24,22 +24,22 @@ pub(crate) struct MethodOptions {
     pub(crate) method: Option<NlosMethod>,
     /// The phasor field's virtual wavelength, metres (default: LIFT's 0.048, or 2.5 wall
     /// spacings on a coarser wall; below 2 spacings it is refused: the wave would alias).
-    #[arg(long, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, value_parser = positive)]
     pub(crate) wavelength: Option<f64>,
     /// Cycles of the virtual wave (LIFT: 3).
-    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, default_value_t = 3.0, value_parser = positive)]
     pub(crate) cycles: f64,
     /// Voxel of bp, fbp and iterative, metres (default: 2 cm; the built-in grid when simulated).
-    #[arg(long, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, value_parser = positive)]
     pub(crate) voxel: Option<f64>,
     /// Iterations of --method iterative.
-    #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = at_least_one)]
+    #[arg(long, default_value_t = 50, value_parser = at_least_one)]
     pub(crate) iters: usize,
     /// The L1 weight of --method iterative, as a fraction of max |A^T y|.
-    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, default_value_t = 0.01, value_parser = non_negative)]
     pub(crate) l1: f64,
     /// LCT's Wiener SNR (published: 0.8).
-    #[arg(long, default_value_t = 0.8, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, default_value_t = 0.8, value_parser = positive)]
     pub(crate) snr: f64,
     /// No progress display.
     #[arg(long)]
@@ -81,13 +81,13 @@ pub(crate) struct SimulateArgs {
     #[arg(long, default_value_t = WallKind::Planar, value_parser = variant::<WallKind>())]
     pub(crate) wall: WallKind,
     /// Wall points per side (at least 4).
-    #[arg(long, default_value_t = 32, allow_negative_numbers = true, value_parser = wall_points)]
+    #[arg(long, default_value_t = 32, value_parser = wall_points)]
     pub(crate) wall_points: usize,
     /// Photons per unit of the brightest clean sample (Poisson noise; 0: noise-free).
-    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, default_value_t = 1000.0, value_parser = non_negative)]
     pub(crate) photons: f64,
     /// Seed of the noise.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = seed)]
     pub(crate) seed: u64,
     /// Output folder (created; files of the same name replaced).
     #[arg(long)]

@@ -43,10 +43,10 @@ pub(crate) struct TofSimulateArgs {
     #[arg(long, default_value_t = 1016, value_parser = at_least_one)]
     pub(crate) bins: usize,
     /// Photons a pixel collects from a unit-albedo patch facing it at 1 m.
-    #[arg(long, default_value_t = 1000.0, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, default_value_t = 1000.0, value_parser = positive)]
     pub(crate) photons: f64,
     /// Read noise, photons (standard deviation).
-    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true, value_parser = non_negative)]
+    #[arg(long, default_value_t = 0.5, value_parser = non_negative)]
     pub(crate) read_noise: f64,
     /// Sub-rays per pixel along each axis.
     #[arg(long, default_value_t = 3, value_parser = at_least_one)]
@@ -81,7 +81,7 @@ pub(crate) struct TofReconstructArgs {
     #[arg(long, default_value_t = PriorKind::TvNonNegative, value_parser = variant::<PriorKind>())]
     pub(crate) prior: PriorKind,
     /// Prior weight, relative to the adjoint estimate's brightest pixel.
-    #[arg(long, default_value_t = 0.3, allow_negative_numbers = true, value_parser = positive)]
+    #[arg(long, default_value_t = 0.3, value_parser = positive)]
     pub(crate) weight: f64,
     /// Iterations per group of bins.
     #[arg(long, default_value_t = 40, value_parser = at_least_one)]

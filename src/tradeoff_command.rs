@@ -22,7 +22,7 @@ pub(crate) struct TradeoffArgs {
     #[arg(long)]
     pub(crate) quick: bool,
     /// Timed runs per configuration (the median is reported).
-    #[arg(long, default_value_t = TradeoffJob::default().repeats, allow_negative_numbers = true, value_parser = at_least_one)]
+    #[arg(long, default_value_t = TradeoffJob::default().repeats, value_parser = at_least_one)]
     pub(crate) repeats: usize,
 }
 

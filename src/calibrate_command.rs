@@ -10,10 +10,10 @@ use anyhow::{Context, Result};
 use clap::Args;
 use serde::Serialize;
 
-use crate::cli_values::{at_least_one, non_negative, seed, variant};
+use crate::cli_values::{at_least, at_least_one, non_negative, seed, variant};
 use clip::imaging::calibration::{
     calibrate, read_corner_file, rotation_vector, Calibration, CalibrationParams, CalibrationView,
-    CornerFileRecord, IntrinsicStdErrors, RadialDistortion, SyntheticRig,
+    CornerFileRecord, IntrinsicStdErrors, RadialDistortion, SyntheticRig, MIN_VIEWS,
 };
 use clip::imaging::cameras::Intrinsics;
 use clip::imaging::io::{write_json, OutputFolder};
@@ -31,8 +31,8 @@ pub(crate) struct CalibrateArgs {
     /// Levenberg-Marquardt iterations at most.
     #[arg(long, default_value_t = 100, value_parser = at_least_one)]
     pub(crate) max_iters: usize,
-    /// Built-in rig only: number of views.
-    #[arg(long, default_value_t = 12, value_parser = at_least_one)]
+    /// Built-in rig only: number of views (at least 3).
+    #[arg(long, default_value_t = 12, value_parser = rig_views)]
     pub(crate) views: usize,
     /// Built-in rig only: corner noise, pixels (standard deviation per coordinate).
     #[arg(long, default_value_t = 0.3, value_parser = non_negative)]
@@ -328,4 +328,13 @@ fn report(
             .collect(),
         truth,
     }
+}
+
+/// `--views`: at least [`MIN_VIEWS`] (a usage error below it, exit status 2).
+fn rig_views(s: &str) -> Result<usize, String> {
+    at_least(
+        s,
+        MIN_VIEWS,
+        "calibration needs the board tilted differently in at least 3 views",
+    )
 }

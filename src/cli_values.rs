@@ -153,6 +153,13 @@ impl<T: NamedVariant + Send + Sync + Clone> clap::builder::TypedValueParser for 
     }
 }
 
+/// A wavelet name (`haar`, `db2`, `db4`, `db8`, `sym4`).
+pub(crate) fn wavelet(s: &str) -> Result<clip::operators::transforms::Wavelet, String> {
+    s.trim()
+        .parse()
+        .map_err(|_| "expected one of haar, db2, db4, db8, sym4".to_string())
+}
+
 /// `command` with every flag that takes a value, in every subcommand, accepting a value that
 /// starts with `-` followed by a digit: so `--n -1` reaches the flag's parser and its range
 /// message (a usage error naming the flag, exit status 2), never clap's "unexpected argument".

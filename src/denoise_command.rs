@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 
-use crate::cli_values::{at_least_one, non_negative, positive, show, variant};
+use crate::cli_values::{at_least_one, non_negative, positive, show, variant, wavelet};
 use clip::imaging::io::{read_array, write_array, ArrayData, ElementType, FileFormat};
 use clip::operators::transforms::Wavelet;
 use clip::priors::{
@@ -57,8 +57,8 @@ pub(crate) struct DenoiseArgs {
     #[arg(long)]
     pub(crate) anisotropic: bool,
     /// Wavelet: haar, db2, db4, db8 or sym4.
-    #[arg(long, default_value = "db4")]
-    pub(crate) wavelet: String,
+    #[arg(long, default_value = "db4", value_parser = wavelet)]
+    pub(crate) wavelet: Wavelet,
     /// Wavelet: decomposition levels (default: scikit-image's, max(dwt_max_level - 3, 1)).
     #[arg(long, value_parser = at_least_one)]
     pub(crate) levels: Option<usize>,
@@ -85,6 +85,24 @@ pub(crate) struct DenoiseArgs {
     /// No progress bar.
     #[arg(long)]
     pub(crate) quiet: bool,
+}
+
+impl DenoiseArgs {
+    /// Why these flags do not go together, if they do not: TV and BM3D need `--sigma`, and so
+    /// do wavelet cycle spins (VisuShrink's threshold).
+    pub(crate) fn usage_error(&self) -> Option<String> {
+        if self.sigma.is_some() {
+            return None;
+        }
+        match self.prior {
+            DenoisePrior::Tv => Some("--prior tv needs --sigma".into()),
+            DenoisePrior::Bm3d => Some("--prior bm3d needs --sigma".into()),
+            DenoisePrior::Wavelet if self.cycle_spins > 1 => {
+                Some("--cycle-spins above 1 needs --sigma".into())
+            }
+            DenoisePrior::Wavelet => None,
+        }
+    }
 }
 
 /// Runs `clip denoise`; returns a one-line summary.
@@ -139,10 +157,7 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
             )
         }
         DenoisePrior::Wavelet => {
-            let wavelet: Wavelet = args
-                .wavelet
-                .parse()
-                .map_err(|e| anyhow::anyhow!("--wavelet {}: {e}", args.wavelet))?;
+            let wavelet = args.wavelet;
             let kind = if args.hard {
                 ThresholdKind::Hard
             } else {

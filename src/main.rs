@@ -142,9 +142,27 @@ fn parse_command_line() -> Cli {
     Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.format(&mut command_line()).exit())
 }
 
+/// Exits with a usage error (status 2, before anything runs, with the usage line of the
+/// subcommand `path`) when `problem` says the flags do not go together.
+fn refuse_usage(path: &[&str], problem: Option<String>) {
+    if let Some(problem) = problem {
+        let mut command = command_line();
+        command.build();
+        for name in path {
+            if let Some(sub) = command.find_subcommand(name) {
+                command = sub.clone();
+            }
+        }
+        command
+            .error(clap::error::ErrorKind::ArgumentConflict, problem)
+            .exit();
+    }
+}
+
 /// Exit statuses: 0 success; 1 a failure at run time (a bad or unwritable file, an operator
 /// that fails verification, a size whose memory cannot be had); 2 a usage error (an unknown flag
-/// or a flag value outside its range: clap reports these before anything runs); 130 interrupted.
+/// or a flag value outside its range, flags that do not go together: reported before any file is
+/// read); 130 interrupted.
 fn main() -> ExitCode {
     // On SIGINT/SIGTERM, remove the temporary files and folders of writes in progress, then exit.
     if let Err(e) = ctrlc::set_handler(|| {
@@ -165,20 +183,22 @@ fn main() -> ExitCode {
         Command::Bench(BenchCommand::Tradeoff(args)) => finish(run_tradeoff_command(&args)),
         Command::Bench(BenchCommand::Nlos(args)) => finish(run_nlos_bench(&args)),
         Command::Tof(TofCommand::Simulate(args)) => finish(run_tof_simulate(&args)),
-        Command::Tof(TofCommand::Reconstruct(args)) => finish(run_tof_reconstruct(&args)),
+        Command::Tof(TofCommand::Reconstruct(args)) => {
+            refuse_usage(&["tof", "reconstruct"], args.usage_error());
+            finish(run_tof_reconstruct(&args))
+        }
         Command::Demo(args) => {
-            if let Some(conflict) = args.conflict() {
-                Cli::command()
-                    .error(clap::error::ErrorKind::ArgumentConflict, conflict)
-                    .exit();
-            }
+            refuse_usage(&["demo"], args.conflict());
             finish(run_demo_command(&args).map(|r| demo_command::summary(&r, &args.out)))
         }
         Command::Lift(args) => finish(
             run_lift_command(&args)
                 .map(|(run, report)| lift_command::summary(&run, &report, &args)),
         ),
-        Command::Denoise(args) => finish(run_denoise(&args)),
+        Command::Denoise(args) => {
+            refuse_usage(&["denoise"], args.usage_error());
+            finish(run_denoise(&args))
+        }
         Command::Nlos(args) => finish(run_nlos(&args)),
         Command::Calibrate(args) => finish(run_calibrate(&args)),
         Command::Verify { small } => {

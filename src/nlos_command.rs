@@ -48,17 +48,17 @@ pub(crate) struct MethodOptions {
 
 /// `clip nlos`.
 #[derive(Debug, Clone, Args)]
-#[command(args_conflicts_with_subcommands = true)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub(crate) struct NlosArgs {
     /// Simulate a built-in scene instead of reading a file.
     #[command(subcommand)]
     pub(crate) simulate: Option<NlosSubcommand>,
     /// An LCT MAT-file (`data_s_u.mat`: rect_data and width), or a LIFT wall cube written by
     /// `clip lift` (its `wall_cube.json` or `wall_cube.npy`).
-    #[arg(long, required = false)]
+    #[arg(long, required = true)]
     pub(crate) input: Option<PathBuf>,
     /// Output folder (created; files of the same name replaced).
-    #[arg(long)]
+    #[arg(long, required = true)]
     pub(crate) out: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) options: MethodOptions,

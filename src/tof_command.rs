@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::cli_values::{at_least_one, non_negative, positive, seed, variant};
 use crate::progress;
 use clip::imaging::noise::SensorNoise;
-use clip::imaging::reconstruction::{PriorKind, ReconstructionParams, SolverKind};
+use clip::imaging::reconstruction::{check_method, PriorKind, ReconstructionParams, SolverKind};
 use clip::imaging::tof_clip::{
     read_snapshot, reconstruct_tof, simulate_snapshot, write_reconstruction, write_snapshot,
     DepthSweep, Gate, Rendering, SnapshotSidecar, TofClipCamera, TofMethod, TofReconstruction,
@@ -92,6 +92,22 @@ pub(crate) struct TofReconstructArgs {
     /// No progress display.
     #[arg(long)]
     pub(crate) quiet: bool,
+}
+
+impl TofReconstructArgs {
+    /// Why these flags do not go together, if they do not: a solver and prior the cube's
+    /// iterative solve does not take ([`check_method`]).
+    pub(crate) fn usage_error(&self) -> Option<String> {
+        if self.method != TofMethod::Iterative {
+            return None;
+        }
+        check_method(self.solver, self.prior, true).err().map(|e| {
+            format!(
+                "--solver {} --prior {}: {}",
+                self.solver, self.prior, e.reason
+            )
+        })
+    }
 }
 
 /// `report.json` of `clip tof reconstruct`.

@@ -120,7 +120,7 @@ fn bad_corner_files_and_flags_fail_cleanly_and_write_nothing() {
     assert_eq!(code, 2, "{msg}");
     assert!(msg.contains("non-negative"), "{msg}");
     let (code, msg) = run_clip(&["calibrate", "--views", "2"]);
-    assert_eq!(code, 1, "{msg}");
+    assert_eq!(code, 2, "{msg}");
     assert!(msg.contains("at least 3"), "{msg}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -125,8 +125,9 @@ fn bad_input_fails_cleanly_and_writes_nothing() {
     let (code, text) = run_clip(&["nlos", "simulate", "--wall-points", "3", "--out", o]);
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("at least 4"), "{text}");
+    // A missing --input is a usage error, reported before anything runs.
     let (code, text) = run_clip(&["nlos", "--out", o]);
-    assert_eq!(code, 1, "{text}");
+    assert_eq!(code, 2, "{text}");
     assert!(text.contains("--input"), "{text}");
     assert!(!out.exists());
 }

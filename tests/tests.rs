@@ -17,5 +17,6 @@ mod oversized_cli;
 mod stability;
 mod tof_cli;
 mod transform_sizes;
+mod usage_errors;
 mod user_operator;
 mod verify_cli;

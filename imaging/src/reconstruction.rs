@@ -6,7 +6,7 @@ use std::sync::Arc;
 use clip_operators::algebra::{Identity, Scaled};
 use clip_operators::analysis::{step_norm, OpNormParams};
 use clip_operators::transforms::{Boundary, Gradient, Wavelet, WaveletTransform};
-use clip_operators::{LinearOperator, RealScalar, Shape, SharedOperator};
+use clip_operators::{LinearOperator, ParameterError, RealScalar, Shape, SharedOperator};
 use clip_priors::{
     ApproximationBand, BoxConstraint, GroupL21, L1Norm, L2Data, LeastSquares, NonNegativeL1, Prox,
     TotalVariation, TvNorm, TvParams, WaveletL1,
@@ -164,6 +164,53 @@ fn wavelet_levels(image: [usize; 2]) -> usize {
         .unwrap_or(0)
 }
 
+/// Whether `solver` can minimise with `prior` on one image (`layered = false`) or on a stack or
+/// cube (`layered = true`, the ToF and layered models), in the command line's names: a stack or
+/// cube takes `pdhg` or `admm` with `tv`, `tv-nonneg` or `l1-nonneg`, or `fista` with
+/// `l1-nonneg` (FISTA would need TV's prox on the whole stack, which is not provided); `fista`
+/// never takes `tv-nonneg` (its TV prox has no constraint). Front ends check a job with it
+/// before reading any file.
+///
+/// # Errors
+/// The pair (`"fista + tv"`) and the rule it breaks.
+pub fn check_method(
+    solver: SolverKind,
+    prior: PriorKind,
+    layered: bool,
+) -> Result<(), ParameterError> {
+    let elementwise = prior == PriorKind::NonNegativeL1;
+    let pair = format!("{solver} + {prior}");
+    if layered && (prior == PriorKind::Wavelet || (solver == SolverKind::Fista && !elementwise)) {
+        return Err(ParameterError::new(
+            "solver and prior",
+            pair,
+            format!(
+                "a stack or cube takes {} or {} with {}, {} or {}, or {} with {}",
+                SolverKind::Pdhg,
+                SolverKind::Admm,
+                PriorKind::Tv,
+                PriorKind::TvNonNegative,
+                PriorKind::NonNegativeL1,
+                SolverKind::Fista,
+                PriorKind::NonNegativeL1
+            ),
+        ));
+    }
+    if solver == SolverKind::Fista && prior == PriorKind::TvNonNegative {
+        return Err(ParameterError::new(
+            "solver and prior",
+            pair,
+            format!(
+                "{} takes {} or {} (FISTA's TV prox has no constraint)",
+                PriorKind::TvNonNegative,
+                SolverKind::Pdhg,
+                SolverKind::Admm
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Solves `min_h 1/2 ||F h - f||^2 + lambda R(h)` for a forward model `F` over a `[rows, cols]`
 /// image, a `[layers, rows, cols]` stack of layers, or a `[rows, cols, bins]` transient cube
 /// (time innermost, [`Reconstructor::for_cube`]) (real `f32` or `f64`), or returns the adjoint
@@ -297,24 +344,7 @@ impl<T: RealScalar> Reconstructor<T> {
     ) -> Result<Reconstruction<T>, ImagingError> {
         let n = self.shape.len();
         let layered = self.shape.ndim() == 3;
-        let elementwise = params.prior == PriorKind::NonNegativeL1;
-        if layered
-            && (params.prior == PriorKind::Wavelet
-                || (params.solver == SolverKind::Fista && !elementwise))
-        {
-            return Err(ImagingError::invalid(
-                "method",
-                format!("{:?} + {:?}", params.solver, params.prior),
-                "a stack or cube takes PDHG or ADMM with TV or L1, or FISTA with NonNegativeL1",
-            ));
-        }
-        if params.solver == SolverKind::Fista && params.prior == PriorKind::TvNonNegative {
-            return Err(ImagingError::invalid(
-                "method",
-                "Fista + TvNonNegative",
-                "non-negative TV takes PDHG or ADMM (FISTA's TV prox has no constraint)",
-            ));
-        }
+        check_method(params.solver, params.prior, layered)?;
         if f.len() != self.op.range().len() {
             return Err(ImagingError::invalid(
                 "measurements",

@@ -7,11 +7,12 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use crate::cli_values::{at_least_one, non_negative, positive};
+use crate::cli_values::{at_least_one, non_negative, positive, variant};
 use crate::progress;
 use clip::imaging::io::{write_atomically, OutputFolder};
 use clip::imaging::nlos::{
-    nlos_tradeoff_figure, run_nlos_tradeoff, NlosTradeRow, ScenarioSize, VirtualWave,
+    nlos_tradeoff_figure, run_nlos_tradeoff, NlosSimulator, NlosTradeRow, ScenarioSize,
+    VirtualWave, SCENARIO_WALL_HALF_WIDTH,
 };
 
 /// The options of `clip bench nlos`.
@@ -26,9 +27,14 @@ pub(crate) struct NlosBenchArgs {
     /// Photons per unit of the brightest clean sample (0: noise-free).
     #[arg(long, default_value_t = 1000.0, value_parser = non_negative)]
     pub(crate) photons: f64,
-    /// The phasor methods' wavelength, metres (at least twice the wall spacing).
-    #[arg(long, default_value_t = 0.12, value_parser = positive)]
-    pub(crate) wavelength: f64,
+    /// The phasor methods' wavelength, metres (at least twice the wall spacing; default: what
+    /// `clip nlos` picks for the wall, LIFT's 48 mm raised to the wall's sampling).
+    #[arg(long, value_parser = positive)]
+    pub(crate) wavelength: Option<f64>,
+    /// How the scenes' transients are made: `rendered` from their geometry (independent of
+    /// every reconstruction) or `model-matched` through the iterative method's own model.
+    #[arg(long, default_value_t = NlosSimulator::Rendered, value_parser = variant::<NlosSimulator>())]
+    pub(crate) simulator: NlosSimulator,
     /// FISTA iteration counts, comma-separated.
     #[arg(long, default_value = "10,50", value_delimiter = ',', value_parser = at_least_one)]
     pub(crate) iters: Vec<usize>,
@@ -75,8 +81,16 @@ pub(crate) fn run_nlos_bench(args: &NlosBenchArgs) -> Result<String> {
     let spinner = progress::spinner(args.quiet, "NLOS trade".into());
     let rows = run_nlos_tradeoff(
         size,
+        args.simulator,
         (args.photons > 0.0).then_some(args.photons),
-        VirtualWave::new(args.wavelength, 3.0)?,
+        VirtualWave::new(
+            args.wavelength.unwrap_or_else(|| {
+                VirtualWave::default_wavelength_for(Some(
+                    2.0 * SCENARIO_WALL_HALF_WIDTH / (args.wall_points.max(2) - 1) as f64,
+                ))
+            }),
+            3.0,
+        )?,
         &iters,
         &mut |m| spinner.set_message(m.to_string()),
     );
@@ -85,12 +99,13 @@ pub(crate) fn run_nlos_bench(args: &NlosBenchArgs) -> Result<String> {
     let folder = OutputFolder::new(&args.out)?;
     let dir = folder.path().to_path_buf();
     let mut csv = String::from(
-        "scene,wall,method,seconds,peak_memory_bytes,depth_rmse_m,front_psnr_db,voxels\n",
+        "simulator,scene,wall,method,seconds,peak_memory_bytes,depth_rmse_m,front_psnr_db,voxels\n",
     );
     for r in &rows {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{}",
+            r.simulator,
             r.scene,
             r.wall,
             r.method,
@@ -107,7 +122,9 @@ pub(crate) fn run_nlos_bench(args: &NlosBenchArgs) -> Result<String> {
     nlos_tradeoff_figure(&rows)?.write_png(&dir.join("nlos_tradeoff.png"))?;
     let out = folder.commit().context("writing the trade folder")?;
     Ok(format!(
-        "{}wrote {} and {}",
+        "data: {} ({})\n{}wrote {} and {}",
+        args.simulator.name(),
+        args.simulator.description(),
         table(&rows),
         out.join("nlos_tradeoff.csv").display(),
         out.join("nlos_tradeoff.png").display()

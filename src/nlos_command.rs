@@ -11,7 +11,7 @@ use crate::cli_values::{at_least, at_least_one, non_negative, positive, seed, va
 use crate::progress;
 use clip::imaging::nlos::{
     reconstruct, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun, NlosScenario,
-    ScenarioSize, SceneName, VirtualWave, WallKind, MIN_SCENARIO_SIDE,
+    NlosSimulator, ScenarioSize, SceneName, VirtualWave, WallKind, MIN_SCENARIO_SIDE,
 };
 
 /// The reconstruction options shared by `clip nlos` and `clip nlos simulate`.
@@ -89,6 +89,10 @@ pub(crate) struct SimulateArgs {
     /// Seed of the noise.
     #[arg(long, default_value_t = 1, value_parser = seed)]
     pub(crate) seed: u64,
+    /// How the transient is made: `rendered` from the scene's geometry (independent of every
+    /// reconstruction) or `model-matched` through the reconstructions' own transient model.
+    #[arg(long, default_value_t = NlosSimulator::Rendered, value_parser = variant::<NlosSimulator>())]
+    pub(crate) simulator: NlosSimulator,
     /// Output folder (created; files of the same name replaced).
     #[arg(long)]
     pub(crate) out: PathBuf,
@@ -161,7 +165,7 @@ pub(crate) fn run_nlos(args: &NlosArgs) -> Result<String> {
             };
             let scenario = NlosScenario::builtin(scene, wall, size)?;
             let photons = (s.photons > 0.0).then_some(s.photons);
-            let y = scenario.simulate(photons, s.seed)?;
+            let y = scenario.simulate(s.simulator, photons, s.seed)?;
             run(
                 &NlosInput::Simulated(Box::new(scenario), y),
                 &s.options,

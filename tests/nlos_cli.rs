@@ -156,3 +156,45 @@ fn lct_data_from_the_command_line() {
     assert!((0.5..0.75).contains(&z), "brightest at z {z}");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// `clip bench nlos` at a small size, on both simulators: the default wavelength follows the
+/// wall (the flag's old fixed 0.12 m was refused at 16 wall points and below), every row is
+/// labelled with its data, and the two kinds of data give different figures.
+#[test]
+fn bench_nlos_runs_on_rendered_and_model_matched_data() {
+    let mut psnr = Vec::new();
+    for simulator in ["rendered", "model-matched"] {
+        let out = out_dir(&format!("bench-{simulator}"));
+        let (code, text) = run_clip(&[
+            "bench",
+            "nlos",
+            "--wall-points",
+            "6",
+            "--iters",
+            "3",
+            "--simulator",
+            simulator,
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{text}");
+        assert!(text.starts_with(&format!("data: {simulator}")), "{text}");
+        let csv = std::fs::read_to_string(out.join("nlos_tradeoff.csv")).unwrap();
+        let rows: Vec<&str> = csv.lines().skip(1).collect();
+        // Planar: 6 direct methods + FISTA, twice; curved: 3 + FISTA.
+        assert_eq!(rows.len(), 7 + 7 + 4, "{csv}");
+        let mut column = Vec::new();
+        for row in &rows {
+            let cells: Vec<&str> = row.split(',').collect();
+            assert_eq!(cells[0], simulator, "{row}");
+            let db: f64 = cells[7].parse().unwrap();
+            assert!(db.is_finite(), "{row}");
+            column.push(db);
+        }
+        psnr.push(column);
+        assert!(out.join("nlos_tradeoff.png").is_file());
+        let _ = std::fs::remove_dir_all(&out);
+    }
+    assert_ne!(psnr[0], psnr[1]);
+}

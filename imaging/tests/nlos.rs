@@ -215,7 +215,11 @@ fn fk_migration_matches_the_python_peer() {
     assert!(worst < 1e-9 * peak, "worst {worst:e} of peak {peak:e}");
 }
 
-/// LCT, f-k, BP and FBP put the simulated point scatterers where they are.
+/// LCT, f-k, BP and FBP put the point scatterers, rendered independently of the model, where
+/// they are. Plain back-projection's smear towards the wall hides the farthest point (0.8 m,
+/// half a voxel off every column of the 16^3 grid, so no column passes through it; on the
+/// model-matched data it sat on a voxel centre): BP is held to the two nearer points, and FBP's
+/// depth filter finds all three.
 #[test]
 fn reconstructions_find_simulated_points() {
     let size = ScenarioSize {
@@ -225,13 +229,13 @@ fn reconstructions_find_simulated_points() {
         voxels: 16,
     };
     let s = NlosScenario::builtin(SceneName::Points, WallKind::Planar, size).unwrap();
-    let y = s.simulate(None, 1).unwrap();
+    let y = s.simulate(NlosSimulator::Rendered, None, 1).unwrap();
     let scan = s.confocal_scan(y.clone()).unwrap();
     let truth = SceneName::Points.scene().points;
-    let check = |name: &str, v: &NlosVolume, dz_tol: f64| {
+    let check_points = |name: &str, v: &NlosVolume, dz_tol: f64, count: usize| {
         // The brightest voxel near each scatterer's lateral position is at its depth.
         let [nz, ny, nx] = v.grid.dims;
-        for &(p, _) in &truth {
+        for &(p, _) in &truth[..count] {
             let ix = ((p[0] - v.grid.origin[0]) / v.grid.spacing[0]).round() as usize;
             let iy = ((p[1] - v.grid.origin[1]) / v.grid.spacing[1]).round() as usize;
             let mut best = (f64::NEG_INFINITY, 0);
@@ -248,10 +252,11 @@ fn reconstructions_find_simulated_points() {
             );
         }
     };
+    let check = |name: &str, v: &NlosVolume, dz_tol: f64| check_points(name, v, dz_tol, 3);
     check("lct", &lct(&scan, LctParams::default()).unwrap(), 0.03);
     check("fk", &fk_migration(&scan).unwrap(), 0.03);
     let model = s.model(s.grid, false).unwrap();
-    check("bp", &back_project(&model, &y).unwrap(), 0.05);
+    check_points("bp", &back_project(&model, &y).unwrap(), 0.05, 2);
     check("fbp", &filtered_back_project(&model, &y).unwrap(), 0.05);
 }
 
@@ -388,7 +393,7 @@ fn phasor_methods_find_simulated_points() {
         }
     };
     let planar = NlosScenario::builtin(SceneName::Points, WallKind::Planar, size).unwrap();
-    let y = planar.simulate(None, 3).unwrap();
+    let y = planar.simulate(NlosSimulator::Rendered, None, 3).unwrap();
     let v = phasor_field(&y, &planar.wall, planar.illumination, &planar.time, &params).unwrap();
     near(&v, &planar.truth, "rsd planar confocal", [0.06, 0.06]);
     let v =
@@ -396,12 +401,12 @@ fn phasor_methods_find_simulated_points() {
     near(&v, &planar.truth, "hybrid planar confocal", [0.06, 0.06]);
     for wall in [WallKind::Curved, WallKind::Disconnected] {
         let s = NlosScenario::builtin(SceneName::Points, wall, size).unwrap();
-        let y = s.simulate(None, 3).unwrap();
+        let y = s.simulate(NlosSimulator::Rendered, None, 3).unwrap();
         let v = hybrid_phasor_field(&y, &s.wall, s.illumination, &s.time, &params).unwrap();
         near(&v, &s.truth, &format!("hybrid {wall:?}"), [0.06, 0.06]);
     }
     let s = NlosScenario::builtin(SceneName::Points, WallKind::Curved, size).unwrap();
-    let y = s.simulate(None, 3).unwrap();
+    let y = s.simulate(NlosSimulator::Rendered, None, 3).unwrap();
     let lift = LiftPhasorParams {
         wave,
         voxels: [26, 26, 36],
@@ -426,9 +431,14 @@ fn tradeoff_rows_cover_every_method_and_scenario() {
     };
     let wave = VirtualWave::new(0.4, 3.0).unwrap();
     let mut seen = Vec::new();
-    let rows = run_nlos_tradeoff(size, Some(500.0), wave, &[3], &mut |m| {
-        seen.push(m.to_string())
-    })
+    let rows = run_nlos_tradeoff(
+        size,
+        NlosSimulator::Rendered,
+        Some(500.0),
+        wave,
+        &[3],
+        &mut |m| seen.push(m.to_string()),
+    )
     .unwrap();
     // Planar: 6 direct methods + FISTA; curved: 3 + FISTA; two planar scenes, one curved.
     assert_eq!(rows.len(), 7 + 7 + 4);
@@ -526,7 +536,7 @@ fn phasor_methods_equal_the_rayleigh_sommerfeld_sum() {
     let (size, wave, params) = phasor_setup(16, 0.05);
     let transient = |wall| {
         let s = NlosScenario::builtin(SceneName::Points, wall, size).unwrap();
-        let mut y = s.simulate(None, 3).unwrap();
+        let mut y = s.simulate(NlosSimulator::Rendered, None, 3).unwrap();
         // Non-zero first and last bins: the methods keep the whole time axis (no window cut),
         // as the definition does.
         let peak = y.iter().copied().fold(0.0, f64::max);
@@ -631,7 +641,9 @@ fn phasor_methods_equal_the_rayleigh_sommerfeld_sum() {
 fn defaults_follow_the_input_and_the_wall_sampling() {
     let s = NlosScenario::builtin(SceneName::Points, WallKind::Curved, ScenarioSize::default())
         .unwrap();
-    let y = s.simulate(Some(1000.0), 1).unwrap();
+    let y = s
+        .simulate(NlosSimulator::Rendered, Some(1000.0), 1)
+        .unwrap();
     let input = NlosInput::Simulated(Box::new(s), y);
     assert_eq!(NlosMethod::default_for(&input), NlosMethod::Hybrid);
     let spacing = input.wall_spacing().unwrap().unwrap();
@@ -662,7 +674,7 @@ fn defaults_follow_the_input_and_the_wall_sampling() {
     let planar =
         NlosScenario::builtin(SceneName::Points, WallKind::Planar, ScenarioSize::default())
             .unwrap();
-    let y = planar.simulate(None, 1).unwrap();
+    let y = planar.simulate(NlosSimulator::Rendered, None, 1).unwrap();
     let planar_input = NlosInput::Simulated(Box::new(planar), y);
     assert_eq!(NlosMethod::default_for(&planar_input), NlosMethod::Lct);
     assert!((VirtualWave::default_wavelength_for(Some(0.01)) - 0.048).abs() < 1e-15);

@@ -12,6 +12,7 @@ mod lift_data;
 mod nlos;
 mod nlos_lct_data;
 mod nlos_lift_data;
+mod nlos_renderer;
 mod pipeline;
 mod tof_clip;
 mod tof_range;

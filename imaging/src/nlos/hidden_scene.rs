@@ -132,6 +132,87 @@ impl PlanarObject {
         })
     }
 
+    /// The object's frame: `u` across (turned about `y` by the tilt), and the unit normal that
+    /// faces the wall (towards `-z` for no tilt).
+    fn frame(&self) -> ([f64; 3], [f64; 3]) {
+        let (s, c) = self.tilt_deg.to_radians().sin_cos();
+        ([c, 0.0, -s], [-s, 0.0, -c])
+    }
+
+    /// The outline's bounding box in the object's plane, `[u_min, u_max, w_min, w_max]`, units
+    /// of the height.
+    fn bounds(&self) -> [f64; 4] {
+        match &self.outline {
+            Outline::Rectangle(hu, hw) => [-hu, *hu, -hw, *hw],
+            Outline::Strokes(strokes, half) => {
+                let mut b = [
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                ];
+                for end in strokes.iter().flatten() {
+                    b = [
+                        b[0].min(end[0] - half),
+                        b[1].max(end[0] + half),
+                        b[2].min(end[1] - half),
+                        b[3].max(end[1] + half),
+                    ];
+                }
+                b
+            }
+        }
+    }
+
+    /// How many [`PlanarObject::surface_elements`] a `spacing_m` grid gives at most (the cells
+    /// of the outline's bounding box).
+    pub fn surface_element_bound(&self, spacing_m: f64) -> f64 {
+        let [u0, u1, w0, w1] = self.bounds();
+        let cells = |lo: f64, hi: f64| ((hi - lo) * self.height / spacing_m).ceil().max(1.0);
+        cells(u0, u1) * cells(w0, w1)
+    }
+
+    /// The object as flat surface elements of side `spacing_m` (metres): the cells of a square
+    /// grid in the object's own plane whose centres lie on the outline (the midpoint rule of the
+    /// surface integral), each with its centre, the normal that faces the wall, its area and the
+    /// albedo. The grid follows the object, not any reconstruction grid.
+    pub fn surface_elements(&self, spacing_m: f64) -> Vec<SurfaceElement> {
+        let [u0, u1, w0, w1] = self.bounds();
+        let (eu, normal) = self.frame();
+        let du = spacing_m / self.height;
+        let (nu, nw) = (
+            ((u1 - u0) / du).ceil().max(1.0) as usize,
+            ((w1 - w0) / du).ceil().max(1.0) as usize,
+        );
+        // Centre the grid on the bounding box.
+        let (su, sw) = (
+            0.5 * (u0 + u1) - 0.5 * nu as f64 * du,
+            0.5 * (w0 + w1) - 0.5 * nw as f64 * du,
+        );
+        let mut out = Vec::new();
+        for iw in 0..nw {
+            let w = sw + (iw as f64 + 0.5) * du;
+            for iu in 0..nu {
+                let u = su + (iu as f64 + 0.5) * du;
+                if !self.covers(u, w) {
+                    continue;
+                }
+                let (a, b) = (u * self.height, w * self.height);
+                out.push(SurfaceElement {
+                    position: [
+                        self.centre[0] + a * eu[0],
+                        self.centre[1] + b,
+                        self.centre[2] + a * eu[2],
+                    ],
+                    normal,
+                    area_m2: spacing_m * spacing_m,
+                    albedo: self.albedo,
+                });
+            }
+        }
+        out
+    }
+
     /// Whether the point `(u, w)` of the object's plane (units of the height) is on the object.
     fn covers(&self, u: f64, w: f64) -> bool {
         match &self.outline {
@@ -145,6 +226,20 @@ impl PlanarObject {
             }),
         }
     }
+}
+
+/// A flat piece of a hidden surface, for rendering: Lambertian, lit and seen from the side its
+/// normal faces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfaceElement {
+    /// Its centre, `[x, y, z]` metres.
+    pub position: [f64; 3],
+    /// Its unit normal, on the side that scatters light.
+    pub normal: [f64; 3],
+    /// Its area, square metres.
+    pub area_m2: f64,
+    /// Its albedo (the fraction of light it scatters).
+    pub albedo: f64,
 }
 
 /// A hidden scene: planar objects and points, voxelised by [`HiddenScene::voxelise`].

@@ -11,6 +11,8 @@
 //!   planar wall ([`ConfocalScan`], read from the LCT data by [`ConfocalScan::read_lct_mat`]) the
 //!   light-cone transform ([`LightConeTransform`], O'Toole et al. 2018) and f-k migration
 //!   ([`FkMigration`], Lindell et al. 2019).
+//! - Validation data: [`SurfaceRenderer`] renders a [`HiddenScene`]'s transient from its
+//!   geometry, independently of the model and of any voxel grid ([`NlosSimulator`]).
 //! - Results: [`NlosVolume`], with maximum-intensity projections and a depth map.
 //!
 //! Units are metres and seconds; time converts to path length with
@@ -30,6 +32,7 @@ mod pipeline;
 mod rsd;
 mod scenario;
 mod spectral_migration;
+mod surface_renderer;
 mod tradeoff;
 mod transient_model;
 mod virtual_wave;
@@ -41,7 +44,7 @@ pub use confocal_scan::{ConfocalScan, ScanGeometry, LCT_NATIVE_BIN_S};
 pub use error::NlosError;
 pub use fk_migration::{fk_migration, FkMigration};
 pub use geometry::{RelayWall, VolumeGrid};
-pub use hidden_scene::{HiddenScene, PlanarObject};
+pub use hidden_scene::{HiddenScene, PlanarObject, SurfaceElement};
 pub use lct::{lct, LctParams, LightConeTransform, SquaredTimeResampling};
 pub use lift_phasor::{lift_phasor_backprojection, lift_phasor_data, LiftPhasorParams};
 pub use phasor_field::{
@@ -52,8 +55,10 @@ pub use pipeline::{
     NLOS_OUTPUT_FILES,
 };
 pub use scenario::{
-    NlosScenario, ScenarioSize, SceneName, WallKind, MIN_SCENARIO_SIDE, SCENARIO_WALL_HALF_WIDTH,
+    NlosScenario, NlosSimulator, ScenarioSize, SceneName, WallKind, MIN_SCENARIO_SIDE,
+    SCENARIO_WALL_HALF_WIDTH,
 };
+pub use surface_renderer::{SurfaceRenderer, MAX_SURFACE_ELEMENTS};
 pub use tradeoff::{
     nlos_tradeoff_figure, run_nlos_tradeoff, volume_errors, NlosTradeRow, TRADE_SCENARIOS,
 };

@@ -1,5 +1,7 @@
 //! [`NlosScenario`]: the built-in NLOS experiments (a hidden scene behind a planar, curved or
-//! disconnected relay wall, with its ground truth), simulated through the [`TransientModel`].
+//! disconnected relay wall, with its ground truth), rendered from its geometry by the
+//! [`SurfaceRenderer`] or simulated through the reconstructions' [`TransientModel`]
+//! ([`NlosSimulator`]).
 
 use std::sync::Arc;
 
@@ -13,7 +15,7 @@ use crate::noise::SensorNoise;
 
 use super::{
     ConfocalScan, HiddenScene, Illumination, NlosError, NlosVolume, PlanarObject, RelayWall,
-    TimeAxis, TransientModel, VolumeGrid,
+    SurfaceRenderer, TimeAxis, TransientModel, VolumeGrid,
 };
 
 /// The fewest wall points and voxels per side of a built-in scenario.
@@ -86,6 +88,23 @@ clip_operators::named_variants!(WallKind, "relay wall", {
     Disconnected => "disconnected", "two panels with a gap (laser spot)",
 });
 
+/// How a built-in scenario's transient is simulated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NlosSimulator {
+    /// From the scene's geometry by the [`SurfaceRenderer`]: Lambertian surface elements finer
+    /// than any reconstruction grid, the pulse at each element's exact arrival; independent of
+    /// the reconstructions' model (the honest test).
+    Rendered,
+    /// Through the reconstructions' own [`TransientModel`] on the truth's voxels (the inverse
+    /// crime: a method that inverts that model on that grid sees exactly its own data).
+    ModelMatched,
+}
+
+clip_operators::named_variants!(NlosSimulator, "NLOS simulator", {
+    Rendered => "rendered", "rendered from the scene's geometry, independent of every reconstruction",
+    ModelMatched => "model-matched", "through the reconstructions' transient model on the truth's voxels",
+});
+
 /// The sizes of a built-in scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScenarioSize {
@@ -130,6 +149,9 @@ pub struct NlosScenario {
     pub truth: NlosVolume,
     /// The sensor's Gaussian response, standard deviation in bins.
     pub pulse_sigma_bins: f64,
+    /// The side of the rendered surface elements, metres: an eighth of the wall spacing, at
+    /// most half the path per bin, at least 1 mm.
+    pub render_sample_m: f64,
 }
 
 /// Half the side of the built-in walls, metres.
@@ -198,6 +220,9 @@ impl NlosScenario {
             grid,
             truth,
             pulse_sigma_bins: 1.5,
+            render_sample_m: (2.0 * h / (size.wall_side - 1) as f64 / 8.0)
+                .min(0.5 * time.bin_m)
+                .max(1e-3),
         })
     }
 
@@ -231,14 +256,23 @@ impl NlosScenario {
         Ok(Arc::new(Compose::new(response, model)?))
     }
 
-    /// The simulated transient `[wall points, bins]` of the ground truth, with photon noise of
-    /// `photons` per unit of the largest clean sample when given (seeded).
+    /// The simulated transient `[wall points, bins]` of the scene by `simulator`, with photon
+    /// noise of `photons` per unit of the largest clean sample when given (seeded).
     ///
     /// # Errors
-    /// A photon level that is not positive.
-    pub fn simulate(&self, photons: Option<f64>, seed: u64) -> Result<Vec<f64>, NlosError> {
-        let op = self.operator(self.grid)?;
-        let mut y = op.apply_alloc(&self.truth.values);
+    /// A photon level that is not positive, or a rendering too large.
+    pub fn simulate(
+        &self,
+        simulator: NlosSimulator,
+        photons: Option<f64>,
+        seed: u64,
+    ) -> Result<Vec<f64>, NlosError> {
+        let mut y = match simulator {
+            NlosSimulator::Rendered => self.render()?,
+            NlosSimulator::ModelMatched => {
+                self.operator(self.grid)?.apply_alloc(&self.truth.values)
+            }
+        };
         if let Some(level) = photons {
             let peak = y.iter().copied().fold(0.0, f64::max);
             if peak > 0.0 {
@@ -247,6 +281,20 @@ impl NlosScenario {
             }
         }
         Ok(y)
+    }
+
+    /// The clean transient rendered from the scene's geometry by the [`SurfaceRenderer`] with
+    /// elements of [`NlosScenario::render_sample_m`] and the scenario's pulse.
+    ///
+    /// # Errors
+    /// A rendering too large.
+    pub fn render(&self) -> Result<Vec<f64>, NlosError> {
+        SurfaceRenderer::new(self.render_sample_m, self.pulse_sigma_bins)?.render(
+            &self.scene.scene(),
+            &self.wall,
+            self.illumination,
+            &self.time,
+        )
     }
 
     /// The transient as a [`ConfocalScan`] (planar confocal scenarios only).

@@ -9,13 +9,15 @@ use crate::peak_memory::with_peak_memory;
 use crate::plot::{pareto_front, scatter_figure, Figure, Point, ScatterPanel};
 
 use super::{
-    reconstruct, NlosError, NlosInput, NlosJob, NlosMethod, NlosScenario, NlosVolume, ScenarioSize,
-    SceneName, VirtualWave, VolumeAxis, WallKind,
+    reconstruct, NlosError, NlosInput, NlosJob, NlosMethod, NlosScenario, NlosSimulator,
+    NlosVolume, ScenarioSize, SceneName, VirtualWave, VolumeAxis, WallKind,
 };
 
 /// One row of the trade table.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct NlosTradeRow {
+    /// How the scene's data were made ([`NlosSimulator::name`]).
+    pub simulator: &'static str,
     /// The scene.
     pub scene: &'static str,
     /// The wall.
@@ -113,14 +115,20 @@ pub fn volume_errors(v: &NlosVolume, truth: &NlosVolume) -> (f64, f64) {
     (rmse, -10.0 * mse.max(1e-300).log10())
 }
 
-/// Runs every applicable method on every scenario of [`TRADE_SCENARIOS`] at `size`, with photon
-/// noise of `photons` per unit of the brightest sample, the virtual wave `wave`, and FISTA at
-/// each count of `iterations`. `progress` is told each row as it starts.
+/// Runs every applicable method on every scenario of [`TRADE_SCENARIOS`] at `size`, on data of
+/// `simulator` with photon noise of `photons` per unit of the brightest sample, the virtual wave
+/// `wave`, and FISTA at each count of `iterations`. `progress` is told each row as it starts.
+///
+/// [`NlosSimulator::Rendered`] is the honest table: every method (FISTA through the transient
+/// model on the truth's grid included) reconstructs data rendered from the scene's geometry.
+/// [`NlosSimulator::ModelMatched`] reproduces the earlier table, whose data came from the
+/// iterative method's own operator (the inverse crime).
 ///
 /// # Errors
 /// A scenario or reconstruction error.
 pub fn run_nlos_tradeoff(
     size: ScenarioSize,
+    simulator: NlosSimulator,
     photons: Option<f64>,
     wave: VirtualWave,
     iterations: &[usize],
@@ -129,7 +137,7 @@ pub fn run_nlos_tradeoff(
     let mut rows = Vec::new();
     for (scene, wall) in TRADE_SCENARIOS {
         let s = NlosScenario::builtin(scene, wall, size)?;
-        let y = s.simulate(photons, 7)?;
+        let y = s.simulate(simulator, photons, 7)?;
         let truth = s.truth.clone();
         let input = NlosInput::Simulated(Box::new(s), y);
         let mut jobs: Vec<(String, NlosJob)> = Vec::new();
@@ -174,6 +182,7 @@ pub fn run_nlos_tradeoff(
             let seconds = start.elapsed().as_secs_f64();
             let (depth_rmse_m, front_psnr_db) = volume_errors(&run.volume, &truth);
             rows.push(NlosTradeRow {
+                simulator: simulator.name(),
                 scene: scene.name(),
                 wall: wall.name(),
                 method: name,
@@ -239,9 +248,17 @@ pub fn nlos_tradeoff_figure(rows: &[NlosTradeRow]) -> Result<Figure, NlosError> 
         });
     }
     let legend: Vec<(String, [u8; 3])> = methods.iter().map(|m| (m.clone(), colour(m))).collect();
+    let data = match rows.first().map(|r| r.simulator) {
+        Some(name) if name == NlosSimulator::ModelMatched.name() => {
+            "data through the transient model on the truth's voxels (model-matched)"
+        }
+        _ => "data rendered from the scenes' geometry",
+    };
     Ok(scatter_figure(
         &panels,
         &legend,
-        "squares: FISTA through the transient model; discs: direct methods; ringed: Pareto front",
+        &format!(
+            "{data}; squares: FISTA through the transient model; discs: direct methods; ringed: Pareto front"
+        ),
     )?)
 }

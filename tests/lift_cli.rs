@@ -115,6 +115,37 @@ fn letter_n_wall_cube_matches_lift_under_octave_and_carries_what_nlos_needs() {
     eprintln!("correlation with LIFT under Octave: time-integrated image {r_sum:.4}, frame {t} {r_frame:.4}");
     assert!(r_sum >= 0.9, "time-integrated image correlation {r_sum}");
     assert!(r_frame >= 0.8, "peak frame correlation {r_frame}");
+
+    // The cube as `clip nlos` reads it (MeasuredTransient::read_wall_cube through the sidecar):
+    // the hybrid puts the brightest voxel on the letter, 0.18-0.31 m behind the wall, and
+    // laterally within the letter's half-width (0.125 m) and a few centimetres of the laser spot
+    // (the LIFT paper's geometry; measured: (-0.135, -0.075, 0.206) m, on the N's left stroke).
+    let nlos = out.join("nlos");
+    let (status, text) = run_clip(&[
+        "nlos",
+        "--input",
+        out.join("wall_cube.json").to_str().unwrap(),
+        "--method",
+        "hybrid",
+        "--quiet",
+        "--out",
+        nlos.to_str().unwrap(),
+    ]);
+    assert_eq!(status, 0, "{text}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(nlos.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["method"], "hybrid");
+    let b: Vec<f64> = report["volume"]["brightest_xyz_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    eprintln!("clip nlos on the wall cube: brightest voxel at {b:.3?} m");
+    assert!(
+        (0.15..0.34).contains(&b[2]) && b[0].abs() < 0.2 && b[1].abs() < 0.2,
+        "{b:?}"
+    );
     std::fs::remove_dir_all(&out).unwrap();
 }
 

@@ -43,11 +43,11 @@ fn authors(m: &MeasuredTransient, voxel_m: f64) -> NlosVolume {
     .unwrap()
 }
 
-/// clip's hybrid with the authors' wave, the virtual plane sampled at 16 mm.
-fn hybrid(m: &MeasuredTransient) -> NlosVolume {
+/// clip's hybrid with the authors' wave, the virtual plane sampled at 16 mm, over `depth`.
+fn hybrid(m: &MeasuredTransient, depth: std::ops::Range<f64>) -> NlosVolume {
     let params = PhasorFieldParams {
         aperture_spacing_m: Some(0.016),
-        depth_m: Some(0.0..0.5),
+        depth_m: Some(depth),
         depth_step_m: Some(0.012),
         ..PhasorFieldParams::default()
     };
@@ -116,7 +116,10 @@ fn letter_n_is_where_the_published_geometry_puts_it() {
         return;
     };
     let mut centres = Vec::new();
-    for (method, v) in [("authors", authors(&m, 0.012)), ("hybrid", hybrid(&m))] {
+    for (method, v) in [
+        ("authors", authors(&m, 0.012)),
+        ("hybrid", hybrid(&m, 0.0..0.5)),
+    ] {
         let v = within(&v, 0.3, 0.1..0.5);
         let pts = bright(&v, 0.3);
         let (mean, spread, tilt) = shape(&pts);
@@ -154,24 +157,69 @@ fn letter_n_is_where_the_published_geometry_puts_it() {
 /// larger grid) shows the two objects apart: two depth clusters with nothing between them.
 /// Measured: the brightest slabs at z = 0.588 m (1.0) and 1.020 m (0.44), every slab between
 /// them below 0.06 of the maximum.
+///
+/// clip's hybrid (no coherence factor) over the same depths and the central 0.6 m puts its two
+/// brightest depths, more than 0.25 m apart, within 6 cm of the authors' (measured: 0.60 m and
+/// 1.04 m), but not apart: every slab's maximum is 0.47-0.75 of the brightest (median 0.67), so
+/// the test asks only that each peak stand 10 % above the median slab (measured: 1.0 and 0.84).
 #[test]
 fn circle_and_square_are_apart() {
     let Some(m) = wall_transient("Circle_Square") else {
         return;
     };
-    let v = authors(&m, 0.024);
+    let authors_peaks = depth_clusters("authors", &authors(&m, 0.024), -0.06..1.14);
+    let v = within(&hybrid(&m, 0.0..1.14), 0.3, -0.06..1.14);
+    let (zs, slab) = slab_maxima(&v, -0.06..1.14);
+    let first = (0..slab.len())
+        .max_by(|&i, &j| slab[i].total_cmp(&slab[j]))
+        .unwrap();
+    let second = (0..slab.len())
+        .filter(|&i| (zs[i] - zs[first]).abs() > 0.25)
+        .max_by(|&i, &j| slab[i].total_cmp(&slab[j]))
+        .unwrap();
+    let mut sorted = slab.clone();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    let mut peaks = [(zs[first], slab[first]), (zs[second], slab[second])];
+    peaks.sort_by(|a, b| a.0.total_cmp(&b.0));
+    eprintln!(
+        "Circle_Square hybrid: brightest depths (z m, of max) {peaks:?}, median slab {median:.2}"
+    );
+    for (a, h) in authors_peaks.iter().zip(&peaks) {
+        assert!(
+            (a.0 - h.0).abs() < 0.06,
+            "authors {authors_peaks:?}, hybrid {peaks:?}"
+        );
+        assert!(h.1 > 1.1 * median, "hybrid {peaks:?}, median {median}");
+    }
+}
+
+/// Each slab's maximum over depths `window` (0 outside it), normalised to the largest, with the
+/// slabs' depths.
+fn slab_maxima(v: &NlosVolume, window: std::ops::Range<f64>) -> (Vec<f64>, Vec<f64>) {
     let [nz, ny, nx] = v.grid.dims;
-    let peak = v.max_value();
     let zs = v.grid.axis(0);
-    let slab: Vec<f64> = (0..nz)
+    let mut slab: Vec<f64> = (0..nz)
         .map(|iz| {
+            if !window.contains(&zs[iz]) {
+                return 0.0;
+            }
             v.values[iz * ny * nx..(iz + 1) * ny * nx]
                 .iter()
                 .copied()
                 .fold(0.0, f64::max)
-                / peak
         })
         .collect();
+    let peak = slab.iter().copied().fold(0.0, f64::max);
+    slab.iter_mut().for_each(|s| *s /= peak);
+    (zs, slab)
+}
+
+/// The depth clusters of `v` over depths `window` (runs of slabs whose maximum is above 0.1
+/// of the volume's): asserts two, each peak above 0.2, more than 0.25 m apart; returns the
+/// peaks `(z m, of max)`.
+fn depth_clusters(method: &str, v: &NlosVolume, window: std::ops::Range<f64>) -> Vec<(f64, f64)> {
+    let (zs, slab) = slab_maxima(v, window);
     // Clusters: runs of slabs above 0.1 of the maximum.
     let mut clusters: Vec<(usize, usize)> = Vec::new();
     for (iz, &s) in slab.iter().enumerate() {
@@ -191,8 +239,9 @@ fn circle_and_square_are_apart() {
             (zs[iz], slab[iz])
         })
         .collect();
-    eprintln!("Circle_Square: depth clusters {clusters:?}, peaks (z m, of max) {peaks:?}");
-    assert_eq!(clusters.len(), 2, "{peaks:?}");
-    assert!(peaks.iter().all(|p| p.1 > 0.2), "{peaks:?}");
-    assert!(peaks[1].0 - peaks[0].0 > 0.25, "{peaks:?}");
+    eprintln!("Circle_Square {method}: depth clusters {clusters:?}, peaks (z m, of max) {peaks:?}");
+    assert_eq!(clusters.len(), 2, "{method}: {peaks:?}");
+    assert!(peaks.iter().all(|p| p.1 > 0.2), "{method}: {peaks:?}");
+    assert!(peaks[1].0 - peaks[0].0 > 0.25, "{method}: {peaks:?}");
+    peaks
 }

@@ -1,5 +1,5 @@
 //! ToF-CLIP end to end on simulated scenes: the simulator against the refocus model, occlusion,
-//! compression and light-field error, depth of field, range accuracy and warm starts.
+//! compression and light-field error, depth of field, range accuracy.
 
 use clip_imaging::metrics::{correlation, relative_error};
 use clip_imaging::nalgebra::{Point3, Vector3};

@@ -823,6 +823,10 @@ mod tests {
     /// several runs (so the halos between runs are used) and in f32 and f64.
     #[test]
     fn wide_and_baseline_iterations_agree_bitwise() {
+        // Without AVX2 both runs would be the baseline: nothing compared.
+        if clip_operators::testing::skip_without_instructions(wide_available(), "AVX2") {
+            return;
+        }
         fn case<R: RealScalar>() {
             let dims = [6usize, 10, 13];
             let n: usize = dims.iter().product();

@@ -12,13 +12,10 @@ use clip_solvers::Monitor;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::gating::bin_energy;
 use super::{gate_bins, Gate, GateParams, TofClipCamera};
 use crate::cameras::range_image_to_points;
 use crate::point_cloud::PointCloud;
-use crate::reconstruction::{
-    PriorKind, ReconstructionParams, Reconstructor, SolverKind, WarmStart,
-};
+use crate::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
 use crate::tof::{range_image_of_bins, PeakInterpolation, RangeImage, RangeImageParams};
 use crate::ImagingError;
 
@@ -59,19 +56,12 @@ pub struct TofReconstructionParams {
     /// Pixels whose transient peaks below this fraction of the brightest pixel's peak have no
     /// return.
     pub min_peak_fraction: f64,
-    /// Start a group of bins from the previous group's last image (scaled by each bin's
-    /// energy) when the groups are neighbours in time. Off by default: on a wall tilted across
-    /// the range window (the case where neighbouring groups exist; separate objects are
-    /// separate groups with dropped bins between them) it gave a relative cube error of 0.487
-    /// against 0.483 cold at 40 iterations, 0.710 against 0.591 at 10 (n = 48): a bin's surfaces
-    /// move across the image from one bin to the next, so the previous image is a poor start.
-    pub warm_start: bool,
 }
 
 impl Default for TofReconstructionParams {
     /// Iterative PDHG with non-negative TV (weight 0.3 of the adjoint's peak, 40 iterations,
     /// tolerance 1e-3), gated bins, 0.1-pixel depth steps, time-gain compensation to 1 m,
-    /// centroid peaks over 3 bins each side, returns above 5 % of the brightest, no warm starts.
+    /// centroid peaks over 3 bins each side, returns above 5 % of the brightest.
     fn default() -> Self {
         TofReconstructionParams {
             method: TofMethod::Iterative,
@@ -88,7 +78,6 @@ impl Default for TofReconstructionParams {
             reference_range_m: 1.0,
             peak: PeakInterpolation::Centroid { half_width: 3 },
             min_peak_fraction: 0.05,
-            warm_start: false,
         }
     }
 }
@@ -255,37 +244,6 @@ fn group_measurements<T: RealScalar>(
         .collect()
 }
 
-/// The warm start of a group from the previous bin's image: every bin of `group` starts from
-/// `image` scaled by the ratio of its gained energy to that of bin `last` (the same surfaces,
-/// further along the pulse). The ratio is 0 where bin `last` holds no energy.
-fn scaled_start<T: RealScalar>(
-    image: &[T],
-    last: usize,
-    group: &[usize],
-    energy: &[f64],
-    gain_of: &impl Fn(usize) -> f64,
-) -> Vec<T> {
-    let reference = energy[last] * gain_of(last);
-    let ratios: Vec<f64> = group
-        .iter()
-        .map(|&t| {
-            if reference > 0.0 {
-                (energy[t] * gain_of(t) / reference).max(0.0)
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    image
-        .iter()
-        .flat_map(|&v| {
-            ratios
-                .iter()
-                .map(move |r| T::from_f64_lossy(v.to_f64_lossy() * r))
-        })
-        .collect()
-}
-
 /// The margin over one depth's power-iteration estimate that makes it a bound for every depth
 /// of the sweep: 1.05. It covers the estimate being a lower bound (in place of the one-depth
 /// [`NORM_ESTIMATE_INFLATION`](clip_operators::analysis::NORM_ESTIMATE_INFLATION) of 1.01 that
@@ -326,8 +284,9 @@ fn norm_estimate<T: RealScalar>(model: &dyn LinearOperator<T>) -> f64 {
 ///    suits every range; the range image undoes it.
 /// 5. **Batches**: the bins of a group (consecutive, one depth) are solved together as one
 ///    `[n, n, m]` cube through `PerTimeBin(F(d))`, whose lenslet kernels run along the
-///    contiguous time axis; groups run in time order, and with `warm_start` a group starts from
-///    its predecessor when they are neighbours.
+///    contiguous time axis. Each group starts cold: a bin's surfaces move across the image from
+///    one bin to the next, so the previous group's image is a poor start (a warm start, tried,
+///    was less accurate at the same iterations and was removed).
 ///
 /// Then the range of each pixel is the sub-bin peak of its transient ([`range_image_of_bins`]), the
 /// all-in-focus image its energy times `(r / r_ref)^2` (each bin was refocused at its own depth),
@@ -448,30 +407,13 @@ pub fn reconstruct_tof<T: RealScalar>(
             ));
         }
         let norm = norm_estimate(models[models.len() / 2].as_ref());
-        let energy = bin_energy(snapshot, bins);
-        // (last bin, its image) of the previous group, for the next group's warm start.
-        let mut previous: Option<(usize, Vec<T>)> = None;
         for ((g, cube), y) in groups.iter().zip(cubes.iter_mut()).zip(&measurements) {
             let m = g.bins.len();
             let op = group_operator(&models[g.depth], m)?;
             let rec = Reconstructor::for_cube(op, [n, n, m], Some(norm))?;
-            let start = match previous.take() {
-                Some((last, image)) if params.warm_start && last + 1 == g.bins[0] => {
-                    Some(WarmStart {
-                        image: scaled_start(&image, last, &g.bins, &energy, &gain_of),
-                        dual: None,
-                    })
-                }
-                _ => None,
-            };
-            let r = rec.solve(y, &solve, start, &mut Monitor::new().objective_every(0))?;
+            let r = rec.solve(y, &solve, None, &mut Monitor::new().objective_every(0))?;
             iterations += r.summary.iterations;
             *cube = r.image;
-            let last = m - 1;
-            previous = Some((
-                g.bins[last],
-                cube.iter().skip(last).step_by(m).copied().collect(),
-            ));
         }
         timings.solve = clock.elapsed().as_secs_f64();
     }

@@ -481,8 +481,7 @@ mod tests {
     /// tested code.
     #[test]
     fn wide_and_baseline_kernels_agree() {
-        if !KernelPath::wide_available() {
-            eprintln!("skipped: this CPU has no AVX2 + FMA, so there is no wide path to compare");
+        if crate::testing::skip_without_instructions(KernelPath::wide_available(), "AVX2 + FMA") {
             return;
         }
         let op = SinglePixel::<f32>::new([24, 40], 33, CodeKind::PlusMinusOne, 5, 1).unwrap();

@@ -823,8 +823,7 @@ mod tests {
     /// by name, agree on long batches in both directions, for both projectors.
     #[test]
     fn baseline_and_wide_kernels_agree() {
-        if !KernelPath::wide_available() {
-            eprintln!("skipped: this CPU has no AVX2 + FMA, so there is no wide path to compare");
+        if crate::testing::skip_without_instructions(KernelPath::wide_available(), "AVX2 + FMA") {
             return;
         }
         let thetas: Vec<f64> = [44.1f64, 0.0, 90.0, -37.7, 133.0]

@@ -13,6 +13,7 @@
 
 mod check;
 mod counting_allocator;
+mod cpu_paths;
 mod dot;
 mod random;
 mod source_scan;
@@ -24,6 +25,7 @@ pub use check::{
     check_operator, try_check_operator, CheckFailure, CheckOptions, CheckReport, BATCH_CHECK_SIZE,
 };
 pub use counting_allocator::CountingAllocator;
+pub use cpu_paths::skip_without_instructions;
 pub use dot::{dot_test, dot_test_tolerance, dot_test_with_norm};
 pub use random::{random_scalar, random_vector, seeded_rng, TestRng};
 pub use source_scan::{check_catalogue_coverage, implementors_in_sources};

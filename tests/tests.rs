@@ -10,6 +10,7 @@ mod demo_cli;
 mod denoise_cli;
 mod denoise_signals;
 mod determinism;
+mod interrupted_writes;
 mod launcher_cli;
 mod lift_cli;
 mod nlos_cli;

@@ -40,5 +40,26 @@ pub fn write_atomically(
         let _ = std::fs::remove_file(&tmp);
     }
     release(&tmp);
+    if result.is_ok() {
+        pause_for_tests();
+    }
     result.map_err(os)
+}
+
+/// The environment variable that makes every atomic write pause afterwards, milliseconds: for
+/// tests only, so that an interrupt can be sent while a folder of results is half written.
+pub const TEST_PAUSE_AFTER_WRITE_VAR: &str = "CLIP_TEST_PAUSE_AFTER_WRITE_MS";
+
+/// Sleeps for [`TEST_PAUSE_AFTER_WRITE_VAR`] milliseconds when it is set (read once).
+fn pause_for_tests() {
+    static PAUSE: std::sync::OnceLock<Option<std::time::Duration>> = std::sync::OnceLock::new();
+    let pause = PAUSE.get_or_init(|| {
+        std::env::var(TEST_PAUSE_AFTER_WRITE_VAR)
+            .ok()
+            .and_then(|v| v.parse::<u64>().ok())
+            .map(|ms| std::time::Duration::from_millis(ms.min(60_000)))
+    });
+    if let Some(d) = pause {
+        std::thread::sleep(*d);
+    }
 }

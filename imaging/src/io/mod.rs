@@ -17,7 +17,7 @@ mod png_image;
 mod temporaries;
 
 pub use array_data::{ArrayData, ElementType};
-pub use atomic_write::write_atomically;
+pub use atomic_write::{write_atomically, TEST_PAUSE_AFTER_WRITE_VAR};
 pub use error::IoError;
 pub use json_file::{read_json, write_json};
 pub use mat_file::{MatArray, MatClass, MatFile, MatValue};

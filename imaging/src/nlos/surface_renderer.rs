@@ -127,20 +127,7 @@ impl SurfaceRenderer {
                 why,
             ));
         }
-        let spot = match illumination {
-            Illumination::Confocal => None,
-            Illumination::Spot { position, normal } => {
-                let len = dot(normal, normal).sqrt();
-                if !position.iter().chain(normal.iter()).all(|c| c.is_finite()) || len == 0.0 {
-                    return Err(NlosError::invalid(
-                        "laser spot",
-                        format!("{position:?}, normal {normal:?}"),
-                        "must be finite with a non-zero normal",
-                    ));
-                }
-                Some((position, normal.map(|c| c / len)))
-            }
-        };
+        let spot = illumination.unit_spot()?;
         let mut scatterers: Vec<Scatterer> = Vec::new();
         for object in &scene.objects {
             for e in object.surface_elements(self.sample_m) {

@@ -39,6 +39,32 @@ pub enum Illumination {
     },
 }
 
+/// A laser spot's position and unit normal, metres.
+pub(crate) type UnitSpot = ([f64; 3], [f64; 3]);
+
+impl Illumination {
+    /// The laser spot and its unit normal (`None` for confocal scanning).
+    ///
+    /// # Errors
+    /// A spot position or normal that is not finite, or a zero normal.
+    pub(crate) fn unit_spot(&self) -> Result<Option<UnitSpot>, NlosError> {
+        match *self {
+            Illumination::Confocal => Ok(None),
+            Illumination::Spot { position, normal } => {
+                let len = (normal[0].powi(2) + normal[1].powi(2) + normal[2].powi(2)).sqrt();
+                if !position.iter().chain(normal.iter()).all(|c| c.is_finite()) || len == 0.0 {
+                    return Err(NlosError::invalid(
+                        "laser spot",
+                        format!("{position:?}, normal {normal:?}"),
+                        "must be finite with a non-zero normal",
+                    ));
+                }
+                Ok(Some((position, normal.map(|c| c / len))))
+            }
+        }
+    }
+}
+
 /// The time axis of a transient: bin `k` holds paths of `first_path_m + k bin_m` metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeAxis {
@@ -118,18 +144,9 @@ impl TransientModel {
         time: TimeAxis,
         falloff: bool,
     ) -> Result<Self, NlosError> {
-        let laser_leg = match illumination {
-            Illumination::Confocal => Vec::new(),
-            Illumination::Spot { position, normal } => {
-                let len = (normal[0].powi(2) + normal[1].powi(2) + normal[2].powi(2)).sqrt();
-                if !position.iter().chain(normal.iter()).all(|c| c.is_finite()) || len == 0.0 {
-                    return Err(NlosError::invalid(
-                        "laser spot",
-                        format!("{position:?}, normal {normal:?}"),
-                        "must be finite with a non-zero normal",
-                    ));
-                }
-                let n = [normal[0] / len, normal[1] / len, normal[2] / len];
+        let laser_leg = match illumination.unit_spot()? {
+            None => Vec::new(),
+            Some((position, n)) => {
                 let [nz, ny, nx] = grid.dims;
                 let mut legs = Vec::with_capacity(grid.len());
                 for iz in 0..nz {

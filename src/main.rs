@@ -25,7 +25,7 @@ use denoise_command::{run_denoise, DenoiseArgs};
 use lift_command::{run_lift_command, LiftArgs};
 use nlos_bench_command::{run_nlos_bench, NlosBenchArgs};
 use nlos_command::{run_nlos, NlosArgs};
-use tof_command::{run_tof_reconstruct, run_tof_simulate, TofCommand};
+use tof_command::{run_tof_lightfield, run_tof_reconstruct, run_tof_simulate, TofCommand};
 use tradeoff_command::{run_tradeoff_command, TradeoffArgs};
 
 #[derive(Parser)]
@@ -95,6 +95,7 @@ impl Command {
             Command::Lift(_) => "lift",
             Command::Tof(TofCommand::Simulate(_)) => "tof simulate",
             Command::Tof(TofCommand::Reconstruct(_)) => "tof reconstruct",
+            Command::Tof(TofCommand::Lightfield(_)) => "tof lightfield",
             Command::Calibrate(_) => "calibrate",
             Command::Nlos(_) => "nlos",
             Command::Bench(BenchCommand::Tradeoff(_)) => "bench tradeoff",
@@ -183,6 +184,7 @@ fn main() -> ExitCode {
         Command::Bench(BenchCommand::Tradeoff(args)) => finish(run_tradeoff_command(&args)),
         Command::Bench(BenchCommand::Nlos(args)) => finish(run_nlos_bench(&args)),
         Command::Tof(TofCommand::Simulate(args)) => finish(run_tof_simulate(&args)),
+        Command::Tof(TofCommand::Lightfield(args)) => finish(run_tof_lightfield(&args)),
         Command::Tof(TofCommand::Reconstruct(args)) => {
             refuse_usage(&["tof", "reconstruct"], args.usage_error());
             finish(run_tof_reconstruct(&args))

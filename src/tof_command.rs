@@ -10,12 +10,17 @@ use serde::Serialize;
 
 use crate::cli_values::{at_least_one, non_negative, positive, seed, variant};
 use crate::progress;
+use clip::imaging::io::OutputFolder;
 use clip::imaging::noise::SensorNoise;
 use clip::imaging::reconstruction::{check_method, PriorKind, ReconstructionParams, SolverKind};
 use clip::imaging::tof_clip::{
     read_snapshot, reconstruct_tof, simulate_snapshot, write_reconstruction, write_snapshot,
     DepthSweep, Gate, Rendering, SnapshotSidecar, TofClipCamera, TofMethod, TofReconstruction,
     TofReconstructionParams, TofScene, TofTimings, RECONSTRUCTION_FILES,
+};
+use clip::imaging::tof_clip::{
+    run_light_field_study, write_light_field_study, LightFieldModel, LightFieldParams,
+    LightFieldStudy,
 };
 use clip::operators::RealScalar;
 
@@ -28,6 +33,118 @@ pub(crate) enum TofCommand {
     /// Reconstruct a snapshot (snapshot.json beside it): refocused.npy, all-in-focus, range and
     /// depth as .npy and PNG, points.ply and report.json into --out.
     Reconstruct(TofReconstructArgs),
+    /// The light field's error against compression: simulate built-in scenes at each --n,
+    /// reconstruct every view's transient image and compare with the views' rendered truth;
+    /// report.json, curve.csv and curve.png into --out.
+    Lightfield(TofLightfieldArgs),
+}
+
+/// The options of `clip tof lightfield`.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct TofLightfieldArgs {
+    /// The built-in scenes, comma-separated.
+    #[arg(long, default_value = "boxes", value_delimiter = ',', value_parser = variant::<TofScene>())]
+    pub(crate) scene: Vec<TofScene>,
+    /// Image sides, comma-separated: the compression (light-field samples per measurement) is
+    /// n (the prototype: 125).
+    #[arg(long, default_value = "125", value_delimiter = ',', value_parser = at_least_one)]
+    pub(crate) n: Vec<usize>,
+    /// The light-field model.
+    #[arg(long, default_value_t = LightFieldModel::Occlusion, value_parser = variant::<LightFieldModel>())]
+    pub(crate) model: LightFieldModel,
+    /// The first pass: iterative (PDHG, non-negative TV), red (BM3D) or adjoint.
+    #[arg(long, default_value_t = TofMethod::Iterative, value_parser = variant::<TofMethod>())]
+    pub(crate) method: TofMethod,
+    /// Iterations of each solve, per group of bins.
+    #[arg(long, default_value_t = LightFieldParams::default().solve.max_iter, value_parser = at_least_one)]
+    pub(crate) iters: usize,
+    /// Photons a pixel collects from a unit-albedo patch facing it at 1 m.
+    #[arg(long, default_value_t = 1000.0, value_parser = positive)]
+    pub(crate) photons: f64,
+    /// Read noise, photons (standard deviation).
+    #[arg(long, default_value_t = 0.5, value_parser = non_negative)]
+    pub(crate) read_noise: f64,
+    /// Noise seed.
+    #[arg(long, default_value_t = 1, value_parser = seed)]
+    pub(crate) seed: u64,
+    /// Output folder.
+    #[arg(long)]
+    pub(crate) out: PathBuf,
+    /// No progress display.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+}
+
+/// The header of `clip tof lightfield`'s report.json.
+#[derive(Debug, Clone, Serialize)]
+struct LightfieldHeader {
+    tool: &'static str,
+    version: &'static str,
+    threads: usize,
+    seed: u64,
+    photons_at_1m: f64,
+    read_noise: f64,
+}
+
+/// Runs `clip tof lightfield`; returns the rows as a Markdown table and the folder written.
+pub(crate) fn run_tof_lightfield(args: &TofLightfieldArgs) -> Result<String> {
+    let mut params = LightFieldParams {
+        model: args.model,
+        ..LightFieldParams::default()
+    };
+    params.first_pass.method = args.method;
+    params.first_pass.solve.max_iter = args.iters;
+    params.solve.max_iter = args.iters;
+    let study = LightFieldStudy {
+        scenes: args.scene.clone(),
+        sides: args.n.clone(),
+        rendering: Rendering {
+            photons_at_1m: args.photons,
+            ..Rendering::default()
+        },
+        read_noise: args.read_noise,
+        seed: args.seed,
+        params,
+    };
+    let out = OutputFolder::new(&args.out)?;
+    let spinner = progress::spinner(args.quiet, "simulating and reconstructing".into());
+    let report = run_light_field_study(&study, &mut |row| {
+        spinner.set_message(row.to_string());
+    });
+    spinner.finish_and_clear();
+    let report = report?;
+    let header = LightfieldHeader {
+        tool: "clip tof lightfield",
+        version: env!("CARGO_PKG_VERSION"),
+        threads: rayon::current_num_threads(),
+        seed: args.seed,
+        photons_at_1m: args.photons,
+        read_noise: args.read_noise,
+    };
+    write_light_field_study(&report, &header, &out)?;
+    let dir = out
+        .commit()
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    let mut table = format!(
+        "| scene | compression | {} | first pass | adjoint | seconds |\n|---|---:|---:|---:|---:|---:|\n",
+        report.model
+    );
+    for r in &report.rows {
+        table.push_str(&format!(
+            "| {} | {:.0}x | {:.3} | {:.3} | {:.3} | {:.2} |\n",
+            r.scene,
+            r.compression,
+            r.light_field_relative_error,
+            r.refocused_relative_error,
+            r.adjoint_relative_error,
+            r.seconds
+        ));
+    }
+    table.push_str(&format!(
+        "wrote report.json, curve.csv and curve.png into {}",
+        dir.display()
+    ));
+    Ok(table)
 }
 
 /// The options of `clip tof simulate`.
@@ -71,7 +188,7 @@ pub(crate) struct TofReconstructArgs {
     /// Output folder.
     #[arg(long)]
     pub(crate) out: PathBuf,
-    /// Iterative or the adjoint fast path.
+    /// Iterative (--solver, --prior), red (BM3D, the paper's method) or the adjoint fast path.
     #[arg(long, default_value_t = TofMethod::Iterative, value_parser = variant::<TofMethod>())]
     pub(crate) method: TofMethod,
     /// The solver.

@@ -165,3 +165,46 @@ fn bad_inputs_fail_cleanly_and_write_nothing() {
     }
     let _ = std::fs::remove_dir_all(&snap);
 }
+
+/// `clip tof lightfield` on two scenes at n = 24 writes its three files; report.json holds one
+/// row per scene with the compression (24x: 7 x 24 measurements per bin for 7 x 24^2 light-field
+/// samples) and the light-field errors, and the iterative first pass beats the adjoint on each.
+#[test]
+fn lightfield_reports_the_error_at_each_compression() {
+    let out = out_dir("lightfield");
+    let (code, text) = run_clip(&[
+        "tof",
+        "lightfield",
+        "--scene",
+        "boxes,occluder",
+        "--n",
+        "24",
+        "--iters",
+        "60",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    for f in ["report.json", "curve.csv", "curve.png"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["tool"], "clip tof lightfield");
+    let rows = report["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for (row, scene) in rows.iter().zip(["boxes", "occluder"]) {
+        assert_eq!(row["scene"], scene);
+        assert_eq!(row["compression"], 24.0);
+        let e = row["light_field_relative_error"].as_f64().unwrap();
+        let first = row["refocused_relative_error"].as_f64().unwrap();
+        let adjoint = row["adjoint_relative_error"].as_f64().unwrap();
+        println!("{scene}: light field {e:.3}, first pass {first:.3}, adjoint {adjoint:.3}");
+        assert!(e > 0.0 && e < 0.5 && first < 0.5, "{row}");
+        assert!(first < 0.6 * adjoint, "{row}");
+    }
+    let csv = std::fs::read_to_string(out.join("curve.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -134,7 +134,9 @@ pub(crate) fn draw_error<E: std::fmt::Debug>(e: E) -> ImagingError {
     ImagingError::invalid("figure", "drawing", format!("{e:?}"))
 }
 
-/// The axis ranges of a panel: whole decades of seconds and whole dB with a margin.
+/// The axis ranges of a panel: whole decades of seconds; values spanning 5 or more (dB) to whole
+/// units with a margin of 1, smaller spans (relative errors) with a margin of a tenth of the span,
+/// not below 0 when no value is.
 fn ranges(points: &[&Point]) -> ((f64, f64), (f64, f64)) {
     let (mut tmin, mut tmax) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -149,7 +151,19 @@ fn ranges(points: &[&Point]) -> ((f64, f64), (f64, f64)) {
     }
     let lo = 10f64.powf(tmin.log10().floor());
     let hi = 10f64.powf(tmax.log10().ceil()).max(lo * 10.0);
-    (((lo), hi), ((vmin - 1.0).floor(), (vmax + 1.0).ceil()))
+    let span = vmax - vmin;
+    let values = if span >= 5.0 {
+        ((vmin - 1.0).floor(), (vmax + 1.0).ceil())
+    } else {
+        let pad = 0.1 * span.max(0.1);
+        let low = if vmin >= 0.0 {
+            (vmin - pad).max(0.0)
+        } else {
+            vmin - pad
+        };
+        (low, vmax + pad)
+    };
+    ((lo, hi), values)
 }
 
 fn draw_panel(
@@ -181,14 +195,16 @@ fn draw_panel(
         .map_err(draw_error)?;
     let mut front: Vec<&&Point> = points.iter().filter(|p| p.pareto).collect();
     front.sort_by(|a, b| a.seconds.total_cmp(&b.seconds));
-    chart
-        .draw_series(LineSeries::new(
-            front.iter().map(|p| (p.seconds, p.value)),
-            BLACK.stroke_width(2),
-        ))
-        .map_err(draw_error)?
-        .label("Pareto front")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2)));
+    if !front.is_empty() {
+        chart
+            .draw_series(LineSeries::new(
+                front.iter().map(|p| (p.seconds, p.value)),
+                BLACK.stroke_width(2),
+            ))
+            .map_err(draw_error)?
+            .label("Pareto front")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2)));
+    }
     for p in &points {
         let style = if p.filled {
             colour(p.colour).filled()

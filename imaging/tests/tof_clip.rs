@@ -189,8 +189,9 @@ fn occluded_and_hidden_objects_come_out_of_their_time_bins() {
 /// 17.9x fewer than one sub-aperture image and 125x fewer than the light field; on the boxes
 /// scene (n = 48: 6.9x and 48x) the light field the reconstruction implies (each bin's image
 /// sheared to every view) is within the bound below of the views' true transient images, inside
-/// the field stops, over the solved bins (measured 0.23; the adjoint 0.62); the iterative solve
-/// at least halves the adjoint's error.
+/// the field stops, over the solved bins (measured 0.205; the adjoint 0.615); the iterative solve
+/// at least halves the adjoint's error, and the library's [`light_field_relative_error`] of
+/// [`refocused_light_field`] equals this test's own sum.
 #[test]
 fn the_light_field_comes_back_from_a_compressed_snapshot() {
     let (vs_image, vs_field) = TofClipCamera::prototype(125).unwrap().compression();
@@ -232,13 +233,88 @@ fn the_light_field_comes_back_from_a_compressed_snapshot() {
             }
         }
         errors.push((num / den).sqrt());
+        // The library's light field and error, against this loop.
+        let field = refocused_light_field(&rec, c).unwrap();
+        let library =
+            light_field_relative_error(c, &rec.gate.bins, &field, rec.window.start, &views)
+                .unwrap();
+        assert!(
+            (library - errors[errors.len() - 1]).abs() < 1e-9,
+            "{library} against {errors:?}"
+        );
     }
     println!(
         "light-field error: adjoint {:.3}, iterative {:.3}",
         errors[0], errors[1]
     );
-    assert!(errors[1] < 0.30, "{errors:?}");
+    assert!(errors[1] < 0.25, "{errors:?}");
     assert!(errors[1] < 0.5 * errors[0], "{errors:?}");
+}
+
+/// The light field at 100x (n = 100, 7 x 100 measurements per bin for 7 x 100^2 light-field
+/// samples), as [`reconstruct_light_field`] recovers it by default. On the occluder scene, where
+/// the outer views see the box behind the post, the occlusion model (each view's visibility of each
+/// layer from the first pass's range image, the layers solved again) beats one refocused image per
+/// bin by the margin below (measured 0.144 against 0.190; the reference view's own true transient
+/// image sheared to every view, the best a refocused image could do, is 0.132); on the hidden
+/// scene it reaches the paper's 10 % (measured 0.090, first pass 0.101); on the boxes it is no
+/// worse than the first pass (0.183 and 0.184, against that oracle's 0.069: the 7-angle inverse
+/// problem, not the model, limits it there). Seed 5; `clip tof lightfield` prints the whole curve.
+#[test]
+fn the_occlusion_model_recovers_what_the_reference_view_cannot_see_at_100x() {
+    let r = Rendering::default();
+    for (scene, bound) in [
+        (TofScene::Occluder, 0.16),
+        (TofScene::Hidden, 0.10),
+        (TofScene::Boxes, 0.20),
+    ] {
+        let setup = scene
+            .build(&TofClipCamera::prototype(100).unwrap())
+            .unwrap();
+        let c = &setup.camera;
+        assert_eq!(c.compression().1, 100.0);
+        let snap = noisy(simulate_snapshot(c, &setup.scene, &r).unwrap(), 5);
+        let lf = reconstruct_light_field(&snap, c, &LightFieldParams::default()).unwrap();
+        let fp = &lf.first_pass;
+        let views = simulate_view_transients(c, &setup.scene, &r, fp.window.clone()).unwrap();
+        let error = |field: &[f64]| {
+            light_field_relative_error(c, &fp.gate.bins, field, fp.window.start, &views).unwrap()
+        };
+        let occlusion = error(&lf.light_field);
+        let refocused = error(&refocused_light_field(fp, c).unwrap());
+        // The refocused model's floor: the reference view's truth, sheared bin by bin.
+        let reference =
+            simulate_reference_transient(c, &setup.scene, &r, fp.window.clone()).unwrap();
+        let nw = fp.window.len();
+        let oracle_cube: Vec<f64> = reference
+            .chunks_exact(nw)
+            .flat_map(|l| fp.gate.bins.iter().map(move |&t| l[t - fp.window.start]))
+            .collect();
+        let oracle_rec = TofReconstruction {
+            cube: oracle_cube
+                .chunks_exact(fp.gate.bins.len())
+                .flat_map(|l| l.iter().zip(&fp.gains).map(|(v, g)| v * g))
+                .collect(),
+            ..fp.clone()
+        };
+        let oracle = error(&refocused_light_field(&oracle_rec, c).unwrap());
+        println!(
+            "{}: occlusion model {occlusion:.3}, first pass {refocused:.3}, refocused oracle {oracle:.3}",
+            scene.name()
+        );
+        assert!(occlusion < bound, "{}: {occlusion}", scene.name());
+        if scene == TofScene::Occluder {
+            assert!(
+                occlusion < refocused - 0.03,
+                "{occlusion} against {refocused}"
+            );
+        } else {
+            assert!(
+                occlusion < refocused + 0.01,
+                "{occlusion} against {refocused}"
+            );
+        }
+    }
 }
 
 /// Depth of field and range on the flash-LiDAR chart (patches at 0.5, 1, 2, 3.5, 5 m): the
@@ -448,4 +524,40 @@ fn non_negative_priors_give_non_negative_cubes_on_every_scene() {
             assert!(rec.cube.iter().any(|&v| v > 0.0), "{scene} {prior}: empty");
         }
     }
+}
+
+/// RED with BM3D, the paper's reconstruction ([`TofMethod::Red`]), on the boxes at n = 24: every
+/// voxel non-negative (the adjoint's are not), and the light field it implies at most 0.6 of the adjoint's error
+/// (measured 0.272 against 0.603). On these texture-less scenes non-negative TV does better
+/// (`clip tof lightfield --method red` against the default).
+#[test]
+fn red_with_bm3d_recovers_the_light_field_better_than_the_adjoint() {
+    let setup = TofScene::Boxes
+        .build(&TofClipCamera::prototype(24).unwrap())
+        .unwrap();
+    let c = &setup.camera;
+    let r = Rendering::default();
+    let snap = noisy(simulate_snapshot(c, &setup.scene, &r).unwrap(), 5);
+    let mut errors = Vec::new();
+    for method in [TofMethod::Adjoint, TofMethod::Red] {
+        let params = TofReconstructionParams {
+            method,
+            ..Default::default()
+        };
+        let rec = reconstruct_tof::<f64>(&snap, c, &params).unwrap();
+        if method == TofMethod::Red {
+            assert!(rec.cube.iter().all(|&v| v >= 0.0));
+        }
+        let views = simulate_view_transients(c, &setup.scene, &r, rec.window.clone()).unwrap();
+        let field = refocused_light_field(&rec, c).unwrap();
+        errors.push(
+            light_field_relative_error(c, &rec.gate.bins, &field, rec.window.start, &views)
+                .unwrap(),
+        );
+    }
+    println!(
+        "light-field error: adjoint {:.3}, RED {:.3}",
+        errors[0], errors[1]
+    );
+    assert!(errors[1] < 0.6 * errors[0], "{errors:?}");
 }

@@ -184,6 +184,7 @@ pub(crate) fn tof_sweep<T: RealScalar>(
         let (solver_name, prior_name) = match method {
             TofMethod::Adjoint => ("adjoint", "-"),
             TofMethod::Iterative => (solver_name(solver), prior_name(prior)),
+            TofMethod::Red => ("red", "bm3d"),
         };
         rows.push(TradeoffRow {
             problem: "tof-clip".into(),

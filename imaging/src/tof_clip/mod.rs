@@ -25,6 +25,8 @@
 mod camera;
 mod files;
 mod gating;
+mod light_field;
+mod light_field_study;
 mod reconstruct;
 mod scenes;
 mod simulate;
@@ -38,9 +40,17 @@ pub use files::{
     SNAPSHOT_SCHEMA,
 };
 pub use gating::{gate_bins, Gate, GateParams};
+pub use light_field::{
+    light_field_relative_error, reconstruct_light_field, refocused_light_field, LightFieldModel,
+    LightFieldParams, LightFieldReconstruction,
+};
+pub use light_field_study::{
+    run_light_field_study, write_light_field_study, LightFieldRow, LightFieldStudy,
+    LightFieldStudyReport,
+};
 pub use reconstruct::{
     expand_to_window, reconstruct_tof, time_integrated, DepthSweep, TofMethod, TofReconstruction,
-    TofReconstructionParams, TofTimings,
+    TofReconstructionParams, TofRedParams, TofTimings,
 };
 pub use scenes::{SceneSetup, TofScene};
 pub use simulate::{

@@ -26,12 +26,43 @@ pub enum TofMethod {
     Adjoint,
     /// The regularised solve of [`Reconstructor`] over each group of bins.
     Iterative,
+    /// Regularisation by denoising with BM3D on each group's `[n, n, m]` cube (the paper's
+    /// reconstruction), warm-started from the scaled adjoint.
+    Red,
 }
 
 clip_operators::named_variants!(TofMethod, "ToF method", {
     Iterative => "iterative", "the regularised solve of every group of bins",
     Adjoint => "adjoint", "the scaled adjoint (the fast path)",
+    Red => "red", "regularisation by denoising with BM3D (the paper's method)",
 });
+
+/// Settings of the [`TofMethod::Red`] solve of each group:
+/// `(F^T F + lambda I) h_{k+1} = F^T y + lambda D_sigma(h_k)` with `D_sigma` BM3D on the group's
+/// `[n, n, m]` cube, each fixed-point step by warm-started CG.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TofRedParams {
+    /// `lambda`, relative to `||F||^2` (so that it does not depend on the model's scale).
+    pub lambda: f64,
+    /// The denoiser's `sigma`, relative to the brightest pixel of the adjoint estimate.
+    pub sigma: f64,
+    /// Fixed-point iterations (one BM3D call each).
+    pub max_iter: usize,
+    /// CG steps per fixed-point iteration.
+    pub inner_iter: usize,
+}
+
+impl Default for TofRedParams {
+    /// `lambda = 0.1 ||F||^2`, `sigma = 0.05` of the peak, 10 iterations of 10 CG steps.
+    fn default() -> Self {
+        TofRedParams {
+            lambda: 0.1,
+            sigma: 0.05,
+            max_iter: 10,
+            inner_iter: 10,
+        }
+    }
+}
 
 /// Settings of [`reconstruct_tof`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,6 +72,8 @@ pub struct TofReconstructionParams {
     /// The per-bin solve; its `weight` is relative to the brightest pixel of the adjoint
     /// estimate (so that it does not depend on the photon count).
     pub solve: ReconstructionParams,
+    /// The RED solve of [`TofMethod::Red`].
+    pub red: TofRedParams,
     /// Which bins are solved.
     pub gate: GateParams,
     /// Bins share a refocus depth while the outermost view's shear differs by at most this many
@@ -72,6 +105,7 @@ impl Default for TofReconstructionParams {
                 max_iter: 40,
                 tol: 1e-3,
             },
+            red: TofRedParams::default(),
             gate: GateParams::default(),
             max_shear_step_px: 0.1,
             time_gain: true,
@@ -193,15 +227,15 @@ fn depth_sweep(
 
 /// A run of consecutive gated bins that share a refocus depth: solved together as one cube.
 #[derive(Debug, Clone, PartialEq)]
-struct BinGroup {
+pub(super) struct BinGroup {
     /// Index into the sweep's depths.
-    depth: usize,
+    pub(super) depth: usize,
     /// The bins, consecutive and ascending.
-    bins: Vec<usize>,
+    pub(super) bins: Vec<usize>,
 }
 
 /// The gated `bins` (ascending) cut into runs of consecutive bins of one depth index.
-fn bin_groups(bins: &[usize], index: &[usize]) -> Vec<BinGroup> {
+pub(super) fn bin_groups(bins: &[usize], index: &[usize]) -> Vec<BinGroup> {
     let mut groups: Vec<BinGroup> = Vec::new();
     for (&t, &d) in bins.iter().zip(index) {
         match groups.last_mut() {
@@ -226,7 +260,7 @@ fn group_operator<T: RealScalar>(
 }
 
 /// A group's measurements `[lines, m]` (time innermost), each bin times its gain, in `T`.
-fn group_measurements<T: RealScalar>(
+pub(super) fn group_measurements<T: RealScalar>(
     snapshot: &[f64],
     bins: usize,
     group: &[usize],
@@ -416,6 +450,17 @@ pub fn reconstruct_tof<T: RealScalar>(
             *cube = r.image;
         }
         timings.solve = clock.elapsed().as_secs_f64();
+    } else if params.method == TofMethod::Red {
+        let clock = Instant::now();
+        iterations = red_groups(
+            camera,
+            &models,
+            &groups,
+            &mut cubes,
+            &measurements,
+            &params.red,
+        )?;
+        timings.solve = clock.elapsed().as_secs_f64();
     }
 
     let clock = Instant::now();
@@ -480,6 +525,74 @@ pub fn reconstruct_tof<T: RealScalar>(
         iterations,
         timings,
     })
+}
+
+/// RED over every group, each warm-started from its scaled adjoint in `cubes`; returns the
+/// fixed-point iterations over all groups.
+fn red_groups<T: RealScalar>(
+    camera: &TofClipCamera,
+    models: &[SharedOperator<T>],
+    groups: &[BinGroup],
+    cubes: &mut [Vec<T>],
+    measurements: &[Vec<T>],
+    red: &TofRedParams,
+) -> Result<usize, ImagingError> {
+    for (name, v) in [("red.lambda", red.lambda), ("red.sigma", red.sigma)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(ImagingError::invalid(
+                name,
+                v,
+                "must be positive and finite",
+            ));
+        }
+    }
+    let peak = cubes
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, v| m.max(v.to_f64_lossy()));
+    if peak.is_nan() || peak <= 0.0 {
+        return Err(ImagingError::invalid(
+            "snapshot",
+            "an adjoint estimate that is all zero",
+            "holds no signal for RED",
+        ));
+    }
+    let norm = norm_estimate(models[models.len() / 2].as_ref());
+    let settings = clip_solvers::RedParams {
+        lambda: red.lambda * norm * norm,
+        sigma: red.sigma * peak,
+        variant: clip_solvers::RedVariant::FixedPoint {
+            inner: clip_solvers::CgParams {
+                tol: 1e-6,
+                max_iter: red.inner_iter,
+            },
+        },
+        tol: 0.0,
+        max_iter: red.max_iter,
+    };
+    let n = camera.n;
+    let mut iterations = 0;
+    for ((g, cube), y) in groups.iter().zip(cubes.iter_mut()).zip(measurements) {
+        let m = g.bins.len();
+        let op = group_operator(&models[g.depth], m)?;
+        let denoiser = clip_priors::Bm3d::new([n, n, m])?;
+        let info = clip_solvers::red(
+            &op,
+            y,
+            &denoiser,
+            cube,
+            &settings,
+            &mut Monitor::new().objective_every(0),
+        )?;
+        iterations += info.summary.iterations;
+        // The scene is light: what the denoiser leaves below zero is not.
+        for v in cube.iter_mut() {
+            if v.to_f64_lossy() < 0.0 {
+                *v = T::zero();
+            }
+        }
+    }
+    Ok(iterations)
 }
 
 /// The cube of a reconstruction over its whole window, `[n, n, window.len()]`, with the bins the

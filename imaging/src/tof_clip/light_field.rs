@@ -16,6 +16,7 @@ use super::{reconstruct_tof, TofClipCamera, TofReconstruction, TofReconstruction
 use crate::reconstruction::{
     PriorKind, ReconstructionParams, Reconstructor, SolverKind, WarmStart,
 };
+use crate::memory_budget::{bytes_of, checked_product, memory_shortfall};
 use crate::ImagingError;
 
 /// How the light field is modelled.
@@ -108,7 +109,8 @@ pub struct LightFieldReconstruction {
 /// field is then `L_k(t) = B_k(d) (V_k h_t)`, gain undone.
 ///
 /// # Errors
-/// As [`reconstruct_tof`], a margin that is negative or not finite, or a solver failure.
+/// As [`reconstruct_tof`], a margin that is negative or not finite, a light field larger than the
+/// memory available, or a solver failure.
 pub fn reconstruct_light_field(
     snapshot: &[f64],
     camera: &TofClipCamera,
@@ -122,9 +124,27 @@ pub fn reconstruct_light_field(
         ));
     }
     let first_pass = reconstruct_tof::<f64>(snapshot, camera, &params.first_pass)?;
-    let geometry = camera.view_geometry()?;
     let (n, views) = (camera.n, camera.views());
     let kept = first_pass.gate.bins.len();
+    // The light field and the layers, in f64.
+    let need = bytes_of(checked_product(&[views as u64 + 1, (n * n) as u64, kept as u64]), 8);
+    if let Some(why) = memory_shortfall(need) {
+        return Err(ImagingError::invalid(
+            "light field",
+            format!("{views} views x {n} x {n} pixels x {kept} bins"),
+            why,
+        ));
+    }
+    if params.model == LightFieldModel::Refocused {
+        return Ok(LightFieldReconstruction {
+            light_field: refocused_light_field(&first_pass, camera)?,
+            layers: first_pass.cube.clone(),
+            first_pass,
+            compression: camera.compression().1,
+            iterations: 0,
+        });
+    }
+    let geometry = camera.view_geometry()?;
     let groups = bin_groups(&first_pass.gate.bins, &first_pass.sweep.index);
     let depths = &first_pass.sweep.depths;
     let occupancy = occupancy_by_depth(&first_pass.range.range_m, depths);
@@ -137,27 +157,24 @@ pub fn reconstruct_light_field(
     for g in &groups {
         let m = g.bins.len();
         let d = depths[g.depth];
-        let visibility = match params.model {
-            LightFieldModel::Refocused => vec![None; views],
-            LightFieldModel::Occlusion => (0..views)
-                .map(|k| {
-                    visibility(
-                        &geometry,
-                        k,
-                        d,
-                        depths,
-                        &occupancy,
-                        n,
-                        params.occlusion_margin_m,
-                    )
-                })
-                .collect::<Result<Vec<_>, _>>()?,
-        };
+        let visibility = (0..views)
+            .map(|k| {
+                visibility(
+                    &geometry,
+                    k,
+                    d,
+                    depths,
+                    &occupancy,
+                    n,
+                    params.occlusion_margin_m,
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         let mut cube: Vec<f64> = layers
             .chunks_exact(kept)
             .flat_map(|l| l[offset..offset + m].iter().copied())
             .collect();
-        if params.model == LightFieldModel::Occlusion && visibility.iter().any(Option::is_some) {
+        if visibility.iter().any(Option::is_some) {
             let op = masked_model(camera, &geometry, d, &visibility, m)?;
             let y = group_measurements::<f64>(snapshot, camera.time.bins, &g.bins, &gain_of);
             let rec = Reconstructor::for_cube(op, [n, n, m], None)?;
@@ -169,12 +186,7 @@ pub fn reconstruct_light_field(
                 image: cube,
                 dual: None,
             };
-            let r = rec.solve(
-                &y,
-                &solve,
-                Some(warm),
-                &mut Monitor::new().objective_every(0),
-            )?;
+            let r = rec.solve(&y, &solve, Some(warm), &mut Monitor::new().objective_every(0))?;
             iterations += r.summary.iterations;
             cube = r.image;
             for (line, group_line) in layers.chunks_exact_mut(kept).zip(cube.chunks_exact(m)) {

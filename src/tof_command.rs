@@ -14,13 +14,13 @@ use clip::imaging::io::OutputFolder;
 use clip::imaging::noise::SensorNoise;
 use clip::imaging::reconstruction::{check_method, PriorKind, ReconstructionParams, SolverKind};
 use clip::imaging::tof_clip::{
+    hidden_returns, reconstruct_light_field, run_light_field_study, write_light_field_study,
+    HiddenReturns, LightFieldModel, LightFieldParams, LightFieldStudy, HIDDEN_RETURN_FILES,
+};
+use clip::imaging::tof_clip::{
     read_snapshot, reconstruct_tof, simulate_snapshot, write_reconstruction, write_snapshot,
     DepthSweep, Gate, Rendering, SnapshotSidecar, TofClipCamera, TofMethod, TofReconstruction,
     TofReconstructionParams, TofScene, TofTimings, RECONSTRUCTION_FILES,
-};
-use clip::imaging::tof_clip::{
-    run_light_field_study, write_light_field_study, LightFieldModel, LightFieldParams,
-    LightFieldStudy,
 };
 use clip::operators::RealScalar;
 
@@ -203,9 +203,15 @@ pub(crate) struct TofReconstructArgs {
     /// Iterations per group of bins.
     #[arg(long, default_value_t = 40, value_parser = at_least_one)]
     pub(crate) iters: usize,
-    /// Solve in double precision (default single).
+    /// Solve in double precision (default single; the occlusion model always solves in f64).
     #[arg(long)]
     pub(crate) f64: bool,
+    /// occlusion (default): after the first pass, the layers are solved again with each view's
+    /// visibility, so surfaces the reference view cannot see (behind a nearer one) come back:
+    /// range_behind.npy/png and their points in points.ply; refocused: the first pass alone
+    /// (faster). The adjoint method is always the first pass alone.
+    #[arg(long, default_value_t = LightFieldModel::Occlusion, value_parser = variant::<LightFieldModel>())]
+    pub(crate) model: LightFieldModel,
     /// No progress display.
     #[arg(long)]
     pub(crate) quiet: bool,
@@ -251,6 +257,10 @@ pub(crate) struct TofReport {
     points: usize,
     timings: TofTimings,
     seconds_total: f64,
+    /// `occlusion` (the layers solved again with each view's visibility) or `refocused`.
+    model: String,
+    /// Points behind the first returns (in points.ply after the first returns).
+    hidden_returns: Option<usize>,
     files: Vec<&'static str>,
 }
 
@@ -265,13 +275,16 @@ impl std::fmt::Display for TofSummary {
         let r = &self.report;
         writeln!(
             f,
-            "{} of {} bins solved at {} depths in {:.3} s ({} iterations), {} returns",
+            "{} of {} bins solved at {} depths in {:.3} s ({} iterations), {} returns{}",
             r.gate.bins.len(),
             r.gate.total_bins,
             r.sweep.depths.len(),
             r.seconds_total,
             r.iterations_total,
-            r.returns
+            r.returns,
+            r.hidden_returns
+                .map(|h| format!(" and {h} behind them"))
+                .unwrap_or_default()
         )?;
         write!(
             f,
@@ -337,9 +350,32 @@ pub(crate) fn run_tof_reconstruct(args: &TofReconstructArgs) -> Result<TofSummar
         },
         ..TofReconstructionParams::default()
     };
+    if args.model == LightFieldModel::Occlusion && args.method != TofMethod::Adjoint {
+        let lf_params = LightFieldParams {
+            first_pass: params,
+            model: LightFieldModel::Occlusion,
+            solve: params.solve,
+            ..LightFieldParams::default()
+        };
+        let spinner = progress::spinner(args.quiet, "reconstructing".into());
+        let clock = std::time::Instant::now();
+        let result = reconstruct_light_field(&snapshot, &camera, &lf_params).and_then(|lf| {
+            let hidden = hidden_returns(&lf, &camera, &lf_params)?;
+            Ok((lf, hidden))
+        });
+        let seconds = clock.elapsed().as_secs_f64();
+        spinner.finish_and_clear();
+        let (lf, hidden) =
+            result.with_context(|| format!("reconstructing {}", args.input.display()))?;
+        let mut rec = lf.first_pass;
+        rec.cube = lf.layers;
+        rec.iterations += lf.iterations;
+        return finish((rec, seconds), Some(&hidden), &camera, &params, args);
+    }
     if args.f64 {
         finish(
             reconstruct_timed::<f64>(&snapshot, &camera, &params, args)?,
+            None,
             &camera,
             &params,
             args,
@@ -347,6 +383,7 @@ pub(crate) fn run_tof_reconstruct(args: &TofReconstructArgs) -> Result<TofSummar
     } else {
         finish(
             reconstruct_timed::<f32>(&snapshot, &camera, &params, args)?,
+            None,
             &camera,
             &params,
             args,
@@ -373,13 +410,14 @@ fn reconstruct_timed<T: RealScalar>(
 /// The report of `rec`, and its files written into `--out`.
 fn finish<T: RealScalar>(
     (rec, seconds): (TofReconstruction<T>, f64),
+    hidden: Option<&HiddenReturns>,
     camera: &TofClipCamera,
     params: &TofReconstructionParams,
     args: &TofReconstructArgs,
 ) -> Result<TofSummary> {
     let solved = rec.gate.bins.len();
     let n2 = camera.n * camera.n;
-    let decisions = vec![
+    let mut decisions = vec![
         format!(
             "gating: {solved} of {} bins hold signal and are solved ({:.1}x less work)",
             rec.gate.total_bins,
@@ -400,6 +438,12 @@ fn finish<T: RealScalar>(
             params.reference_range_m
         ),
     ];
+    if let Some(h) = hidden {
+        decisions.push(format!(
+            "occlusion model: each view's visibility of each layer from the first pass's range image; the layers solved again hold {} returns the reference view cannot see",
+            h.points.len()
+        ));
+    }
     let report = TofReport {
         tool: "clip tof reconstruct",
         version: env!("CARGO_PKG_VERSION"),
@@ -411,7 +455,11 @@ fn finish<T: RealScalar>(
         prior: format!("{:?}", params.solve.prior),
         weight_relative: params.solve.weight,
         iterations_per_group: params.solve.max_iter,
-        precision: if args.f64 { "f64" } else { "f32" },
+        precision: if args.f64 || hidden.is_some() {
+            "f64"
+        } else {
+            "f32"
+        },
         decisions,
         gate: rec.gate.clone(),
         window: [rec.window.start, rec.window.end],
@@ -421,10 +469,25 @@ fn finish<T: RealScalar>(
         points: rec.points.len(),
         timings: rec.timings,
         seconds_total: seconds,
-        files: RECONSTRUCTION_FILES.to_vec(),
+        model: if hidden.is_some() {
+            LightFieldModel::Occlusion
+        } else {
+            LightFieldModel::Refocused
+        }
+        .to_string(),
+        hidden_returns: hidden.map(|h| h.points.len()),
+        files: RECONSTRUCTION_FILES
+            .iter()
+            .chain(if hidden.is_some() {
+                &HIDDEN_RETURN_FILES[..]
+            } else {
+                &[]
+            })
+            .copied()
+            .collect(),
     };
     let spinner = progress::spinner(args.quiet, "writing".into());
-    let written = write_reconstruction(&rec, camera, &args.out, &report);
+    let written = write_reconstruction(&rec, camera, &args.out, &report, hidden);
     spinner.finish_and_clear();
     let dir = written.with_context(|| format!("writing {}", args.out.display()))?;
     Ok(TofSummary { report, out: dir })

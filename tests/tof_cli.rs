@@ -56,9 +56,24 @@ fn every_scene_simulates_and_reconstructs_into_its_files() {
         for f in clip::imaging::tof_clip::RECONSTRUCTION_FILES {
             assert!(rec.join(f).is_file(), "{scene}: {f} missing");
         }
+        for f in clip::imaging::tof_clip::HIDDEN_RETURN_FILES {
+            assert!(rec.join(f).is_file(), "{scene}: {f} missing");
+        }
         let range = read_npy(&rec.join("range.npy")).unwrap();
+        let behind = read_npy(&rec.join("range_behind.npy")).unwrap();
         let cloud = read_ply(&rec.join("points.ply")).unwrap();
-        let returns = range.data.iter().filter(|&&r| r > 0.0).count();
+        // One point per first return, then one per return behind it (the occlusion model).
+        let first = range.data.iter().filter(|&&r| r > 0.0).count();
+        let hidden = behind.data.iter().filter(|&&r| r > 0.0).count();
+        assert!(
+            behind
+                .data
+                .iter()
+                .zip(&range.data)
+                .all(|(&b, &r)| b == 0.0 || b > r),
+            "{scene}: a return behind lies before the first"
+        );
+        let returns = first + hidden;
         assert_eq!(cloud.len(), returns, "{scene}");
         assert_eq!(
             read_ply(&rec.join("points_ascii.ply")).unwrap().len(),
@@ -72,6 +87,7 @@ fn every_scene_simulates_and_reconstructs_into_its_files() {
             report["gate"]["bins"].as_array().unwrap().len() < 512 / 4,
             "{scene}"
         );
+        assert_eq!(report["hidden_returns"], hidden, "{scene}");
         // The boxes scene's wall at 1.3 m fills the field around the objects: the commonest
         // range is the wall's (a pixel's ray is at most 0.2 % longer than its depth).
         if scene == "boxes" {
@@ -81,9 +97,44 @@ fn every_scene_simulates_and_reconstructs_into_its_files() {
                 .filter(|&&r| (r - 1.3).abs() < 0.004)
                 .count();
             assert!(
-                on_wall * 3 > returns,
-                "{on_wall} of {returns} returns on the wall"
+                on_wall * 3 > first,
+                "{on_wall} of {first} first returns on the wall"
             );
+        }
+        // The hidden box (2.01 m, half sizes 8 x 20 mm, behind the post in the reference view)
+        // is in the point cloud with the occlusion model (measured 15 points at n = 32) and not
+        // without it (1).
+        if scene == "hidden" {
+            let on_box = |cloud: &clip::imaging::point_cloud::PointCloud| {
+                cloud
+                    .points()
+                    .iter()
+                    .filter(|p| {
+                        (p[2] - 2.01).abs() < 0.03 && p[0].abs() < 0.012 && p[1].abs() < 0.024
+                    })
+                    .count()
+            };
+            let flat = out_dir("rec-hidden-refocused");
+            let (code, out) = run_clip(&[
+                "tof",
+                "reconstruct",
+                "--model",
+                "refocused",
+                "--input",
+                snap.to_str().unwrap(),
+                "--quiet",
+                "--out",
+                flat.to_str().unwrap(),
+            ]);
+            assert_eq!(code, 0, "{out}");
+            assert!(!flat.join("range_behind.npy").exists());
+            let without = on_box(&read_ply(&flat.join("points.ply")).unwrap());
+            let with = on_box(&cloud);
+            assert!(
+                with >= 10 && without <= 3,
+                "{with} points on the box, {without} without"
+            );
+            let _ = std::fs::remove_dir_all(&flat);
         }
         let _ = std::fs::remove_dir_all(&snap);
         let _ = std::fs::remove_dir_all(&rec);

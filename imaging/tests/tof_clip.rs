@@ -561,3 +561,66 @@ fn red_with_bm3d_recovers_the_light_field_better_than_the_adjoint() {
     );
     assert!(errors[1] < 0.6 * errors[0], "{errors:?}");
 }
+
+/// The box of the hidden scene (2.0 m, fully behind a post at 0.5 m in the reference view) in the
+/// point cloud itself: the first pass's points near its depth are a few slivers, while the
+/// occlusion model's hidden returns ([`hidden_returns`]) put points at its depth on most of its
+/// silhouette, nearly all of them on the box (its faces grown by one pixel's footprint), and the
+/// other hidden returns on the wall behind the post. Measured: 2 first-pass points on its 40-pixel
+/// silhouette; 239 hidden returns, 35 at its depth (all on the box) and 204 on the wall.
+#[test]
+fn the_hidden_box_is_in_the_point_cloud() {
+    let cam = camera();
+    let r = Rendering::default();
+    let setup = TofScene::Hidden.build(&cam).unwrap();
+    let c = &setup.camera;
+    let snap = noisy(simulate_snapshot(c, &setup.scene, &r).unwrap(), 3);
+    // What `clip tof reconstruct` runs by default: the first pass's settings for both solves.
+    let first_pass = TofReconstructionParams::default();
+    let params = LightFieldParams {
+        first_pass,
+        solve: first_pass.solve,
+        ..LightFieldParams::default()
+    };
+    let lf = reconstruct_light_field(&snap, c, &params).unwrap();
+    let hidden = hidden_returns(&lf, c, &params).unwrap();
+    // The box: centre (0, 0, 2.01), half sizes (0.008, 0.02, 0.01); a pixel at 2 m is
+    // 2 * pitch / f wide.
+    let pixel = 2.0 * c.pixel_pitch_m / c.focal_length_m;
+    let on_box = |p: &[f64; 3]| {
+        p[0].abs() < 0.008 + pixel && p[1].abs() < 0.02 + pixel && (p[2] - 2.01).abs() < 0.03
+    };
+    let near_depth = |p: &[f64; 3]| (p[2] - 2.01).abs() < 0.03;
+    let silhouette =
+        simulate_reference_transient(c, setup.target.as_ref().unwrap(), &r, 0..c.time.bins)
+            .unwrap()
+            .chunks_exact(c.time.bins)
+            .filter(|l| l.iter().sum::<f64>() > 0.0)
+            .count();
+    let count =
+        |points: &[[f64; 3]], f: &dyn Fn(&[f64; 3]) -> bool| points.iter().filter(|p| f(p)).count();
+    let first = count(lf.first_pass.points.points(), &on_box);
+    let behind = hidden.points.points();
+    let (on, near) = (count(behind, &on_box), count(behind, &near_depth));
+    // The rest lies on the wall behind the post (2.4 m), which the outer views also see.
+    let wall = count(behind, &|p: &[f64; 3]| (p[2] - 2.4).abs() < 0.05);
+    println!(
+        "hidden box: silhouette {silhouette} px; first-pass points on it {first}; hidden returns {} (at its depth {near}, on it {on}, on the wall {wall})",
+        behind.len()
+    );
+    assert!(
+        (on + wall) * 10 >= behind.len() * 9,
+        "{on} + {wall} of {}",
+        behind.len()
+    );
+    assert!(first * 5 < silhouette, "{first} of {silhouette}");
+    assert!(on * 10 >= silhouette * 7, "{on} of {silhouette}");
+    assert!(on * 10 >= near * 8, "{on} of {near} at its depth");
+    // The range map behind the post shows the box there.
+    let on_range = hidden
+        .range_m
+        .iter()
+        .filter(|&&r| (r - 2.0).abs() < 0.03)
+        .count();
+    assert!(on_range >= on, "{on_range} against {on}");
+}

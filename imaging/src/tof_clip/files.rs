@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use clip_operators::RealScalar;
 use serde::{Deserialize, Serialize};
 
-use super::{Rendering, TofClipCamera, TofReconstruction};
+use super::{HiddenReturns, Rendering, TofClipCamera, TofReconstruction};
 use crate::io::{
     read_json, read_npy, write_json, write_npy, write_ply, ArrayData, ElementType, OutputFolder,
     PlyFormat,
@@ -147,6 +147,10 @@ pub fn read_snapshot(path: &Path) -> Result<(Vec<f64>, SnapshotSidecar), Imaging
     Ok((array.data, sidecar))
 }
 
+/// The files [`write_reconstruction`] adds with hidden returns ([`HiddenReturns`]); their points
+/// join `points.ply`.
+pub const HIDDEN_RETURN_FILES: [&str; 2] = ["range_behind.npy", "range_behind.png"];
+
 /// The files [`write_reconstruction`] writes.
 pub const RECONSTRUCTION_FILES: [&str; 10] = [
     "refocused.npy",
@@ -184,7 +188,9 @@ fn colour_range(values: &[f64], valid: &[bool]) -> [f64; 2] {
 /// bins `[n, n, gate.bins.len()]` (time-gain compensated; slice `j` is bin `gate.bins[j]`, which
 /// a report made by the CLI lists), the all-in-focus, range and depth (`z`) images as
 /// `.npy` and as PNG maps with colour bars (pixels without a return in black), the point cloud
-/// as binary and ASCII PLY with reflectance, and `report` as `report.json`.
+/// as binary and ASCII PLY with reflectance, and `report` as `report.json`. With `hidden`, also
+/// the range behind the first return ([`HIDDEN_RETURN_FILES`]), and its points in the PLY files
+/// beside the first returns.
 ///
 /// # Errors
 /// A file that cannot be written (nothing is left behind).
@@ -193,6 +199,7 @@ pub fn write_reconstruction<T: RealScalar>(
     camera: &TofClipCamera,
     out: &Path,
     report: &impl Serialize,
+    hidden: Option<&HiddenReturns>,
 ) -> Result<PathBuf, ImagingError> {
     let n = camera.n;
     let folder = OutputFolder::new(out)?;
@@ -252,12 +259,32 @@ pub fn write_reconstruction<T: RealScalar>(
         "m",
     )?
     .write_png(&dir.join("depth.png"))?;
+    let merged;
+    let points = match hidden {
+        None => &rec.points,
+        Some(h) => {
+            let behind: Vec<bool> = h.range_m.iter().map(|&r| r > 0.0).collect();
+            npy("range_behind.npy", vec![n, n], h.range_m.clone())?;
+            map_figure(
+                &h.range_m,
+                Some(&behind),
+                n,
+                n,
+                colour_range(&h.range_m, &behind),
+                "range behind the first return (what other views see)",
+                "m",
+            )?
+            .write_png(&dir.join("range_behind.png"))?;
+            merged = h.merged_with(&rec.points)?;
+            &merged
+        }
+    };
     write_ply(
         &dir.join("points.ply"),
-        &rec.points,
+        points,
         PlyFormat::BinaryLittleEndian,
     )?;
-    write_ply(&dir.join("points_ascii.ply"), &rec.points, PlyFormat::Ascii)?;
+    write_ply(&dir.join("points_ascii.ply"), points, PlyFormat::Ascii)?;
     write_json(&dir.join("report.json"), report)?;
     Ok(folder.commit()?)
 }

@@ -13,10 +13,10 @@ use clip_solvers::Monitor;
 
 use super::reconstruct::{bin_groups, group_measurements, BinGroup};
 use super::{reconstruct_tof, TofClipCamera, TofReconstruction, TofReconstructionParams};
+use crate::memory_budget::{bytes_of, checked_product, memory_shortfall};
 use crate::reconstruction::{
     PriorKind, ReconstructionParams, Reconstructor, SolverKind, WarmStart,
 };
-use crate::memory_budget::{bytes_of, checked_product, memory_shortfall};
 use crate::ImagingError;
 
 /// How the light field is modelled.
@@ -127,7 +127,10 @@ pub fn reconstruct_light_field(
     let (n, views) = (camera.n, camera.views());
     let kept = first_pass.gate.bins.len();
     // The light field and the layers, in f64.
-    let need = bytes_of(checked_product(&[views as u64 + 1, (n * n) as u64, kept as u64]), 8);
+    let need = bytes_of(
+        checked_product(&[views as u64 + 1, (n * n) as u64, kept as u64]),
+        8,
+    );
     if let Some(why) = memory_shortfall(need) {
         return Err(ImagingError::invalid(
             "light field",
@@ -186,7 +189,12 @@ pub fn reconstruct_light_field(
                 image: cube,
                 dual: None,
             };
-            let r = rec.solve(&y, &solve, Some(warm), &mut Monitor::new().objective_every(0))?;
+            let r = rec.solve(
+                &y,
+                &solve,
+                Some(warm),
+                &mut Monitor::new().objective_every(0),
+            )?;
             iterations += r.summary.iterations;
             cube = r.image;
             for (line, group_line) in layers.chunks_exact_mut(kept).zip(cube.chunks_exact(m)) {

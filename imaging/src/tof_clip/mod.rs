@@ -25,6 +25,7 @@
 mod camera;
 mod files;
 mod gating;
+mod hidden_returns;
 mod light_field;
 mod light_field_study;
 mod reconstruct;
@@ -36,10 +37,11 @@ pub use camera::{
     PROTOTYPE_IMAGE_SIDE,
 };
 pub use files::{
-    read_snapshot, write_reconstruction, write_snapshot, SnapshotSidecar, RECONSTRUCTION_FILES,
-    SNAPSHOT_SCHEMA,
+    read_snapshot, write_reconstruction, write_snapshot, SnapshotSidecar, HIDDEN_RETURN_FILES,
+    RECONSTRUCTION_FILES, SNAPSHOT_SCHEMA,
 };
 pub use gating::{gate_bins, Gate, GateParams};
+pub use hidden_returns::{hidden_returns, HiddenReturns};
 pub use light_field::{
     light_field_relative_error, reconstruct_light_field, refocused_light_field, LightFieldModel,
     LightFieldParams, LightFieldReconstruction,

@@ -39,6 +39,20 @@ pub(crate) enum TofCommand {
     Lightfield(TofLightfieldArgs),
 }
 
+/// The light and noise of a simulated snapshot: flags of `tof simulate` and `tof lightfield`.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct TofLightArgs {
+    /// Photons a pixel collects from a unit-albedo patch facing it at 1 m.
+    #[arg(long, default_value_t = 1000.0, value_parser = positive)]
+    pub(crate) photons: f64,
+    /// Read noise, photons (standard deviation).
+    #[arg(long, default_value_t = 0.5, value_parser = non_negative)]
+    pub(crate) read_noise: f64,
+    /// Noise seed.
+    #[arg(long, default_value_t = 1, value_parser = seed)]
+    pub(crate) seed: u64,
+}
+
 /// The options of `clip tof lightfield`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct TofLightfieldArgs {
@@ -58,15 +72,9 @@ pub(crate) struct TofLightfieldArgs {
     /// Iterations of each solve, per group of bins.
     #[arg(long, default_value_t = LightFieldParams::default().solve.max_iter, value_parser = at_least_one)]
     pub(crate) iters: usize,
-    /// Photons a pixel collects from a unit-albedo patch facing it at 1 m.
-    #[arg(long, default_value_t = 1000.0, value_parser = positive)]
-    pub(crate) photons: f64,
-    /// Read noise, photons (standard deviation).
-    #[arg(long, default_value_t = 0.5, value_parser = non_negative)]
-    pub(crate) read_noise: f64,
-    /// Noise seed.
-    #[arg(long, default_value_t = 1, value_parser = seed)]
-    pub(crate) seed: u64,
+    /// Light and noise.
+    #[command(flatten)]
+    pub(crate) light: TofLightArgs,
     /// Output folder.
     #[arg(long)]
     pub(crate) out: PathBuf,
@@ -99,11 +107,11 @@ pub(crate) fn run_tof_lightfield(args: &TofLightfieldArgs) -> Result<String> {
         scenes: args.scene.clone(),
         sides: args.n.clone(),
         rendering: Rendering {
-            photons_at_1m: args.photons,
+            photons_at_1m: args.light.photons,
             ..Rendering::default()
         },
-        read_noise: args.read_noise,
-        seed: args.seed,
+        read_noise: args.light.read_noise,
+        seed: args.light.seed,
         params,
     };
     let out = OutputFolder::new(&args.out)?;
@@ -117,9 +125,9 @@ pub(crate) fn run_tof_lightfield(args: &TofLightfieldArgs) -> Result<String> {
         tool: "clip tof lightfield",
         version: env!("CARGO_PKG_VERSION"),
         threads: rayon::current_num_threads(),
-        seed: args.seed,
-        photons_at_1m: args.photons,
-        read_noise: args.read_noise,
+        seed: args.light.seed,
+        photons_at_1m: args.light.photons,
+        read_noise: args.light.read_noise,
     };
     write_light_field_study(&report, &header, &out)?;
     let dir = out
@@ -159,18 +167,12 @@ pub(crate) struct TofSimulateArgs {
     /// Time bins (the prototype's streak camera: 1016).
     #[arg(long, default_value_t = 1016, value_parser = at_least_one)]
     pub(crate) bins: usize,
-    /// Photons a pixel collects from a unit-albedo patch facing it at 1 m.
-    #[arg(long, default_value_t = 1000.0, value_parser = positive)]
-    pub(crate) photons: f64,
-    /// Read noise, photons (standard deviation).
-    #[arg(long, default_value_t = 0.5, value_parser = non_negative)]
-    pub(crate) read_noise: f64,
     /// Sub-rays per pixel along each axis.
     #[arg(long, default_value_t = 3, value_parser = at_least_one)]
     pub(crate) supersample: usize,
-    /// Noise seed.
-    #[arg(long, default_value_t = 1, value_parser = seed)]
-    pub(crate) seed: u64,
+    /// Light and noise.
+    #[command(flatten)]
+    pub(crate) light: TofLightArgs,
     /// Output folder.
     #[arg(long)]
     pub(crate) out: PathBuf,
@@ -302,20 +304,20 @@ pub(crate) fn run_tof_simulate(args: &TofSimulateArgs) -> Result<String> {
     let scene = args.scene;
     let setup = scene.build(&camera)?;
     let rendering = Rendering {
-        photons_at_1m: args.photons,
+        photons_at_1m: args.light.photons,
         supersample: args.supersample,
     };
     let spinner = progress::spinner(args.quiet, format!("tracing the {} scene", scene.name()));
     let clean = simulate_snapshot(&setup.camera, &setup.scene, &rendering);
     spinner.finish_and_clear();
     let mut snapshot = clean?;
-    SensorNoise::new(1.0, args.read_noise)?.apply(&mut snapshot, args.seed);
+    SensorNoise::new(1.0, args.light.read_noise)?.apply(&mut snapshot, args.light.seed);
     let sidecar = SnapshotSidecar::simulated(
         &setup.camera,
         scene.name(),
         &rendering,
-        args.read_noise,
-        args.seed,
+        args.light.read_noise,
+        args.light.seed,
     );
     let dir = write_snapshot(&args.out, &snapshot, &sidecar, |_| Ok(()))
         .with_context(|| format!("writing {}", args.out.display()))?;

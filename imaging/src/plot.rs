@@ -71,6 +71,33 @@ impl Figure {
         })
     }
 
+    /// `figures` side by side, top-aligned, on white.
+    ///
+    /// # Errors
+    /// No figure.
+    pub fn side_by_side(figures: &[Figure]) -> Result<Figure, ImagingError> {
+        if figures.is_empty() {
+            return Err(ImagingError::invalid(
+                "figures",
+                0,
+                "needs at least one figure",
+            ));
+        }
+        let width: u32 = figures.iter().map(|f| f.width).sum();
+        let height = figures.iter().map(|f| f.height).max().unwrap_or(0);
+        let mut rgb = vec![255u8; (width * height * 3) as usize];
+        let mut x0 = 0usize;
+        for f in figures {
+            let w = f.width as usize;
+            for (row, line) in f.rgb.chunks_exact(w * 3).enumerate() {
+                let start = (row * width as usize + x0) * 3;
+                rgb[start..start + w * 3].copy_from_slice(line);
+            }
+            x0 += w;
+        }
+        Ok(Figure::from_rgb(width, height, rgb))
+    }
+
     /// The RGB bytes, row-major.
     pub fn pixels(&self) -> &[u8] {
         &self.rgb

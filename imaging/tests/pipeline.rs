@@ -351,3 +351,41 @@ fn flatten_layers_sums_and_picks_the_dominant_layer() {
     assert_eq!(index, vec![0, 1, 0, 0]);
     assert!(flatten_layers(&stack, 3).is_err());
 }
+
+/// LIFT's `frames.png`: one hot pixel (100) beside a lit patch (1.0) sets the scale to the patch's
+/// level, not the hot pixel's (the 99.5th percentile; the old strip divided by the largest value
+/// and drew the patch at 1 % of white: the outside check measured a mean of 2.7 of 255), and the
+/// strip is one titled panel per frame, side by side; a blank cube still draws.
+#[test]
+fn lift_frames_are_scaled_to_the_light_not_to_one_hot_pixel() {
+    use clip_imaging::lift::WallCubeFiles;
+    let (side, nt) = (16, 8);
+    let mut cube = vec![0.0f32; side * side * nt];
+    for p in 0..60 {
+        cube[p * nt + 3] = 1.0;
+    }
+    cube[200 * nt + 3] = 100.0;
+    let files = WallCubeFiles {
+        cube: &cube,
+        side,
+        nt,
+    };
+    assert_eq!(files.strip_scale(&[3]), 1.0);
+    assert_eq!(files.strip_scale(&[0]), 1.0, "an empty frame keeps a scale");
+    let dir = std::env::temp_dir().join(format!("clip-frames-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (one, three) = (dir.join("one.png"), dir.join("three.png"));
+    files.write_strip(&one, &[3], Some(4.6e-12)).unwrap();
+    files.write_strip(&three, &[0, 3, 5], None).unwrap();
+    // Width and height from the PNG's IHDR chunk (bytes 16-23, big-endian).
+    let size = |p: &std::path::Path| {
+        let b = std::fs::read(p).unwrap();
+        let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+        (be(20), be(16))
+    };
+    let (h1, w1) = size(&one);
+    let (h3, w3) = size(&three);
+    assert_eq!((h3, w3), (h1, 3 * w1));
+    assert!(files.write_strip(&one, &[], None).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -8,6 +8,9 @@ use serde::{Deserialize, Serialize};
 use crate::io::{write_atomically, write_npy, write_png, ArrayData, ElementType, IoError};
 
 use super::WallGeometry;
+use crate::map_figure::map_figure;
+use crate::plot::Figure;
+use crate::ImagingError;
 
 /// The schema of [`WallCubeSidecar`].
 pub const WALL_CUBE_SCHEMA: &str = "clip-wall-cube/1";
@@ -206,37 +209,59 @@ impl WallCubeFiles<'_> {
         )
     }
 
-    /// Writes `bins` side by side (2-pixel black gaps), all on one scale (the largest value
-    /// among them), as an 8-bit PNG.
+    /// The scale of [`write_strip`](Self::write_strip): the 99.5th percentile of the values of
+    /// `bins` (the largest when that is zero, 1 when all are): the brightest half percent of the
+    /// pixels saturate, so that light spread over the wall is not drawn dark beside one hot
+    /// pixel.
+    pub fn strip_scale(&self, bins: &[usize]) -> f64 {
+        let mut values: Vec<f64> = bins.iter().flat_map(|&t| self.frame(t)).collect();
+        if values.is_empty() {
+            return 1.0;
+        }
+        let k = ((values.len() - 1) as f64 * 0.995).round() as usize;
+        let (_, &mut at, _) = values.select_nth_unstable_by(k, f64::total_cmp);
+        let largest = values.iter().fold(0.0f64, |m, &v| m.max(v));
+        if at > 0.0 {
+            at
+        } else if largest > 0.0 {
+            largest
+        } else {
+            1.0
+        }
+    }
+
+    /// Writes `bins` side by side as one figure: each frame a viridis panel with a colour bar, all
+    /// on one scale from 0 to [`strip_scale`](Self::strip_scale), titled with its time after bin
+    /// 0 (`dt_s` seconds per bin; the bin number when the time step is not known).
     ///
     /// # Errors
-    /// The file cannot be written, or `bins` is empty.
-    pub fn write_strip(&self, path: &Path, bins: &[usize]) -> Result<(), IoError> {
-        let n = self.side;
-        let gap = 2;
-        let width = bins.len() * n + bins.len().saturating_sub(1) * gap;
-        let frames: Vec<Vec<f64>> = bins.iter().map(|&t| self.frame(t)).collect();
-        let peak = frames
+    /// `bins` is empty, the figure cannot be drawn, or the file cannot be written.
+    pub fn write_strip(
+        &self,
+        path: &Path,
+        bins: &[usize],
+        dt_s: Option<f64>,
+    ) -> Result<(), ImagingError> {
+        let scale = self.strip_scale(bins);
+        let panels = bins
             .iter()
-            .flatten()
-            .fold(0.0f64, |a, &v| a.max(v))
-            .max(f64::MIN_POSITIVE);
-        let mut img = vec![0.0; n * width];
-        for (f, frame) in frames.iter().enumerate() {
-            let x0 = f * (n + gap);
-            for i in 0..n {
-                for j in 0..n {
-                    img[i * width + x0 + j] = frame[i * n + j] / peak;
-                }
-            }
-        }
-        let data = ArrayData::new(vec![n, width], img, ElementType::U8).ok_or_else(|| {
-            IoError::InvalidData {
-                path: path.to_path_buf(),
-                reason: "no frames".into(),
-            }
-        })?;
-        write_png(path, &data)
+            .map(|&t| {
+                let title = match dt_s {
+                    Some(dt) => format!("t = {:.0} ps (bin {t})", t as f64 * dt * 1e12),
+                    None => format!("bin {t} (time step not given)"),
+                };
+                map_figure(
+                    &self.frame(t),
+                    None,
+                    self.side,
+                    self.side,
+                    [0.0, scale],
+                    &title,
+                    "",
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Figure::side_by_side(&panels)?.write_png(path)?)
     }
 
     /// Writes bins `bins` as an animated PNG (APNG; a still image in viewers without APNG), each

@@ -385,7 +385,11 @@ pub fn write_lift_outputs(
     files.write_cube(&dir.join("wall_cube.npy"))?;
     WallCubeFiles::write_sidecar(&dir.join("wall_cube.json"), &run.sidecar)?;
     files.write_mip(&dir.join("mip.png"))?;
-    files.write_strip(&dir.join("frames.png"), &files.frame_bins(STRIP_FRAMES))?;
+    files.write_strip(
+        &dir.join("frames.png"),
+        &files.frame_bins(STRIP_FRAMES),
+        run.sidecar.dt_s,
+    )?;
     files.write_animation(
         &dir.join("animation.png"),
         &files.frame_bins(ANIMATION_FRAMES),

@@ -100,6 +100,14 @@ fn demo_writes_its_report_and_images() {
     ] {
         assert!(out.join(f).exists(), "{f} missing");
     }
+    // depth_index.png is a map in metres with a colour bar: an RGB figure wider than the image.
+    let png = std::fs::read(out.join("depth_index.png")).unwrap();
+    let width = u32::from_be_bytes([png[16], png[17], png[18], png[19]]);
+    assert!(
+        png[25] == 2 && width > 2 * 32,
+        "colour type {}, width {width}",
+        png[25]
+    );
     // The ground truth PNG is the scene, and the reported PSNR beats the adjoint's.
     let truth = read_png(&out.join("ground_truth.png")).unwrap();
     let scene = LayeredScene::three_objects(32).unwrap().reference_image();

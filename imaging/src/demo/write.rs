@@ -4,6 +4,7 @@ use std::path::Path;
 
 use super::DemoRun;
 use crate::io::{write_json, write_npy, write_png, ArrayData, ElementType, OutputFolder};
+use crate::map_figure::map_figure;
 use crate::ImagingError;
 
 /// The refocused image of sweep depth `i` at `depth` metres.
@@ -75,9 +76,33 @@ pub fn write_demo(run: &DemoRun, out: &OutputFolder) -> Result<(), ImagingError>
     png(dir, "ground_truth.png", &run.truth, [n, n])?;
     png(dir, "adjoint_near.png", &run.adjoint, [n, n])?;
     png(dir, "all_in_focus.png", &run.all_in_focus, [n, n])?;
-    let dmax = (count - 1).max(1) as f64;
-    let shade: Vec<f64> = run.depth_index.iter().map(|&i| i as f64 / dmax).collect();
-    png(dir, "depth_index.png", &shade, [n, n])?;
+    // The depth of sharpest focus in metres, with a colour bar (the sweep's nearest to farthest),
+    // black where the all-in-focus image holds under 5 % of its brightest value (no object there,
+    // so no depth to read).
+    let depth_m: Vec<f64> = run
+        .depth_index
+        .iter()
+        .map(|&i| depths[i.min(count - 1)])
+        .collect();
+    let (near, far) = depths.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &d| {
+        (lo.min(d), hi.max(d))
+    });
+    let brightest = run.all_in_focus.iter().fold(0.0f64, |m, &v| m.max(v));
+    let lit: Vec<bool> = run
+        .all_in_focus
+        .iter()
+        .map(|&v| v > 0.05 * brightest)
+        .collect();
+    map_figure(
+        &depth_m,
+        Some(&lit),
+        n,
+        n,
+        [near, far.max(near * (1.0 + 1e-9))],
+        "depth of sharpest focus",
+        "m",
+    )?
+    .write_png(&dir.join("depth_index.png"))?;
     let mut strip = vec![0.0; n * n * count];
     for (i, im) in run.stack.images.iter().enumerate() {
         png(dir, &refocus_png(i, depths[i]), im, [n, n])?;

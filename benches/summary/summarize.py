@@ -88,13 +88,8 @@ def peers(sitting):
                 continue
             rec = json.loads(line)
             workload = rec.get("workload")
-            if workload == "fft3d" and "fft" in rec.get("params", {}) and rec["params"]["fft"] != "scipy":
-                continue
-            threads = rec.get("threads", label)
-            if label == "default" and isinstance(threads, int):
-                label_here = str(threads)
-            else:
-                label_here = label if label != "default" else str(threads)
+            threads = rec.get("threads")
+            label_here = str(threads) if label == "default" and isinstance(threads, int) else label
             out.setdefault(workload, []).append((rec["median_s"], label_here, rec))
     return out
 

@@ -305,11 +305,11 @@ fn visibility(
 ) -> Result<Option<Vec<f64>>, ImagingError> {
     let here = geometry.shear(k, d)?;
     let mut visible: Option<Vec<f64>> = None;
-    for (j, (&dj, o)) in depths.iter().zip(occupancy).enumerate() {
+    for (&dj, o) in depths.iter().zip(occupancy) {
         if dj >= d - margin || o.iter().all(|&v| v == 0.0) {
             continue;
         }
-        let there = geometry.shear(k, depths[j])?;
+        let there = geometry.shear(k, dj)?;
         let moved = shear::<f64>(
             [n, n],
             [there[0] - here[0], there[1] - here[1]],

@@ -423,12 +423,16 @@ pub fn reconstruct_tof<T: RealScalar>(
     timings.adjoint = clock.elapsed().as_secs_f64();
 
     let mut iterations = 0;
-    if params.method == TofMethod::Iterative {
-        let clock = Instant::now();
+    // What both regularised paths scale by: the adjoint's brightest voxel and one model's norm.
+    let solved = (params.method != TofMethod::Adjoint).then(|| {
         let peak = cubes
             .iter()
             .flatten()
             .fold(0.0f64, |m, v| m.max(v.to_f64_lossy()));
+        (peak, norm_estimate(models[models.len() / 2].as_ref()))
+    });
+    if let (TofMethod::Iterative, Some((peak, norm))) = (params.method, solved) {
+        let clock = Instant::now();
         let solve = ReconstructionParams {
             weight: params.solve.weight * peak,
             ..params.solve
@@ -440,7 +444,6 @@ pub fn reconstruct_tof<T: RealScalar>(
                 "must be positive and finite (and the adjoint estimate must not be all zero)",
             ));
         }
-        let norm = norm_estimate(models[models.len() / 2].as_ref());
         for ((g, cube), y) in groups.iter().zip(cubes.iter_mut()).zip(&measurements) {
             let m = g.bins.len();
             let op = group_operator(&models[g.depth], m)?;
@@ -450,14 +453,14 @@ pub fn reconstruct_tof<T: RealScalar>(
             *cube = r.image;
         }
         timings.solve = clock.elapsed().as_secs_f64();
-    } else if params.method == TofMethod::Red {
+    } else if let (TofMethod::Red, Some((peak, norm))) = (params.method, solved) {
         let clock = Instant::now();
         iterations = red_groups(
             camera,
-            &models,
-            &groups,
+            (&models, &groups),
             &mut cubes,
             &measurements,
+            (peak, norm),
             &params.red,
         )?;
         timings.solve = clock.elapsed().as_secs_f64();
@@ -527,14 +530,15 @@ pub fn reconstruct_tof<T: RealScalar>(
     })
 }
 
-/// RED over every group, each warm-started from its scaled adjoint in `cubes`; returns the
-/// fixed-point iterations over all groups.
+/// RED over every group, each warm-started from its scaled adjoint in `cubes`, given the
+/// adjoint's brightest voxel and the norm bound of the models; returns the fixed-point iterations
+/// over all groups.
 fn red_groups<T: RealScalar>(
     camera: &TofClipCamera,
-    models: &[SharedOperator<T>],
-    groups: &[BinGroup],
+    (models, groups): (&[SharedOperator<T>], &[BinGroup]),
     cubes: &mut [Vec<T>],
     measurements: &[Vec<T>],
+    (peak, norm): (f64, f64),
     red: &TofRedParams,
 ) -> Result<usize, ImagingError> {
     for (name, v) in [("red.lambda", red.lambda), ("red.sigma", red.sigma)] {
@@ -546,10 +550,6 @@ fn red_groups<T: RealScalar>(
             ));
         }
     }
-    let peak = cubes
-        .iter()
-        .flatten()
-        .fold(0.0f64, |m, v| m.max(v.to_f64_lossy()));
     if peak.is_nan() || peak <= 0.0 {
         return Err(ImagingError::invalid(
             "snapshot",
@@ -557,7 +557,6 @@ fn red_groups<T: RealScalar>(
             "holds no signal for RED",
         ));
     }
-    let norm = norm_estimate(models[models.len() / 2].as_ref());
     let settings = clip_solvers::RedParams {
         lambda: red.lambda * norm * norm,
         sigma: red.sigma * peak,

@@ -80,8 +80,8 @@ enum BenchCommand {
     Tradeoff(TradeoffArgs),
     /// Time, peak memory and error of every NLOS method (and FISTA through the transient model)
     /// on the built-in scenes with ground truth: nlos_tradeoff.csv and nlos_tradeoff.png into
-    /// --out (for memory figures independent of the order, run with
-    /// MALLOC_MMAP_THRESHOLD_=65536).
+    /// --out (it runs itself under MALLOC_MMAP_THRESHOLD_=65536, so that each method's peak
+    /// memory is its own, not hidden by memory an earlier method freed).
     Nlos(NlosBenchArgs),
 }
 
@@ -182,7 +182,12 @@ fn main() -> ExitCode {
     }
     match cli.command {
         Command::Bench(BenchCommand::Tradeoff(args)) => finish(run_tradeoff_command(&args)),
-        Command::Bench(BenchCommand::Nlos(args)) => finish(run_nlos_bench(&args)),
+        Command::Bench(BenchCommand::Nlos(args)) => {
+            if let Some(code) = nlos_bench_command::rerun_with_fresh_buffers() {
+                std::process::exit(code);
+            }
+            finish(run_nlos_bench(&args))
+        }
         Command::Tof(TofCommand::Simulate(args)) => finish(run_tof_simulate(&args)),
         Command::Tof(TofCommand::Lightfield(args)) => finish(run_tof_lightfield(&args)),
         Command::Tof(TofCommand::Reconstruct(args)) => {

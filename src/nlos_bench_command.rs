@@ -43,9 +43,39 @@ pub(crate) struct NlosBenchArgs {
     pub(crate) quiet: bool,
 }
 
-/// Bytes as megabytes with one decimal, or `n/a`.
+/// The environment variable that makes glibc map every buffer above 64 KiB afresh (and unmap
+/// it when freed), so that each method's peak memory is its own and not hidden by heap pages an
+/// earlier method freed (measured as 0.0 MB without it).
+const MMAP_THRESHOLD_VAR: &str = "MALLOC_MMAP_THRESHOLD_";
+
+/// On Linux, when [`MMAP_THRESHOLD_VAR`] is not set, runs this same command line again in a
+/// child process that has it (glibc reads it only at start) and returns the child's exit
+/// status; `None` where it is set already, on other systems, or when the child cannot be
+/// started (the bench then runs here, its memory figures depending on the order).
+pub(crate) fn rerun_with_fresh_buffers() -> Option<i32> {
+    if !cfg!(target_os = "linux") || std::env::var_os(MMAP_THRESHOLD_VAR).is_some() {
+        return None;
+    }
+    let exe = std::env::current_exe().ok()?;
+    let status = std::process::Command::new(exe)
+        .args(std::env::args_os().skip(1))
+        .env(MMAP_THRESHOLD_VAR, "65536")
+        .status()
+        .ok()?;
+    // Killed by a signal: the shell's convention, 128 + 2 for an interrupt.
+    Some(status.code().unwrap_or(130))
+}
+
+/// Bytes as megabytes with one decimal (`< 0.1` below it: the resident high-water mark moves
+/// in pages, and a rise of a few pages is not a figure), or `n/a`.
 fn megabytes(bytes: Option<u64>) -> String {
-    bytes.map_or("n/a".into(), |b| format!("{:.1}", b as f64 / 1e6))
+    bytes.map_or("n/a".into(), |b| {
+        if b < 100_000 {
+            "< 0.1".into()
+        } else {
+            format!("{:.1}", b as f64 / 1e6)
+        }
+    })
 }
 
 /// The table as Markdown.

@@ -196,7 +196,6 @@ fn ranges(points: &[&Point]) -> ((f64, f64), (f64, f64)) {
 fn draw_panel(
     area: &DrawingArea<BitMapBackend<'_>, Shift>,
     panel: &ScatterPanel,
-    legend: &[(String, Rgb)],
 ) -> Result<(), ImagingError> {
     let points: Vec<&Point> = panel
         .points
@@ -228,9 +227,7 @@ fn draw_panel(
                 front.iter().map(|p| (p.seconds, p.value)),
                 BLACK.stroke_width(2),
             ))
-            .map_err(draw_error)?
-            .label("Pareto front")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2)));
+            .map_err(draw_error)?;
     }
     for p in &points {
         let style = if p.filled {
@@ -256,28 +253,43 @@ fn draw_panel(
                 .map_err(draw_error)?;
         }
     }
-    for (name, c) in legend {
-        let c = colour(*c);
-        chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-            .map_err(draw_error)?
-            .label(name.as_str())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], c.filled()));
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .label_font((FONT, 13))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
+    Ok(())
+}
+
+/// Width of the legend's strip right of the panels, pixels.
+const LEGEND_WIDTH: u32 = 190;
+
+/// The legend in its own strip: the Pareto front's line, then a filled square per method.
+fn draw_legend(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    legend: &[(String, Rgb)],
+) -> Result<(), ImagingError> {
+    let font = (FONT, 13).into_font().color(&BLACK);
+    let (x, mut y) = (8, 48);
+    area.draw(&PathElement::new(
+        vec![(x, y), (x + 16, y)],
+        BLACK.stroke_width(2),
+    ))
+    .map_err(draw_error)?;
+    area.draw(&Text::new("Pareto front", (x + 24, y - 7), font.clone()))
         .map_err(draw_error)?;
+    for (name, c) in legend {
+        y += 20;
+        area.draw(&Rectangle::new(
+            [(x + 3, y - 5), (x + 13, y + 5)],
+            colour(*c).filled(),
+        ))
+        .map_err(draw_error)?;
+        area.draw(&Text::new(name.clone(), (x + 24, y - 7), font.clone()))
+            .map_err(draw_error)?;
+    }
     Ok(())
 }
 
 /// Draws the panels side by side (log time axis, value axis, labels with units, the Pareto front
-/// as a black line through ringed points), with a legend of `(label, colour)` method entries in
-/// each panel and `notes` (what the marker shapes mean) under the panels.
+/// as a black line through ringed points), with one legend of `(label, colour)` method entries
+/// in a strip to the right of the panels (outside them, so that it hides no point) and `notes`
+/// (what the marker shapes mean) under the panels.
 ///
 /// # Errors
 /// A drawing failure (the embedded font could not be registered).
@@ -287,17 +299,20 @@ pub fn scatter_figure(
     notes: &str,
 ) -> Result<Figure, ImagingError> {
     font_ready()?;
-    let width = PANEL_SIZE.0 * panels.len().max(1) as u32;
+    let panels_width = PANEL_SIZE.0 * panels.len().max(1) as u32;
+    let width = panels_width + LEGEND_WIDTH;
     let height = PANEL_SIZE.1 + NOTES_HEIGHT;
     let mut rgb = vec![255u8; (width * height * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_error)?;
         let (plots, strip) = root.split_vertically(PANEL_SIZE.1);
+        let (plots, key) = plots.split_horizontally(panels_width);
         let areas = plots.split_evenly((1, panels.len().max(1)));
         for (area, panel) in areas.iter().zip(panels) {
-            draw_panel(area, panel, legend)?;
+            draw_panel(area, panel)?;
         }
+        draw_legend(&key, legend)?;
         strip
             .draw(&Text::new(
                 notes,

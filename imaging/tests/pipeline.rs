@@ -222,10 +222,25 @@ fn pareto_front_and_figure() {
             })
             .collect(),
     };
-    let fig = scatter_figure(&[panel], &[("A".into(), [255, 0, 0])], "NOTE").unwrap();
+    let legend = [("A".into(), [255, 0, 0]), ("B".into(), [0, 0, 255])];
+    let fig = scatter_figure(&[panel], &legend, "NOTE").unwrap();
     // Some pixels are red markers and some black text or lines.
     assert!(fig.pixels().chunks(3).any(|c| c == [255, 0, 0]));
     assert!(fig.pixels().chunks(3).any(|c| c == [0, 0, 0]));
+    // The legend hides no point: its entries (B's blue is no point's colour) lie right of the
+    // 560-pixel panel, in the legend's own strip.
+    let (w, _) = fig.size();
+    let blue: Vec<u32> = fig
+        .pixels()
+        .chunks(3)
+        .enumerate()
+        .filter(|(_, c)| *c == [0, 0, 255])
+        .map(|(i, _)| i as u32 % w)
+        .collect();
+    assert!(
+        !blue.is_empty() && blue.iter().all(|&x| x >= 560),
+        "{blue:?}"
+    );
     let dir = std::env::temp_dir().join(format!("clip-plot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("fig.png");

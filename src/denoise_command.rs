@@ -39,65 +39,114 @@ pub(crate) struct DenoiseArgs {
     /// Input: `.npy` (float32/float64/integers, C or Fortran order) or grayscale 8/16-bit `.png`.
     #[arg(long)]
     pub(crate) input: PathBuf,
-    /// Output: `.npy` (the input's float type, float64 otherwise) or `.png` (the input's bit
-    /// depth, 8-bit otherwise; values clipped to [0, 1]). Written only on success.
-    #[arg(long)]
-    pub(crate) output: PathBuf,
+    /// The output file (the one file `clip denoise` writes; `--output` is the same flag):
+    /// `.npy` (the input's float type, float64 otherwise) or `.png` (the input's bit depth,
+    /// 8-bit otherwise; values clipped to [0, 1]). Written only on success.
+    #[arg(long, alias = "output")]
+    pub(crate) out: PathBuf,
     /// TV: the weight `lambda` of `min_u 1/2 ||u - f||^2 + lambda TV(u)` (default: sigma).
     #[arg(long, value_parser = non_negative)]
     pub(crate) weight: Option<f64>,
-    /// TV: iteration cap (200).
-    #[arg(long, default_value_t = 200, value_parser = at_least_one)]
-    pub(crate) iters: usize,
-    /// TV: relative energy change that stops the iteration (scikit-image's eps; 0 runs every
-    /// iteration).
-    #[arg(long, default_value_t = 2e-4, value_parser = non_negative)]
-    pub(crate) eps: f64,
+    /// TV: iteration cap (default 200).
+    #[arg(long, value_parser = at_least_one)]
+    pub(crate) iters: Option<usize>,
+    /// TV: relative energy change that stops the iteration (default scikit-image's 2e-4; 0 runs
+    /// every iteration).
+    #[arg(long, value_parser = non_negative)]
+    pub(crate) eps: Option<f64>,
     /// TV: anisotropic instead of isotropic.
     #[arg(long)]
     pub(crate) anisotropic: bool,
-    /// Wavelet: haar, db2, db4, db8 or sym4.
-    #[arg(long, default_value = "db4", value_parser = wavelet)]
-    pub(crate) wavelet: Wavelet,
-    /// Wavelet: decomposition levels (default: scikit-image's, max(dwt_max_level - 3, 1)).
+    /// Wavelet: haar, db2, db4 (default), db8 or sym4.
+    #[arg(long, value_parser = wavelet)]
+    pub(crate) wavelet: Option<Wavelet>,
+    /// Wavelet: decomposition levels (default: scikit-image's, max(dwt_max_level - 3, 1); at
+    /// most dwt_max_level of the shortest axis).
     #[arg(long, value_parser = at_least_one)]
     pub(crate) levels: Option<usize>,
-    /// Wavelet: threshold rule, BayesShrink per band (scikit-image's default) or VisuShrink.
-    #[arg(long, default_value_t = ThresholdMethod::BayesShrink, value_parser = variant::<ThresholdMethod>())]
-    pub(crate) method: ThresholdMethod,
-    /// Wavelet: boundary extension, symmetric (any sizes; scikit-image's) or periodic (every
-    /// axis divisible by 2^levels).
-    #[arg(long, default_value_t = WaveletBoundary::Symmetric, value_parser = variant::<WaveletBoundary>())]
-    pub(crate) boundary: WaveletBoundary,
+    /// Wavelet: threshold rule, BayesShrink per band (default, scikit-image's) or VisuShrink.
+    #[arg(long, value_parser = variant::<ThresholdMethod>())]
+    pub(crate) method: Option<ThresholdMethod>,
+    /// Wavelet: boundary extension, symmetric (default; any sizes; scikit-image's) or periodic
+    /// (every axis divisible by 2^levels).
+    #[arg(long, value_parser = variant::<WaveletBoundary>())]
+    pub(crate) boundary: Option<WaveletBoundary>,
     /// Wavelet: hard instead of soft thresholding.
     #[arg(long)]
     pub(crate) hard: bool,
-    /// Wavelet: cycle spins per axis (1 = none; at most 2^levels, the distinct shifts of the
-    /// transform: more repeat them).
-    #[arg(long, default_value_t = 1, value_parser = at_least_one)]
-    pub(crate) cycle_spins: usize,
+    /// Wavelet: cycle spins per axis (default 1 = none; at most 2^levels, the distinct shifts
+    /// of the transform: more repeat them).
+    #[arg(long, value_parser = at_least_one)]
+    pub(crate) cycle_spins: Option<usize>,
     /// BM3D: run the hard-thresholding stage only.
     #[arg(long)]
     pub(crate) basic_only: bool,
-    /// BM3D: the data range its matching thresholds refer to (1 for [0, 1], 255 for 8-bit values).
-    #[arg(long, default_value_t = 1.0, value_parser = positive)]
-    pub(crate) data_range: f64,
+    /// BM3D: the data range its matching thresholds refer to (default 1 for [0, 1]; 255 for
+    /// 8-bit values).
+    #[arg(long, value_parser = positive)]
+    pub(crate) data_range: Option<f64>,
     /// No progress bar.
     #[arg(long)]
     pub(crate) quiet: bool,
 }
 
+impl DenoisePrior {
+    /// The CLI's spelling.
+    fn name(self) -> &'static str {
+        match self {
+            DenoisePrior::Tv => "tv",
+            DenoisePrior::Wavelet => "wavelet",
+            DenoisePrior::Bm3d => "bm3d",
+        }
+    }
+}
+
 impl DenoiseArgs {
-    /// Why these flags do not go together, if they do not: TV and BM3D need `--sigma`, and so
-    /// do wavelet cycle spins (VisuShrink's threshold).
+    /// The prior-specific flags that were given, each with the prior it belongs to.
+    fn given_flags(&self) -> Vec<(&'static str, DenoisePrior)> {
+        use DenoisePrior::{Bm3d, Tv, Wavelet};
+        [
+            ("--weight", Tv, self.weight.is_some()),
+            ("--iters", Tv, self.iters.is_some()),
+            ("--eps", Tv, self.eps.is_some()),
+            ("--anisotropic", Tv, self.anisotropic),
+            ("--wavelet", Wavelet, self.wavelet.is_some()),
+            ("--levels", Wavelet, self.levels.is_some()),
+            ("--method", Wavelet, self.method.is_some()),
+            ("--boundary", Wavelet, self.boundary.is_some()),
+            ("--hard", Wavelet, self.hard),
+            ("--cycle-spins", Wavelet, self.cycle_spins.is_some()),
+            ("--basic-only", Bm3d, self.basic_only),
+            ("--data-range", Bm3d, self.data_range.is_some()),
+        ]
+        .into_iter()
+        .filter(|&(_, _, given)| given)
+        .map(|(flag, prior, _)| (flag, prior))
+        .collect()
+    }
+
+    /// Why these flags do not go together, if they do not: a flag of another prior (which this
+    /// one would ignore); TV and BM3D need `--sigma`, and so do wavelet cycle spins
+    /// (VisuShrink's threshold).
     pub(crate) fn usage_error(&self) -> Option<String> {
+        if let Some((flag, owner)) = self
+            .given_flags()
+            .into_iter()
+            .find(|&(_, owner)| owner != self.prior)
+        {
+            return Some(format!(
+                "{flag} is an option of --prior {}; --prior {} would ignore it",
+                owner.name(),
+                self.prior.name()
+            ));
+        }
         if self.sigma.is_some() {
             return None;
         }
         match self.prior {
             DenoisePrior::Tv => Some("--prior tv needs --sigma".into()),
             DenoisePrior::Bm3d => Some("--prior bm3d needs --sigma".into()),
-            DenoisePrior::Wavelet if self.cycle_spins > 1 => {
+            DenoisePrior::Wavelet if self.cycle_spins.unwrap_or(1) > 1 => {
                 Some("--cycle-spins above 1 needs --sigma".into())
             }
             DenoisePrior::Wavelet => None,
@@ -108,7 +157,7 @@ impl DenoiseArgs {
 /// Runs `clip denoise`; returns a one-line summary.
 pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
     // Check the output's format before any work, so a typo costs nothing.
-    let out_format = FileFormat::from_path(&args.output)?;
+    let out_format = FileFormat::from_path(&args.out)?;
     let input = read_array(&args.input)?;
     if input.data.is_empty() {
         bail!("{}: the array is empty", args.input.display());
@@ -130,7 +179,7 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
     let start = Instant::now();
     let spinner = crate::progress::spinner(
         args.quiet,
-        format!("denoising {shape} with {:?}", args.prior),
+        format!("denoising {shape} with {}", args.prior.name()),
     );
     let detail = match args.prior {
         DenoisePrior::Tv => {
@@ -145,8 +194,10 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
             };
             let tv = TotalVariation::new(shape.clone(), weight, norm)?;
             let params = TvParams {
-                solver: TvSolver::Chambolle { eps: args.eps },
-                max_iter: args.iters,
+                solver: TvSolver::Chambolle {
+                    eps: args.eps.unwrap_or(2e-4),
+                },
+                max_iter: args.iters.unwrap_or(200),
             };
             let info = tv.solve(&mut out, &input.data, weight, &params)?;
             format!(
@@ -157,21 +208,21 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
             )
         }
         DenoisePrior::Wavelet => {
-            let wavelet = args.wavelet;
+            let wavelet = args.wavelet.unwrap_or(Wavelet::Db4);
+            let boundary = args.boundary.unwrap_or(WaveletBoundary::Symmetric);
+            let method = args.method.unwrap_or(ThresholdMethod::BayesShrink);
+            let cycle_spins = args.cycle_spins.unwrap_or(1);
             let kind = if args.hard {
                 ThresholdKind::Hard
             } else {
                 ThresholdKind::Soft
             };
-            if args.cycle_spins > 1 {
+            if cycle_spins > 1 {
                 // Cycle spinning: VisuShrink on the periodized transform, averaged over shifts.
-                if args.boundary != WaveletBoundary::Periodization
-                    || args.method != ThresholdMethod::VisuShrink
+                if boundary != WaveletBoundary::Periodization
+                    || method != ThresholdMethod::VisuShrink
                 {
-                    bail!(
-                        "--cycle-spins {} needs --boundary periodic --method visu",
-                        args.cycle_spins
-                    );
+                    bail!("--cycle-spins {cycle_spins} needs --boundary periodic --method visu");
                 }
                 let sigma = args
                     .sigma
@@ -180,12 +231,11 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
                     .levels
                     .unwrap_or_else(|| WaveletDenoise::default_levels(&shape, wavelet));
                 let shrink = WaveletShrinkage::new(shape.clone(), wavelet, levels, kind, 1.0)?
-                    .with_cycle_spins(args.cycle_spins)?;
+                    .with_cycle_spins(cycle_spins)?;
                 let t = shrink.visushrink_threshold(sigma);
                 shrink.shrink(&mut out, &input.data, t)?;
-                format!("{wavelet} level {levels}, VisuShrink threshold {t:.4e}, {} cycle spins per axis", args.cycle_spins)
+                format!("{wavelet} level {levels}, VisuShrink threshold {t:.4e}, {cycle_spins} cycle spins per axis")
             } else {
-                let (boundary, method) = (args.boundary, args.method);
                 let d = WaveletDenoise::new(
                     shape.clone(),
                     wavelet,
@@ -196,10 +246,10 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
                 )?;
                 let info = d.denoise(&mut out, &input.data, args.sigma)?;
                 format!(
-                    "{wavelet} level {}, {:?}, {:?} boundary, sigma {}{}",
+                    "{wavelet} level {}, {}, {} boundary, sigma {}{}",
                     info.levels,
-                    method,
-                    boundary,
+                    method.name(),
+                    boundary.name(),
                     show(info.sigma),
                     if info.sigma_estimated {
                         " (estimated from the finest diagonal band)"
@@ -211,7 +261,7 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
         }
         DenoisePrior::Bm3d => {
             let params = Bm3dParams {
-                data_range: args.data_range,
+                data_range: args.data_range.unwrap_or(1.0),
                 ..Bm3dParams::default()
             };
             let bm3d = Bm3d::new(shape.clone())?.with_params(params)?;
@@ -246,11 +296,11 @@ pub(crate) fn run_denoise(args: &DenoiseArgs) -> Result<String> {
     };
     let result = ArrayData::new(shape.clone(), out, element)
         .context("output length does not match the shape")?;
-    write_array(&args.output, &result)?;
+    write_array(&args.out, &result)?;
     Ok(format!(
-        "{:?} denoised {} ({shape}) in {seconds:.3} s: {detail}; wrote {}",
-        args.prior,
+        "{} denoised {} ({shape}) in {seconds:.3} s: {detail}; wrote {}",
+        args.prior.name(),
         args.input.display(),
-        args.output.display()
+        args.out.display()
     ))
 }

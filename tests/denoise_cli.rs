@@ -63,7 +63,7 @@ fn each_prior_matches_the_library_on_npy_files() {
         "0.05",
         "--input",
         p(&input),
-        "--output",
+        "--out",
         p(&out),
     ]);
     assert!(ok, "{msg}");
@@ -94,7 +94,7 @@ fn each_prior_matches_the_library_on_npy_files() {
         "4",
         "--input",
         p(&input),
-        "--output",
+        "--out",
         p(&out),
     ]);
     assert!(ok, "{msg}");
@@ -118,7 +118,7 @@ fn each_prior_matches_the_library_on_npy_files() {
         "0.05",
         "--input",
         p(&input),
-        "--output",
+        "--out",
         p(&out),
     ]);
     assert!(ok, "{msg}");
@@ -143,7 +143,7 @@ fn each_prior_matches_the_library_on_npy_files() {
         "0",
         "--input",
         p(&input),
-        "--output",
+        "--out",
         p(&out),
     ]);
     assert!(ok, "{msg}");
@@ -179,7 +179,7 @@ fn float32_input_gives_float32_output_and_png_keeps_its_depth() {
         "0.05",
         "--input",
         p(&input),
-        "--output",
+        "--out",
         p(&out),
     ]);
     assert!(ok, "{msg}");
@@ -200,7 +200,7 @@ fn float32_input_gives_float32_output_and_png_keeps_its_depth() {
             "0.05",
             "--input",
             p(&png_in),
-            "--output",
+            "--out",
             p(&png_out),
         ]);
         assert!(ok, "{msg}");
@@ -269,6 +269,11 @@ fn bad_files_and_parameters_fail_cleanly_without_output() {
             vec!["--prior", "tv", "--sigma", "0.1", "--input", p(&nan)],
             "index 77",
         ),
+        // PyWavelets' dwt_max_level(32, db4) = floor(log2(32 / 7)) = 2.
+        (
+            vec!["--prior", "wavelet", "--levels", "3", "--input", p(&good)],
+            "must be at most 2",
+        ),
         (
             vec!["--prior", "bm3d", "--sigma", "-0.1", "--input", p(&good)],
             "sigma",
@@ -336,7 +341,7 @@ fn bad_files_and_parameters_fail_cleanly_without_output() {
         let out = d.join(format!("out{k}.npy"));
         let mut full = vec!["denoise"];
         full.extend(args);
-        full.extend(["--output", p(&out)]);
+        full.extend(["--out", p(&out)]);
         let (ok, msg) = clip(&full);
         assert!(!ok, "case {k} should fail");
         assert!(msg.contains(expect), "case {k}: {msg}");

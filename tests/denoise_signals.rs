@@ -74,7 +74,7 @@ fn a_scalar_array_is_refused_for_every_prior() {
             "0.1",
             "--input",
             p(&scalar),
-            "--output",
+            "--out",
             p(&out),
             "--quiet",
         ]);
@@ -106,7 +106,7 @@ fn every_bad_flag_value_is_a_usage_error_that_names_it() {
             "0.1",
             "--input",
             p(&input),
-            "--output",
+            "--out",
             p(&out),
             "--quiet",
         ];
@@ -126,7 +126,7 @@ fn every_bad_flag_value_is_a_usage_error_that_names_it() {
         "-1",
         "--input",
         p(&input),
-        "--output",
+        "--out",
         p(&out),
     ]);
     assert_eq!(code, 2, "{text}");
@@ -139,7 +139,7 @@ fn every_bad_flag_value_is_a_usage_error_that_names_it() {
         "1e308",
         "--input",
         p(&input),
-        "--output",
+        "--out",
         p(&out),
         "--quiet",
     ]);
@@ -154,7 +154,7 @@ fn every_bad_flag_value_is_a_usage_error_that_names_it() {
         "0.1",
         "--input",
         "/nonexistent/x.npy",
-        "--output",
+        "--out",
         p(&out),
     ]);
     assert_eq!(code, 1, "{text}");
@@ -181,7 +181,7 @@ fn cycle_spins_beyond_the_distinct_shifts_are_refused() {
         "1000",
         "--input",
         p(&input),
-        "--output",
+        "--out",
         p(&out),
         "--quiet",
     ]);
@@ -210,7 +210,7 @@ fn an_interrupted_run_leaves_no_temporaries_and_the_next_run_removes_a_killed_on
                 "1000000",
                 "--input",
                 p(&input),
-                "--output",
+                "--out",
                 p(&out),
                 "--quiet",
             ])
@@ -255,7 +255,7 @@ fn an_interrupted_run_leaves_no_temporaries_and_the_next_run_removes_a_killed_on
         "0.1",
         "--input",
         p(&small),
-        "--output",
+        "--out",
         p(&out),
         "--quiet",
     ]);

@@ -96,7 +96,21 @@ impl WaveletDenoise {
             Some(0) => {
                 return Err(PriorError::invalid("levels", 0, "must be at least 1"));
             }
-            Some(l) => l,
+            Some(l) => {
+                let max = Self::max_levels(&shape, wavelet);
+                // The periodized transform has its own bound (every axis divisible by 2^l).
+                if boundary == WaveletBoundary::Symmetric && l > max {
+                    return Err(PriorError::invalid(
+                        "levels",
+                        l,
+                        format!(
+                            "must be at most {max} for shape {shape} and {wavelet} (PyWavelets' \
+                             dwt_max_level: beyond it every band is boundary effects)"
+                        ),
+                    ));
+                }
+                l
+            }
             None => Self::default_levels(&shape, wavelet),
         };
         let (transform, bands) = band_layout(&shape, wavelet, levels, boundary)?;
@@ -107,6 +121,19 @@ impl WaveletDenoise {
             transform,
             bands,
         })
+    }
+
+    /// The most levels [`WaveletDenoise::new`] takes with the symmetric boundary:
+    /// `max(min_axes dwt_max_level(n, F), 1)` (the periodized transform needs every axis
+    /// divisible by `2^levels` instead).
+    pub fn max_levels(shape: &Shape, wavelet: Wavelet) -> usize {
+        shape
+            .dims()
+            .iter()
+            .map(|&n| dwt_max_level(n, wavelet))
+            .min()
+            .unwrap_or(0)
+            .max(1)
     }
 
     /// scikit-image's default levels: `max(min_axes dwt_max_level(n, F) - 3, 1)`.

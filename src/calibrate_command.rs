@@ -17,6 +17,7 @@ use clip::imaging::calibration::{
 };
 use clip::imaging::cameras::Intrinsics;
 use clip::imaging::io::{write_json, OutputFolder};
+use clip::imaging::run_header::RunHeader;
 
 /// The options of `clip calibrate`.
 #[derive(Debug, Clone, Args)]
@@ -95,8 +96,8 @@ struct TruthReport {
 #[derive(Debug, Clone, Serialize)]
 pub(crate) struct CalibrationReport {
     schema: &'static str,
-    tool: &'static str,
-    version: &'static str,
+    #[serde(flatten)]
+    header: RunHeader,
     source: String,
     image_size: [usize; 2],
     distortion_model: RadialDistortion,
@@ -294,8 +295,10 @@ fn report(
     let k = IntrinsicsRecord::from(&c.intrinsics);
     CalibrationReport {
         schema: "clip-calibration/1",
-        tool: "clip calibrate",
-        version: env!("CARGO_PKG_VERSION"),
+        header: match &truth {
+            Some(t) => RunHeader::new("clip calibrate").with_seed(t.seed),
+            None => RunHeader::new("clip calibrate"),
+        },
         source: input.source.clone(),
         image_size: [image_size.0, image_size.1],
         distortion_model,

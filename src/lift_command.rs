@@ -12,9 +12,10 @@ use crate::cli_values::{at_least_one, bins, non_negative, positive, variant};
 use crate::progress;
 use clip::imaging::lift::{
     run_lift, write_lift_outputs, BinSelection, LiftJob, LiftRun, Precision, SnapshotKind,
-    StageTime, WallCubeParams, WallCubeSolver, LIFT_OUTPUT_FILES,
+    StageTime, WallCubeParams, WallCubeSolver,
 };
 use clip::imaging::polyphase_resample::FilterDesign;
+use clip::imaging::run_header::RunHeader;
 use clip::operators::embodiments::Projector;
 
 /// The default `--tv-weight`.
@@ -85,9 +86,8 @@ pub(crate) struct LiftArgs {
 /// `report.json` of `clip lift`.
 #[derive(Debug, Clone, Serialize)]
 pub(crate) struct LiftReport {
-    tool: &'static str,
-    version: &'static str,
-    threads: usize,
+    #[serde(flatten)]
+    header: RunHeader,
     /// Processes that shared the solve (MPI ranks; 1 without `mpirun`).
     ranks: usize,
     /// Whether this process wrote the outputs (rank 0); the others print nothing.
@@ -158,9 +158,7 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
     let run = run?;
     let total: f64 = run.stages.iter().map(|s| s.seconds).sum();
     let report = LiftReport {
-        tool: "clip lift",
-        version: env!("CARGO_PKG_VERSION"),
-        threads: rayon::current_num_threads(),
+        header: RunHeader::new("clip lift"),
         ranks: ranks.count(),
         writer: ranks.writes(),
         input: args.input.display().to_string(),
@@ -195,7 +193,7 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
         dt_s: run.sidecar.dt_s,
         stages: run.stages.clone(),
         seconds_total: total,
-        files: LIFT_OUTPUT_FILES.to_vec(),
+        files: run.kind.output_files().to_vec(),
     };
     let written = if ranks.writes() {
         let spinner = progress::spinner(args.quiet, "writing the cube and figures".into());
@@ -311,7 +309,7 @@ pub(crate) fn summary(run: &LiftRun, report: &LiftReport, args: &LiftArgs) -> St
     s += &format!(
         "wrote {}: {}",
         args.out.display(),
-        LIFT_OUTPUT_FILES.join(", ")
+        run.kind.output_files().join(", ")
     );
     s
 }

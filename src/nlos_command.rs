@@ -10,9 +10,10 @@ use clap::{Args, Subcommand};
 use crate::cli_values::{at_least, at_least_one, non_negative, positive, seed, variant};
 use crate::progress;
 use clip::imaging::nlos::{
-    reconstruct, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun, NlosScenario,
-    NlosSimulator, ScenarioSize, SceneName, VirtualWave, WallKind, MIN_SCENARIO_SIDE,
+    reconstruct, time_domain_work, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun,
+    NlosScenario, NlosSimulator, ScenarioSize, SceneName, VirtualWave, WallKind, MIN_SCENARIO_SIDE,
 };
+use clip::imaging::run_header::RunHeader;
 
 /// The reconstruction options shared by `clip nlos` and `clip nlos simulate`.
 #[derive(Debug, Clone, Args)]
@@ -126,8 +127,56 @@ fn job(o: &MethodOptions, input: &NlosInput) -> Result<NlosJob> {
     })
 }
 
-fn run(input: &NlosInput, o: &MethodOptions, out: &std::path::Path) -> Result<String> {
+/// Runs shorter than this go without a note of their expected time.
+const NOTE_ABOVE_SECONDS: f64 = 5.0;
+
+/// For a time-domain method expected to take longer than [`NOTE_ABOVE_SECONDS`], a line that
+/// says how long and why (wall points times voxels per pass) before it starts.
+fn expected_time_note(input: &NlosInput, job: &NlosJob) -> Result<Option<String>> {
+    let Some(work) = time_domain_work(input, job)? else {
+        return Ok(None);
+    };
+    let threads = rayon::current_num_threads();
+    let [low, high] = work.expected_seconds(threads);
+    if high < NOTE_ABOVE_SECONDS {
+        return Ok(None);
+    }
+    let pairs = (work.wall_points * work.voxels) as f64;
+    let norm = if work.norm_passes_at_most > 0 {
+        format!(
+            ", and up to {:.0} s more while the power iteration estimates ||A|| ({} passes at \
+             most)",
+            high - low,
+            work.norm_passes_at_most
+        )
+    } else {
+        String::new()
+    };
+    Ok(Some(format!(
+        "{}: {} wall points x {} voxels = {pairs:.2e} pairs per pass, {} pass{}: about {low:.0} s \
+         on {threads} thread{}{norm} (phasor and hybrid take seconds; a larger --voxel cuts the \
+         voxels by its cube)",
+        job.method.name(),
+        work.wall_points,
+        work.voxels,
+        work.passes,
+        if work.passes == 1 { "" } else { "es" },
+        if threads == 1 { "" } else { "s" },
+    )))
+}
+
+fn run(
+    input: &NlosInput,
+    o: &MethodOptions,
+    header: &RunHeader,
+    out: &std::path::Path,
+) -> Result<String> {
     let job = job(o, input)?;
+    if let Some(note) = expected_time_note(input, &job)? {
+        if !o.quiet {
+            eprintln!("{note}");
+        }
+    }
     let spinner = progress::spinner(
         o.quiet,
         format!("reconstructing with {}", job.method.name()),
@@ -135,7 +184,7 @@ fn run(input: &NlosInput, o: &MethodOptions, out: &std::path::Path) -> Result<St
     let result = reconstruct(input, &job);
     spinner.finish_and_clear();
     let run: NlosRun = result?;
-    let dir = write_nlos_outputs(&run, &job, out)
+    let dir = write_nlos_outputs(&run, &job, header, out)
         .with_context(|| format!("writing {}", out.display()))?;
     let v = &run.volume;
     let p = v.argmax_position();
@@ -169,6 +218,7 @@ pub(crate) fn run_nlos(args: &NlosArgs) -> Result<String> {
             run(
                 &NlosInput::Simulated(Box::new(scenario), y),
                 &s.options,
+                &RunHeader::new("clip nlos simulate").with_seed(s.seed),
                 &s.out,
             )
         }
@@ -180,7 +230,7 @@ pub(crate) fn run_nlos(args: &NlosArgs) -> Result<String> {
             let out = args.out.as_ref().context("--out DIR is required")?;
             let data =
                 NlosInput::read(input).with_context(|| format!("reading {}", input.display()))?;
-            run(&data, &args.options, out)
+            run(&data, &args.options, &RunHeader::new("clip nlos"), out)
         }
     }
 }

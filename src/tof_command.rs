@@ -11,8 +11,10 @@ use serde::Serialize;
 use crate::cli_values::{at_least_one, non_negative, positive, seed, variant};
 use crate::progress;
 use clip::imaging::io::OutputFolder;
+use clip::imaging::lift::Precision;
 use clip::imaging::noise::SensorNoise;
 use clip::imaging::reconstruction::{check_method, PriorKind, ReconstructionParams, SolverKind};
+use clip::imaging::run_header::RunHeader;
 use clip::imaging::tof_clip::{
     hidden_returns, reconstruct_light_field, run_light_field_study, write_light_field_study,
     HiddenReturns, LightFieldModel, LightFieldParams, LightFieldStudy, HIDDEN_RETURN_FILES,
@@ -86,10 +88,8 @@ pub(crate) struct TofLightfieldArgs {
 /// The header of `clip tof lightfield`'s report.json.
 #[derive(Debug, Clone, Serialize)]
 struct LightfieldHeader {
-    tool: &'static str,
-    version: &'static str,
-    threads: usize,
-    seed: u64,
+    #[serde(flatten)]
+    header: RunHeader,
     photons_at_1m: f64,
     read_noise: f64,
 }
@@ -122,10 +122,7 @@ pub(crate) fn run_tof_lightfield(args: &TofLightfieldArgs) -> Result<String> {
     spinner.finish_and_clear();
     let report = report?;
     let header = LightfieldHeader {
-        tool: "clip tof lightfield",
-        version: env!("CARGO_PKG_VERSION"),
-        threads: rayon::current_num_threads(),
-        seed: args.light.seed,
+        header: RunHeader::new("clip tof lightfield").with_seed(args.light.seed),
         photons_at_1m: args.light.photons,
         read_noise: args.light.read_noise,
     };
@@ -205,9 +202,9 @@ pub(crate) struct TofReconstructArgs {
     /// Iterations per group of bins.
     #[arg(long, default_value_t = 40, value_parser = at_least_one)]
     pub(crate) iters: usize,
-    /// Solve in double precision (default single; the occlusion model always solves in f64).
-    #[arg(long)]
-    pub(crate) f64: bool,
+    /// Precision of the solve (the occlusion model always solves in f64).
+    #[arg(long, default_value_t = Precision::F32, value_parser = variant::<Precision>())]
+    pub(crate) precision: Precision,
     /// occlusion (default): after the first pass, the layers are solved again with each view's
     /// visibility, so surfaces the reference view cannot see (behind a nearer one) come back:
     /// range_behind.npy/png and their points in points.ply; refocused: the first pass alone
@@ -238,14 +235,13 @@ impl TofReconstructArgs {
 /// `report.json` of `clip tof reconstruct`.
 #[derive(Debug, Clone, Serialize)]
 pub(crate) struct TofReport {
-    tool: &'static str,
-    version: &'static str,
-    threads: usize,
+    #[serde(flatten)]
+    header: RunHeader,
     input: String,
     camera: TofClipCamera,
-    method: TofMethod,
-    solver: String,
-    prior: String,
+    method: &'static str,
+    solver: &'static str,
+    prior: &'static str,
     weight_relative: f64,
     iterations_per_group: usize,
     precision: &'static str,
@@ -374,7 +370,7 @@ pub(crate) fn run_tof_reconstruct(args: &TofReconstructArgs) -> Result<TofSummar
         rec.iterations += lf.iterations;
         return finish((rec, seconds), Some(&hidden), &camera, &params, args);
     }
-    if args.f64 {
+    if args.precision == Precision::F64 {
         finish(
             reconstruct_timed::<f64>(&snapshot, &camera, &params, args)?,
             None,
@@ -447,20 +443,18 @@ fn finish<T: RealScalar>(
         ));
     }
     let report = TofReport {
-        tool: "clip tof reconstruct",
-        version: env!("CARGO_PKG_VERSION"),
-        threads: rayon::current_num_threads(),
+        header: RunHeader::new("clip tof reconstruct"),
         input: args.input.display().to_string(),
         camera: camera.clone(),
-        method: params.method,
-        solver: format!("{:?}", params.solve.solver),
-        prior: format!("{:?}", params.solve.prior),
+        method: params.method.name(),
+        solver: params.solve.solver.name(),
+        prior: params.solve.prior.name(),
         weight_relative: params.solve.weight,
         iterations_per_group: params.solve.max_iter,
-        precision: if args.f64 || hidden.is_some() {
-            "f64"
+        precision: if hidden.is_some() {
+            Precision::F64.name()
         } else {
-            "f32"
+            args.precision.name()
         },
         decisions,
         gate: rec.gate.clone(),

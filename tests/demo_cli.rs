@@ -61,10 +61,13 @@ fn demo_writes_its_report_and_images() {
     assert_eq!(report["refocus"]["max_iter"].as_u64(), Some(1000));
     assert_eq!(report["all_in_focus"]["max_iter"].as_u64(), Some(100));
     assert!(report["threads"].as_u64().is_some_and(|t| t >= 1));
-    assert!(report["tool"]
-        .as_str()
-        .unwrap()
-        .starts_with("clip-imaging "));
+    assert_eq!(report["tool"].as_str(), Some("clip demo"));
+    assert_eq!(report["version"].as_str(), Some(env!("CARGO_PKG_VERSION")));
+    assert_eq!(report["seed"].as_u64(), Some(7));
+    let command_line = report["command_line"].as_array().unwrap();
+    assert!(command_line.iter().any(|a| a == "demo"), "{command_line:?}");
+    assert_eq!(report["all_in_focus"]["solver"].as_str(), Some("pdhg"));
+    assert_eq!(report["all_in_focus"]["prior"].as_str(), Some("tv-nonneg"));
     // The measurements and the refocused stack as arrays.
     let f = read_npy(&out.join("measurements.npy")).unwrap();
     assert_eq!(f.shape.dims(), &[7, 32]);

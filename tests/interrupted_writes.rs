@@ -188,7 +188,7 @@ fn lift_folder_is_whole_or_absent_after_an_interrupt() {
             out.to_str().unwrap(),
         ],
         &out,
-        &clip::imaging::lift::LIFT_OUTPUT_FILES,
+        &clip::imaging::lift::SnapshotKind::Nlos.output_files(),
     );
     std::fs::remove_dir_all(&d).unwrap();
 }

@@ -60,7 +60,7 @@ fn letter_n_wall_cube_matches_lift_under_octave_and_carries_what_nlos_needs() {
         "--quiet",
     ]);
     assert_eq!(status, 0, "{text}");
-    for f in clip::imaging::lift::LIFT_OUTPUT_FILES {
+    for f in clip::imaging::lift::SnapshotKind::Nlos.output_files() {
         assert!(out.join(f).is_file(), "{f} missing: {text}");
     }
     let cube = read_npy(&out.join("wall_cube.npy")).unwrap();
@@ -163,7 +163,15 @@ fn helical_fibre_video_shows_a_pulse_moving_along_a_connected_path() {
         "--quiet",
     ]);
     assert_eq!(status, 0, "{text}");
-    let cube = read_npy(&out.join("wall_cube.npy")).unwrap();
+    // A light-in-flight video, named so (not a relay wall's cube).
+    for f in clip::imaging::lift::SnapshotKind::LightInFlight.output_files() {
+        assert!(out.join(f).is_file(), "{f} missing: {text}");
+    }
+    assert!(!out.join("wall_cube.npy").exists());
+    let sidecar: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("video.json")).unwrap()).unwrap();
+    assert_eq!(sidecar["cube_file"], "video.npy");
+    let cube = read_npy(&out.join("video.npy")).unwrap();
     let d = cube.shape.dims().to_vec();
     // The script's rows 100:3:720 -> 207 frames; Reg_Size 182 -> N_img 182, crop 129.
     assert_eq!(d, vec![129, 129, 207]);

@@ -38,6 +38,7 @@ pub mod point_cloud;
 pub mod polyphase_resample;
 pub mod progress;
 pub mod reconstruction;
+pub mod run_header;
 pub mod scene;
 pub mod tof;
 pub mod tof_clip;

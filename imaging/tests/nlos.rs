@@ -679,3 +679,49 @@ fn defaults_follow_the_input_and_the_wall_sampling() {
     assert_eq!(NlosMethod::default_for(&planar_input), NlosMethod::Lct);
     assert!((VirtualWave::default_wavelength_for(Some(0.01)) - 0.048).abs() < 1e-15);
 }
+
+/// The work a time-domain method announces is its grid's: wall points times voxels per pass,
+/// one pass for bp and fbp, two per FISTA iteration plus one for iterative (and at most 400 for
+/// the power iteration); the seconds scale with the passes and inversely with the threads. The
+/// FFT and phasor methods announce none.
+#[test]
+fn time_domain_work_counts_the_grid_and_the_passes() {
+    let size = ScenarioSize {
+        wall_side: 6,
+        voxels: 5,
+        ..ScenarioSize::default()
+    };
+    let s = NlosScenario::builtin(SceneName::Points, WallKind::Planar, size).unwrap();
+    let y = s.simulate(NlosSimulator::Rendered, None, 1).unwrap();
+    let input = NlosInput::Simulated(Box::new(s.clone()), y);
+    let job = |method, iterations| NlosJob {
+        method,
+        iterations,
+        ..NlosJob::default()
+    };
+    let bp = time_domain_work(&input, &job(NlosMethod::Bp, 50))
+        .unwrap()
+        .unwrap();
+    assert_eq!(bp.wall_points, 36);
+    assert_eq!(bp.voxels, s.grid.len());
+    assert_eq!((bp.passes, bp.norm_passes_at_most), (1, 0));
+    let it = time_domain_work(&input, &job(NlosMethod::Iterative, 7))
+        .unwrap()
+        .unwrap();
+    assert_eq!((it.passes, it.norm_passes_at_most), (15, 400));
+    let [one, _] = bp.expected_seconds(1);
+    let pairs = (36 * s.grid.len()) as f64;
+    assert!((one - pairs / TIME_DOMAIN_PAIRS_PER_THREAD_SECOND).abs() < 1e-12 * one.max(1.0));
+    assert!((bp.expected_seconds(2)[0] - one / 2.0).abs() < 1e-12);
+    assert!(it.expected_seconds(1)[1] > it.expected_seconds(1)[0]);
+    for method in [
+        NlosMethod::Lct,
+        NlosMethod::Fk,
+        NlosMethod::Phasor,
+        NlosMethod::Hybrid,
+    ] {
+        assert!(time_domain_work(&input, &job(method, 50))
+            .unwrap()
+            .is_none());
+    }
+}

@@ -3,6 +3,7 @@
 use serde::Serialize;
 
 use super::DemoJob;
+use crate::run_header::RunHeader;
 
 /// The schema id of [`DemoReport`] (its `schema` field); bumped when a field changes meaning.
 pub const DEMO_REPORT_SCHEMA: &str = "clip.demo.report/2";
@@ -58,9 +59,9 @@ pub struct ObjectRecord {
 /// A solve's settings.
 #[derive(Debug, Clone, Serialize)]
 pub struct SolverRecord {
-    /// The method.
+    /// The method (the CLI's spelling: `pdhg`; PDHG with isotropic TV).
     pub solver: String,
-    /// The prior.
+    /// The prior (the CLI's spelling: `tv-nonneg`, isotropic TV and `h >= 0`).
     pub prior: String,
     /// Its weight lambda.
     pub weight: f64,
@@ -77,10 +78,9 @@ pub struct SolverRecord {
 pub struct DemoReport {
     /// [`DEMO_REPORT_SCHEMA`].
     pub schema: String,
-    /// `clip-imaging` and its version.
-    pub tool: String,
-    /// Worker threads (rayon).
-    pub threads: usize,
+    /// Tool, version, threads, command line and the job's seed.
+    #[serde(flatten)]
+    pub header: RunHeader,
     /// The job, every setting.
     pub job: DemoJob,
     /// Views (lenslets).

@@ -16,6 +16,7 @@ use crate::metrics::{masked, psnr, relative_error};
 use crate::noise::SensorNoise;
 use crate::progress::{Progress, Stage};
 use crate::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
+use crate::run_header::RunHeader;
 use crate::scene::LayeredScene;
 use crate::ImagingError;
 
@@ -276,8 +277,8 @@ pub fn run_demo(job: &DemoJob, progress: &mut dyn Progress) -> Result<DemoRun, I
         })
         .collect();
     let record = |weight, max_iter, tol, warm_start| SolverRecord {
-        solver: "PDHG".into(),
-        prior: "isotropic TV, h >= 0".into(),
+        solver: SolverKind::Pdhg.name().into(),
+        prior: PriorKind::TvNonNegative.name().into(),
         weight,
         max_iter,
         tol,
@@ -286,8 +287,7 @@ pub fn run_demo(job: &DemoJob, progress: &mut dyn Progress) -> Result<DemoRun, I
     let views = camera.views.len();
     let report = DemoReport {
         schema: DEMO_REPORT_SCHEMA.into(),
-        tool: format!("clip-imaging {}", env!("CARGO_PKG_VERSION")),
-        threads: rayon::current_num_threads(),
+        header: RunHeader::new("clip demo").with_seed(job.seed),
         job: job.clone(),
         views,
         measurements: f.len(),

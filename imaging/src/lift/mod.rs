@@ -37,7 +37,7 @@ pub use model::lift_frame_model;
 pub use output::{WallCubeFiles, WallCubeSidecar, WALL_CUBE_SCHEMA};
 pub use pipeline::{
     run_lift, run_lift_shared, write_lift_outputs, LiftJob, LiftRun, SnapshotKind, StageTime,
-    LIFT_OUTPUT_FILES, LIF_DEPTH_COLUMN_1_BASED, LIF_LAMBDA, LIF_ROWS_1_BASED,
+    LIF_DEPTH_COLUMN_1_BASED, LIF_LAMBDA, LIF_ROWS_1_BASED,
 };
 pub use rectify::{rectify, sample_bilinear_zero_fill};
 pub use snapshot::{LiftCalibration, LiftSnapshot, WallGeometry};

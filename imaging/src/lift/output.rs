@@ -61,10 +61,11 @@ pub struct WallCubeSidecar {
 }
 
 impl WallCubeSidecar {
-    /// The sidecar of a `[side, side, nt]` cube.
+    /// The sidecar of a `[side, side, nt]` cube written as `cube_file` beside it.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         source: &Path,
+        cube_file: &str,
         side: usize,
         nt: usize,
         dt_s: Option<f64>,
@@ -76,7 +77,7 @@ impl WallCubeSidecar {
         WallCubeSidecar {
             schema: WALL_CUBE_SCHEMA.into(),
             source: source.display().to_string(),
-            cube_file: "wall_cube.npy".into(),
+            cube_file: cube_file.into(),
             shape: [side, side, nt],
             axes: [
                 "K: wall image row (MATLAB's first index; grid_pos(:, K, P))".into(),

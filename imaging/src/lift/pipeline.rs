@@ -71,6 +71,26 @@ pub enum SnapshotKind {
     LightInFlight,
 }
 
+impl SnapshotKind {
+    /// The files [`write_lift_outputs`] writes for this kind: the cube and its sidecar
+    /// (`wall_cube.npy`/`.json` for a relay wall, `video.npy`/`.json` for light in flight, the
+    /// same layout), the figures and `report.json`.
+    pub fn output_files(self) -> [&'static str; 6] {
+        let [cube, sidecar] = match self {
+            SnapshotKind::Nlos => ["wall_cube.npy", "wall_cube.json"],
+            SnapshotKind::LightInFlight => ["video.npy", "video.json"],
+        };
+        [
+            cube,
+            sidecar,
+            "mip.png",
+            "frames.png",
+            "animation.png",
+            "report.json",
+        ]
+    }
+}
+
 /// The time of one stage.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StageTime {
@@ -282,6 +302,7 @@ pub fn run_lift_shared<S: BinSharing + ?Sized>(
     lap(&mut stages, "crop_and_unwarp", &mut clock);
     let sidecar_out = WallCubeSidecar::new(
         &job.input,
+        kind.output_files()[0],
         side,
         solution.nt,
         dt_s,
@@ -350,22 +371,12 @@ fn check_sidecar_fits(
     Ok(())
 }
 
-/// The files [`write_lift_outputs`] writes.
-pub const LIFT_OUTPUT_FILES: [&str; 6] = [
-    "wall_cube.npy",
-    "wall_cube.json",
-    "mip.png",
-    "frames.png",
-    "animation.png",
-    "report.json",
-];
-
 /// Frames in the strip.
 const STRIP_FRAMES: usize = 8;
 /// Frames in the animation.
 const ANIMATION_FRAMES: usize = 48;
 
-/// Writes [`LIFT_OUTPUT_FILES`] into `out` (created, or files replaced; the folder appears whole
+/// Writes [`SnapshotKind::output_files`] of the run's kind into `out` (created, or files replaced; the folder appears whole
 /// or not at all); `report` is serialised as `report.json`.
 ///
 /// # Errors
@@ -382,8 +393,9 @@ pub fn write_lift_outputs(
         side: run.side,
         nt: run.nt,
     };
-    files.write_cube(&dir.join("wall_cube.npy"))?;
-    WallCubeFiles::write_sidecar(&dir.join("wall_cube.json"), &run.sidecar)?;
+    let [cube_file, sidecar_file, ..] = run.kind.output_files();
+    files.write_cube(&dir.join(cube_file))?;
+    WallCubeFiles::write_sidecar(&dir.join(sidecar_file), &run.sidecar)?;
     files.write_mip(&dir.join("mip.png"))?;
     files.write_strip(
         &dir.join("frames.png"),

@@ -51,8 +51,8 @@ pub use phasor_field::{
     hybrid_phasor_field, phasor_field, reconstruct_from_aperture, ApertureField, PhasorFieldParams,
 };
 pub use pipeline::{
-    reconstruct, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun, DEPTH_THRESHOLD,
-    NLOS_OUTPUT_FILES,
+    reconstruct, time_domain_work, write_nlos_outputs, NlosInput, NlosJob, NlosMethod, NlosRun,
+    TimeDomainWork, DEPTH_THRESHOLD, NLOS_OUTPUT_FILES, TIME_DOMAIN_PAIRS_PER_THREAD_SECOND,
 };
 pub use scenario::{
     NlosScenario, NlosSimulator, ScenarioSize, SceneName, WallKind, MIN_SCENARIO_SIDE,

@@ -12,8 +12,9 @@ use serde::Serialize;
 use clip_solvers::Monitor;
 
 use crate::io::{write_json, write_npy, ArrayData, ElementType, OutputFolder};
-use crate::map_figure::map_figure;
+use crate::map_figure::{map_figure_with_axes, MapAxes};
 use crate::reconstruction::{PriorKind, ReconstructionParams, Reconstructor, SolverKind};
+use crate::run_header::RunHeader;
 
 use super::{
     back_project, filtered_back_project, fk_migration, hybrid_phasor_field, lct,
@@ -183,6 +184,70 @@ fn time_domain_grid(
     VolumeGrid::for_path_window(wall, time.path_window(), voxel_m.unwrap_or(0.02), 0.0)
 }
 
+/// Wall-point-voxel pairs one thread evaluates per second in one pass of the time-domain
+/// transient model (back-projection, or one application of FISTA's model): measured with
+/// `clip nlos --method bp` on LetterN's wall cube (15 625 wall points x 143 220 voxels of 2 cm,
+/// 2.24e9 pairs in 32.7 s on 2 threads of the project's 2-core machine). An estimate for a
+/// message before a long run, not a control.
+pub const TIME_DOMAIN_PAIRS_PER_THREAD_SECOND: f64 = 3.4e7;
+
+/// The work of a time-domain method (`bp`, `fbp`, `iterative`) on an input: every pass visits
+/// every wall point for every voxel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeDomainWork {
+    /// Wall points.
+    pub wall_points: usize,
+    /// Voxels of the grid.
+    pub voxels: usize,
+    /// Passes over the data: 1 for `bp` and `fbp`; for `iterative` two per FISTA iteration and
+    /// one for the adjoint that scales the weight.
+    pub passes: usize,
+    /// For `iterative`: the most passes the power iteration estimating `||A||` may add (two per
+    /// iteration, 200 iterations at most; it usually stops well before).
+    pub norm_passes_at_most: usize,
+}
+
+impl TimeDomainWork {
+    /// Seconds the passes take on `threads` threads at [`TIME_DOMAIN_PAIRS_PER_THREAD_SECOND`],
+    /// without the power iteration and with all of it.
+    pub fn expected_seconds(&self, threads: usize) -> [f64; 2] {
+        let pass = (self.wall_points * self.voxels) as f64
+            / (TIME_DOMAIN_PAIRS_PER_THREAD_SECOND * threads.max(1) as f64);
+        [
+            pass * self.passes as f64,
+            pass * (self.passes + self.norm_passes_at_most) as f64,
+        ]
+    }
+}
+
+/// The work `job` does on `input` when its method is a time-domain one (`None` for LCT, f-k and
+/// the phasor methods, whose cost is a few FFTs of the data).
+///
+/// # Errors
+/// The input's transient or grid cannot be formed.
+pub fn time_domain_work(
+    input: &NlosInput,
+    job: &NlosJob,
+) -> Result<Option<TimeDomainWork>, NlosError> {
+    let passes = match job.method {
+        NlosMethod::Bp | NlosMethod::Fbp => 1,
+        NlosMethod::Iterative => 2 * job.iterations.max(1) + 1,
+        _ => return Ok(None),
+    };
+    let (wall, _, time, _) = input.transient()?;
+    let grid = time_domain_grid(input, &wall, &time, job.voxel_m)?;
+    Ok(Some(TimeDomainWork {
+        wall_points: wall.len(),
+        voxels: grid.len(),
+        passes,
+        norm_passes_at_most: if job.method == NlosMethod::Iterative {
+            400
+        } else {
+            0
+        },
+    }))
+}
+
 /// Reconstructs `input` with `job`.
 ///
 /// # Errors
@@ -333,6 +398,8 @@ pub const NLOS_OUTPUT_FILES: [&str; 7] = [
 #[derive(Serialize)]
 struct Report<'a> {
     schema: &'static str,
+    #[serde(flatten)]
+    header: &'a RunHeader,
     method: NlosMethod,
     input: &'a str,
     seconds: f64,
@@ -375,13 +442,19 @@ fn normalised(v: &[f64]) -> Vec<f64> {
 }
 
 /// Writes `run` into `out`: `volume.npy` (float32 `[nz, ny, nx]`), the maximum-intensity
-/// projections along `z` (the view from the wall, rows `y`, columns `x`), `y` and `x` as
-/// 8-bit PNGs normalised to their maximum, `depth.npy` (metres, NaN where no object) and its
-/// figure, and `report.json` (method, input, time, volume geometry, parameters).
+/// projections along `z` (the view from the wall, rows `y`, columns `x`), `y` and `x` (rows `z`,
+/// the wall at the top) as figures normalised to the maximum, with their axes in metres and the
+/// voxels' true aspect, `depth.npy` (metres, NaN where no object) and its figure, and `report.json` (`header` (tool, version, threads, command line, seed), method,
+/// input, time, volume geometry, parameters).
 ///
 /// # Errors
 /// The folder or a file cannot be written.
-pub fn write_nlos_outputs(run: &NlosRun, job: &NlosJob, out: &Path) -> Result<PathBuf, NlosError> {
+pub fn write_nlos_outputs(
+    run: &NlosRun,
+    job: &NlosJob,
+    header: &RunHeader,
+    out: &Path,
+) -> Result<PathBuf, NlosError> {
     let folder = OutputFolder::new(out)?;
     let dir = folder.path().to_path_buf();
     let v = &run.volume;
@@ -394,15 +467,54 @@ pub fn write_nlos_outputs(run: &NlosRun, job: &NlosJob, out: &Path) -> Result<Pa
         Ok(())
     };
     npy("volume.npy", vec![nz, ny, nx], v.values.clone())?;
-    for (axis, name) in [
-        (VolumeAxis::Z, "mip_z.png"),
-        (VolumeAxis::Y, "mip_y.png"),
-        (VolumeAxis::X, "mip_x.png"),
+    // Each projection with its physical axes (grid axes 0: z, 1: y, 2: x) at the voxels' aspect.
+    let extent = |a: usize| {
+        let c = v.grid.axis(a);
+        [c[0], c[c.len() - 1]]
+    };
+    let label = ["z, from the wall (m)", "y (m)", "x (m)"];
+    for (axis, name, rows_axis, cols_axis, title) in [
+        (
+            VolumeAxis::Z,
+            "mip_z.png",
+            1,
+            2,
+            "normalised maximum along z: the volume seen from the wall",
+        ),
+        (
+            VolumeAxis::Y,
+            "mip_y.png",
+            0,
+            2,
+            "normalised maximum along y: from above, the wall at the top",
+        ),
+        (
+            VolumeAxis::X,
+            "mip_x.png",
+            0,
+            1,
+            "normalised maximum along x: from the side, the wall at the top",
+        ),
     ] {
         let (rows, cols, mip) = v.max_projection(axis);
-        let a = ArrayData::new(vec![rows, cols], normalised(&mip), ElementType::U8)
-            .ok_or_else(|| NlosError::invalid("output", name, "projection shape"))?;
-        crate::io::write_png(&dir.join(name), &a)?;
+        let axes = MapAxes {
+            x_label: label[cols_axis],
+            x_range: extent(cols_axis),
+            y_label: label[rows_axis],
+            y_range: extent(rows_axis),
+            pixel_aspect: v.grid.spacing[2 - rows_axis] / v.grid.spacing[2 - cols_axis],
+        };
+        map_figure_with_axes(
+            &normalised(&mip),
+            None,
+            cols,
+            rows,
+            [0.0, 1.0],
+            title,
+            "",
+            Some(&axes),
+        )?
+        .write_png(&dir.join(name))?;
     }
     let depth = v.depth_map(DEPTH_THRESHOLD);
     npy("depth.npy", vec![ny, nx], depth.clone())?;
@@ -413,18 +525,27 @@ pub fn write_nlos_outputs(run: &NlosRun, job: &NlosJob, out: &Path) -> Result<Pa
         .iter()
         .map(|d| if d.is_finite() { *d } else { range[0] })
         .collect();
-    map_figure(
+    let axes = MapAxes {
+        x_label: label[2],
+        x_range: extent(2),
+        y_label: label[1],
+        y_range: extent(1),
+        pixel_aspect: v.grid.spacing[1] / v.grid.spacing[0],
+    };
+    map_figure_with_axes(
         &filled,
         Some(&valid),
         nx,
         ny,
         range,
-        "depth of the brightest voxel (z)",
+        "z of the brightest voxel (black: nothing there)",
         "m",
+        Some(&axes),
     )?
     .write_png(&dir.join("depth.png"))?;
     let report = Report {
         schema: "clip-nlos-report/1",
+        header,
         method: run.method,
         input: &run.input,
         seconds: run.seconds,

@@ -15,6 +15,7 @@ mod launcher_cli;
 mod lift_cli;
 mod nlos_cli;
 mod oversized_cli;
+mod readme_commands;
 mod stability;
 mod tof_cli;
 mod transform_sizes;

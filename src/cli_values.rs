@@ -36,36 +36,52 @@ pub(crate) fn non_negative(s: &str) -> Result<f64, String> {
     }
 }
 
-fn parse_whole(s: &str) -> Result<u64, String> {
+/// A whole number `>= min`: a message for a negative number, one too large for 64 bits, and
+/// anything else that is not a whole number, each naming the range (never "0, 1, 2, ..." where
+/// 0 is refused).
+fn parse_whole(s: &str, min: u64) -> Result<u64, String> {
     let t = s.trim();
-    if t.starts_with('-') && t[1..].chars().all(|c| c.is_ascii_digit()) && t.len() > 1 {
-        return Err(out_of_range(s, "must be a whole number, not negative"));
+    let digits = |d: &str| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit());
+    let range = if min == 0 {
+        "a whole number (0, 1, 2, ...)".to_string()
+    } else {
+        format!("a whole number, at least {min}")
+    };
+    if t.strip_prefix('-').is_some_and(digits) {
+        return Err(out_of_range(s, &format!("must be {range}, not negative")));
     }
-    t.parse::<u64>()
-        .map_err(|_| out_of_range(s, "must be a whole number (0, 1, 2, ...)"))
+    if digits(t) {
+        return t.parse::<u64>().map_err(|_| {
+            out_of_range(
+                s,
+                &format!("is too large (must be {range}, at most {})", u64::MAX),
+            )
+        });
+    }
+    Err(out_of_range(s, &format!("must be {range}")))
 }
 
 /// A whole number `>= 1`.
 pub(crate) fn at_least_one(s: &str) -> Result<usize, String> {
-    let v = parse_whole(s)?;
+    let v = parse_whole(s, 1)?;
     if v == 0 {
         return Err(out_of_range(s, "must be at least 1"));
     }
-    usize::try_from(v).map_err(|_| out_of_range(s, "is too large"))
+    usize::try_from(v).map_err(|_| out_of_range(s, "is too large for this machine"))
 }
 
 /// A whole number `>= min` (`what` says why, for example "the demo scene's smallest side").
 pub(crate) fn at_least(s: &str, min: usize, what: &str) -> Result<usize, String> {
-    let v = at_least_one(s)?;
-    if v < min {
+    let v = parse_whole(s, min as u64)?;
+    if v < min as u64 {
         return Err(out_of_range(s, &format!("must be at least {min} ({what})")));
     }
-    Ok(v)
+    usize::try_from(v).map_err(|_| out_of_range(s, "is too large for this machine"))
 }
 
 /// A seed: any whole number `0 ..= 2^64 - 1`.
 pub(crate) fn seed(s: &str) -> Result<u64, String> {
-    parse_whole(s)
+    parse_whole(s, 0)
 }
 
 /// A number for messages and summaries: plain for moderate magnitudes, scientific otherwise
@@ -90,9 +106,9 @@ pub(crate) fn bins(s: &str) -> Result<clip::imaging::lift::BinSelection, String>
                 out_of_range(s, "must be auto, all or A..B (0-based, B exclusive)")
             })?;
             let first =
-                usize::try_from(parse_whole(a)?).map_err(|_| out_of_range(s, "is too large"))?;
+                usize::try_from(parse_whole(a, 0)?).map_err(|_| out_of_range(s, "is too large"))?;
             let end =
-                usize::try_from(parse_whole(b)?).map_err(|_| out_of_range(s, "is too large"))?;
+                usize::try_from(parse_whole(b, 0)?).map_err(|_| out_of_range(s, "is too large"))?;
             if first >= end {
                 return Err(out_of_range(s, "A..B needs A < B"));
             }
@@ -195,6 +211,19 @@ mod tests {
         assert!(at_least_one("-1").unwrap_err().contains("not negative"));
         assert!(at_least_one("1.5").unwrap_err().contains("whole number"));
         assert_eq!(seed("18446744073709551615"), Ok(u64::MAX));
+        let huge = at_least("99999999999999999999999", 16, "why").unwrap_err();
+        assert!(
+            huge.contains("too large") && huge.contains("at least 16"),
+            "{huge}"
+        );
+        assert!(!huge.contains("(0, 1, 2"), "{huge}");
+        assert!(seed("99999999999999999999999")
+            .unwrap_err()
+            .contains("(0, 1, 2, ...)"));
+        assert!(at_least("0", 3, "rig")
+            .unwrap_err()
+            .contains("at least 3 (rig)"));
+        assert!(at_least("x", 3, "rig").unwrap_err().contains("at least 3"));
         assert!(seed("-7").unwrap_err().contains("not negative"));
         assert_eq!(show(1e308), "1e308");
         assert_eq!(show(0.25), "0.25");

@@ -102,6 +102,7 @@ fn every_numeric_flag_refuses_bad_values_with_a_usage_error_naming_it() {
             } else {
                 &["abc", "1e400", "-1e400"]
             };
+            let mut zero_refused = false;
             for value in [
                 "-1",
                 "0",
@@ -131,6 +132,17 @@ fn every_numeric_flag_refuses_bad_values_with_a_usage_error_naming_it() {
                             "{} {flag} {value}: the message does not name the flag: {message}",
                             path.join(" ")
                         );
+                        zero_refused |= value == "0";
+                        // A whole number too large for 64 bits says so, and never offers 0 as
+                        // a value where 0 is refused.
+                        if integer && value == "99999999999999999999999" {
+                            assert!(
+                                message.contains("too large")
+                                    && !(zero_refused && message.contains("(0, 1, 2")),
+                                "{} {flag} {value}: {message}",
+                                path.join(" ")
+                            );
+                        }
                         // A whole number's negative gets the range rule, not Rust's parse error.
                         assert!(
                             !(integer && value == "-1") || message.contains("not negative"),

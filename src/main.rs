@@ -50,8 +50,9 @@ enum Command {
     },
     /// Denoise an .npy array or a grayscale PNG with TV, wavelet shrinkage or BM3D.
     Denoise(DenoiseArgs),
-    /// Simulate the 7-lenslet CLIP camera on the built-in two-depth scene, reconstruct a focal
-    /// stack and an all-in-focus image, and write PNGs and report.json into --out.
+    /// Simulate the 7-lenslet CLIP camera on the built-in scene (a letter T at 2 m, a square at
+    /// 1 m and a disc at 0.5 m on black), refocus it over 9 depths from 4 m to 0.44 m, and write
+    /// the focal stack, an all-in-focus image, a depth map, PNGs and report.json into --out.
     Demo(DemoArgs),
     /// Reconstruct a measured LIFT streak-camera snapshot: the NLOS wall cube (unwarped to wall
     /// time) or the light-in-flight video, with a JSON sidecar, figures and report.json in --out.
@@ -86,6 +87,25 @@ enum BenchCommand {
 }
 
 impl Command {
+    /// The output folder the command writes, when it writes one (denoise writes one file).
+    fn out_folder(&self) -> Option<&std::path::Path> {
+        match self {
+            Command::Verify { .. } | Command::Denoise(_) => None,
+            Command::Demo(a) => Some(&a.out),
+            Command::Lift(a) => Some(&a.out),
+            Command::Tof(TofCommand::Simulate(a)) => Some(&a.out),
+            Command::Tof(TofCommand::Reconstruct(a)) => Some(&a.out),
+            Command::Tof(TofCommand::Lightfield(a)) => Some(&a.out),
+            Command::Calibrate(a) => a.out.as_deref(),
+            Command::Nlos(a) => match &a.simulate {
+                Some(nlos_command::NlosSubcommand::Simulate(s)) => Some(&s.out),
+                None => a.out.as_deref(),
+            },
+            Command::Bench(BenchCommand::Tradeoff(a)) => Some(&a.out),
+            Command::Bench(BenchCommand::Nlos(a)) => Some(&a.out),
+        }
+    }
+
     /// The command's name as typed (`"lift"`, `"bench tradeoff"`), for messages.
     fn name(&self) -> &'static str {
         match self {
@@ -165,9 +185,17 @@ fn refuse_usage(path: &[&str], problem: Option<String>) {
 /// or a flag value outside its range, flags that do not go together: reported before any file is
 /// read); 130 interrupted.
 fn main() -> ExitCode {
-    // On SIGINT/SIGTERM, remove the temporary files and folders of writes in progress, then exit.
+    // On SIGINT/SIGTERM, remove the temporary files and folders of writes in progress, say so on
+    // one line (over a progress bar's, on a terminal), then exit.
     if let Err(e) = ctrlc::set_handler(|| {
         clip::imaging::io::remove_pending_temporaries();
+        use std::io::IsTerminal;
+        let clear = if std::io::stderr().is_terminal() {
+            "\r\x1b[2K"
+        } else {
+            ""
+        };
+        eprintln!("{clear}interrupted: the unfinished outputs are removed");
         std::process::exit(INTERRUPTED);
     }) {
         eprintln!("warning: no clean-up on interruption: {e}");
@@ -179,6 +207,13 @@ fn main() -> ExitCode {
     {
         eprintln!("error: {e:#}");
         return ExitCode::FAILURE;
+    }
+    // An output folder that cannot be made is reported before any work, naming the user's path.
+    if let Some(out) = cli.command.out_folder() {
+        if let Err(e) = clip::imaging::io::OutputFolder::check(out) {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
     }
     match cli.command {
         Command::Bench(BenchCommand::Tradeoff(args)) => finish(run_tradeoff_command(&args)),

@@ -228,8 +228,8 @@ pub(crate) fn run_nlos(args: &NlosArgs) -> Result<String> {
                 .as_ref()
                 .context("--input FILE is required (or use `clip nlos simulate`)")?;
             let out = args.out.as_ref().context("--out DIR is required")?;
-            let data =
-                NlosInput::read(input).with_context(|| format!("reading {}", input.display()))?;
+            // Every error of the reader names the file already.
+            let data = NlosInput::read(input)?;
             run(&data, &args.options, &RunHeader::new("clip nlos"), out)
         }
     }

@@ -254,3 +254,22 @@ fn tradeoff_writes_a_table_and_a_figure() {
     assert_eq!(info.info().color_type, png::ColorType::Rgb);
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// `clip --help` and `clip demo --help` describe the scene the demo runs: every object's depth
+/// (from the library's scene, not a copy) is in both texts.
+#[test]
+fn help_describes_the_demo_scene() {
+    let scene = LayeredScene::three_objects(64).unwrap();
+    for args in [&["--help"][..], &["demo", "--help"][..]] {
+        let (code, text) = common::run_clip(args);
+        assert_eq!(code, 0, "{text}");
+        for layer in scene.layers() {
+            let depth = format!("{} m", layer.depth);
+            assert!(
+                text.contains(&depth),
+                "{args:?} does not say {depth}: {text}"
+            );
+        }
+        assert!(!text.contains("two-depth"), "{text}");
+    }
+}

@@ -35,14 +35,15 @@ fn temporaries(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// Runs `clip args` (whose output folder is `out`), pausing after each file, and sends `signal`
-/// once its staging folder holds a file; returns the exit status's code (`None`: killed).
-fn interrupt_while_writing(args: &[&str], out: &Path, signal: &str) -> Option<i32> {
+/// once its staging folder holds a file; returns the exit status's code (`None`: killed) and
+/// what it printed on stderr.
+fn interrupt_while_writing(args: &[&str], out: &Path, signal: &str) -> (Option<i32>, String) {
     let parent = out.parent().unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_clip"))
         .args(args)
         .env(TEST_PAUSE_AFTER_WRITE_VAR, "400")
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let start = Instant::now();
@@ -74,7 +75,11 @@ fn interrupt_while_writing(args: &[&str], out: &Path, signal: &str) -> Option<i3
     let start = Instant::now();
     loop {
         if let Some(status) = child.try_wait().unwrap() {
-            return status.code();
+            let mut text = String::new();
+            if let Some(mut stderr) = child.stderr.take() {
+                std::io::Read::read_to_string(&mut stderr, &mut text).unwrap();
+            }
+            return (status.code(), text);
         }
         assert!(
             start.elapsed() < Duration::from_secs(30),
@@ -87,18 +92,22 @@ fn interrupt_while_writing(args: &[&str], out: &Path, signal: &str) -> Option<i3
 /// SIGINT, then SIGKILL and a clean rerun, for one command writing `files` into `out`.
 fn check_command(args: &[&str], out: &Path, files: &[&str]) {
     let parent = out.parent().unwrap();
-    assert_eq!(
-        interrupt_while_writing(args, out, "INT"),
-        Some(130),
-        "{args:?}"
-    );
+    let (code, text) = interrupt_while_writing(args, out, "INT");
+    assert_eq!(code, Some(130), "{args:?}: {text}");
+    // One line says what happened.
+    assert_eq!(text.lines().count(), 1, "{args:?}: {text:?}");
+    assert!(text.starts_with("interrupted: "), "{args:?}: {text:?}");
     assert!(!out.exists(), "{args:?}: SIGINT left {}", out.display());
     assert!(
         temporaries(parent).is_empty(),
         "{args:?}: SIGINT left {:?}",
         temporaries(parent)
     );
-    assert_eq!(interrupt_while_writing(args, out, "KILL"), None, "{args:?}");
+    assert_eq!(
+        interrupt_while_writing(args, out, "KILL").0,
+        None,
+        "{args:?}"
+    );
     assert!(!out.exists(), "{args:?}: SIGKILL left {}", out.display());
     assert!(!temporaries(parent).is_empty(), "SIGKILL cannot clean up");
     let (code, text) = run_clip(args);

@@ -14,6 +14,7 @@ mod interrupted_writes;
 mod launcher_cli;
 mod lift_cli;
 mod nlos_cli;
+mod output_folder_cli;
 mod oversized_cli;
 mod readme_commands;
 mod stability;

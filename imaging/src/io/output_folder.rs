@@ -43,7 +43,7 @@ impl OutputFolder {
         if target.exists() && !target.is_dir() {
             return Err(IoError::InvalidData {
                 path: target.to_path_buf(),
-                reason: "exists and is not a folder".into(),
+                reason: "exists and is a file, not a folder".into(),
             });
         }
         let parent = folder_of(target);
@@ -63,12 +63,43 @@ impl OutputFolder {
             created_parents,
             committed: false,
         };
-        std::fs::create_dir_all(&parent).map_err(os(&parent))?;
+        // Errors name the folder the user gave, never the hidden staging folder.
+        std::fs::create_dir_all(&parent).map_err(|cause| Self::cannot_create(target, cause))?;
         remove_stale_temporaries(&parent);
         register(&folder.staging);
         // On an error `folder` drops: what this call created is removed.
-        std::fs::create_dir(&folder.staging).map_err(os(&folder.staging))?;
+        std::fs::create_dir(&folder.staging).map_err(|cause| Self::cannot_create(target, cause))?;
         Ok(folder)
+    }
+
+    /// Checks, before any work, that [`new`](Self::new) can start `target`: starts it and drops
+    /// it, which removes what it created, so an unwritable or impossible output folder is
+    /// reported before the computing starts instead of after it.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn check(target: &Path) -> Result<(), IoError> {
+        Self::new(target).map(drop)
+    }
+
+    /// Why `target` cannot be made: a file where a folder on its path must be, or what the
+    /// system said.
+    fn cannot_create(target: &Path, cause: std::io::Error) -> IoError {
+        let blocked = target
+            .ancestors()
+            .skip(1)
+            .find(|a| !a.as_os_str().is_empty() && a.exists() && !a.is_dir());
+        let reason = match blocked {
+            Some(file) => format!(
+                "{} is a file, where this output folder needs a folder",
+                file.display()
+            ),
+            None => format!("the output folder cannot be created ({cause})"),
+        };
+        IoError::InvalidData {
+            path: target.to_path_buf(),
+            reason,
+        }
     }
 
     /// Where to write the files now (the staging folder).

@@ -33,7 +33,7 @@ fn main() -> anyhow::Result<()> {
         FilterDesign::Matlab,
     )?;
     let with = |lambda: f64, iterations: usize| WallCubeParams {
-        lambda,
+        lambda: Some(lambda),
         iterations,
         ..WallCubeParams::default()
     };

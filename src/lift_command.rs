@@ -125,11 +125,11 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
     let mut job = LiftJob::new(&args.input);
     job.calibration = args.calibration.clone();
     job.sidecar = args.tform.clone();
-    job.lambda = args.lambda;
     job.dt_s = args.dt_ps.map(|p| p * 1e-12);
     job.filter = args.resample_filter;
     job.params = WallCubeParams {
         iterations: args.iters,
+        lambda: args.lambda,
         precision: args.precision,
         bins: args.bins,
         solver: match args.solver {

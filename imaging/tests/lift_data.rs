@@ -565,7 +565,7 @@ fn a_warm_started_lambda_sweep_beats_more_cold_iterations() {
         return;
     };
     let with = |lambda: f64, iterations: usize| WallCubeParams {
-        lambda,
+        lambda: Some(lambda),
         iterations,
         ..WallCubeParams::default()
     };
@@ -646,4 +646,20 @@ fn the_rounded_speed_of_light_moves_letter_ns_unwarp_by_at_most_one_bin() {
             "{r} vs {e}"
         );
     }
+}
+
+/// The job's one `lambda`: `params.lambda` reaches the solve (it was overridden by a second
+/// field), `None` takes the published value of the kind, and the objective moves with it.
+#[test]
+fn the_jobs_lambda_is_the_one_the_solve_uses() {
+    use clip_imaging::lift::{run_lift, LiftJob, NLOS_LAMBDA};
+    let Some(dir) = data_dir() else { return };
+    let mut job = LiftJob::new(dir.join("lift/nlos/raw_data_LetterN.mat"));
+    job.params.iterations = 3;
+    let published = run_lift(&job, &mut |_, _| {}).unwrap();
+    assert_eq!(published.lambda, NLOS_LAMBDA);
+    job.params.lambda = Some(0.4);
+    let chosen = run_lift(&job, &mut |_, _| {}).unwrap();
+    assert_eq!(chosen.lambda, 0.4);
+    assert_ne!(chosen.objective, published.objective);
 }

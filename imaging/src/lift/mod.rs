@@ -48,7 +48,7 @@ pub use streak_transform::{
 pub use wall_cube::{
     crop_and_normalise, signal_bins, solve_wall_cube, solve_wall_cube_from, solve_wall_cube_shared,
     unwarp_shifts, unwarp_to_wall_time, BinSelection, Precision, WallCubeParams, WallCubeSolution,
-    WallCubeSolver,
+    WallCubeSolver, NLOS_LAMBDA,
 };
 
 use crate::polyphase_resample::FilterDesign;

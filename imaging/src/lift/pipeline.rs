@@ -12,7 +12,7 @@ use crate::polyphase_resample::FilterDesign;
 use super::{
     crop_and_normalise, crop_half_size, default_sidecar_path, measure, solve_wall_cube_shared,
     unwarp_to_wall_time, BinSharing, LiftError, LiftSnapshot, StreakSidecar, WallCubeFiles,
-    WallCubeParams, WallCubeSidecar, WallCubeSolver, WholeCube,
+    WallCubeParams, WallCubeSidecar, WallCubeSolver, WholeCube, NLOS_LAMBDA,
 };
 
 /// The light-in-flight script's time rows (`image_t(100:3:720, :)`, 1-based) as
@@ -36,10 +36,9 @@ pub struct LiftJob {
     pub calibration: Option<PathBuf>,
     /// The distortion sidecar. `None`: `NAME.streak_tform.json` beside the calibration file.
     pub sidecar: Option<PathBuf>,
-    /// Solver settings. `lambda = None` takes the published value (0.1 NLOS, 0.5 light in flight).
+    /// Solver settings; their `lambda = None` (the default) takes the published value of the
+    /// snapshot's kind (0.1 NLOS, 0.5 light in flight). The one `lambda` of the job.
     pub params: WallCubeParams,
-    /// `lambda`; `None` for the published value.
-    pub lambda: Option<f64>,
     /// The bin width in seconds; `None`: the sidecar's `dt_ps` (the light-in-flight data state none).
     pub dt_s: Option<f64>,
     /// The resampling filter (MATLAB's by default).
@@ -54,7 +53,6 @@ impl LiftJob {
             calibration: None,
             sidecar: None,
             params: WallCubeParams::default(),
-            lambda: None,
             dt_s: None,
             filter: FilterDesign::Matlab,
         }
@@ -217,7 +215,7 @@ pub fn run_lift_shared<S: BinSharing + ?Sized>(
         SnapshotKind::LightInFlight
     };
     let (rows, centres, lambda) = match kind {
-        SnapshotKind::Nlos => (None, None, job.lambda.unwrap_or(0.1)),
+        SnapshotKind::Nlos => (None, None, job.params.lambda.unwrap_or(NLOS_LAMBDA)),
         SnapshotKind::LightInFlight => {
             let (a, s, b) = LIF_ROWS_1_BASED;
             let rows: Vec<usize> = (a..=b.min(snapshot.rows))
@@ -246,7 +244,7 @@ pub fn run_lift_shared<S: BinSharing + ?Sized>(
                         .map(|row| row.get(LIF_DEPTH_COLUMN_1_BASED - 1).copied())
                         .collect::<Option<Vec<f64>>>()
                 });
-            (Some(rows), centres, job.lambda.unwrap_or(LIF_LAMBDA))
+            (Some(rows), centres, job.params.lambda.unwrap_or(LIF_LAMBDA))
         }
     };
     let time_rows = match &rows {
@@ -260,7 +258,7 @@ pub fn run_lift_shared<S: BinSharing + ?Sized>(
 
     progress("solve", 0);
     let params = WallCubeParams {
-        lambda,
+        lambda: Some(lambda),
         ..job.params
     };
     let solution = solve_wall_cube_shared(&measurement, &params, sharing, &mut |k| {

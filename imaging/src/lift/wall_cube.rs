@@ -74,13 +74,19 @@ pub enum BinSelection {
     },
 }
 
+/// LIFT's `lambda` of the NLOS script (`1/2 ||A x - b||^2 + 0.1 ||x||_1`).
+pub const NLOS_LAMBDA: f64 = 0.1;
+
 /// Settings of [`solve_wall_cube`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WallCubeParams {
     /// FISTA iterations (LIFT: exactly 30, from `x_0 = 0`).
     pub iterations: usize,
-    /// The weight `lambda` of `lambda ||x||_1` (LIFT's NLOS script: 0.1).
-    pub lambda: f64,
+    /// The weight `lambda` of `lambda ||x||_1`; `None`: the published value, which
+    /// [`run_lift`](super::run_lift) takes by the snapshot's kind (0.1 for a relay wall,
+    /// [`LIF_LAMBDA`](super::LIF_LAMBDA) for light in flight) and [`solve_wall_cube`], which sees
+    /// only the measurement, takes as LIFT's NLOS [`NLOS_LAMBDA`].
+    pub lambda: Option<f64>,
     /// Precision of the solve.
     pub precision: Precision,
     /// Which bins to solve.
@@ -94,12 +100,12 @@ pub struct WallCubeParams {
 }
 
 impl Default for WallCubeParams {
-    /// LIFT's NLOS settings: 30 iterations, `lambda = 0.1`, in `f32`, bins gated from the data,
-    /// the footprint projector.
+    /// LIFT's settings: 30 iterations, the published `lambda`, in `f32`, bins gated from the
+    /// data, the footprint projector.
     fn default() -> Self {
         WallCubeParams {
             iterations: 30,
-            lambda: 0.1,
+            lambda: None,
             precision: Precision::F32,
             bins: BinSelection::Auto,
             solver: WallCubeSolver::Fista,
@@ -257,10 +263,11 @@ fn solve_wall_cube_with_start<S: BinSharing + ?Sized>(
     sharing: &S,
     on_iteration: &mut dyn FnMut(usize),
 ) -> Result<WallCubeSolution, LiftError> {
-    if !(params.lambda.is_finite() && params.lambda >= 0.0) {
+    let lambda = params.lambda.unwrap_or(NLOS_LAMBDA);
+    if !(lambda.is_finite() && lambda >= 0.0) {
         return Err(LiftError::parameter(
             "lambda",
-            params.lambda,
+            lambda,
             "must be finite and non-negative",
         ));
     }
@@ -352,7 +359,7 @@ fn solve_typed<T: RealScalar, S: BinSharing + ?Sized>(
         b.extend(line[bins.clone()].iter().map(|&v| T::from_f64_lossy(v)));
     }
     let data = LeastSquares::new(op, &b)?.with_lipschitz(lipschitz)?;
-    let prior = NonNegativeL1::new(params.lambda)?;
+    let prior = NonNegativeL1::new(params.lambda.unwrap_or(NLOS_LAMBDA))?;
     let mut x = vec![T::zero(); op.domain().len()];
     if let Some(start) = start {
         for (line, from) in x.chunks_mut(m).zip(start.chunks(nt)) {

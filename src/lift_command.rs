@@ -139,7 +139,6 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
             },
         },
         projector: args.projector,
-        ..WallCubeParams::default()
     };
     let ranks = Ranks::start()?;
     // Only the writing rank shows progress.

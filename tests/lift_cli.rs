@@ -8,6 +8,7 @@ use crate::common;
 use std::path::{Path, PathBuf};
 
 use clip::imaging::io::read_npy;
+use clip::imaging::metrics::correlation;
 use common::run_clip;
 
 fn data_dir() -> Option<PathBuf> {
@@ -31,19 +32,6 @@ fn octave_fixture(name: &str) -> Vec<Vec<f64>> {
         .filter(|l| !l.trim().is_empty())
         .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
         .collect()
-}
-
-/// Pearson correlation of two equally long samples.
-fn correlation(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len() as f64;
-    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (&x, &y) in a.iter().zip(b) {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma).powi(2);
-        sbb += (y - mb).powi(2);
-    }
-    sab / (saa * sbb).sqrt()
 }
 
 #[test]
@@ -105,12 +93,13 @@ fn letter_n_wall_cube_matches_lift_under_octave_and_carries_what_nlos_needs() {
         .into_iter()
         .flatten()
         .collect();
-    assert_eq!(octave_sum.len(), 125 * 125);
+    assert_eq!((octave_sum.len(), ours_sum.len()), (125 * 125, 125 * 125));
     let r_sum = correlation(&ours_sum, &octave_sum);
     let peak = octave_fixture("LetterN_octave_peak_frame.txt");
     let t = peak[0][0] as usize - 1;
     let octave_frame: Vec<f64> = peak[1..].iter().flatten().copied().collect();
     let ours_frame: Vec<f64> = camera_time.chunks(nt).map(|s| s[t]).collect();
+    assert_eq!(ours_frame.len(), octave_frame.len());
     let r_frame = correlation(&ours_frame, &octave_frame);
     eprintln!("correlation with LIFT under Octave: time-integrated image {r_sum:.4}, frame {t} {r_frame:.4}");
     assert!(r_sum >= 0.9, "time-integrated image correlation {r_sum}");

@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 
 use clip::imaging::io::{read_array, write_npy, write_png, ArrayData, ElementType};
 use clip::imaging::measured_data::{measured_data, measured_data_dir};
+use clip::imaging::metrics::correlation;
 use serde_json::Value;
 
 /// The README's command lines, in order, each once: its line number and its arguments.
@@ -42,20 +43,6 @@ fn readme_commands() -> Vec<(usize, Vec<String>)> {
 fn flag<'a>(args: &'a [String], flag: &str) -> Option<&'a str> {
     let i = args.iter().position(|a| a == flag)?;
     args.get(i + 1).map(String::as_str)
-}
-
-/// Pearson correlation of two equally long samples.
-fn correlation(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    let n = a.len() as f64;
-    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (&x, &y) in a.iter().zip(b) {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma).powi(2);
-        sbb += (y - mb).powi(2);
-    }
-    sab / (saa * sbb).sqrt()
 }
 
 /// The correlation of every sample with its neighbour along `axis` of a C-order array of
@@ -176,6 +163,7 @@ fn check(args: &[String], work: &Path, clean: &[f64], noisy: &[f64]) {
             // The all-in-focus image against the scene's own reference view.
             let aif = assert_structured(&out.join("all_in_focus.npy"), &what);
             let truth = read_array(&out.join("ground_truth.png")).unwrap();
+            assert_eq!(aif.data.len(), truth.data.len(), "{what}");
             let c = correlation(&aif.data, &truth.data);
             eprintln!("{what}: all-in-focus against the ground truth: correlation {c:.3}");
             assert!(c > 0.9, "{what}: {c}");
@@ -222,11 +210,13 @@ fn check(args: &[String], work: &Path, clean: &[f64], noisy: &[f64]) {
                 let Some(r) = reference("lct/reference/data_s_u/lct_mip.npy") else {
                     return;
                 };
+                assert_eq!(mip.len(), r.data.len(), "{what}");
                 (correlation(&mip, &r.data), 0.99)
             } else if input.ends_with("data_exit_sign.mat") {
                 let Some(r) = reference("lct/reference/data_exit_sign/fk_mip_fulldepth.npy") else {
                     return;
                 };
+                assert_eq!(mip.len(), r.data.len(), "{what}");
                 (correlation(&mip, &r.data), 0.99)
             } else {
                 // LetterN's hidden volume against the MIP of the authors' phasor field on their

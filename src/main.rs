@@ -241,7 +241,12 @@ fn main() -> ExitCode {
             refuse_usage(&["denoise"], args.usage_error());
             finish(run_denoise(&args))
         }
-        Command::Nlos(args) => finish(run_nlos(&args)),
+        Command::Nlos(args) => {
+            if let Some((path, problem)) = args.usage_error() {
+                refuse_usage(path, Some(problem));
+            }
+            finish(run_nlos(&args))
+        }
         Command::Calibrate(args) => finish(run_calibrate(&args)),
         Command::Verify { small } => {
             let sizes = if small {

@@ -27,21 +27,21 @@ pub(crate) struct MethodOptions {
     /// spacings on a coarser wall; below 2 spacings it is refused: the wave would alias).
     #[arg(long, value_parser = positive)]
     pub(crate) wavelength: Option<f64>,
-    /// Cycles of the virtual wave (LIFT: 3).
-    #[arg(long, default_value_t = 3.0, value_parser = positive)]
-    pub(crate) cycles: f64,
+    /// Cycles of the virtual wave (default LIFT's 3).
+    #[arg(long, value_parser = positive)]
+    pub(crate) cycles: Option<f64>,
     /// Voxel of bp, fbp and iterative, metres (default: 2 cm; the built-in grid when simulated).
     #[arg(long, value_parser = positive)]
     pub(crate) voxel: Option<f64>,
-    /// Iterations of --method iterative.
-    #[arg(long, default_value_t = 50, value_parser = at_least_one)]
-    pub(crate) iters: usize,
-    /// The L1 weight of --method iterative, as a fraction of max |A^T y|.
-    #[arg(long, default_value_t = 0.01, value_parser = non_negative)]
-    pub(crate) l1: f64,
-    /// LCT's Wiener SNR (published: 0.8).
-    #[arg(long, default_value_t = 0.8, value_parser = positive)]
-    pub(crate) snr: f64,
+    /// Iterations of --method iterative (default 50).
+    #[arg(long, value_parser = at_least_one)]
+    pub(crate) iters: Option<usize>,
+    /// The L1 weight of --method iterative, as a fraction of max |A^T y| (default 0.01).
+    #[arg(long, value_parser = non_negative)]
+    pub(crate) l1: Option<f64>,
+    /// LCT's Wiener SNR (default the published 0.8).
+    #[arg(long, value_parser = positive)]
+    pub(crate) snr: Option<f64>,
     /// No progress display.
     #[arg(long)]
     pub(crate) quiet: bool,
@@ -63,6 +63,19 @@ pub(crate) struct NlosArgs {
     pub(crate) out: Option<PathBuf>,
     #[command(flatten)]
     pub(crate) options: MethodOptions,
+}
+
+impl NlosArgs {
+    /// A flag the chosen `--method` would ignore, and the subcommand it was given to.
+    pub(crate) fn usage_error(&self) -> Option<(&'static [&'static str], String)> {
+        match &self.simulate {
+            Some(NlosSubcommand::Simulate(s)) => s
+                .options
+                .usage_error()
+                .map(|e| (&["nlos", "simulate"][..], e)),
+            None => self.options.usage_error().map(|e| (&["nlos"][..], e)),
+        }
+    }
 }
 
 /// `clip nlos simulate`.
@@ -110,20 +123,80 @@ fn wall_points(s: &str) -> Result<usize, String> {
     )
 }
 
+impl MethodOptions {
+    /// The first given flag that `method` does not use, with the methods that do.
+    fn ignored_by(&self, method: NlosMethod) -> Option<(&'static str, &'static str)> {
+        use NlosMethod::{Bp, Fbp, Hybrid, Iterative, Lct, Phasor};
+        let phasor = [Phasor, Hybrid].contains(&method);
+        let time_domain = [Bp, Fbp, Iterative].contains(&method);
+        [
+            (
+                "--wavelength",
+                "phasor and hybrid",
+                self.wavelength.is_some() && !phasor,
+            ),
+            (
+                "--cycles",
+                "phasor and hybrid",
+                self.cycles.is_some() && !phasor,
+            ),
+            (
+                "--voxel",
+                "bp, fbp and iterative",
+                self.voxel.is_some() && !time_domain,
+            ),
+            (
+                "--iters",
+                "iterative",
+                self.iters.is_some() && method != Iterative,
+            ),
+            (
+                "--l1",
+                "iterative",
+                self.l1.is_some() && method != Iterative,
+            ),
+            ("--snr", "lct", self.snr.is_some() && method != Lct),
+        ]
+        .into_iter()
+        .find(|&(_, _, ignored)| ignored)
+        .map(|(flag, users, _)| (flag, users))
+    }
+
+    /// A flag the chosen `--method` would ignore: a usage error before anything is read.
+    pub(crate) fn usage_error(&self) -> Option<String> {
+        let method = self.method?;
+        self.ignored_by(method).map(|(flag, users)| {
+            format!(
+                "{flag} is an option of {users}; --method {} would ignore it",
+                method.name()
+            )
+        })
+    }
+}
+
 /// The job the options ask for on `input`: the method and wavelength default to what the input
-/// supports.
+/// supports; a flag the default method would ignore is refused.
 fn job(o: &MethodOptions, input: &NlosInput) -> Result<NlosJob> {
+    let method = o.method.unwrap_or_else(|| NlosMethod::default_for(input));
+    if let Some((flag, users)) = o.ignored_by(method) {
+        anyhow::bail!(
+            "{flag} is an option of {users}, and this input's default method is {}, which would \
+             ignore it; give --method",
+            method.name()
+        );
+    }
     let spacing = input.wall_spacing()?;
     let wavelength = o
         .wavelength
         .unwrap_or_else(|| VirtualWave::default_wavelength_for(spacing));
+    let defaults = NlosJob::default();
     Ok(NlosJob {
-        method: o.method.unwrap_or_else(|| NlosMethod::default_for(input)),
-        wave: VirtualWave::new(wavelength, o.cycles)?,
+        method,
+        wave: VirtualWave::new(wavelength, o.cycles.unwrap_or(defaults.wave.cycles))?,
         voxel_m: o.voxel,
-        iterations: o.iters,
-        l1_weight: o.l1,
-        snr: o.snr,
+        iterations: o.iters.unwrap_or(defaults.iterations),
+        l1_weight: o.l1.unwrap_or(defaults.l1_weight),
+        snr: o.snr.unwrap_or(defaults.snr),
     })
 }
 

@@ -22,7 +22,7 @@ fn report(dir: &std::path::Path) -> Value {
 fn simulated_points_reconstruct_with_every_planar_method() {
     for method in ["lct", "fk", "bp", "fbp", "phasor"] {
         let out = out_dir(method);
-        let (code, text) = run_clip(&[
+        let mut args = vec![
             "nlos",
             "simulate",
             "--scene",
@@ -33,14 +33,17 @@ fn simulated_points_reconstruct_with_every_planar_method() {
             "12",
             "--photons",
             "0",
-            "--wavelength",
-            "0.25",
             "--method",
             method,
             "--quiet",
             "--out",
             out.to_str().unwrap(),
-        ]);
+        ];
+        // The wave is the phasor field's; the other methods refuse the flag.
+        if method == "phasor" {
+            args.extend(["--wavelength", "0.25"]);
+        }
+        let (code, text) = run_clip(&args);
         assert_eq!(code, 0, "{method}: {text}");
         for f in [
             "volume.npy",
@@ -85,8 +88,6 @@ fn the_curved_wall_takes_the_hybrid_and_refuses_lct() {
             "curved".into(),
             "--wall-points".into(),
             "12".into(),
-            "--wavelength".into(),
-            "0.25".into(),
             "--method".into(),
             method.into(),
             "--quiet".into(),
@@ -105,6 +106,59 @@ fn the_curved_wall_takes_the_hybrid_and_refuses_lct() {
     assert!(text.contains("confocal scan of a planar wall"), "{text}");
     assert!(!bad.exists());
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A flag the method would ignore is refused: a usage error (exit 2, before anything is read)
+/// when `--method` names it, a clean error when the input's default method would ignore it.
+#[test]
+fn a_flag_the_method_ignores_is_refused() {
+    let out = out_dir("ignored");
+    let o = out.to_str().unwrap();
+    for (args, code, expect) in [
+        (
+            vec![
+                "nlos",
+                "--input",
+                "missing.mat",
+                "--method",
+                "lct",
+                "--wavelength",
+                "0.1",
+            ],
+            2,
+            "--wavelength is an option of phasor and hybrid; --method lct would ignore it",
+        ),
+        (
+            vec![
+                "nlos",
+                "--input",
+                "missing.mat",
+                "--method",
+                "phasor",
+                "--voxel",
+                "0.01",
+            ],
+            2,
+            "--voxel is an option of bp, fbp and iterative",
+        ),
+        (
+            vec!["nlos", "simulate", "--method", "bp", "--snr", "2"],
+            2,
+            "--snr is an option of lct; --method bp would ignore it",
+        ),
+        (
+            vec!["nlos", "simulate", "--wall-points", "6", "--iters", "3"],
+            1,
+            "this input's default method is lct, which would ignore it",
+        ),
+    ] {
+        let mut args = args.clone();
+        args.extend(["--out", o]);
+        let (got, text) = run_clip(&args);
+        assert_eq!(got, code, "{args:?}: {text}");
+        assert!(text.contains(expect), "{args:?}: {text}");
+        assert!(!out.exists());
+    }
 }
 
 #[test]

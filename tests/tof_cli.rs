@@ -88,6 +88,13 @@ fn every_scene_simulates_and_reconstructs_into_its_files() {
             "{scene}"
         );
         assert_eq!(report["hidden_returns"], hidden, "{scene}");
+        // The CLI's spellings, never Rust's (`Iterative`, `Pdhg`, `TvNonNegative`).
+        assert_eq!(
+            [&report["method"], &report["solver"], &report["prior"]],
+            ["iterative", "pdhg", "tv-nonneg"],
+            "{scene}"
+        );
+        assert_eq!(report["tool"], "clip tof reconstruct");
         // The boxes scene's wall at 1.3 m fills the field around the objects: the commonest
         // range is the wall's (a pixel's ray is at most 0.2 % longer than its depth).
         if scene == "boxes" {

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
-use clap::{Args, ValueEnum};
+use clap::Args;
 
 use crate::cli_values::{at_least_one, non_negative, positive, show, variant, wavelet};
 use clip::imaging::io::{read_array, write_array, ArrayData, ElementType, FileFormat};
@@ -15,7 +15,7 @@ use clip::priors::{
 };
 
 /// The prior whose denoiser runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum DenoisePrior {
     /// Total variation (ROF), Chambolle's projection as scikit-image.
     Tv,
@@ -25,11 +25,17 @@ pub(crate) enum DenoisePrior {
     Bm3d,
 }
 
+clip::operators::named_variants!(DenoisePrior, "prior", {
+    Tv => "tv", "total variation (ROF), Chambolle's projection as scikit-image",
+    Wavelet => "wavelet", "wavelet shrinkage as scikit-image's denoise_wavelet",
+    Bm3d => "bm3d", "BM3D, both stages, 'np' profile",
+});
+
 /// The options of `clip denoise`.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct DenoiseArgs {
-    /// Which denoiser.
-    #[arg(long, value_enum)]
+    /// Which denoiser: tv, wavelet or bm3d.
+    #[arg(long, value_parser = variant::<DenoisePrior>())]
     pub(crate) prior: DenoisePrior,
     /// Noise standard deviation in the units of the data (0.1 for an image in [0, 1]; PNG
     /// samples are read as v / 255 or v / 65535). Needed by tv and bm3d; wavelet estimates it
@@ -88,17 +94,6 @@ pub(crate) struct DenoiseArgs {
     /// No progress bar.
     #[arg(long)]
     pub(crate) quiet: bool,
-}
-
-impl DenoisePrior {
-    /// The CLI's spelling.
-    fn name(self) -> &'static str {
-        match self {
-            DenoisePrior::Tv => "tv",
-            DenoisePrior::Wavelet => "wavelet",
-            DenoisePrior::Bm3d => "bm3d",
-        }
-    }
 }
 
 impl DenoiseArgs {

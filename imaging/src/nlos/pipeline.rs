@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
+use clip_operators::analysis::OpNormParams;
 use serde::Serialize;
 
 use clip_solvers::Monitor;
@@ -240,8 +241,9 @@ pub fn time_domain_work(
         wall_points: wall.len(),
         voxels: grid.len(),
         passes,
+        // Two passes per power iteration, at most `max_iter` of them (the Reconstructor's).
         norm_passes_at_most: if job.method == NlosMethod::Iterative {
-            400
+            2 * OpNormParams::default().max_iter
         } else {
             0
         },
@@ -473,6 +475,14 @@ pub fn write_nlos_outputs(
         [c[0], c[c.len() - 1]]
     };
     let label = ["z, from the wall (m)", "y (m)", "x (m)"];
+    // A map of the volume's `rows` and `cols` axes; `spacing` is stored `[x, y, z]`.
+    let axes = |rows: usize, cols: usize| MapAxes {
+        x_label: label[cols],
+        x_range: extent(cols),
+        y_label: label[rows],
+        y_range: extent(rows),
+        pixel_aspect: v.grid.spacing[2 - rows] / v.grid.spacing[2 - cols],
+    };
     for (axis, name, rows_axis, cols_axis, title) in [
         (
             VolumeAxis::Z,
@@ -497,13 +507,6 @@ pub fn write_nlos_outputs(
         ),
     ] {
         let (rows, cols, mip) = v.max_projection(axis);
-        let axes = MapAxes {
-            x_label: label[cols_axis],
-            x_range: extent(cols_axis),
-            y_label: label[rows_axis],
-            y_range: extent(rows_axis),
-            pixel_aspect: v.grid.spacing[2 - rows_axis] / v.grid.spacing[2 - cols_axis],
-        };
         map_figure_with_axes(
             &normalised(&mip),
             None,
@@ -512,7 +515,7 @@ pub fn write_nlos_outputs(
             [0.0, 1.0],
             title,
             "",
-            Some(&axes),
+            Some(&axes(rows_axis, cols_axis)),
         )?
         .write_png(&dir.join(name))?;
     }
@@ -525,13 +528,6 @@ pub fn write_nlos_outputs(
         .iter()
         .map(|d| if d.is_finite() { *d } else { range[0] })
         .collect();
-    let axes = MapAxes {
-        x_label: label[2],
-        x_range: extent(2),
-        y_label: label[1],
-        y_range: extent(1),
-        pixel_aspect: v.grid.spacing[1] / v.grid.spacing[0],
-    };
     map_figure_with_axes(
         &filled,
         Some(&valid),
@@ -540,7 +536,7 @@ pub fn write_nlos_outputs(
         range,
         "z of the brightest voxel (black: nothing there)",
         "m",
-        Some(&axes),
+        Some(&axes(1, 2)),
     )?
     .write_png(&dir.join("depth.png"))?;
     let report = Report {

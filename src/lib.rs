@@ -9,7 +9,10 @@
 //! - [`priors`]: regularisers and data terms, as proximal operators, smooth functions and
 //!   denoisers;
 //! - [`solvers`]: CG, CGLS, FISTA, PDHG, ADMM, RED and plug-and-play on one driver;
-//! - [`imaging`]: cameras, scenes, noise, reconstruction, focal stacks, I/O, metrics and figures.
+//! - [`common`]: what the modalities share: file formats and output folders, figures, metrics,
+//!   noise, resampling, point clouds, the time axis, progress stages and run headers;
+//! - [`imaging`]: the modalities: the light-field camera and its demo, LIFT, NLOS, ToF and
+//!   ToF-CLIP, cameras and calibration.
 //!
 //! The `clip` command-line tool (`src/main.rs`) parses flags, calls these libraries and prints.
 //!
@@ -20,6 +23,7 @@
 //! assert!(report.dot_error < 1e-12);
 //! ```
 
+pub use clip_common as common;
 #[cfg(feature = "mpi")]
 pub use clip_distributed as distributed;
 pub use clip_imaging as imaging;

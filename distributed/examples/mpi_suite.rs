@@ -26,7 +26,7 @@
 use std::process::ExitCode;
 use std::sync::Arc;
 
-use clip_distributed::lift::MpiBinSharing;
+use clip_distributed::MpiBinSharing;
 use clip_distributed::{
     check_distributed, distributed_per_time_bin, AxisSplit, Communicator, DistVector,
     DistributedHStack, DistributedVStack, MpiScalar, MpiSession, Partition, RankBlockDiag,

@@ -54,6 +54,8 @@
 #![cfg_attr(not(feature = "mpi"), allow(rustdoc::broken_intra_doc_links))]
 
 #[cfg(feature = "mpi")]
+mod bin_sharing;
+#[cfg(feature = "mpi")]
 mod check;
 #[cfg(feature = "mpi")]
 mod communicator;
@@ -63,8 +65,6 @@ mod dist_vector;
 mod error;
 #[cfg(feature = "mpi")]
 mod hstack;
-#[cfg(feature = "mpi")]
-pub mod lift;
 #[cfg(feature = "mpi")]
 mod mpi_scalar;
 #[cfg(feature = "mpi")]
@@ -78,6 +78,8 @@ mod space;
 #[cfg(feature = "mpi")]
 mod vstack;
 
+#[cfg(feature = "mpi")]
+pub use bin_sharing::MpiBinSharing;
 #[cfg(feature = "mpi")]
 pub use check::check_distributed;
 #[cfg(feature = "mpi")]

@@ -5,7 +5,7 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    if let Ok(a) = clip_imaging::io::read_npy_bytes(data, std::path::Path::new("fuzz.npy")) {
+    if let Ok(a) = clip_common::io::read_npy_bytes(data, std::path::Path::new("fuzz.npy")) {
         assert_eq!(a.data.len(), a.shape.len(), "data length matches the shape");
     }
 });

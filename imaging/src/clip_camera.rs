@@ -30,7 +30,7 @@ const DEMO_PITCH_AT_128_M: f64 = 20e-6;
 /// (`sin theta_k`): refocusing then moves an object instead of blurring it, and depth is all but
 /// unobservable. In this order no translation explains any of it
 /// ([`ClipCamera::depth_translation_ambiguity`] is below 1e-4).
-pub(crate) const DEMO_VIEW_ORDER: [usize; 7] = [5, 0, 3, 4, 2, 1, 6];
+pub const DEMO_VIEW_ORDER: [usize; 7] = [5, 0, 3, 4, 2, 1, 6];
 
 /// A CLIP camera: one measurement operator per view over the reference image, and the view
 /// geometry that maps depth to per-view shears.

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use clip_imaging::io::{read_npy, MatFile, MatValue};
 use clip_imaging::nlos::*;
+use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
 use clip_operators::testing::check_operator;
 use clip_operators::LinearOperator;
 
@@ -36,7 +37,8 @@ fn transient_model_adjoint_is_exact_for_every_wall_and_illumination() {
         let wall = Arc::new(wall);
         for illumination in [Illumination::Confocal, spot] {
             for falloff in [true, false] {
-                let time = TimeAxis::new(48, 0.04, 0.2).unwrap();
+                let time =
+                    TimeAxis::from_path_lengths(48, 0.04, 0.2, ROUNDED_SPEED_OF_LIGHT).unwrap();
                 let model =
                     TransientModel::new(wall.clone(), small_grid(), illumination, time, falloff)
                         .unwrap();
@@ -75,7 +77,7 @@ fn measurement_operator_with_the_sensor_response_has_an_exact_adjoint() {
 fn single_confocal_return_matches_the_closed_form() {
     let wall = Arc::new(RelayWall::planar(3, 0.2).unwrap());
     let grid = VolumeGrid::new([1, 1, 1], [0.05, -0.03, 0.41], [0.01; 3]).unwrap();
-    let time = TimeAxis::new(200, 0.007, 0.1).unwrap();
+    let time = TimeAxis::from_path_lengths(200, 0.007, 0.1, ROUNDED_SPEED_OF_LIGHT).unwrap();
     let model =
         TransientModel::new(wall.clone(), grid, Illumination::Confocal, time, true).unwrap();
     let y = LinearOperator::<f64>::apply_alloc(&model, &[2.0]);
@@ -100,7 +102,7 @@ fn single_confocal_return_matches_the_closed_form() {
 fn single_spot_return_matches_the_closed_form() {
     let wall = Arc::new(RelayWall::cylinder(3, 0.2, -0.5).unwrap());
     let grid = VolumeGrid::new([1, 1, 1], [0.02, 0.04, 0.35], [0.01; 3]).unwrap();
-    let time = TimeAxis::new(300, 0.005, 0.0).unwrap();
+    let time = TimeAxis::from_path_lengths(300, 0.005, 0.0, ROUNDED_SPEED_OF_LIGHT).unwrap();
     let laser = [-0.05, 0.01, 0.0];
     let ill = Illumination::Spot {
         position: laser,
@@ -285,7 +287,12 @@ fn bad_input_gives_clear_errors() {
     )
     .unwrap_err();
     assert!(msg(grid_nan).contains("pixel (1, 0)"));
-    assert!(msg(TimeAxis::new(0, 0.01, 0.0).unwrap_err()).contains("empty"));
+    assert!(msg(
+        TimeAxis::from_path_lengths(0, 0.01, 0.0, ROUNDED_SPEED_OF_LIGHT)
+            .unwrap_err()
+            .into()
+    )
+    .contains("empty"));
     let wall = RelayWall::planar(4, 0.3).unwrap();
     assert!(
         msg(VolumeGrid::for_path_window(&wall, 1.0..1.0, 0.01, 0.0).unwrap_err()).contains("empty")
@@ -300,7 +307,7 @@ fn bad_input_gives_clear_errors() {
         Arc::new(wall),
         small_grid(),
         Illumination::Confocal,
-        TimeAxis::new(16, 0.05, 0.0).unwrap(),
+        TimeAxis::from_path_lengths(16, 0.05, 0.0, ROUNDED_SPEED_OF_LIGHT).unwrap(),
         false,
     )
     .unwrap();
@@ -413,9 +420,16 @@ fn phasor_methods_find_simulated_points() {
         voxel_m: 0.02,
         origin: [0.0, 0.0, 0.3],
     };
-    let v =
-        lift_phasor_backprojection(&y, s.time.bins, &s.wall, [0.0; 3], s.time.bin_m, 0.0, &lift)
-            .unwrap();
+    let v = lift_phasor_backprojection(
+        &y,
+        s.time.bins,
+        &s.wall,
+        [0.0; 3],
+        s.time.bin_m(),
+        0.0,
+        &lift,
+    )
+    .unwrap();
     near(&v, &s.truth, "lift phasor curved", [0.06, 0.06]);
 }
 
@@ -472,7 +486,7 @@ fn rsd_by_definition(
 ) -> Vec<f64> {
     use num_complex::Complex;
     let nt = time.bins;
-    let band = wave.band(nt, time.bin_m).unwrap();
+    let band = wave.band(nt, time.bin_m()).unwrap();
     let two_pi = 2.0 * std::f64::consts::PI;
     let spectra: Vec<Vec<Complex<f64>>> = band
         .iter()
@@ -486,7 +500,7 @@ fn rsd_by_definition(
                             x * Complex::from_polar(1.0, -two_pi * (b.bin * t) as f64 / nt as f64)
                         })
                         .sum();
-                    dft * b.weight * Complex::from_polar(1.0, -b.wavenumber * time.first_path_m)
+                    dft * b.weight * Complex::from_polar(1.0, -b.wavenumber * time.first_path_m())
                 })
                 .collect()
         })

@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use clip_imaging::nlos::*;
 use clip_operators::embodiments::TemporalResponse;
+use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
 use clip_operators::LinearOperator;
 
 fn spot() -> Illumination {
@@ -68,7 +69,7 @@ fn a_rendered_point_on_a_voxel_centre_is_the_models_voxel() {
         objects: Vec::new(),
         points: vec![(position, 1.0)],
     };
-    let time = TimeAxis::new(400, 0.006, 0.3).unwrap();
+    let time = TimeAxis::from_path_lengths(400, 0.006, 0.3, ROUNDED_SPEED_OF_LIGHT).unwrap();
     let walls = [
         RelayWall::planar(6, 0.4).unwrap(),
         RelayWall::cylinder(6, 0.4, 0.7).unwrap(),
@@ -156,20 +157,20 @@ fn a_rendered_patch_matches_the_closed_form_of_its_annuli() {
         vec![[0.0, 0.0, 1.0]; 3],
     )
     .unwrap();
-    let time = TimeAxis::new(60, 0.0005, 0.995).unwrap();
+    let time = TimeAxis::from_path_lengths(60, 0.0005, 0.995, ROUNDED_SPEED_OF_LIGHT).unwrap();
     let y = SurfaceRenderer::new(0.0005, 0.0)
         .unwrap()
         .render(&scene, &wall, Illumination::Confocal, &time)
         .unwrap();
     let cumulative = |s: f64| {
-        let r = 0.5 * (time.first_path_m + s * time.bin_m);
+        let r = 0.5 * (time.first_path_m() + s * time.bin_m());
         if r <= z {
             0.0
         } else {
             rho * z.powi(4) / 3.0 * (z.powi(-6) - r.powi(-6))
         }
     };
-    let rim = (2.0 * (z * z + half * half).sqrt() - time.first_path_m) / time.bin_m;
+    let rim = (2.0 * (z * z + half * half).sqrt() - time.first_path_m()) / time.bin_m();
     let mut checked = 0;
     let mut worst: f64 = 0.0;
     let mut sum = 0.0;

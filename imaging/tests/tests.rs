@@ -7,7 +7,6 @@ mod authors_reference;
 mod calibration;
 mod calibration_opencv;
 mod demo;
-mod io;
 mod lift_data;
 mod nlos;
 mod nlos_lct_data;

@@ -11,6 +11,7 @@
 
 use clip_imaging::cameras::{Intrinsics, PinholeCamera, Pose};
 use clip_imaging::noise::SensorNoise;
+use clip_imaging::time_axis::TimeAxis;
 use clip_imaging::tof::{
     range_image, simulate_transient, FlashScene, Patch, PeakInterpolation, RangeImageParams,
     TransientParams,
@@ -41,9 +42,7 @@ fn rmse(depth: f64, photons_at_1m: f64, seed: u64, method: PeakInterpolation) ->
     .unwrap();
     let t_wall = 2.0 * depth / SPEED_OF_LIGHT;
     let params = TransientParams {
-        bins: 400,
-        dt_s: DT,
-        t0_s: t_wall - 100.0 * DT,
+        time: TimeAxis::new(400, DT, t_wall - 100.0 * DT).unwrap(),
         pulse_sigma_s: SIGMA_T,
         photons_at_1m,
         supersample: 1,
@@ -52,10 +51,10 @@ fn rmse(depth: f64, photons_at_1m: f64, seed: u64, method: PeakInterpolation) ->
     SensorNoise::new(1.0, 0.0).unwrap().apply(&mut cube, seed);
     let img = range_image(
         &cube,
-        [N, N, params.bins],
+        [N, N, params.time.bins],
         &RangeImageParams {
             dt_s: DT,
-            t0_s: params.t0_s,
+            t0_s: params.time.t0_s,
             min_peak: 0.5,
             interpolation: method,
         },
@@ -161,9 +160,7 @@ fn a_box_before_a_wall_becomes_a_point_cloud_on_their_faces() {
         .unwrap();
     // Ranges 1.3 ... 3.1 m (the wall's far corner is at 2.9 m).
     let params = TransientParams {
-        bins: 3000,
-        dt_s: DT,
-        t0_s: 2.0 * 1.3 / SPEED_OF_LIGHT,
+        time: TimeAxis::new(3000, DT, 2.0 * 1.3 / SPEED_OF_LIGHT).unwrap(),
         pulse_sigma_s: SIGMA_T,
         photons_at_1m: 2e4,
         supersample: 1,
@@ -172,10 +169,10 @@ fn a_box_before_a_wall_becomes_a_point_cloud_on_their_faces() {
     SensorNoise::new(1.0, 0.0).unwrap().apply(&mut cube, 3);
     let img = range_image(
         &cube,
-        [32, 32, params.bins],
+        [32, 32, params.time.bins],
         &RangeImageParams {
             dt_s: DT,
-            t0_s: params.t0_s,
+            t0_s: params.time.t0_s,
             min_peak: 2.0,
             interpolation: CENTROID,
         },

@@ -31,6 +31,7 @@
 pub mod algebra;
 pub mod analysis;
 mod batch;
+mod bin_sharing;
 pub mod catalogue;
 pub mod embodiments;
 mod error;
@@ -47,6 +48,7 @@ pub mod testing;
 pub mod transforms;
 mod vector_space;
 
+pub use bin_sharing::{BinSharing, WholeCube};
 pub use error::{LengthError, OperatorError, ParameterError};
 pub use num_complex::Complex;
 pub use operator::{short_type_name, LinearOperator, SharedOperator};

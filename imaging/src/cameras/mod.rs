@@ -31,10 +31,10 @@ pub use range_image::{range_image_to_points, round_trip_range};
 
 /// `Err` unless an image of `width x height` pixels has at least one pixel (the one check of an
 /// image size, for the cameras and the calibration).
-pub(crate) fn check_image_size(
-    width: usize,
-    height: usize,
-) -> Result<(), clip_operators::ParameterError> {
+///
+/// # Errors
+/// A zero width or height.
+pub fn check_image_size(width: usize, height: usize) -> Result<(), clip_operators::ParameterError> {
     if width == 0 || height == 0 {
         return Err(clip_operators::ParameterError::new(
             "image size",

@@ -20,7 +20,6 @@
 //! [`write_lift_outputs`] run the whole chain on a file.
 
 mod bands;
-mod bin_sharing;
 mod error;
 pub mod model;
 mod output;
@@ -31,7 +30,8 @@ mod streak_transform;
 mod wall_cube;
 
 pub use bands::{normalise_like_lift, Band, BandLayout};
-pub use bin_sharing::{BinSharing, WholeCube};
+/// The seam that shares the wall cube's time bins between processes (from [`clip_operators`]).
+pub use clip_operators::{BinSharing, WholeCube};
 pub use error::LiftError;
 pub use model::lift_frame_model;
 pub use output::{WallCubeFiles, WallCubeSidecar, WALL_CUBE_SCHEMA};

@@ -17,9 +17,9 @@ use clip_solvers::{
     fista, pdhg, FistaParams, IterationRecord, Monitor, PdhgParams, Restart, SplitTerms,
 };
 
-use super::bin_sharing::{BinSharing, WholeCube};
 use super::model::lift_frame_model;
 use super::{LiftError, LiftMeasurement, WallGeometry};
+use clip_operators::{BinSharing, WholeCube};
 
 /// The floating-point precision of the solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -40,6 +40,7 @@ mod volume;
 mod wall_cube_input;
 
 pub use backprojection::{back_project, depth_laplacian, filtered_back_project};
+pub use clip_common::time_axis::TimeAxis;
 pub use confocal_scan::{ConfocalScan, ScanGeometry, LCT_NATIVE_BIN_S};
 pub use error::NlosError;
 pub use fk_migration::{fk_migration, FkMigration};
@@ -62,7 +63,7 @@ pub use surface_renderer::{SurfaceRenderer, MAX_SURFACE_ELEMENTS};
 pub use tradeoff::{
     nlos_tradeoff_figure, run_nlos_tradeoff, volume_errors, NlosTradeRow, TRADE_SCENARIOS,
 };
-pub use transient_model::{Illumination, TimeAxis, TransientModel};
+pub use transient_model::{Illumination, TransientModel};
 pub use virtual_wave::{BandBin, VirtualWave, WAVELENGTH_PER_SPACING};
 pub use volume::{NlosVolume, VolumeAxis};
 pub use wall_cube_input::MeasuredTransient;

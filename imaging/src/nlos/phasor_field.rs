@@ -95,7 +95,7 @@ fn wall_spectra(
     let fft: FftPlan<f64> = FftPlanner::new().forward(n);
     let shift: Vec<Complex<f64>> = band
         .iter()
-        .map(|bb| bb.weight * Complex::from_polar(1.0, -bb.wavenumber * cut.first_path_m))
+        .map(|bb| bb.weight * Complex::from_polar(1.0, -bb.wavenumber * cut.first_path_m()))
         .collect();
     let mut per_point = vec![Complex::new(0.0, 0.0); points * band.len()];
     per_point
@@ -156,7 +156,7 @@ fn signal_window(
     let (a, b) = if first > last {
         (0, nt)
     } else {
-        let pad = (4.0 * wave.sigma_m() / time.bin_m).ceil() as usize;
+        let pad = (4.0 * wave.sigma_m() / time.bin_m()).ceil() as usize;
         let a = first.saturating_sub(pad);
         // Twice the signal's length: the DFT is circular, and a voxel whose path falls outside
         // a tight window would see the far end of the signal wrapped round.
@@ -167,11 +167,7 @@ fn signal_window(
             (a, b)
         }
     };
-    let axis = TimeAxis {
-        bins: smooth_len(b - a),
-        bin_m: time.bin_m,
-        first_path_m: time.first_path_m + a as f64 * time.bin_m,
-    };
+    let axis = time.window(a, smooth_len(b - a));
     (a..b, axis)
 }
 
@@ -185,7 +181,7 @@ fn band_spectra(
 ) -> Result<(Vec<BandBin>, Vec<Complex<f64>>), NlosError> {
     check_data(data, points, time)?;
     let (window, cut) = signal_window(data, time, wave);
-    let band = wave.band(cut.bins, cut.bin_m)?;
+    let band = wave.band(cut.bins, cut.bin_m())?;
     let spectra = wall_spectra(data, time.bins, window, &cut, &band);
     Ok((band, spectra))
 }

@@ -119,7 +119,7 @@ impl NlosInput {
             NlosInput::Confocal(scan) => Ok((
                 scan.wall()?,
                 Illumination::Confocal,
-                TimeAxis::new(scan.nt, scan.bin_m(), 0.0)?,
+                TimeAxis::new(scan.nt, scan.bin_s, 0.0)?.rounded(),
                 &scan.data,
             )),
             NlosInput::Measured(m) => Ok((m.wall.clone(), m.illumination, m.time, &m.data)),
@@ -301,7 +301,7 @@ pub fn reconstruct(input: &NlosInput, job: &NlosJob) -> Result<NlosRun, NlosErro
                 time.bins,
                 &wall,
                 m.laser(),
-                time.bin_m,
+                time.bin_m(),
                 m.receive_delay_bins,
                 &LiftPhasorParams {
                     wave: job.wave,

@@ -7,7 +7,6 @@ use std::sync::Arc;
 
 use clip_operators::algebra::Compose;
 use clip_operators::embodiments::TemporalResponse;
-use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
 use clip_operators::{LinearOperator, SharedOperator};
 
 use crate::memory_budget::{bytes_of, checked_product, memory_shortfall};
@@ -205,7 +204,7 @@ impl NlosScenario {
                 normal: [0.0, 0.0, 1.0],
             },
         };
-        let time = TimeAxis::new(size.bins, ROUNDED_SPEED_OF_LIGHT * size.bin_s, 0.0)?;
+        let time = TimeAxis::new(size.bins, size.bin_s, 0.0)?.rounded();
         let n = size.voxels;
         let dxy = 2.0 * h / (n - 1) as f64;
         let dz = 0.7 / (n - 1) as f64;
@@ -221,7 +220,7 @@ impl NlosScenario {
             truth,
             pulse_sigma_bins: 1.5,
             render_sample_m: (2.0 * h / (size.wall_side - 1) as f64 / 8.0)
-                .min(0.5 * time.bin_m)
+                .min(0.5 * time.bin_m())
                 .max(1e-3),
         })
     }
@@ -315,7 +314,7 @@ impl NlosScenario {
             n,
             self.time.bins,
             SCENARIO_WALL_HALF_WIDTH,
-            self.time.bin_m / ROUNDED_SPEED_OF_LIGHT,
+            self.time.dt_s,
         )
     }
 }

@@ -196,7 +196,7 @@ impl SurfaceRenderer {
                     }
                 };
                 if energy > 0.0 {
-                    pulse.deposit(line, (path - time.first_path_m) / time.bin_m, energy);
+                    pulse.deposit(line, (path - time.first_path_m()) / time.bin_m(), energy);
                 }
             }
         });

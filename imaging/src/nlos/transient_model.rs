@@ -23,7 +23,7 @@ use std::sync::Arc;
 use clip_operators::{LinearOperator, RealScalar, Shape};
 use rayon::prelude::*;
 
-use super::{NlosError, RelayWall, VolumeGrid};
+use super::{NlosError, RelayWall, TimeAxis, VolumeGrid};
 
 /// Where the light enters the hidden scene.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,57 +62,6 @@ impl Illumination {
                 Ok(Some((position, normal.map(|c| c / len))))
             }
         }
-    }
-}
-
-/// The time axis of a transient: bin `k` holds paths of `first_path_m + k bin_m` metres.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TimeAxis {
-    /// Number of bins.
-    pub bins: usize,
-    /// Path length per bin, metres (`c dt`).
-    pub bin_m: f64,
-    /// The path length of bin 0, metres.
-    pub first_path_m: f64,
-}
-
-impl TimeAxis {
-    /// A checked axis.
-    ///
-    /// # Errors
-    /// No bins (an empty time window), or a bin width that is not positive and finite.
-    pub fn new(bins: usize, bin_m: f64, first_path_m: f64) -> Result<Self, NlosError> {
-        if bins == 0 {
-            return Err(NlosError::invalid(
-                "time bins",
-                bins,
-                "the time window is empty",
-            ));
-        }
-        if !(bin_m > 0.0 && bin_m.is_finite()) {
-            return Err(NlosError::invalid(
-                "bin",
-                bin_m,
-                "must be positive (metres of path)",
-            ));
-        }
-        if !first_path_m.is_finite() {
-            return Err(NlosError::invalid(
-                "first path",
-                first_path_m,
-                "must be finite",
-            ));
-        }
-        Ok(TimeAxis {
-            bins,
-            bin_m,
-            first_path_m,
-        })
-    }
-
-    /// The window of path lengths the bins cover, `[first, first + bins bin)`.
-    pub fn path_window(&self) -> std::ops::Range<f64> {
-        self.first_path_m..self.first_path_m + self.bins as f64 * self.bin_m
     }
 }
 
@@ -240,7 +189,7 @@ impl TransientModel {
                 (rl + r, w)
             }
         };
-        let b = (path - self.time.first_path_m) / self.time.bin_m;
+        let b = (path - self.time.first_path_m()) / self.time.bin_m();
         if b.is_nan() || b < 0.0 || b >= self.time.bins as f64 {
             return None;
         }

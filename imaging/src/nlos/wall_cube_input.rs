@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 use crate::io::{read_json, read_npy};
 use crate::lift::{WallCubeSidecar, WALL_CUBE_SCHEMA};
 
+use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
+
 use super::{Illumination, NlosError, RelayWall, TimeAxis};
 
 /// A transient `[wall points, bins]` (time referenced to the wall) with its wall, laser spot and
@@ -134,7 +136,7 @@ impl MeasuredTransient {
             ));
         }
         let wall = RelayWall::from_grid(grid_pos, rows, cols)?;
-        let time = TimeAxis::new(nt, bin_m, delay * bin_m)?;
+        let time = TimeAxis::from_path_lengths(nt, bin_m, delay * bin_m, ROUNDED_SPEED_OF_LIGHT)?;
         Ok(MeasuredTransient {
             data,
             illumination: Illumination::Spot {

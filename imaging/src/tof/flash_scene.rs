@@ -7,6 +7,7 @@ use super::pulse::PulseKernel;
 use clip_operators::physics::SPEED_OF_LIGHT;
 
 use crate::cameras::PinholeCamera;
+use crate::time_axis::TimeAxis;
 use crate::ImagingError;
 
 /// A flat rectangle `{c + alpha a + beta b : |alpha|, |beta| <= 1}` (`a` and `b` its orthogonal
@@ -132,12 +133,8 @@ impl FlashScene {
 /// Settings of [`simulate_transient`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TransientParams {
-    /// Time bins.
-    pub bins: usize,
-    /// Bin width, seconds.
-    pub dt_s: f64,
-    /// Time of bin 0's centre after the pulse left, seconds.
-    pub t0_s: f64,
+    /// The transient's time bins (bin `b` centred at `t0_s + b dt_s` after the pulse left).
+    pub time: TimeAxis,
     /// Standard deviation of the laser pulse convolved with the sensor's temporal response
     /// (modelled as one Gaussian), seconds.
     pub pulse_sigma_s: f64,
@@ -152,9 +149,12 @@ impl Default for TransientParams {
     /// 4 x 4 sub-rays per pixel.
     fn default() -> Self {
         TransientParams {
-            bins: 1016,
-            dt_s: 4e-12,
-            t0_s: 3.3e-9,
+            time: TimeAxis {
+                bins: 1016,
+                dt_s: 4e-12,
+                t0_s: 3.3e-9,
+                speed_of_light: SPEED_OF_LIGHT,
+            },
             pulse_sigma_s: 10e-12,
             photons_at_1m: 1000.0,
             supersample: 4,
@@ -164,7 +164,7 @@ impl Default for TransientParams {
 
 /// One sub-ray's return, as [`trace_returns`] reports it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Return {
+pub struct Return {
     /// The pixel (row-major index) the sub-ray belongs to.
     pub pixel: usize,
     /// Its pixel coordinates `(u, v)` (column, row; pixel centres at integers).
@@ -179,7 +179,7 @@ pub(crate) struct Return {
 
 /// Where the flash comes from.
 #[derive(Debug, Clone, Copy)]
-pub(crate) enum FlashSource<'a> {
+pub enum FlashSource<'a> {
     /// At the camera's centre: every surface the camera sees is lit.
     CoLocated,
     /// Spread over these points (a diffused source), each carrying an equal share of the power;
@@ -200,7 +200,7 @@ const SHADOW_OFFSET_M: f64 = 1e-6;
 /// ```
 ///
 /// (a Lambertian surface: what a pixel collects does not depend on its distance to the camera).
-pub(crate) fn trace_returns(
+pub fn trace_returns(
     camera: &PinholeCamera,
     scene: &FlashScene,
     source: FlashSource<'_>,
@@ -269,43 +269,48 @@ pub(crate) fn trace_returns(
 /// The tracing time grows with its square; beyond this a run takes hours for no visible change.
 pub const MAX_SUPERSAMPLE: usize = 64;
 
-/// `Err` unless `params` can be simulated (see [`simulate_transient`]'s errors).
-pub(crate) fn check_transient_params(params: &TransientParams) -> Result<(), ImagingError> {
-    let p = params;
-    if p.bins == 0 || p.supersample == 0 {
-        return Err(ImagingError::invalid(
-            "bins and supersample",
-            format!("{} and {}", p.bins, p.supersample),
-            "must be at least 1",
-        ));
-    }
-    if p.supersample > MAX_SUPERSAMPLE {
-        return Err(ImagingError::invalid(
-            "supersample",
-            p.supersample,
-            format!(
+impl TransientParams {
+    /// `Err` unless these settings can be simulated (see [`simulate_transient`]'s errors).
+    ///
+    /// # Errors
+    /// The first setting out of range, named.
+    pub fn check(&self) -> Result<(), ImagingError> {
+        let p = self;
+        p.time.check()?;
+        if p.supersample == 0 {
+            return Err(ImagingError::invalid(
+                "supersample",
+                p.supersample,
+                "must be at least 1",
+            ));
+        }
+        if p.supersample > MAX_SUPERSAMPLE {
+            return Err(ImagingError::invalid(
+                "supersample",
+                p.supersample,
+                format!(
                 "must be at most {MAX_SUPERSAMPLE} ({} sub-rays per pixel; the time grows with \
                  its square)",
                 MAX_SUPERSAMPLE * MAX_SUPERSAMPLE
             ),
-        ));
+            ));
+        }
+        if !(p.pulse_sigma_s.is_finite() && p.pulse_sigma_s > 0.0) {
+            return Err(ImagingError::invalid(
+                "pulse_sigma_s",
+                p.pulse_sigma_s,
+                "must be positive and finite",
+            ));
+        }
+        if !(p.photons_at_1m.is_finite() && p.photons_at_1m >= 0.0) {
+            return Err(ImagingError::invalid(
+                "photons_at_1m",
+                p.photons_at_1m,
+                "must be non-negative and finite",
+            ));
+        }
+        Ok(())
     }
-    super::check_time_axis(p.dt_s, p.t0_s)?;
-    if !(p.pulse_sigma_s.is_finite() && p.pulse_sigma_s > 0.0) {
-        return Err(ImagingError::invalid(
-            "pulse_sigma_s",
-            p.pulse_sigma_s,
-            "must be positive and finite",
-        ));
-    }
-    if !(p.photons_at_1m.is_finite() && p.photons_at_1m >= 0.0) {
-        return Err(ImagingError::invalid(
-            "photons_at_1m",
-            p.photons_at_1m,
-            "must be non-negative and finite",
-        ));
-    }
-    Ok(())
 }
 
 /// The clean transient image, in expected photons, `[height, width, bins]` (time innermost): each
@@ -330,11 +335,12 @@ pub fn simulate_transient(
     scene: &FlashScene,
     params: &TransientParams,
 ) -> Result<Vec<f64>, ImagingError> {
-    check_transient_params(params)?;
+    params.check()?;
     let p = params;
     let (width, height) = camera.size();
-    let mut cube = vec![0.0; width * height * p.bins];
-    let mut pulse = PulseKernel::new(p.pulse_sigma_s / p.dt_s);
+    let (bins, dt_s, t0_s) = (p.time.bins, p.time.dt_s, p.time.t0_s);
+    let mut cube = vec![0.0; width * height * bins];
+    let mut pulse = PulseKernel::new(p.pulse_sigma_s / dt_s)?;
     trace_returns(
         camera,
         scene,
@@ -343,8 +349,8 @@ pub fn simulate_transient(
         p.supersample,
         |_, _| true,
         |ret| {
-            let line = &mut cube[ret.pixel * p.bins..(ret.pixel + 1) * p.bins];
-            pulse.deposit(line, (ret.seconds - p.t0_s) / p.dt_s, ret.photons);
+            let line = &mut cube[ret.pixel * bins..(ret.pixel + 1) * bins];
+            pulse.deposit(line, (ret.seconds - t0_s) / dt_s, ret.photons);
         },
     );
     Ok(cube)
@@ -379,9 +385,7 @@ mod tests {
         .unwrap();
         let scene = FlashScene::new(vec![plane]);
         let params = TransientParams {
-            bins: 600,
-            dt_s: 5e-12,
-            t0_s: 12.5e-9,
+            time: TimeAxis::new(600, 5e-12, 12.5e-9).unwrap(),
             pulse_sigma_s: 15e-12,
             photons_at_1m: 1e4,
             supersample: 1,
@@ -402,7 +406,7 @@ mod tests {
                 .map(|(k, v)| k as f64 * v)
                 .sum::<f64>()
                 / total;
-            let centre = (2.0 * r / SPEED_OF_LIGHT - params.t0_s) / params.dt_s;
+            let centre = (2.0 * r / SPEED_OF_LIGHT - params.time.t0_s) / params.time.dt_s;
             assert!(
                 (mean - centre).abs() < 1e-6,
                 "pixel {pixel}: {mean} vs {centre}"
@@ -425,9 +429,7 @@ mod tests {
             .unwrap();
         assert_eq!(scene.patches().len(), 7);
         let params = TransientParams {
-            bins: 1200,
-            dt_s: 20e-12,
-            t0_s: 0.0,
+            time: TimeAxis::new(1200, 20e-12, 0.0).unwrap(),
             ..TransientParams::default()
         };
         let cube = simulate_transient(&cam, &scene, &params).unwrap();
@@ -446,9 +448,18 @@ mod tests {
         .is_err());
         assert!(Patch::new(Point3::origin(), Vector3::x(), Vector3::y(), 1.5).is_err());
         for bad in [
-            TransientParams { bins: 0, ..params },
             TransientParams {
-                dt_s: -1.0,
+                time: TimeAxis {
+                    bins: 0,
+                    ..params.time
+                },
+                ..params
+            },
+            TransientParams {
+                time: TimeAxis {
+                    dt_s: -1.0,
+                    ..params.time
+                },
                 ..params
             },
             TransientParams {

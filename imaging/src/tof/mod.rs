@@ -13,10 +13,12 @@ mod peak;
 mod pulse;
 mod range_image;
 
-pub(crate) use flash_scene::{check_transient_params, trace_returns, FlashSource, Return};
-pub use flash_scene::{simulate_transient, FlashScene, Patch, TransientParams, MAX_SUPERSAMPLE};
+pub use flash_scene::{
+    simulate_transient, trace_returns, FlashScene, FlashSource, Patch, Return, TransientParams,
+    MAX_SUPERSAMPLE,
+};
 pub use peak::{sub_bin_peak, Peak, PeakInterpolation};
-pub(crate) use pulse::PulseKernel;
+pub use pulse::PulseKernel;
 pub use range_image::{range_image, range_image_of_bins, RangeImage, RangeImageParams};
 
 /// `Err` unless the bin width `dt_s` is positive and finite and bin 0's time `t0_s` is finite.

@@ -15,46 +15,8 @@ use clip_operators::physics::SPEED_OF_LIGHT;
 
 use crate::cameras::{Intrinsics, PinholeCamera, Pose};
 use crate::clip_camera::{ClipCamera, DEMO_VIEW_ORDER};
+use crate::time_axis::TimeAxis;
 use crate::ImagingError;
-
-/// The time axis of a streak camera: `bins` bins of `dt_s` seconds, bin `b` centred at
-/// `t0_s + b dt_s` after the pulse left.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct TimeAxis {
-    /// Number of bins.
-    pub bins: usize,
-    /// Bin width, seconds.
-    pub dt_s: f64,
-    /// Centre of bin 0, seconds after the pulse left.
-    pub t0_s: f64,
-}
-
-impl TimeAxis {
-    /// The round-trip range `c t_b / 2` of bin `b`'s centre, metres (a co-located flash).
-    pub fn range_of_bin(&self, b: usize) -> f64 {
-        0.5 * SPEED_OF_LIGHT * (self.t0_s + b as f64 * self.dt_s)
-    }
-
-    /// The axis whose bins cover ranges `near_m..far_m` with `bins` bins.
-    ///
-    /// # Errors
-    /// Zero bins, or ranges that are not `0 <= near < far` and finite.
-    pub fn covering(near_m: f64, far_m: f64, bins: usize) -> Result<Self, ImagingError> {
-        if bins == 0 || !(near_m >= 0.0 && far_m > near_m && far_m.is_finite()) {
-            return Err(ImagingError::invalid(
-                "range window",
-                format!("{near_m}..{far_m} m in {bins} bins"),
-                "needs 0 <= near < far, finite, and at least one bin",
-            ));
-        }
-        let dt_s = 2.0 * (far_m - near_m) / SPEED_OF_LIGHT / bins as f64;
-        Ok(TimeAxis {
-            bins,
-            dt_s,
-            t0_s: 2.0 * near_m / SPEED_OF_LIGHT + 0.5 * dt_s,
-        })
-    }
-}
 
 /// The ToF-CLIP camera: `l` pinhole views in a row along `x` (the lenslet array), view `k`
 /// centred at `(b_k, 0, 0)` metres with `b_k` evenly spaced over `baseline_m` and centred on the
@@ -123,6 +85,7 @@ impl TofClipCamera {
                 bins: PROTOTYPE_BINS,
                 dt_s: 4e-12,
                 t0_s: 2.0 * 0.75 / SPEED_OF_LIGHT,
+                speed_of_light: SPEED_OF_LIGHT,
             },
             pulse_sigma_s: 10e-12,
         };
@@ -164,9 +127,7 @@ impl TofClipCamera {
         positive("pixel_pitch_m", self.pixel_pitch_m)?;
         positive("focus_m", self.focus_m)?;
         positive("pulse_sigma_s", self.pulse_sigma_s)?;
-        if self.time.bins == 0 {
-            return Err(ImagingError::invalid("bins", 0, "must be at least 1"));
-        }
+        self.time.check()?;
         // The snapshot and a cube of every bin must be addressable.
         let per_bin = self.n.checked_mul(self.views().max(self.n));
         if per_bin
@@ -185,7 +146,7 @@ impl TofClipCamera {
                 "too large to address",
             ));
         }
-        crate::tof::check_time_axis(self.time.dt_s, self.time.t0_s)
+        Ok(())
     }
 
     /// Number of views.

@@ -33,9 +33,12 @@ mod scenes;
 mod simulate;
 
 pub use camera::{
-    TimeAxis, TofClipCamera, PROTOTYPE_BASELINE_M, PROTOTYPE_BINS, PROTOTYPE_FOCAL_LENGTH_M,
+    TofClipCamera, PROTOTYPE_BASELINE_M, PROTOTYPE_BINS, PROTOTYPE_FOCAL_LENGTH_M,
     PROTOTYPE_IMAGE_SIDE,
 };
+/// The streak camera's time axis: the one [`TimeAxis`] of
+/// every transient.
+pub use clip_common::time_axis::TimeAxis;
 pub use files::{
     read_snapshot, write_reconstruction, write_snapshot, SnapshotSidecar, HIDDEN_RETURN_FILES,
     RECONSTRUCTION_FILES, SNAPSHOT_SCHEMA,

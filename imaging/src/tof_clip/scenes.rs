@@ -4,7 +4,8 @@
 
 use nalgebra::{Point3, Vector3};
 
-use super::{TimeAxis, TofClipCamera};
+use super::TofClipCamera;
+use crate::time_axis::TimeAxis;
 use crate::tof::{FlashScene, Patch};
 use crate::ImagingError;
 

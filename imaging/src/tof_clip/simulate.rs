@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use super::TofClipCamera;
 use crate::cameras::PinholeCamera;
 use crate::memory_budget::{bytes_of, checked_product, memory_shortfall};
-use crate::tof::{check_transient_params, trace_returns, FlashScene, FlashSource, PulseKernel};
+use crate::tof::{trace_returns, FlashScene, FlashSource, PulseKernel};
 use crate::tof::{Return, TransientParams};
 use crate::ImagingError;
 
@@ -41,9 +41,7 @@ fn view_cameras(camera: &TofClipCamera) -> Result<Vec<PinholeCamera>, ImagingErr
 /// The [`TransientParams`] that check a camera and a rendering together.
 fn transient_params(camera: &TofClipCamera, rendering: &Rendering) -> TransientParams {
     TransientParams {
-        bins: camera.time.bins,
-        dt_s: camera.time.dt_s,
-        t0_s: camera.time.t0_s,
+        time: camera.time,
         pulse_sigma_s: camera.pulse_sigma_s,
         photons_at_1m: rendering.photons_at_1m,
         supersample: rendering.supersample,
@@ -76,13 +74,14 @@ pub fn simulate_snapshot(
     let (n, bins) = (camera.n, camera.time.bins);
     let sources = camera.view_centres();
     let pinholes = view_cameras(camera)?;
+    let pulse = PulseKernel::new(camera.pulse_sigma_s / camera.time.dt_s)?;
     let mut snapshot = vec![0.0; camera.snapshot_len()];
     snapshot
         .par_chunks_mut(n * bins)
         .zip(pinholes.par_iter())
         .enumerate()
         .for_each(|(k, (view, pinhole))| {
-            let mut pulse = PulseKernel::new(camera.pulse_sigma_s / camera.time.dt_s);
+            let mut pulse = pulse.clone();
             trace_returns(
                 pinhole,
                 scene,
@@ -115,12 +114,12 @@ fn render_transient(
     scene: &FlashScene,
     rendering: &Rendering,
     bins: &Range<usize>,
+    mut pulse: PulseKernel,
 ) -> Vec<f64> {
     let nb = bins.len();
     let (w, h) = pinhole.size();
     let mut cube = vec![0.0; w * h * nb];
     let sources = camera.view_centres();
-    let mut pulse = PulseKernel::new(camera.pulse_sigma_s / camera.time.dt_s);
     let t0 = camera.time.t0_s + bins.start as f64 * camera.time.dt_s;
     trace_returns(
         pinhole,
@@ -146,7 +145,7 @@ fn check_inputs(
     bins: Option<(&Range<usize>, u64)>,
 ) -> Result<(), ImagingError> {
     camera.validate()?;
-    check_transient_params(&transient_params(camera, rendering))?;
+    transient_params(camera, rendering).check()?;
     let n = camera.n as u64;
     let Some((bins, cubes)) = bins else {
         // The snapshot `[views, n, bins]` of f64.
@@ -199,9 +198,10 @@ pub fn simulate_view_transients(
     // Every view's cube, then their concatenation: twice the light field.
     check_inputs(camera, rendering, Some((&bins, 2 * camera.views() as u64)))?;
     let views = view_cameras(camera)?;
+    let pulse = PulseKernel::new(camera.pulse_sigma_s / camera.time.dt_s)?;
     let cubes: Vec<Vec<f64>> = views
         .par_iter()
-        .map(|p| render_transient(camera, p, scene, rendering, &bins))
+        .map(|p| render_transient(camera, p, scene, rendering, &bins, pulse.clone()))
         .collect();
     Ok(cubes.concat())
 }
@@ -224,5 +224,6 @@ pub fn simulate_reference_transient(
         scene,
         rendering,
         &bins,
+        PulseKernel::new(camera.pulse_sigma_s / camera.time.dt_s)?,
     ))
 }

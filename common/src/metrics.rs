@@ -8,7 +8,7 @@ use clip_operators::{RealScalar, Scalar};
 /// ```
 /// let truth = [0.0, 0.5, 1.0, 0.5];
 /// let x = [0.1, 0.5, 0.9, 0.5];
-/// let db = clip_imaging::metrics::psnr(&x, &truth, 1.0);
+/// let db = clip_common::metrics::psnr(&x, &truth, 1.0);
 /// assert!((db - 10.0 * (1.0f64 / 0.005).log10()).abs() < 1e-12);
 /// ```
 pub fn psnr<T: Scalar>(x: &[T], truth: &[T], peak: f64) -> f64 {
@@ -45,8 +45,8 @@ pub fn relative_error<T: Scalar>(x: &[T], truth: &[T]) -> f64 {
 /// ```
 /// let x = [1.0, 2.0, 3.0, 4.0];
 /// let y = [10.0, 20.0, 30.0, 40.0];
-/// assert!((clip_imaging::metrics::correlation(&x, &y) - 1.0).abs() < 1e-12);
-/// assert_eq!(clip_imaging::metrics::correlation(&x, &[5.0; 4]), 0.0);
+/// assert!((clip_common::metrics::correlation(&x, &y) - 1.0).abs() < 1e-12);
+/// assert_eq!(clip_common::metrics::correlation(&x, &[5.0; 4]), 0.0);
 /// ```
 pub fn correlation(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len().min(y.len());

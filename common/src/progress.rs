@@ -7,6 +7,16 @@ use std::fmt;
 /// A step of a pipeline, as its progress reports name it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Stage {
+    /// Reading the input files.
+    Read,
+    /// Rectifying a streak image and cutting it into the lenslets' lines (LIFT).
+    RectifyAndCut,
+    /// Estimating an operator norm for the solver's step sizes.
+    OperatorNorm,
+    /// An iterative solve (one unit per iteration).
+    Solve,
+    /// Cropping, normalising and unwarping a solved cube (LIFT).
+    CropAndUnwarp,
     /// Simulating the camera's measurements of a built-in scene.
     Simulate,
     /// Reconstructing the scene as fronto-parallel layers, one per sweep depth.
@@ -23,7 +33,12 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in the order a pipeline runs them.
-    pub const ALL: [Stage; 6] = [
+    pub const ALL: [Stage; 11] = [
+        Stage::Read,
+        Stage::RectifyAndCut,
+        Stage::OperatorNorm,
+        Stage::Solve,
+        Stage::CropAndUnwarp,
         Stage::Simulate,
         Stage::LayeredSolve,
         Stage::Refocus,
@@ -35,6 +50,11 @@ impl Stage {
     /// Its name in reports and progress displays (lower case, words joined by spaces).
     pub fn name(self) -> &'static str {
         match self {
+            Stage::Read => "read",
+            Stage::RectifyAndCut => "rectify and cut",
+            Stage::OperatorNorm => "operator norm",
+            Stage::Solve => "solve",
+            Stage::CropAndUnwarp => "crop and unwarp",
             Stage::Simulate => "simulate",
             Stage::LayeredSolve => "layered solve",
             Stage::Refocus => "refocus",

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use clip_imaging::io::{
+use clip_common::io::{
     read_array, read_npy, read_npy_bytes, read_png, read_png_bytes, write_array, write_npy,
     write_png, ArrayData, ElementType, IoError,
 };
@@ -243,8 +243,8 @@ fn fuzz_regressions_are_typed_errors() {
         let path = dir.join(name);
         let bytes = std::fs::read(&path).unwrap();
         let result = match reader {
-            "npy" => clip_imaging::io::read_npy_bytes(&bytes, &path),
-            _ => clip_imaging::io::read_png_bytes(&bytes, &path),
+            "npy" => clip_common::io::read_npy_bytes(&bytes, &path),
+            _ => clip_common::io::read_png_bytes(&bytes, &path),
         };
         let err = result.expect_err(name).to_string();
         assert!(err.contains(words) && err.contains(name), "{name}: {err}");

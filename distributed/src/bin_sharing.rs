@@ -1,12 +1,12 @@
-//! [`MpiBinSharing`]: the time bins of a LIFT wall-cube solve shared over MPI ranks, plugged into
-//! [`clip_imaging::lift::solve_wall_cube_shared`] and [`clip_imaging::lift::run_lift_shared`]
-//! (what `mpirun -np N clip lift` runs, with `clip` built with the feature `mpi`).
+//! [`MpiBinSharing`]: the time bins of a solve shared over MPI ranks, an implementation of the
+//! operators' [`BinSharing`] seam. Plugged into LIFT's `solve_wall_cube_shared` and
+//! `run_lift_shared` (`clip-imaging`), it is what `mpirun -np N clip lift` runs (`clip` built
+//! with the feature `mpi`); this crate itself knows no modality.
 
 use std::ops::Range;
 use std::sync::Arc;
 
-use clip_imaging::lift::{BinSharing, LiftError};
-use clip_operators::{Scalar, SharedOperator};
+use clip_operators::{BinSharing, OperatorError, Scalar, SharedOperator};
 
 use crate::{AxisSplit, Communicator, DistributedSpace, RankBlockDiag};
 
@@ -31,10 +31,10 @@ impl MpiBinSharing {
 }
 
 impl BinSharing for MpiBinSharing {
-    fn local_bins(&self, selected: Range<usize>) -> Result<Range<usize>, LiftError> {
+    fn local_bins(&self, selected: Range<usize>) -> Result<Range<usize>, OperatorError> {
         let ranks = self.comm.size();
         if selected.len() < ranks {
-            return Err(LiftError::parameter(
+            return Err(OperatorError::invalid(
                 "ranks",
                 ranks,
                 format!(
@@ -45,14 +45,17 @@ impl BinSharing for MpiBinSharing {
             ));
         }
         let split = AxisSplit::balanced(clip_operators::Shape::vector(selected.len()), 0, ranks)
-            .map_err(|e| LiftError::parameter("ranks", ranks, e.to_string()))?;
+            .map_err(|e| OperatorError::invalid("ranks", ranks, e.to_string()))?;
         let own = split.range_of(self.comm.rank());
         Ok(selected.start + own.start..selected.start + own.end)
     }
 
-    fn share<T: Scalar>(&self, local: SharedOperator<T>) -> Result<SharedOperator<T>, LiftError> {
+    fn share<T: Scalar>(
+        &self,
+        local: SharedOperator<T>,
+    ) -> Result<SharedOperator<T>, OperatorError> {
         let op = RankBlockDiag::new(local, &self.comm)
-            .map_err(|e| LiftError::parameter("ranks", self.comm.size(), e.to_string()))?;
+            .map_err(|e| OperatorError::invalid("ranks", self.comm.size(), e.to_string()))?;
         Ok(Arc::new(op))
     }
 

@@ -142,18 +142,9 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
     };
     let ranks = Ranks::start()?;
     // Only the writing rank shows progress.
-    let bar = progress::bar(args.quiet || !ranks.writes(), args.iters, "iterations");
-    let mut last_stage = "";
-    let run = ranks.run(&job, &mut |stage, k| {
-        if stage != last_stage {
-            bar.set_message(stage);
-            last_stage = stage;
-        }
-        if stage == "solve" {
-            bar.set_position(k as u64);
-        }
-    });
-    bar.finish_and_clear();
+    let mut bar = progress::StageBar::new(args.quiet || !ranks.writes(), "steps");
+    let run = ranks.run(&job, &mut bar);
+    drop(bar);
     let run = run?;
     let total: f64 = run.stages.iter().map(|s| s.seconds).sum();
     let report = LiftReport {
@@ -253,11 +244,11 @@ impl Ranks {
     fn run(
         &self,
         job: &LiftJob,
-        progress: &mut dyn FnMut(&'static str, usize),
+        progress: &mut dyn clip::imaging::progress::Progress,
     ) -> Result<LiftRun, clip::imaging::lift::LiftError> {
         #[cfg(feature = "mpi")]
         if self.count() > 1 {
-            let sharing = clip::distributed::lift::MpiBinSharing::new(&self.world);
+            let sharing = clip::distributed::MpiBinSharing::new(&self.world);
             return clip::imaging::lift::run_lift_shared(job, &sharing, progress);
         }
         run_lift(job, progress)

@@ -19,6 +19,7 @@ use clip_imaging::lift::{run_lift, LiftJob, LiftRun};
 use clip_imaging::measured_data::measured_data;
 use clip_imaging::metrics::correlation;
 use clip_imaging::nlos::*;
+use clip_imaging::progress::Silent;
 
 /// A reference array (C order, as `read_npy` returns Fortran-order files too) and its shape.
 fn reference(relative: &str) -> Option<(Vec<usize>, Vec<f64>)> {
@@ -108,7 +109,7 @@ fn lift_reference() -> Option<WallMaps> {
 /// LetterN's wall cube by the published pipeline (`clip lift`'s defaults).
 fn letter_n_cube() -> Option<(PathBuf, LiftRun)> {
     let path = measured_data("lift/nlos/raw_data_LetterN.mat")?;
-    let run = run_lift(&LiftJob::new(&path), &mut |_, _| {}).unwrap();
+    let run = run_lift(&LiftJob::new(&path), &mut Silent).unwrap();
     Some((path, run))
 }
 
@@ -255,7 +256,7 @@ fn letter_n_phasor_field_matches_the_authors_kernel() {
         m.time.bins,
         &m.wall,
         m.laser(),
-        m.time.bin_m,
+        m.time.bin_m(),
         m.receive_delay_bins,
         &params,
     )

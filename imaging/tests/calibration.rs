@@ -404,3 +404,73 @@ fn corner_files_round_trip_and_bad_files_are_refused() {
     ));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The pipeline's default job (the README's `clip calibrate`): the rig's truth within five
+/// standard errors, the report's schema and truth filled in, and the corners it writes
+/// calibrate again to the same intrinsics (a corner-file job from the folder it wrote).
+#[test]
+fn calibration_pipeline_default_job_and_its_corner_file() {
+    use clip_imaging::calibration::{
+        run_calibration, write_calibration, CalibrationJob, CALIBRATION_REPORT_SCHEMA,
+    };
+    use clip_imaging::io::OutputFolder;
+    use clip_imaging::progress::Stage;
+
+    let mut heard = Vec::new();
+    let run = run_calibration(&CalibrationJob::default(), &mut |s: Stage, d, t| {
+        heard.push((s, d, t))
+    })
+    .unwrap();
+    assert_eq!(
+        heard,
+        [
+            (Stage::Read, 0, 1),
+            (Stage::Read, 1, 1),
+            (Stage::Solve, 0, 1),
+            (Stage::Solve, 1, 1)
+        ]
+    );
+    let r = &run.report;
+    assert_eq!(r.schema, CALIBRATION_REPORT_SCHEMA);
+    let truth = r.truth.as_ref().expect("the rig's truth");
+    for (err, sd, name) in [
+        (truth.errors.fx, r.std_errors.fx, "fx"),
+        (truth.errors.fy, r.std_errors.fy, "fy"),
+        (truth.errors.cx, r.std_errors.cx, "cx"),
+        (truth.errors.cy, r.std_errors.cy, "cy"),
+    ] {
+        assert!(
+            err.abs() < 5.0 * sd,
+            "{name}: error {err} px, std. error {sd} px"
+        );
+    }
+    assert_eq!(r.views.len(), CalibrationJob::default().rig.views);
+
+    let dir =
+        std::env::temp_dir().join(format!("clip-calibration-pipeline-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let folder = OutputFolder::new(&dir).unwrap();
+    write_calibration(&run, &folder).unwrap();
+    let dir = folder.commit().unwrap();
+    let again = run_calibration(
+        &CalibrationJob {
+            corners: Some(dir.join("corners.json")),
+            ..CalibrationJob::default()
+        },
+        &mut clip_imaging::progress::Silent,
+    )
+    .unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(again.report.truth.is_none());
+    // The corner file stores the corners as JSON numbers (shortest round-trip form): the same
+    // corners, so the same intrinsics to rounding.
+    let (a, b) = (&again.report.intrinsics, &r.intrinsics);
+    for (x, y, name) in [
+        (a.fx, b.fx, "fx"),
+        (a.fy, b.fy, "fy"),
+        (a.cx, b.cx, "cx"),
+        (a.cy, b.cy, "cy"),
+    ] {
+        assert!((x - y).abs() < 1e-9 * y.abs(), "{name}: {x} vs {y}");
+    }
+}

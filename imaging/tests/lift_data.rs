@@ -10,6 +10,7 @@ use clip_imaging::lift::{
     measure, rectify, BandLayout, LiftError, LiftSnapshot, StreakSidecar, CHECK_POINT_TOLERANCE_PX,
 };
 use clip_imaging::polyphase_resample::FilterDesign;
+use clip_imaging::progress::Silent;
 
 fn data_dir() -> Option<PathBuf> {
     let lift = clip_imaging::measured_data::measured_data("lift")?;
@@ -280,7 +281,7 @@ fn a_static_one_line_snapshot_is_refused_with_the_reason() {
     let Some(dir) = data_dir() else { return };
     let path = dir.join("lift/lif/DeSense_Ver_SpotPattern.mat");
     let job = clip_imaging::lift::LiftJob::new(&path);
-    let Err(e) = clip_imaging::lift::run_lift(&job, &mut |_, _| {}) else {
+    let Err(e) = clip_imaging::lift::run_lift(&job, &mut Silent) else {
         panic!("a static snapshot is refused");
     };
     let e = e.to_string();
@@ -656,10 +657,10 @@ fn the_jobs_lambda_is_the_one_the_solve_uses() {
     let Some(dir) = data_dir() else { return };
     let mut job = LiftJob::new(dir.join("lift/nlos/raw_data_LetterN.mat"));
     job.params.iterations = 3;
-    let published = run_lift(&job, &mut |_, _| {}).unwrap();
+    let published = run_lift(&job, &mut Silent).unwrap();
     assert_eq!(published.lambda, NLOS_LAMBDA);
     job.params.lambda = Some(0.4);
-    let chosen = run_lift(&job, &mut |_, _| {}).unwrap();
+    let chosen = run_lift(&job, &mut Silent).unwrap();
     assert_eq!(chosen.lambda, 0.4);
     assert_ne!(chosen.objective, published.objective);
 }

@@ -8,6 +8,7 @@ use std::path::PathBuf;
 
 use clip_imaging::lift::{run_lift, LiftJob};
 use clip_imaging::nlos::*;
+use clip_imaging::progress::Stage;
 
 fn data_file(name: &str) -> Option<PathBuf> {
     clip_imaging::measured_data::measured_data(&format!("lift/nlos/{name}"))
@@ -16,7 +17,44 @@ fn data_file(name: &str) -> Option<PathBuf> {
 /// The wall cube of a LIFT snapshot by the published pipeline, as a transient.
 fn wall_transient(name: &str) -> Option<MeasuredTransient> {
     let path = data_file(&format!("raw_data_{name}.mat"))?;
-    let run = run_lift(&LiftJob::new(&path), &mut |_, _| {}).unwrap();
+    // The progress the pipeline reports: each stage begun at 0 and ended at its total, in
+    // order, the solve once per iteration.
+    let mut heard: Vec<(Stage, usize, usize)> = Vec::new();
+    let job = LiftJob::new(&path);
+    let run = run_lift(&job, &mut |stage, done, total| {
+        heard.push((stage, done, total))
+    })
+    .unwrap();
+    let mut order: Vec<Stage> = heard.iter().map(|h| h.0).collect();
+    order.dedup();
+    assert_eq!(
+        order,
+        [
+            Stage::Read,
+            Stage::RectifyAndCut,
+            Stage::Solve,
+            Stage::CropAndUnwarp
+        ],
+        "{name}"
+    );
+    for stage in &order {
+        let of: Vec<_> = heard.iter().filter(|h| h.0 == *stage).collect();
+        assert_eq!(
+            of.first().map(|h| h.1),
+            Some(0),
+            "{name}: {stage} begins at 0"
+        );
+        assert!(
+            of.iter().all(|h| h.1 <= h.2),
+            "{name}: {stage} past its total"
+        );
+    }
+    let solve = heard.iter().filter(|h| h.0 == Stage::Solve).count();
+    assert_eq!(
+        solve,
+        job.params.iterations + 1,
+        "{name}: one report per iteration"
+    );
     let data: Vec<f64> = run.cube.iter().map(|&v| f64::from(v)).collect();
     Some(MeasuredTransient::from_wall_cube(data, &run.sidecar, path).unwrap())
 }
@@ -36,7 +74,7 @@ fn authors(m: &MeasuredTransient, voxel_m: f64) -> NlosVolume {
         m.time.bins,
         &m.wall,
         m.laser(),
-        m.time.bin_m,
+        m.time.bin_m(),
         m.receive_delay_bins,
         &params,
     )

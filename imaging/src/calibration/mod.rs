@@ -37,6 +37,7 @@ mod closed_form;
 mod corner_file;
 mod error;
 mod homography;
+mod pipeline;
 mod refine;
 mod synthetic;
 mod view;
@@ -45,6 +46,10 @@ pub use corner_file::{
     read_corner_file, BoardSpec, CornerFile, CornerFileRecord, ViewRecord, CORNER_FILE_SCHEMA,
 };
 pub use error::CalibrationError;
+pub use pipeline::{
+    run_calibration, write_calibration, CalibrationJob, CalibrationReport, CalibrationRun,
+    IntrinsicsRecord, TruthReport, ViewReport, CALIBRATION_REPORT_SCHEMA,
+};
 pub use synthetic::SyntheticRig;
 pub use view::{checkerboard_points, CalibrationView, MIN_CORNERS_PER_VIEW};
 

@@ -8,11 +8,12 @@ use serde::Serialize;
 
 use crate::io::{MatFile, OutputFolder};
 use crate::polyphase_resample::FilterDesign;
+use crate::progress::{Progress, Stage};
 
 use super::{
     crop_and_normalise, crop_half_size, default_sidecar_path, measure, solve_wall_cube_shared,
     unwarp_to_wall_time, BinSharing, LiftError, LiftSnapshot, StreakSidecar, WallCubeFiles,
-    WallCubeParams, WallCubeSidecar, WallCubeSolver, WholeCube, NLOS_LAMBDA,
+    WallCubeParams, WallCubeSidecar, WholeCube, NLOS_LAMBDA,
 };
 
 /// The light-in-flight script's time rows (`image_t(100:3:720, :)`, 1-based) as
@@ -92,7 +93,7 @@ impl SnapshotKind {
 /// The time of one stage.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StageTime {
-    /// The stage.
+    /// The stage, by its [`Stage::name`] (the same words the progress shows).
     pub stage: &'static str,
     /// Seconds.
     pub seconds: f64,
@@ -157,16 +158,13 @@ fn calibration_file_of(input: &Path, mat: &MatFile) -> Result<Option<PathBuf>, L
     }
 }
 
-/// Reads, rectifies, cuts, solves, crops, normalises and (NLOS) unwarps; `progress(stage,
-/// iteration)` is called as the work goes (iteration 0 on entering a stage).
+/// Reads, rectifies, cuts, solves, crops, normalises and (NLOS) unwarps; `progress` hears each
+/// [`Stage`] as it begins and ends, and the solve's every iteration.
 ///
 /// # Errors
 /// Any [`LiftError`]: unreadable files, a sidecar that does not fit, bad parameters, a solver
 /// failure. Nothing is written.
-pub fn run_lift(
-    job: &LiftJob,
-    progress: &mut dyn FnMut(&'static str, usize),
-) -> Result<LiftRun, LiftError> {
+pub fn run_lift(job: &LiftJob, progress: &mut dyn Progress) -> Result<LiftRun, LiftError> {
     run_lift_shared(job, &WholeCube, progress)
 }
 
@@ -179,18 +177,23 @@ pub fn run_lift(
 pub fn run_lift_shared<S: BinSharing + ?Sized>(
     job: &LiftJob,
     sharing: &S,
-    progress: &mut dyn FnMut(&'static str, usize),
+    progress: &mut dyn Progress,
 ) -> Result<LiftRun, LiftError> {
     let mut stages = Vec::new();
     let mut clock = Instant::now();
-    let lap = |stages: &mut Vec<StageTime>, stage: &'static str, clock: &mut Instant| {
+    // Ends `stage`: its time into `stages`, its end to `progress`.
+    let lap = |stages: &mut Vec<StageTime>,
+               stage: Stage,
+               clock: &mut Instant,
+               progress: &mut dyn Progress| {
         stages.push(StageTime {
-            stage,
+            stage: stage.name(),
             seconds: clock.elapsed().as_secs_f64(),
         });
         *clock = Instant::now();
+        progress.update(stage, 1, 1);
     };
-    progress("read", 0);
+    progress.update(Stage::Read, 0, 1);
     // The input is read once: it tells whether it carries its own calibration.
     let input_mat = MatFile::read(&job.input)?;
     let calibration = match &job.calibration {
@@ -207,7 +210,7 @@ pub fn run_lift_shared<S: BinSharing + ?Sized>(
     let sidecar = StreakSidecar::read(&sidecar_file)?;
     check_sidecar_fits(&sidecar, &snapshot, &calibration_file)?;
     let transform = sidecar.transform("streak_tform")?;
-    lap(&mut stages, "read", &mut clock);
+    lap(&mut stages, Stage::Read, &mut clock, progress);
 
     let kind = if snapshot.calibration.wall.is_some() {
         SnapshotKind::Nlos
@@ -251,33 +254,30 @@ pub fn run_lift_shared<S: BinSharing + ?Sized>(
         Some(r) => [r[0], LIF_ROWS_1_BASED.1, r.len()],
         None => [0, 1, snapshot.rows],
     };
-    progress("rectify and cut", 0);
+    progress.update(Stage::RectifyAndCut, 0, 1);
     let (measurement, _rectified) =
         measure(&snapshot, transform, centres.as_deref(), rows, job.filter)?;
-    lap(&mut stages, "rectify_and_cut", &mut clock);
+    lap(&mut stages, Stage::RectifyAndCut, &mut clock, progress);
 
-    progress("solve", 0);
     let params = WallCubeParams {
         lambda: Some(lambda),
         ..job.params
     };
+    progress.update(Stage::Solve, 0, params.iterations);
     let solution = solve_wall_cube_shared(&measurement, &params, sharing, &mut |k| {
-        progress("solve", k)
+        progress.update(Stage::Solve, k, params.iterations)
     })?;
     stages.push(StageTime {
-        stage: "operator_norm",
+        stage: Stage::OperatorNorm.name(),
         seconds: solution.seconds_norm,
     });
     stages.push(StageTime {
-        stage: match params.solver {
-            WallCubeSolver::Fista => "fista",
-            WallCubeSolver::PdhgTv { .. } => "pdhg_tv",
-        },
+        stage: Stage::Solve.name(),
         seconds: solution.seconds_fista,
     });
     clock = Instant::now();
 
-    progress("crop and unwarp", 0);
+    progress.update(Stage::CropAndUnwarp, 0, 1);
     let (mut cube, side) = crop_and_normalise(
         &solution.cube,
         solution.n_img,
@@ -297,7 +297,7 @@ pub fn run_lift_shared<S: BinSharing + ?Sized>(
         }
         (None, _) => None,
     };
-    lap(&mut stages, "crop_and_unwarp", &mut clock);
+    lap(&mut stages, Stage::CropAndUnwarp, &mut clock, progress);
     let sidecar_out = WallCubeSidecar::new(
         &job.input,
         kind.output_files()[0],

@@ -5,31 +5,16 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use clap::{Args, ValueEnum};
-use serde::Serialize;
+use clap::Args;
 
 use crate::cli_values::{at_least_one, bins, non_negative, positive, variant};
 use crate::progress;
 use clip::imaging::lift::{
-    run_lift, write_lift_outputs, BinSelection, LiftJob, LiftRun, Precision, SnapshotKind,
-    StageTime, WallCubeParams, WallCubeSolver,
+    run_lift, write_lift_outputs, BinSelection, LiftJob, LiftReport, LiftRun, Precision,
+    SnapshotKind, WallCubeParams, WallCubeSolver,
 };
 use clip::imaging::polyphase_resample::FilterDesign;
-use clip::imaging::run_header::RunHeader;
 use clip::operators::embodiments::Projector;
-
-/// The default `--tv-weight`.
-const DEFAULT_TV_WEIGHT: f64 = 0.05;
-
-/// `--solver`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum LiftSolverArg {
-    /// FISTA on LIFT's objective `1/2 ||A x - b||^2 + lambda ||x||_1`, `x >= 0`.
-    Fista,
-    /// PDHG on LIFT's objective plus `--tv-weight` times the total variation of every time
-    /// bin's wall image.
-    PdhgTv,
-}
 
 /// The options of `clip lift`.
 #[derive(Debug, Clone, Args)]
@@ -50,11 +35,11 @@ pub(crate) struct LiftArgs {
     #[arg(long)]
     pub(crate) out: PathBuf,
     /// The solver.
-    #[arg(long, value_enum, default_value_t = LiftSolverArg::Fista)]
-    pub(crate) solver: LiftSolverArg,
+    #[arg(long, default_value_t = WallCubeSolver::Fista, value_parser = variant::<WallCubeSolver>())]
+    pub(crate) solver: WallCubeSolver,
     /// The TV weight of `--solver pdhg-tv` (in the units of lambda, on the [0, 1]-normalised
     /// data).
-    #[arg(long, default_value_t = DEFAULT_TV_WEIGHT, value_parser = positive)]
+    #[arg(long, default_value_t = WallCubeSolver::DEFAULT_TV_WEIGHT, value_parser = positive)]
     pub(crate) tv_weight: f64,
     /// Iterations (LIFT: 30).
     #[arg(long, default_value_t = 30, value_parser = at_least_one)]
@@ -83,45 +68,15 @@ pub(crate) struct LiftArgs {
     pub(crate) quiet: bool,
 }
 
-/// `report.json` of `clip lift`.
-#[derive(Debug, Clone, Serialize)]
-pub(crate) struct LiftReport {
-    #[serde(flatten)]
-    header: RunHeader,
-    /// Processes that shared the solve (MPI ranks; 1 without `mpirun`).
-    ranks: usize,
-    /// Whether this process wrote the outputs (rank 0); the others print nothing.
-    #[serde(skip)]
+/// What `clip lift` ran, and whether this process wrote it (rank 0).
+pub(crate) struct LiftOutcome {
+    run: LiftRun,
+    report: LiftReport,
     writer: bool,
-    input: String,
-    calibration: String,
-    sidecar: String,
-    kind: SnapshotKind,
-    solver: &'static str,
-    tv_weight: Option<f64>,
-    objective_definition: &'static str,
-    lambda: f64,
-    iterations: usize,
-    precision: &'static str,
-    projector: &'static str,
-    resample_filter: &'static str,
-    n_img: usize,
-    cube_shape: [usize; 3],
-    bins_total: usize,
-    bins_solved: [usize; 2],
-    bins_solved_count: usize,
-    lipschitz: f64,
-    power_iterations: usize,
-    objective: f64,
-    total_variation: f64,
-    dt_s: Option<f64>,
-    stages: Vec<StageTime>,
-    seconds_total: f64,
-    files: Vec<&'static str>,
 }
 
-/// Runs `clip lift`; returns the run and its report.
-pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)> {
+/// Runs `clip lift`.
+pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<LiftOutcome> {
     let mut job = LiftJob::new(&args.input);
     job.calibration = args.calibration.clone();
     job.sidecar = args.tform.clone();
@@ -132,12 +87,7 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
         lambda: args.lambda,
         precision: args.precision,
         bins: args.bins,
-        solver: match args.solver {
-            LiftSolverArg::Fista => WallCubeSolver::Fista,
-            LiftSolverArg::PdhgTv => WallCubeSolver::PdhgTv {
-                tv_weight: args.tv_weight,
-            },
-        },
+        solver: args.solver.with_tv_weight(args.tv_weight),
         projector: args.projector,
     };
     let ranks = Ranks::start()?;
@@ -146,45 +96,7 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
     let run = ranks.run(&job, &mut bar);
     drop(bar);
     let run = run?;
-    let total: f64 = run.stages.iter().map(|s| s.seconds).sum();
-    let report = LiftReport {
-        header: RunHeader::new("clip lift"),
-        ranks: ranks.count(),
-        writer: ranks.writes(),
-        input: args.input.display().to_string(),
-        calibration: run.calibration_file.display().to_string(),
-        sidecar: run.sidecar_file.display().to_string(),
-        kind: run.kind,
-        solver: match args.solver {
-            LiftSolverArg::Fista => {
-                "fista (Beck-Teboulle momentum, no restart, step 1/||A||^2, x0 = 0)"
-            }
-            LiftSolverArg::PdhgTv => {
-                "pdhg-tv (Chambolle-Pock on [A; s D], tau = sigma = 0.99 / (sqrt 2 ||A||), x0 = 0)"
-            }
-        },
-        tv_weight: (args.solver == LiftSolverArg::PdhgTv).then_some(args.tv_weight),
-        objective_definition:
-            "1/2 ||A x - b||^2 + lambda ||x||_1, x >= 0 (b: min/max-normalised bands; pdhg-tv also minimises tv_weight times total_variation, left out here)",
-        lambda: run.lambda,
-        iterations: run.iterations,
-        precision: args.precision.name(),
-        projector: args.projector.name(),
-        resample_filter: args.resample_filter.name(),
-        n_img: run.n_img,
-        cube_shape: [run.side, run.side, run.nt],
-        bins_total: run.nt,
-        bins_solved: run.sidecar.bins_solved,
-        bins_solved_count: run.sidecar.bins_solved[1] - run.sidecar.bins_solved[0],
-        lipschitz: run.lipschitz,
-        power_iterations: run.power_iterations,
-        objective: run.objective,
-        total_variation: run.total_variation,
-        dt_s: run.sidecar.dt_s,
-        stages: run.stages.clone(),
-        seconds_total: total,
-        files: run.kind.output_files().to_vec(),
-    };
+    let report = LiftReport::new(&job, &run, ranks.count());
     let written = if ranks.writes() {
         let spinner = progress::spinner(args.quiet, "writing the cube and figures".into());
         let written = write_lift_outputs(&run, &args.out, &report).map(|_| ());
@@ -196,7 +108,11 @@ pub(crate) fn run_lift_command(args: &LiftArgs) -> Result<(LiftRun, LiftReport)>
     // Every rank learns whether the one writer succeeded, so all exit with its status.
     ranks.agree_on(written.is_ok())?;
     written?;
-    Ok((run, report))
+    Ok(LiftOutcome {
+        run,
+        report,
+        writer: ranks.writes(),
+    })
 }
 
 /// The processes of a `clip lift` run: this one alone, or (built with the feature `mpi`, started
@@ -265,9 +181,14 @@ impl Ranks {
     }
 }
 
-/// The lines `clip lift` prints.
-pub(crate) fn summary(run: &LiftRun, report: &LiftReport, args: &LiftArgs) -> String {
-    if !report.writer {
+/// The lines `clip lift` prints (nothing on the ranks that do not write).
+pub(crate) fn summary(outcome: &LiftOutcome, args: &LiftArgs) -> String {
+    let LiftOutcome {
+        run,
+        report,
+        writer,
+    } = outcome;
+    if !writer {
         return String::new();
     }
     let mut s = format!(
@@ -283,10 +204,7 @@ pub(crate) fn summary(run: &LiftRun, report: &LiftReport, args: &LiftArgs) -> St
         report.bins_solved_count,
         run.nt,
         run.iterations,
-        match args.solver {
-            LiftSolverArg::Fista => "FISTA",
-            LiftSolverArg::PdhgTv => "PDHG-TV",
-        },
+        args.solver,
         run.objective
     );
     for st in &run.stages {

@@ -233,10 +233,9 @@ fn main() -> ExitCode {
             refuse_usage(&["demo"], args.conflict());
             finish(run_demo_command(&args).map(|r| demo_command::summary(&r, &args.out)))
         }
-        Command::Lift(args) => finish(
-            run_lift_command(&args)
-                .map(|(run, report)| lift_command::summary(&run, &report, &args)),
-        ),
+        Command::Lift(args) => {
+            finish(run_lift_command(&args).map(|outcome| lift_command::summary(&outcome, &args)))
+        }
         Command::Denoise(args) => {
             refuse_usage(&["denoise"], args.usage_error());
             finish(run_denoise(&args))

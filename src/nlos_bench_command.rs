@@ -108,7 +108,7 @@ pub(crate) fn run_nlos_bench(args: &NlosBenchArgs) -> Result<String> {
         ..ScenarioSize::default()
     };
     let iters: Vec<usize> = args.iters.iter().copied().filter(|&i| i > 0).collect();
-    let spinner = progress::spinner(args.quiet, "NLOS trade".into());
+    let mut bar = progress::StageBar::new(args.quiet, "reconstructions");
     let rows = run_nlos_tradeoff(
         size,
         args.simulator,
@@ -122,9 +122,9 @@ pub(crate) fn run_nlos_bench(args: &NlosBenchArgs) -> Result<String> {
             3.0,
         )?,
         &iters,
-        &mut |m| spinner.set_message(m.to_string()),
+        &mut bar,
     );
-    spinner.finish_and_clear();
+    drop(bar);
     let rows = rows?;
     let folder = OutputFolder::new(&args.out)?;
     let dir = folder.path().to_path_buf();

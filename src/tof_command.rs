@@ -6,25 +6,17 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use serde::Serialize;
 
 use crate::cli_values::{at_least_one, non_negative, positive, seed, variant};
 use crate::progress;
 use clip::imaging::io::OutputFolder;
 use clip::imaging::lift::Precision;
-use clip::imaging::noise::SensorNoise;
 use clip::imaging::reconstruction::{check_method, PriorKind, ReconstructionParams, SolverKind};
-use clip::imaging::run_header::RunHeader;
 use clip::imaging::tof_clip::{
-    hidden_returns, reconstruct_light_field, run_light_field_study, write_light_field_study,
-    HiddenReturns, LightFieldModel, LightFieldParams, LightFieldStudy, HIDDEN_RETURN_FILES,
+    self, run_light_field_study, write_light_field_study, write_tof_reconstruct,
+    write_tof_simulate, LightFieldModel, LightFieldParams, LightFieldStudy, Rendering, TofMethod,
+    TofReconstructJob, TofReport, TofScene, TofSimulateJob,
 };
-use clip::imaging::tof_clip::{
-    read_snapshot, reconstruct_tof, simulate_snapshot, write_reconstruction, write_snapshot,
-    DepthSweep, Gate, Rendering, SnapshotSidecar, TofClipCamera, TofMethod, TofReconstruction,
-    TofReconstructionParams, TofScene, TofTimings, RECONSTRUCTION_FILES,
-};
-use clip::operators::RealScalar;
 
 /// `clip tof` subcommands.
 #[derive(Debug, Clone, Subcommand)]
@@ -85,15 +77,6 @@ pub(crate) struct TofLightfieldArgs {
     pub(crate) quiet: bool,
 }
 
-/// The header of `clip tof lightfield`'s report.json.
-#[derive(Debug, Clone, Serialize)]
-struct LightfieldHeader {
-    #[serde(flatten)]
-    header: RunHeader,
-    photons_at_1m: f64,
-    read_noise: f64,
-}
-
 /// Runs `clip tof lightfield`; returns the rows as a Markdown table and the folder written.
 pub(crate) fn run_tof_lightfield(args: &TofLightfieldArgs) -> Result<String> {
     let mut params = LightFieldParams {
@@ -115,18 +98,11 @@ pub(crate) fn run_tof_lightfield(args: &TofLightfieldArgs) -> Result<String> {
         params,
     };
     let out = OutputFolder::new(&args.out)?;
-    let spinner = progress::spinner(args.quiet, "simulating and reconstructing".into());
-    let report = run_light_field_study(&study, &mut |row| {
-        spinner.set_message(row.to_string());
-    });
-    spinner.finish_and_clear();
+    let mut bar = progress::StageBar::new(args.quiet, "scenes and sides");
+    let report = run_light_field_study(&study, &mut bar);
+    drop(bar);
     let report = report?;
-    let header = LightfieldHeader {
-        header: RunHeader::new("clip tof lightfield").with_seed(args.light.seed),
-        photons_at_1m: args.light.photons,
-        read_noise: args.light.read_noise,
-    };
-    write_light_field_study(&report, &header, &out)?;
+    write_light_field_study(&report, &out)?;
     let dir = out
         .commit()
         .with_context(|| format!("writing {}", args.out.display()))?;
@@ -232,36 +208,6 @@ impl TofReconstructArgs {
     }
 }
 
-/// `report.json` of `clip tof reconstruct`.
-#[derive(Debug, Clone, Serialize)]
-pub(crate) struct TofReport {
-    #[serde(flatten)]
-    header: RunHeader,
-    input: String,
-    camera: TofClipCamera,
-    method: &'static str,
-    solver: &'static str,
-    prior: &'static str,
-    weight_relative: f64,
-    iterations_per_group: usize,
-    precision: &'static str,
-    /// The decisions that model only what the snapshot needs, with their savings.
-    decisions: Vec<String>,
-    gate: Gate,
-    window: [usize; 2],
-    sweep: DepthSweep,
-    iterations_total: usize,
-    returns: usize,
-    points: usize,
-    timings: TofTimings,
-    seconds_total: f64,
-    /// `occlusion` (the layers solved again with each view's visibility) or `refocused`.
-    model: String,
-    /// Points behind the first returns (in points.ply after the first returns).
-    hidden_returns: Option<usize>,
-    files: Vec<&'static str>,
-}
-
 /// What `clip tof reconstruct` prints.
 pub(crate) struct TofSummary {
     pub(crate) report: TofReport,
@@ -295,196 +241,62 @@ impl std::fmt::Display for TofSummary {
 
 /// Runs `clip tof simulate`; returns a one-line summary.
 pub(crate) fn run_tof_simulate(args: &TofSimulateArgs) -> Result<String> {
-    let mut camera = TofClipCamera::prototype(args.n)?;
-    camera.time.bins = args.bins;
-    let scene = args.scene;
-    let setup = scene.build(&camera)?;
-    let rendering = Rendering {
-        photons_at_1m: args.light.photons,
-        supersample: args.supersample,
+    let job = TofSimulateJob {
+        scene: args.scene,
+        n: args.n,
+        bins: args.bins,
+        rendering: Rendering {
+            photons_at_1m: args.light.photons,
+            supersample: args.supersample,
+        },
+        read_noise: args.light.read_noise,
+        seed: args.light.seed,
     };
-    let spinner = progress::spinner(args.quiet, format!("tracing the {} scene", scene.name()));
-    let clean = simulate_snapshot(&setup.camera, &setup.scene, &rendering);
-    spinner.finish_and_clear();
-    let mut snapshot = clean?;
-    SensorNoise::new(1.0, args.light.read_noise)?.apply(&mut snapshot, args.light.seed);
-    let sidecar = SnapshotSidecar::simulated(
-        &setup.camera,
-        scene.name(),
-        &rendering,
-        args.light.read_noise,
-        args.light.seed,
-    );
-    let dir = write_snapshot(&args.out, &snapshot, &sidecar, |_| Ok(()))
+    let mut bar = progress::StageBar::new(args.quiet, "steps");
+    let run = tof_clip::run_tof_simulate(&job, &mut bar);
+    drop(bar);
+    let run = run?;
+    let dir = write_tof_simulate(&run, &args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
-    let photons: f64 = snapshot.iter().sum();
+    let camera = &run.sidecar.camera;
     Ok(format!(
         "{} scene: {} views x {} pixels x {} bins ({:.3e} photons, ranges {:.2}-{:.2} m) written to {}",
-        scene.name(),
-        setup.camera.views(),
-        setup.camera.n,
-        setup.camera.time.bins,
-        photons,
-        setup.camera.time.range_of_bin(0),
-        setup.camera.time.range_of_bin(setup.camera.time.bins - 1),
+        args.scene.name(),
+        camera.views(),
+        camera.n,
+        camera.time.bins,
+        run.photons(),
+        camera.time.range_of_bin(0),
+        camera.time.range_of_bin(camera.time.bins - 1),
         dir.display()
     ))
 }
 
 /// Runs `clip tof reconstruct`.
 pub(crate) fn run_tof_reconstruct(args: &TofReconstructArgs) -> Result<TofSummary> {
-    let (snapshot, sidecar) =
-        read_snapshot(&args.input).with_context(|| format!("reading {}", args.input.display()))?;
-    let camera = sidecar.camera;
-    let (solver, prior) = (args.solver, args.prior);
-    let params = TofReconstructionParams {
-        method: args.method,
-        solve: ReconstructionParams {
-            solver,
-            prior,
-            weight: args.weight,
-            max_iter: args.iters,
-            tol: TofReconstructionParams::default().solve.tol,
-        },
-        ..TofReconstructionParams::default()
+    let mut job = TofReconstructJob::new(&args.input);
+    job.params.method = args.method;
+    job.params.solve = ReconstructionParams {
+        solver: args.solver,
+        prior: args.prior,
+        weight: args.weight,
+        max_iter: args.iters,
+        ..job.params.solve
     };
-    if args.model == LightFieldModel::Occlusion && args.method != TofMethod::Adjoint {
-        let lf_params = LightFieldParams {
-            first_pass: params,
-            model: LightFieldModel::Occlusion,
-            solve: params.solve,
-            ..LightFieldParams::default()
-        };
-        let spinner = progress::spinner(args.quiet, "reconstructing".into());
-        let clock = std::time::Instant::now();
-        let result = reconstruct_light_field(&snapshot, &camera, &lf_params).and_then(|lf| {
-            let hidden = hidden_returns(&lf, &camera, &lf_params)?;
-            Ok((lf, hidden))
-        });
-        let seconds = clock.elapsed().as_secs_f64();
-        spinner.finish_and_clear();
-        let (lf, hidden) =
-            result.with_context(|| format!("reconstructing {}", args.input.display()))?;
-        let mut rec = lf.first_pass;
-        rec.cube = lf.layers;
-        rec.iterations += lf.iterations;
-        return finish((rec, seconds), Some(&hidden), &camera, &params, args);
-    }
-    if args.precision == Precision::F64 {
-        finish(
-            reconstruct_timed::<f64>(&snapshot, &camera, &params, args)?,
-            None,
-            &camera,
-            &params,
-            args,
-        )
-    } else {
-        finish(
-            reconstruct_timed::<f32>(&snapshot, &camera, &params, args)?,
-            None,
-            &camera,
-            &params,
-            args,
-        )
-    }
-}
-
-/// The reconstruction and its wall-clock seconds, behind a spinner.
-fn reconstruct_timed<T: RealScalar>(
-    snapshot: &[f64],
-    camera: &TofClipCamera,
-    params: &TofReconstructionParams,
-    args: &TofReconstructArgs,
-) -> Result<(TofReconstruction<T>, f64)> {
-    let spinner = progress::spinner(args.quiet, "reconstructing".into());
-    let clock = std::time::Instant::now();
-    let rec = reconstruct_tof::<T>(snapshot, camera, params);
-    let seconds = clock.elapsed().as_secs_f64();
-    spinner.finish_and_clear();
-    let rec = rec.with_context(|| format!("reconstructing {}", args.input.display()))?;
-    Ok((rec, seconds))
-}
-
-/// The report of `rec`, and its files written into `--out`.
-fn finish<T: RealScalar>(
-    (rec, seconds): (TofReconstruction<T>, f64),
-    hidden: Option<&HiddenReturns>,
-    camera: &TofClipCamera,
-    params: &TofReconstructionParams,
-    args: &TofReconstructArgs,
-) -> Result<TofSummary> {
-    let solved = rec.gate.bins.len();
-    let n2 = camera.n * camera.n;
-    let mut decisions = vec![
-        format!(
-            "gating: {solved} of {} bins hold signal and are solved ({:.1}x less work)",
-            rec.gate.total_bins,
-            rec.gate.total_bins as f64 / solved.max(1) as f64
-        ),
-        format!(
-            "one refocused image per bin ({n2} unknowns), not a light field ({} unknowns): {}x fewer",
-            camera.views() * n2,
-            camera.views()
-        ),
-        format!(
-            "{} refocus depths for {solved} bins ({} px parallax steps): one model per depth",
-            rec.sweep.depths.len(),
-            params.max_shear_step_px
-        ),
-        format!(
-            "time-gain compensation: bin t times (r_t / {} m)^2 before the solve",
-            params.reference_range_m
-        ),
-    ];
-    if let Some(h) = hidden {
-        decisions.push(format!(
-            "occlusion model: each view's visibility of each layer from the first pass's range image; the layers solved again hold {} returns the reference view cannot see",
-            h.points.len()
-        ));
-    }
-    let report = TofReport {
-        header: RunHeader::new("clip tof reconstruct"),
-        input: args.input.display().to_string(),
-        camera: camera.clone(),
-        method: params.method.name(),
-        solver: params.solve.solver.name(),
-        prior: params.solve.prior.name(),
-        weight_relative: params.solve.weight,
-        iterations_per_group: params.solve.max_iter,
-        precision: if hidden.is_some() {
-            Precision::F64.name()
-        } else {
-            args.precision.name()
-        },
-        decisions,
-        gate: rec.gate.clone(),
-        window: [rec.window.start, rec.window.end],
-        sweep: rec.sweep.clone(),
-        iterations_total: rec.iterations,
-        returns: rec.range.returns,
-        points: rec.points.len(),
-        timings: rec.timings,
-        seconds_total: seconds,
-        model: if hidden.is_some() {
-            LightFieldModel::Occlusion
-        } else {
-            LightFieldModel::Refocused
-        }
-        .to_string(),
-        hidden_returns: hidden.map(|h| h.points.len()),
-        files: RECONSTRUCTION_FILES
-            .iter()
-            .chain(if hidden.is_some() {
-                &HIDDEN_RETURN_FILES[..]
-            } else {
-                &[]
-            })
-            .copied()
-            .collect(),
-    };
-    let spinner = progress::spinner(args.quiet, "writing".into());
-    let written = write_reconstruction(&rec, camera, &args.out, &report, hidden);
-    spinner.finish_and_clear();
-    let dir = written.with_context(|| format!("writing {}", args.out.display()))?;
-    Ok(TofSummary { report, out: dir })
+    job.precision = args.precision;
+    job.model = args.model;
+    let mut bar = progress::StageBar::new(args.quiet, "steps");
+    let run = tof_clip::run_tof_reconstruct(&job, &mut bar)
+        .with_context(|| format!("reconstructing {}", args.input.display()));
+    let written = run.and_then(|run| {
+        let dir = write_tof_reconstruct(&run, &args.out, &mut bar)
+            .with_context(|| format!("writing {}", args.out.display()))?;
+        Ok((run, dir))
+    });
+    drop(bar);
+    let (run, out) = written?;
+    Ok(TofSummary {
+        report: run.report,
+        out,
+    })
 }

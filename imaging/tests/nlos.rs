@@ -451,12 +451,17 @@ fn tradeoff_rows_cover_every_method_and_scenario() {
         Some(500.0),
         wave,
         &[3],
-        &mut |m| seen.push(m.to_string()),
+        &mut |stage, done, total| seen.push((stage, done, total)),
     )
     .unwrap();
     // Planar: 6 direct methods + FISTA; curved: 3 + FISTA; two planar scenes, one curved.
     assert_eq!(rows.len(), 7 + 7 + 4);
-    assert_eq!(seen.len(), rows.len());
+    // One report before the first row and one after each, counting to the total.
+    assert_eq!(seen.len(), rows.len() + 1);
+    let expected: Vec<_> = (0..=rows.len())
+        .map(|d| (clip_imaging::progress::Stage::TradeoffSweep, d, rows.len()))
+        .collect();
+    assert_eq!(seen, expected);
     for r in &rows {
         assert!(
             r.seconds >= 0.0 && r.depth_rmse_m.is_finite() && r.front_psnr_db.is_finite(),

@@ -624,3 +624,76 @@ fn the_hidden_box_is_in_the_point_cloud() {
         .count();
     assert!(on_range >= on, "{on_range} against {on}");
 }
+
+/// The ToF pipelines from the library, as `clip tof simulate` and `tof reconstruct` run them:
+/// the boxes scene simulated (24 pixels, the prototype's 1016 bins), written, read back and
+/// reconstructed by the adjoint (the first pass alone); the report says what ran, and the
+/// returns lie on the scene's three surfaces (0.9, 1.1 and 1.3 m; the adjoint at 24 pixels
+/// blurs them by a few bins of 0.6 mm, so 3 cm is generous and still fails a wrong gate or
+/// depth sweep, whose returns fall between the surfaces or outside them).
+#[test]
+fn the_tof_pipelines_simulate_write_read_and_reconstruct() {
+    use clip_imaging::progress::Silent;
+    let job = TofSimulateJob {
+        n: 24,
+        ..TofSimulateJob::default()
+    };
+    let sim = run_tof_simulate(&job, &mut Silent).unwrap();
+    assert_eq!(sim.snapshot.len(), 7 * 24 * 1016);
+    assert!(sim.photons() > 0.0);
+    let dir = std::env::temp_dir().join(format!("clip-tof-pipeline-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let written = write_tof_simulate(&sim, &dir).unwrap();
+    let mut rec_job = TofReconstructJob::new(&written);
+    rec_job.params.method = TofMethod::Adjoint;
+    assert!(
+        !rec_job.solves_occlusion(),
+        "the adjoint is the first pass alone"
+    );
+    let mut heard = Vec::new();
+    let run = run_tof_reconstruct(&rec_job, &mut |s, d, t| heard.push((s, d, t))).unwrap();
+    std::fs::remove_dir_all(&written).unwrap();
+    use clip_imaging::progress::Stage;
+    assert_eq!(
+        heard,
+        [
+            (Stage::Read, 0, 1),
+            (Stage::Read, 1, 1),
+            (Stage::Solve, 0, 1),
+            (Stage::Solve, 1, 1)
+        ]
+    );
+    let r = &run.report;
+    assert_eq!((r.method, r.model.as_str()), ("adjoint", "refocused"));
+    assert_eq!(r.camera, sim.sidecar.camera);
+    assert!(run.hidden.is_none() && r.hidden_returns.is_none());
+    assert!(
+        r.gate.bins.len() < r.gate.total_bins / 4,
+        "{} bins",
+        r.gate.bins.len()
+    );
+    assert!(
+        r.returns > 24 * 24 / 2,
+        "{} returns of 576 pixels",
+        r.returns
+    );
+    let TofCube::F32(rec) = &run.reconstruction else {
+        panic!("the adjoint solves in f32 by default")
+    };
+    let ranges: Vec<f64> = rec
+        .range
+        .range_m
+        .iter()
+        .copied()
+        .filter(|&r| r > 0.0)
+        .collect();
+    let on_a_surface = ranges
+        .iter()
+        .filter(|&&r| [0.9, 1.1, 1.3].iter().any(|s| (r - s).abs() < 0.03))
+        .count();
+    assert!(
+        on_a_surface as f64 > 0.9 * ranges.len() as f64,
+        "{on_a_surface} of {} returns within 3 cm of a surface",
+        ranges.len()
+    );
+}

@@ -25,6 +25,7 @@ pub mod model;
 mod output;
 mod pipeline;
 mod rectify;
+mod report;
 mod snapshot;
 mod streak_transform;
 mod wall_cube;
@@ -40,6 +41,7 @@ pub use pipeline::{
     LIF_DEPTH_COLUMN_1_BASED, LIF_LAMBDA, LIF_ROWS_1_BASED,
 };
 pub use rectify::{rectify, sample_bilinear_zero_fill};
+pub use report::{LiftReport, LIFT_OBJECTIVE_DEFINITION};
 pub use snapshot::{LiftCalibration, LiftSnapshot, WallGeometry};
 pub use streak_transform::{
     default_sidecar_path, CheckPoint, StreakSidecar, StreakTransform, CHECK_POINT_TOLERANCE_PX,

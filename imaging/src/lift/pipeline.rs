@@ -12,8 +12,8 @@ use crate::progress::{Progress, Stage};
 
 use super::{
     crop_and_normalise, crop_half_size, default_sidecar_path, measure, solve_wall_cube_shared,
-    unwarp_to_wall_time, BinSharing, LiftError, LiftSnapshot, StreakSidecar, WallCubeFiles,
-    WallCubeParams, WallCubeSidecar, WholeCube, NLOS_LAMBDA,
+    unwarp_to_wall_time, BinSharing, LiftError, LiftReport, LiftSnapshot, StreakSidecar,
+    WallCubeFiles, WallCubeParams, WallCubeSidecar, WholeCube, NLOS_LAMBDA,
 };
 
 /// The light-in-flight script's time rows (`image_t(100:3:720, :)`, 1-based) as
@@ -375,14 +375,14 @@ const STRIP_FRAMES: usize = 8;
 const ANIMATION_FRAMES: usize = 48;
 
 /// Writes [`SnapshotKind::output_files`] of the run's kind into `out` (created, or files replaced; the folder appears whole
-/// or not at all); `report` is serialised as `report.json`.
+/// or not at all), with `report` as `report.json`.
 ///
 /// # Errors
 /// A file cannot be written (nothing is left behind).
 pub fn write_lift_outputs(
     run: &LiftRun,
     out: &Path,
-    report: &impl Serialize,
+    report: &LiftReport,
 ) -> Result<PathBuf, LiftError> {
     let folder = OutputFolder::new(out)?;
     let dir = folder.path().to_path_buf();
@@ -405,12 +405,6 @@ pub fn write_lift_outputs(
         &files.frame_bins(ANIMATION_FRAMES),
         80,
     )?;
-    let text = serde_json::to_string_pretty(report).map_err(|e| {
-        LiftError::Io(crate::io::IoError::InvalidData {
-            path: dir.join("report.json"),
-            reason: e.to_string(),
-        })
-    })?;
-    crate::io::write_atomically(&dir.join("report.json"), |o| o.write_all(text.as_bytes()))?;
+    crate::io::write_json(&dir.join("report.json"), report)?;
     Ok(folder.commit()?)
 }

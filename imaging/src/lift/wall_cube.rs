@@ -55,6 +55,93 @@ pub enum WallCubeSolver {
     },
 }
 
+impl WallCubeSolver {
+    /// The default TV weight of [`WallCubeSolver::PdhgTv`] (`clip lift --tv-weight`).
+    pub const DEFAULT_TV_WEIGHT: f64 = 0.05;
+
+    /// Both solvers, the TV one at [`Self::DEFAULT_TV_WEIGHT`].
+    pub const ALL: [WallCubeSolver; 2] = [
+        WallCubeSolver::Fista,
+        WallCubeSolver::PdhgTv {
+            tv_weight: Self::DEFAULT_TV_WEIGHT,
+        },
+    ];
+
+    /// Its name in flags and reports: `fista` or `pdhg-tv`.
+    pub fn name(self) -> &'static str {
+        match self {
+            WallCubeSolver::Fista => "fista",
+            WallCubeSolver::PdhgTv { .. } => "pdhg-tv",
+        }
+    }
+
+    /// What it runs, in one line (the report's `solver`).
+    pub fn description(self) -> &'static str {
+        match self {
+            WallCubeSolver::Fista => {
+                "fista (Beck-Teboulle momentum, no restart, step 1/||A||^2, x0 = 0)"
+            }
+            WallCubeSolver::PdhgTv { .. } => {
+                "pdhg-tv (Chambolle-Pock on [A; s D], tau = sigma = 0.99 / (sqrt 2 ||A||), x0 = 0)"
+            }
+        }
+    }
+
+    /// The TV weight (`None` for FISTA).
+    pub fn tv_weight(self) -> Option<f64> {
+        match self {
+            WallCubeSolver::Fista => None,
+            WallCubeSolver::PdhgTv { tv_weight } => Some(tv_weight),
+        }
+    }
+
+    /// The same solver with the TV weight `tv_weight` where it has one.
+    pub fn with_tv_weight(self, tv_weight: f64) -> Self {
+        match self {
+            WallCubeSolver::Fista => WallCubeSolver::Fista,
+            WallCubeSolver::PdhgTv { .. } => WallCubeSolver::PdhgTv { tv_weight },
+        }
+    }
+}
+
+impl std::fmt::Display for WallCubeSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The names front ends list and parse (the TV solver at [`WallCubeSolver::DEFAULT_TV_WEIGHT`];
+/// [`WallCubeSolver::with_tv_weight`] sets another).
+impl clip_operators::named_variants::NamedVariant for WallCubeSolver {
+    const WHAT: &'static str = "wall-cube solver";
+
+    fn variants() -> &'static [Self] {
+        &WallCubeSolver::ALL
+    }
+
+    fn variant_name(self) -> &'static str {
+        self.name()
+    }
+
+    fn variant_description(self) -> &'static str {
+        match self {
+            WallCubeSolver::Fista => "FISTA on LIFT's objective 1/2 ||A x - b||^2 + lambda ||x||_1, x >= 0",
+            WallCubeSolver::PdhgTv { .. } => {
+                "PDHG on LIFT's objective plus --tv-weight times the TV of every time bin's wall image"
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for WallCubeSolver {
+    type Err = clip_operators::named_variants::UnknownName;
+
+    /// `fista`, or `pdhg-tv` (at [`WallCubeSolver::DEFAULT_TV_WEIGHT`]).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        clip_operators::named_variants::parse_variant(s)
+    }
+}
+
 /// Which time bins are reconstructed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BinSelection {

@@ -7,6 +7,7 @@ use std::time::Instant;
 use crate::peak_memory::with_peak_memory;
 
 use crate::plot::{pareto_front, scatter_figure, Figure, Point, ScatterPanel};
+use crate::progress::{Progress, Stage};
 
 use super::{
     reconstruct, NlosError, NlosInput, NlosJob, NlosMethod, NlosScenario, NlosSimulator,
@@ -117,7 +118,8 @@ pub fn volume_errors(v: &NlosVolume, truth: &NlosVolume) -> (f64, f64) {
 
 /// Runs every applicable method on every scenario of [`TRADE_SCENARIOS`] at `size`, on data of
 /// `simulator` with photon noise of `photons` per unit of the brightest sample, the virtual wave
-/// `wave`, and FISTA at each count of `iterations`. `progress` is told each row as it starts.
+/// `wave`, and FISTA at each count of `iterations`. `progress` hears [`Stage::TradeoffSweep`], one unit per
+/// row.
 ///
 /// [`NlosSimulator::Rendered`] is the honest table: every method (FISTA through the transient
 /// model on the truth's grid included) reconstructs data rendered from the scene's geometry.
@@ -132,28 +134,21 @@ pub fn run_nlos_tradeoff(
     photons: Option<f64>,
     wave: VirtualWave,
     iterations: &[usize],
-    progress: &mut dyn FnMut(&str),
+    progress: &mut dyn Progress,
 ) -> Result<Vec<NlosTradeRow>, NlosError> {
     let mut rows = Vec::new();
+    let total: usize = TRADE_SCENARIOS
+        .iter()
+        .map(|(_, wall)| trade_methods(*wall).len() + iterations.len())
+        .sum();
+    progress.update(Stage::TradeoffSweep, 0, total);
     for (scene, wall) in TRADE_SCENARIOS {
         let s = NlosScenario::builtin(scene, wall, size)?;
         let y = s.simulate(simulator, photons, 7)?;
         let truth = s.truth.clone();
         let input = NlosInput::Simulated(Box::new(s), y);
         let mut jobs: Vec<(String, NlosJob)> = Vec::new();
-        let methods: &[NlosMethod] = if wall == WallKind::Planar {
-            &[
-                NlosMethod::Bp,
-                NlosMethod::Fbp,
-                NlosMethod::Lct,
-                NlosMethod::Fk,
-                NlosMethod::Phasor,
-                NlosMethod::Hybrid,
-            ]
-        } else {
-            &[NlosMethod::Bp, NlosMethod::Fbp, NlosMethod::Hybrid]
-        };
-        for &method in methods {
+        for &method in trade_methods(wall) {
             jobs.push((
                 method.name().to_string(),
                 NlosJob {
@@ -175,7 +170,6 @@ pub fn run_nlos_tradeoff(
             ));
         }
         for (name, job) in jobs {
-            progress(&format!("{} / {} / {name}", scene.name(), wall.name()));
             let start = Instant::now();
             let (run, peak_memory_bytes) = with_peak_memory(|| reconstruct(&input, &job));
             let run = run?;
@@ -192,9 +186,27 @@ pub fn run_nlos_tradeoff(
                 voxels: run.volume.grid.len(),
                 peak_memory_bytes,
             });
+            progress.update(Stage::TradeoffSweep, rows.len(), total);
         }
     }
     Ok(rows)
+}
+
+/// The direct methods the trade runs on a wall: all six on a planar one, those that take any
+/// wall on a curved one.
+fn trade_methods(wall: WallKind) -> &'static [NlosMethod] {
+    if wall == WallKind::Planar {
+        &[
+            NlosMethod::Bp,
+            NlosMethod::Fbp,
+            NlosMethod::Lct,
+            NlosMethod::Fk,
+            NlosMethod::Phasor,
+            NlosMethod::Hybrid,
+        ]
+    } else {
+        &[NlosMethod::Bp, NlosMethod::Fbp, NlosMethod::Hybrid]
+    }
 }
 
 /// The trade figure: one panel per scenario, time (log) against the front view's PSNR, the

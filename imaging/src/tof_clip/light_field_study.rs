@@ -15,6 +15,8 @@ use super::{
 use crate::io::{write_atomically, write_json, OutputFolder};
 use crate::noise::SensorNoise;
 use crate::plot::{scatter_figure, Point, ScatterPanel};
+use crate::progress::{Progress, Stage};
+use crate::run_header::RunHeader;
 use crate::ImagingError;
 
 /// What [`run_light_field_study`] runs.
@@ -73,9 +75,16 @@ pub struct LightFieldRow {
     pub adjoint_seconds: f64,
 }
 
-/// What [`run_light_field_study`] measured.
+/// What [`run_light_field_study`] measured: `report.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LightFieldStudyReport {
+    /// The tool, version, threads, command line and the noise seed.
+    #[serde(flatten)]
+    pub header: RunHeader,
+    /// Photons a pixel collects from a unit-albedo patch facing it at 1 m.
+    pub photons_at_1m: f64,
+    /// Read noise, photons.
+    pub read_noise: f64,
     /// The model of `light_field_relative_error`.
     pub model: String,
     /// The first pass's method.
@@ -87,14 +96,14 @@ pub struct LightFieldStudyReport {
 /// Runs the study: for every scene and side, the snapshot (ray and pulse geometry, never the
 /// reconstruction's operators) with Poisson and read noise, the views' true transient images, the
 /// light field reconstructed by the chosen model, by the first pass alone and by the adjoint, and
-/// each one's relative error. `progress` is told each row as it starts.
+/// each one's relative error. `progress` hears [`Stage::TradeoffSweep`], one unit per row.
 ///
 /// # Errors
 /// No scene or side, a side the prototype camera refuses, or a simulation or reconstruction
 /// failure.
 pub fn run_light_field_study(
     study: &LightFieldStudy,
-    progress: &mut dyn FnMut(&str),
+    progress: &mut dyn Progress,
 ) -> Result<LightFieldStudyReport, ImagingError> {
     if study.scenes.is_empty() || study.sides.is_empty() {
         return Err(ImagingError::invalid(
@@ -105,9 +114,10 @@ pub fn run_light_field_study(
     }
     let noise = SensorNoise::new(1.0, study.read_noise)?;
     let mut rows = Vec::new();
+    let total = study.scenes.len() * study.sides.len();
+    progress.update(Stage::TradeoffSweep, 0, total);
     for &scene in &study.scenes {
         for &n in &study.sides {
-            progress(&format!("{} at n = {n}", scene.name()));
             let setup = scene.build(&TofClipCamera::prototype(n)?)?;
             let c = &setup.camera;
             let mut snapshot = simulate_snapshot(c, &setup.scene, &study.rendering)?;
@@ -147,9 +157,13 @@ pub fn run_light_field_study(
                 seconds,
                 adjoint_seconds,
             });
+            progress.update(Stage::TradeoffSweep, rows.len(), total);
         }
     }
     Ok(LightFieldStudyReport {
+        header: RunHeader::new("clip tof lightfield").with_seed(study.seed),
+        photons_at_1m: study.rendering.photons_at_1m,
+        read_noise: study.read_noise,
         model: study.params.model.to_string(),
         first_pass: study.params.first_pass.method.to_string(),
         rows,
@@ -166,7 +180,7 @@ fn scene_colour(scene: &str) -> [u8; 3] {
     }
 }
 
-/// Writes `report.json` (`header` merged with the study's report), `curve.csv` (one row per
+/// Writes `report.json`, `curve.csv` (one row per
 /// scene and side) and `curve.png` (error against compression, log axis: filled squares the
 /// chosen model, outline discs the first pass, outline squares the adjoint) into `out`. The
 /// caller commits the folder.
@@ -175,21 +189,17 @@ fn scene_colour(scene: &str) -> [u8; 3] {
 /// A file that cannot be written or a figure that cannot be drawn.
 pub fn write_light_field_study(
     report: &LightFieldStudyReport,
-    header: &impl Serialize,
     out: &OutputFolder,
 ) -> Result<(), ImagingError> {
     #[derive(Serialize)]
-    struct Merged<'a, H: Serialize> {
-        #[serde(flatten)]
-        header: &'a H,
+    struct WithFiles<'a> {
         #[serde(flatten)]
         report: &'a LightFieldStudyReport,
         files: [&'static str; 3],
     }
     write_json(
         &out.path().join("report.json"),
-        &Merged {
-            header,
+        &WithFiles {
             report,
             files: ["report.json", "curve.csv", "curve.png"],
         },

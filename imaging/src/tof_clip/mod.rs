@@ -28,6 +28,7 @@ mod gating;
 mod hidden_returns;
 mod light_field;
 mod light_field_study;
+mod pipeline;
 mod reconstruct;
 mod scenes;
 mod simulate;
@@ -52,6 +53,10 @@ pub use light_field::{
 pub use light_field_study::{
     run_light_field_study, write_light_field_study, LightFieldRow, LightFieldStudy,
     LightFieldStudyReport,
+};
+pub use pipeline::{
+    run_tof_reconstruct, run_tof_simulate, write_tof_reconstruct, write_tof_simulate, TofCube,
+    TofReconstructJob, TofReconstructRun, TofReport, TofSimulateJob, TofSimulateRun,
 };
 pub use reconstruct::{
     expand_to_window, reconstruct_tof, time_integrated, DepthSweep, TofMethod, TofReconstruction,

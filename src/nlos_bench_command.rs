@@ -9,10 +9,10 @@ use clap::Args;
 
 use crate::cli_values::{at_least_one, non_negative, positive, variant};
 use crate::progress;
-use clip::imaging::io::{write_atomically, OutputFolder};
+use clip::imaging::io::OutputFolder;
 use clip::imaging::nlos::{
-    nlos_tradeoff_figure, run_nlos_tradeoff, NlosSimulator, NlosTradeRow, ScenarioSize,
-    VirtualWave, SCENARIO_WALL_HALF_WIDTH,
+    run_nlos_tradeoff, write_nlos_tradeoff, NlosSimulator, NlosTradeRow, ScenarioSize, VirtualWave,
+    SCENARIO_WALL_HALF_WIDTH,
 };
 
 /// The options of `clip bench nlos`.
@@ -127,29 +127,7 @@ pub(crate) fn run_nlos_bench(args: &NlosBenchArgs) -> Result<String> {
     drop(bar);
     let rows = rows?;
     let folder = OutputFolder::new(&args.out)?;
-    let dir = folder.path().to_path_buf();
-    let mut csv = String::from(
-        "simulator,scene,wall,method,seconds,peak_memory_bytes,depth_rmse_m,front_psnr_db,voxels\n",
-    );
-    for r in &rows {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{},{},{},{},{}",
-            r.simulator,
-            r.scene,
-            r.wall,
-            r.method,
-            r.seconds,
-            r.peak_memory_bytes.map_or(String::new(), |b| b.to_string()),
-            r.depth_rmse_m,
-            r.front_psnr_db,
-            r.voxels
-        );
-    }
-    write_atomically(&dir.join("nlos_tradeoff.csv"), |w| {
-        w.write_all(csv.as_bytes())
-    })?;
-    nlos_tradeoff_figure(&rows)?.write_png(&dir.join("nlos_tradeoff.png"))?;
+    write_nlos_tradeoff(&rows, &folder)?;
     let out = folder.commit().context("writing the trade folder")?;
     Ok(format!(
         "data: {} ({})\n{}wrote {} and {}",

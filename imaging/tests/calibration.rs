@@ -421,15 +421,7 @@ fn calibration_pipeline_default_job_and_its_corner_file() {
         heard.push((s, d, t))
     })
     .unwrap();
-    assert_eq!(
-        heard,
-        [
-            (Stage::Read, 0, 1),
-            (Stage::Read, 1, 1),
-            (Stage::Solve, 0, 1),
-            (Stage::Solve, 1, 1)
-        ]
-    );
+    assert_eq!(heard, crate::READ_THEN_SOLVE);
     let r = &run.report;
     assert_eq!(r.schema, CALIBRATION_REPORT_SCHEMA);
     let truth = r.truth.as_ref().expect("the rig's truth");

@@ -15,3 +15,15 @@ mod nlos_renderer;
 mod pipeline;
 mod tof_clip;
 mod tof_range;
+
+/// The progress a one-read, one-solve pipeline reports (calibration, ToF reconstruction): each
+/// stage begun at 0 and ended at its one unit.
+const READ_THEN_SOLVE: [(clip_imaging::progress::Stage, usize, usize); 4] = {
+    use clip_imaging::progress::Stage;
+    [
+        (Stage::Read, 0, 1),
+        (Stage::Read, 1, 1),
+        (Stage::Solve, 0, 1),
+        (Stage::Solve, 1, 1),
+    ]
+};

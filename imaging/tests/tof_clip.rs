@@ -653,16 +653,7 @@ fn the_tof_pipelines_simulate_write_read_and_reconstruct() {
     let mut heard = Vec::new();
     let run = run_tof_reconstruct(&rec_job, &mut |s, d, t| heard.push((s, d, t))).unwrap();
     std::fs::remove_dir_all(&written).unwrap();
-    use clip_imaging::progress::Stage;
-    assert_eq!(
-        heard,
-        [
-            (Stage::Read, 0, 1),
-            (Stage::Read, 1, 1),
-            (Stage::Solve, 0, 1),
-            (Stage::Solve, 1, 1)
-        ]
-    );
+    assert_eq!(heard, crate::READ_THEN_SOLVE);
     let r = &run.report;
     assert_eq!((r.method, r.model.as_str()), ("adjoint", "refocused"));
     assert_eq!(r.camera, sim.sidecar.camera);

@@ -185,9 +185,21 @@ pub type SharedOperator<T> = Arc<dyn LinearOperator<T>>;
 /// `apply_adjoint` and their batched forms) to an inner operator, written as `s => inner` with `s`
 /// standing for `self` (`s => **s` for the smart pointers below, `s => s.op` for the operators
 /// that are a named composite of the algebra, a diffuser or a camera array, which then only write
-/// their shapes and name): the one forwarding mechanism. The provided checked methods of the
-/// outer operator check once, then the inner kernels run.
+/// their name: `shapes s => s.op` forwards the domain and range too): the one forwarding
+/// mechanism. The provided checked methods of the outer operator check once, then the inner
+/// kernels run.
 macro_rules! forward_kernels {
+    (shapes $s:ident => $inner:expr) => {
+        fn domain(&self) -> &$crate::Shape {
+            let $s = self;
+            ($inner).domain()
+        }
+        fn range(&self) -> &$crate::Shape {
+            let $s = self;
+            ($inner).range()
+        }
+        forward_kernels!($s => $inner);
+    };
     ($s:ident => $inner:expr) => {
         fn domain_space(&self) -> &dyn $crate::VectorSpace {
             let $s = self;

@@ -31,6 +31,17 @@ pub enum IoError {
         /// What is unsupported.
         what: String,
     },
+    /// A variable or field of a data file (a MAT-file's variable, a sidecar's key) is missing,
+    /// or has the wrong class, shape or values.
+    #[error("{path}: {field} {reason}")]
+    Field {
+        /// The file.
+        path: PathBuf,
+        /// The variable, `struct.field` or key.
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The data to write cannot be written in this format.
     #[error("{path}: cannot write: {reason}")]
     InvalidData {
@@ -39,4 +50,19 @@ pub enum IoError {
         /// Why.
         reason: String,
     },
+}
+
+impl IoError {
+    /// [`IoError::Field`]: `field` of the file at `path` is wrong for `reason`.
+    pub fn field(
+        path: impl Into<PathBuf>,
+        field: impl Into<String>,
+        reason: impl Into<String>,
+    ) -> Self {
+        IoError::Field {
+            path: path.into(),
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
 }

@@ -8,19 +8,11 @@ use crate::ImagingError;
 /// Why a LIFT step failed; every variant names the file, field or parameter at fault.
 #[derive(Debug, thiserror::Error)]
 pub enum LiftError {
-    /// The file could not be read or is not a valid MAT-file.
+    /// The file could not be read or is not a valid MAT-file, or one of its variables or struct
+    /// fields is missing or has the wrong class, shape or a non-finite value
+    /// ([`IoError::Field`]).
     #[error(transparent)]
     Io(#[from] IoError),
-    /// A variable or struct field is missing, or has the wrong class, shape or a non-finite value.
-    #[error("{path}: {field} {reason}")]
-    Field {
-        /// The MAT-file.
-        path: PathBuf,
-        /// The variable or `struct.field`.
-        field: String,
-        /// What is wrong with it.
-        reason: String,
-    },
     /// The distortion sidecar is unreadable, of another schema, inconsistent with its own check
     /// points, or does not fit the image it is applied to.
     #[error("{path}: {reason}")]

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::io::{MatFile, OutputFolder};
+use crate::io::{IoError, MatFile, OutputFolder};
 use crate::polyphase_resample::FilterDesign;
 use crate::progress::{Progress, Stage};
 
@@ -148,13 +148,12 @@ fn calibration_file_of(input: &Path, mat: &MatFile) -> Result<Option<PathBuf>, L
         .map(|i| input.with_file_name(format!("{}_Calib_Res.mat", &stem[..i])));
     match candidate {
         Some(c) if c.exists() => Ok(Some(c)),
-        _ => Err(LiftError::Field {
-            path: input.to_path_buf(),
-            field: "Calib_Res".into(),
-            reason:
-                "is missing, and no PREFIX_Calib_Res.mat lies beside it: pass the calibration file"
-                    .into(),
-        }),
+        _ => Err(IoError::field(
+            input,
+            "Calib_Res",
+            "is missing, and no PREFIX_Calib_Res.mat lies beside it: pass the calibration file",
+        )
+        .into()),
     }
 }
 
@@ -227,16 +226,17 @@ pub fn run_lift_shared<S: BinSharing + ?Sized>(
                 .collect();
             if rows.is_empty() {
                 // A static-mode snapshot (one sensor line, no streak sweep) has no time rows.
-                return Err(LiftError::Field {
-                    path: job.input.clone(),
-                    field: format!("the {} x {} snapshot", snapshot.rows, snapshot.cols),
-                    reason: format!(
+                return Err(IoError::field(
+                    &job.input,
+                    format!("the {} x {} snapshot", snapshot.rows, snapshot.cols),
+                    format!(
                         "has no rows in the light-in-flight range {a}:{s}:{b} (1-based rows of a \
                          streak image): it looks like a static-mode line (LIFT's spot patterns), \
                          which clip lift does not reconstruct; it reads streak snapshots of at \
                          least {a} rows"
                     ),
-                });
+                )
+                .into());
             }
             let centres = snapshot
                 .calibration

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::io::{MatArray, MatClass, MatFile, MatValue};
+use crate::io::{IoError, MatArray, MatClass, MatFile, MatValue};
 
 use super::LiftError;
 
@@ -66,7 +66,7 @@ impl LiftSnapshot {
     /// calibration in a separate `Calib_Res.mat`).
     ///
     /// # Errors
-    /// [`LiftError::Io`] for an unreadable file, [`LiftError::Field`] for a missing variable or
+    /// [`LiftError::Io`]: an unreadable file, or ([`IoError::Field`]) a missing variable or
     /// field, a wrong shape or class, or a non-finite value where a number is needed.
     pub fn read(image_file: &Path, calibration_file: Option<&Path>) -> Result<Self, LiftError> {
         let mat = MatFile::read(image_file)?;
@@ -129,11 +129,7 @@ impl LiftSnapshot {
 }
 
 fn field(mat: &MatFile, name: &str, reason: String) -> LiftError {
-    LiftError::Field {
-        path: mat.path().to_path_buf(),
-        field: name.to_string(),
-        reason,
-    }
+    IoError::field(mat.path(), name, reason).into()
 }
 
 /// The numeric array `name`, a field of `Calib_Res` when `parent` is given.

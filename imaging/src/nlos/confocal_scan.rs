@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::io::{MatFile, MatValue};
+use crate::io::{IoError, MatFile, MatValue};
 
 use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
 
@@ -104,11 +104,8 @@ impl ConfocalScan {
     /// [`new`](Self::new).
     pub fn read_lct_mat(path: &Path) -> Result<Self, NlosError> {
         let mat = MatFile::read(path)?;
-        let field = |name: &str, reason: String| NlosError::Field {
-            path: path.to_path_buf(),
-            field: name.into(),
-            reason,
-        };
+        let field =
+            |name: &str, reason: String| NlosError::from(IoError::field(path, name, reason));
         let rect = match mat.get("rect_data") {
             Some(MatValue::Array(a)) => a,
             Some(other) => {

@@ -1,7 +1,5 @@
 //! [`NlosError`]: what an NLOS simulation or reconstruction can fail on.
 
-use std::path::PathBuf;
-
 use clip_operators::{OperatorError, ParameterError};
 
 use crate::io::IoError;
@@ -13,19 +11,10 @@ pub enum NlosError {
     /// positions, an empty time window, a wall with fewer than 3 points).
     #[error(transparent)]
     InvalidParameter(#[from] ParameterError),
-    /// A file could not be read or written.
+    /// A file could not be read or written, or a variable of a data file is missing or has
+    /// the wrong class, shape or values ([`IoError::Field`]).
     #[error(transparent)]
     Io(#[from] IoError),
-    /// A variable of a data file is missing or has the wrong class, shape or values.
-    #[error("{path}: {field} {reason}")]
-    Field {
-        /// The file.
-        path: PathBuf,
-        /// The variable.
-        field: String,
-        /// What is wrong with it.
-        reason: String,
-    },
     /// Building an operator failed.
     #[error(transparent)]
     Operator(#[from] OperatorError),

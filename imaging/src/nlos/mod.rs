@@ -61,7 +61,8 @@ pub use scenario::{
 };
 pub use surface_renderer::{SurfaceRenderer, MAX_SURFACE_ELEMENTS};
 pub use tradeoff::{
-    nlos_tradeoff_figure, run_nlos_tradeoff, volume_errors, NlosTradeRow, TRADE_SCENARIOS,
+    nlos_tradeoff_figure, run_nlos_tradeoff, volume_errors, write_nlos_tradeoff, NlosTradeRow,
+    TRADE_SCENARIOS,
 };
 pub use transient_model::{Illumination, TransientModel};
 pub use virtual_wave::{BandBin, VirtualWave, WAVELENGTH_PER_SPACING};

@@ -2,8 +2,10 @@
 //! every applicable method's time and error (depth RMSE over the object's columns, PSNR of the
 //! normalised front view), as rows for a table and a figure ([`nlos_tradeoff_figure`]).
 
+use std::fmt::Write as _;
 use std::time::Instant;
 
+use crate::io::{write_atomically, OutputFolder};
 use crate::peak_memory::with_peak_memory;
 
 use crate::plot::{pareto_front, scatter_figure, Figure, Point, ScatterPanel};
@@ -207,6 +209,38 @@ fn trade_methods(wall: WallKind) -> &'static [NlosMethod] {
     } else {
         &[NlosMethod::Bp, NlosMethod::Fbp, NlosMethod::Hybrid]
     }
+}
+
+/// The trade's files: `nlos_tradeoff.csv` (one row per reconstruction; an unmeasured peak
+/// memory left empty) and `nlos_tradeoff.png` ([`nlos_tradeoff_figure`]) into `out`. The
+/// caller commits the folder.
+///
+/// # Errors
+/// A file that cannot be written or a figure that cannot be drawn.
+pub fn write_nlos_tradeoff(rows: &[NlosTradeRow], out: &OutputFolder) -> Result<(), NlosError> {
+    let mut csv = String::from(
+        "simulator,scene,wall,method,seconds,peak_memory_bytes,depth_rmse_m,front_psnr_db,voxels\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{},{},{}",
+            r.simulator,
+            r.scene,
+            r.wall,
+            r.method,
+            r.seconds,
+            r.peak_memory_bytes.map_or(String::new(), |b| b.to_string()),
+            r.depth_rmse_m,
+            r.front_psnr_db,
+            r.voxels
+        );
+    }
+    write_atomically(&out.path().join("nlos_tradeoff.csv"), |w| {
+        w.write_all(csv.as_bytes())
+    })?;
+    nlos_tradeoff_figure(rows)?.write_png(&out.path().join("nlos_tradeoff.png"))?;
+    Ok(())
 }
 
 /// The trade figure: one panel per scenario, time (log) against the front view's PSNR, the

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::io::{read_json, read_npy};
+use crate::io::{read_json, read_npy, IoError};
 use crate::lift::{WallCubeSidecar, WALL_CUBE_SCHEMA};
 
 use clip_operators::physics::ROUNDED_SPEED_OF_LIGHT;
@@ -42,10 +42,8 @@ impl MeasuredTransient {
         } else {
             path.to_path_buf()
         };
-        let field = |name: &str, reason: String| NlosError::Field {
-            path: sidecar_path.clone(),
-            field: name.into(),
-            reason,
+        let field = |name: &str, reason: String| {
+            NlosError::from(IoError::field(&sidecar_path, name, reason))
         };
         let sidecar: WallCubeSidecar = read_json(&sidecar_path, "wall-cube sidecar")?;
         if sidecar.schema != WALL_CUBE_SCHEMA {
@@ -72,11 +70,9 @@ impl MeasuredTransient {
             ));
         }
         Self::from_wall_cube(cube.data, &sidecar, cube_path).map_err(|e| match e {
-            NlosError::Field { field, reason, .. } => NlosError::Field {
-                path: sidecar_path.clone(),
-                field,
-                reason,
-            },
+            NlosError::Io(IoError::Field { field, reason, .. }) => {
+                IoError::field(&sidecar_path, field, reason).into()
+            }
             other => other,
         })
     }
@@ -91,11 +87,8 @@ impl MeasuredTransient {
         sidecar: &WallCubeSidecar,
         source: PathBuf,
     ) -> Result<Self, NlosError> {
-        let field = |name: &str, reason: String| NlosError::Field {
-            path: source.clone(),
-            field: name.into(),
-            reason,
-        };
+        let field =
+            |name: &str, reason: String| NlosError::from(IoError::field(&source, name, reason));
         let [rows, cols, nt] = sidecar.shape;
         if data.len() != rows * cols * nt {
             return Err(field(

@@ -4,6 +4,7 @@
 
 use std::ops::Range;
 
+use nalgebra::Point3;
 use rayon::prelude::*;
 
 use super::TofClipCamera;
@@ -82,12 +83,11 @@ pub fn simulate_snapshot(
         .enumerate()
         .for_each(|(k, (view, pinhole))| {
             let mut pulse = pulse.clone();
-            trace_returns(
+            trace_diffused_flash(
                 pinhole,
                 scene,
-                FlashSource::Samples(&sources),
-                rendering.photons_at_1m,
-                rendering.supersample,
+                &sources,
+                rendering,
                 |u, v| camera.in_field_stop(u, v),
                 |ret: Return| {
                     let w = camera.slit_coordinate(k, ret.u, ret.v).round();
@@ -121,19 +121,39 @@ fn render_transient(
     let mut cube = vec![0.0; w * h * nb];
     let sources = camera.view_centres();
     let t0 = camera.time.t0_s + bins.start as f64 * camera.time.dt_s;
-    trace_returns(
+    trace_diffused_flash(
         pinhole,
         scene,
-        FlashSource::Samples(&sources),
-        rendering.photons_at_1m,
-        rendering.supersample,
+        &sources,
+        rendering,
         |_, _| true,
-        |ret: Return| {
+        |ret| {
             let line = &mut cube[ret.pixel * nb..(ret.pixel + 1) * nb];
             pulse.deposit(line, (ret.seconds - t0) / camera.time.dt_s, ret.photons);
         },
     );
     cube
+}
+
+/// [`trace_returns`] of `pinhole` under the camera's diffused flash (light leaving the views'
+/// centres `sources`), at the rendering's photons and sub-rays.
+fn trace_diffused_flash(
+    pinhole: &PinholeCamera,
+    scene: &FlashScene,
+    sources: &[Point3<f64>],
+    rendering: &Rendering,
+    keep: impl Fn(f64, f64) -> bool,
+    sink: impl FnMut(Return),
+) {
+    trace_returns(
+        pinhole,
+        scene,
+        FlashSource::Samples(sources),
+        rendering.photons_at_1m,
+        rendering.supersample,
+        keep,
+        sink,
+    );
 }
 
 /// `Err` unless the camera, the rendering and (when given) `bins`, a non-empty range of the

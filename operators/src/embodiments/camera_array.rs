@@ -6,7 +6,7 @@ use std::sync::Arc;
 use super::{CodeKind, SinglePixel};
 use crate::algebra::{Compose, Crop, Stack};
 use crate::operator::forward_kernels;
-use crate::{LinearOperator, OperatorError, Scalar, Shape, SharedOperator};
+use crate::{LinearOperator, OperatorError, Scalar, SharedOperator};
 
 /// One camera of a [`CameraArray`]: the window of the scene it sees and what it records of it.
 #[derive(Debug, Clone)]
@@ -109,13 +109,7 @@ impl<T: Scalar> CameraArray<T> {
 }
 
 impl<T: Scalar> LinearOperator<T> for CameraArray<T> {
-    fn domain(&self) -> &Shape {
-        self.op.domain()
-    }
-    fn range(&self) -> &Shape {
-        self.op.range()
-    }
-    forward_kernels!(s => s.op);
+    forward_kernels!(shapes s => s.op);
     fn name(&self) -> String {
         format!("CameraArray[{}]", self.cameras)
     }

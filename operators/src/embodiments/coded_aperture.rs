@@ -94,13 +94,7 @@ impl<T: Scalar> CodedAperture<T> {
 }
 
 impl<T: Scalar> LinearOperator<T> for CodedAperture<T> {
-    fn domain(&self) -> &Shape {
-        self.op.domain()
-    }
-    fn range(&self) -> &Shape {
-        self.op.range()
-    }
-    forward_kernels!(s => s.op);
+    forward_kernels!(shapes s => s.op);
     fn name(&self) -> String {
         format!(
             "CodedAperture[{} open -> {}]",

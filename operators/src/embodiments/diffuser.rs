@@ -84,13 +84,7 @@ impl<T: Scalar> Diffuser<T> {
 }
 
 impl<T: Scalar> LinearOperator<T> for Diffuser<T> {
-    fn domain(&self) -> &Shape {
-        self.op.domain()
-    }
-    fn range(&self) -> &Shape {
-        self.op.range()
-    }
-    forward_kernels!(s => s.op);
+    forward_kernels!(shapes s => s.op);
     fn name(&self) -> String {
         format!("Diffuser[{} planes -> {}]", self.planes, self.range())
     }

@@ -149,22 +149,32 @@ impl TimeAxis {
                 "the time window is empty",
             ));
         }
-        if !(self.dt_s.is_finite() && self.dt_s > 0.0) {
-            return Err(ParameterError::new(
-                "dt_s",
-                self.dt_s,
-                "must be positive and finite",
-            ));
-        }
-        if !self.t0_s.is_finite() {
-            return Err(ParameterError::new("t0_s", self.t0_s, "must be finite"));
-        }
+        Self::check_seconds(self.dt_s, self.t0_s)?;
         if !(self.speed_of_light > 0.0 && self.speed_of_light.is_finite()) {
             return Err(ParameterError::new(
                 "speed of light",
                 self.speed_of_light,
                 "must be positive and finite (m/s)",
             ));
+        }
+        Ok(())
+    }
+
+    /// `Err` unless the bin width `dt_s` is positive and finite and bin 0's time `t0_s` is finite
+    /// (the seconds of an axis whose bins another array gives, such as a range image's cube).
+    ///
+    /// # Errors
+    /// The first that fails, named `dt_s` or `t0_s`.
+    pub fn check_seconds(dt_s: f64, t0_s: f64) -> Result<(), ParameterError> {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(ParameterError::new(
+                "dt_s",
+                dt_s,
+                "must be positive and finite",
+            ));
+        }
+        if !t0_s.is_finite() {
+            return Err(ParameterError::new("t0_s", t0_s, "must be finite"));
         }
         Ok(())
     }

@@ -20,18 +20,3 @@ pub use flash_scene::{
 pub use peak::{sub_bin_peak, Peak, PeakInterpolation};
 pub use pulse::PulseKernel;
 pub use range_image::{range_image, range_image_of_bins, RangeImage, RangeImageParams};
-
-/// `Err` unless the bin width `dt_s` is positive and finite and bin 0's time `t0_s` is finite.
-pub(crate) fn check_time_axis(dt_s: f64, t0_s: f64) -> Result<(), crate::ImagingError> {
-    if !(dt_s.is_finite() && dt_s > 0.0) {
-        return Err(crate::ImagingError::invalid(
-            "dt_s",
-            dt_s,
-            "must be positive and finite",
-        ));
-    }
-    if !t0_s.is_finite() {
-        return Err(crate::ImagingError::invalid("t0_s", t0_s, "must be finite"));
-    }
-    Ok(())
-}

@@ -5,6 +5,7 @@ use rayon::prelude::*;
 
 use super::{sub_bin_peak, PeakInterpolation};
 use crate::cameras::round_trip_range;
+use crate::time_axis::TimeAxis;
 use crate::ImagingError;
 
 /// Settings of [`range_image`].
@@ -105,7 +106,7 @@ pub fn range_image_of_bins<T: RealScalar>(
             "must be strictly ascending",
         ));
     }
-    super::check_time_axis(params.dt_s, params.t0_s)?;
+    TimeAxis::check_seconds(params.dt_s, params.t0_s)?;
     if !(params.min_peak.is_finite() && params.min_peak >= 0.0) {
         return Err(ImagingError::invalid(
             "min_peak",
